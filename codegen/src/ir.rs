@@ -1,0 +1,542 @@
+//! The IR (version 1): a self-describing JSON expression tape per model, written by
+//! `derive/` and read here. [`Ir::parse`] checks everything codegen relies on, so a
+//! malformed file gives an error naming what and where, never a panic.
+
+use serde::Deserialize;
+use std::fmt;
+
+/// The IR version this codegen reads.
+pub const IR_VERSION: u32 = 1;
+
+/// The functions every model's IR must provide, with their arguments.
+pub const FUNCTIONS: [(&str, &[&str]); 5] = [
+    ("mass_matrix", &["q", "p"]),
+    ("forces", &["q", "qr_dot", "p"]),
+    ("input_matrix", &["q", "p"]),
+    ("velocity_map", &["q", "p"]),
+    ("energy", &["q", "qr_dot", "p"]),
+];
+
+/// Why an IR file was rejected.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct IrError {
+    /// Where in the file (e.g. `functions[1] (forces).tape[17]`).
+    pub location: String,
+    /// What is wrong.
+    pub problem: String,
+}
+
+impl fmt::Display for IrError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.location, self.problem)
+    }
+}
+
+impl std::error::Error for IrError {}
+
+fn err(location: impl Into<String>, problem: impl Into<String>) -> IrError {
+    IrError {
+        location: location.into(),
+        problem: problem.into(),
+    }
+}
+
+/// Model identity and provenance.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelMeta {
+    pub name: String,
+    pub title: String,
+    pub description: String,
+    pub source: String,
+    pub source_sha256: String,
+}
+
+/// Sizes of the arguments.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sizes {
+    pub q: usize,
+    pub qr_dot: usize,
+    pub u: usize,
+    pub p: usize,
+}
+
+/// A named quantity (coordinate, quasi-velocity, input, parameter).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Quantity {
+    pub name: String,
+    pub unit: String,
+    pub meaning: String,
+    pub latex: String,
+    #[serde(default)]
+    pub default: Option<f64>,
+    #[serde(default)]
+    pub positive: Option<bool>,
+}
+
+/// One output matrix of a function; entries not listed are structural zeros.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    pub name: String,
+    pub rows: usize,
+    pub cols: usize,
+    /// `[row, col, tape index]`.
+    pub entries: Vec<[usize; 3]>,
+}
+
+/// One instruction of a tape.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Instr {
+    /// Element `index` of argument `arg`.
+    Input { arg: String, index: usize },
+    /// A literal.
+    Const(f64),
+    /// A unary operation on an earlier instruction.
+    Unary(UnaryOp, usize),
+    /// A binary operation on two earlier instructions.
+    Binary(BinaryOp, usize, usize),
+}
+
+/// Unary operations of the IR.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UnaryOp {
+    Neg,
+    Sq,
+    Twice,
+    Inv,
+    Sqrt,
+    Sin,
+    Cos,
+    Tan,
+    Atan,
+    Tanh,
+    Exp,
+    Log,
+    Abs,
+}
+
+/// Binary operations of the IR.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BinaryOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    Atan2,
+}
+
+impl UnaryOp {
+    fn from_name(s: &str) -> Option<Self> {
+        use UnaryOp::*;
+        Some(match s {
+            "neg" => Neg,
+            "sq" => Sq,
+            "twice" => Twice,
+            "inv" => Inv,
+            "sqrt" => Sqrt,
+            "sin" => Sin,
+            "cos" => Cos,
+            "tan" => Tan,
+            "atan" => Atan,
+            "tanh" => Tanh,
+            "exp" => Exp,
+            "log" => Log,
+            "abs" => Abs,
+            _ => return None,
+        })
+    }
+
+    /// Evaluates the operation (used by the reference interpreter).
+    pub fn apply(self, a: f64) -> f64 {
+        use UnaryOp::*;
+        match self {
+            Neg => -a,
+            Sq => a * a,
+            Twice => 2.0 * a,
+            Inv => 1.0 / a,
+            Sqrt => a.sqrt(),
+            Sin => a.sin(),
+            Cos => a.cos(),
+            Tan => a.tan(),
+            Atan => a.atan(),
+            Tanh => a.tanh(),
+            Exp => a.exp(),
+            Log => a.ln(),
+            Abs => a.abs(),
+        }
+    }
+}
+
+impl BinaryOp {
+    fn from_name(s: &str) -> Option<Self> {
+        use BinaryOp::*;
+        Some(match s {
+            "add" => Add,
+            "sub" => Sub,
+            "mul" => Mul,
+            "div" => Div,
+            "pow" => Pow,
+            "atan2" => Atan2,
+            _ => return None,
+        })
+    }
+
+    /// Evaluates the operation (used by the reference interpreter).
+    pub fn apply(self, a: f64, b: f64) -> f64 {
+        use BinaryOp::*;
+        match self {
+            Add => a + b,
+            Sub => a - b,
+            Mul => a * b,
+            Div => a / b,
+            Pow => a.powf(b),
+            Atan2 => a.atan2(b),
+        }
+    }
+}
+
+/// One generated function: arguments, tape, outputs.
+#[derive(Debug, Clone)]
+pub struct Function {
+    pub name: String,
+    pub arguments: Vec<String>,
+    pub tape: Vec<Instr>,
+    pub outputs: Vec<Output>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFunction {
+    name: String,
+    arguments: Vec<String>,
+    tape: Vec<Vec<serde_json::Value>>,
+    outputs: Vec<Output>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawIr {
+    ir_version: u32,
+    model: ModelMeta,
+    generator: serde_json::Map<String, serde_json::Value>,
+    sizes: Sizes,
+    coordinates: Vec<Quantity>,
+    quasi_velocities: Vec<Quantity>,
+    inputs: Vec<Quantity>,
+    parameters: Vec<Quantity>,
+    notes: Vec<String>,
+    functions: Vec<RawFunction>,
+    latex: serde_json::Map<String, serde_json::Value>,
+}
+
+/// A parsed and checked IR document.
+#[derive(Debug, Clone)]
+pub struct Ir {
+    pub model: ModelMeta,
+    pub sizes: Sizes,
+    pub coordinates: Vec<Quantity>,
+    pub quasi_velocities: Vec<Quantity>,
+    pub inputs: Vec<Quantity>,
+    pub parameters: Vec<Quantity>,
+    pub notes: Vec<String>,
+    pub functions: Vec<Function>,
+    /// Derived entries in LaTeX, keyed `m11`, `f1`, `se1`, …
+    pub latex: Vec<(String, String)>,
+}
+
+fn is_ident(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_lowercase())
+        && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        && syn::parse_str::<syn::Ident>(s).is_ok()
+}
+
+fn parse_instr(loc: &str, raw: &[serde_json::Value], len: usize) -> Result<Instr, IrError> {
+    let op = raw
+        .first()
+        .and_then(|v| v.as_str())
+        .ok_or_else(|| err(loc, "an instruction must start with an operation name"))?;
+    let refs = |n: usize| -> Result<Vec<usize>, IrError> {
+        if raw.len() != n + 1 {
+            return Err(err(
+                loc,
+                format!("'{op}' takes {n} operand(s), got {}", raw.len() - 1),
+            ));
+        }
+        raw[1..]
+            .iter()
+            .map(|v| {
+                let r = v
+                    .as_u64()
+                    .ok_or_else(|| err(loc, format!("operand {v} is not an instruction index")))?
+                    as usize;
+                if r >= len {
+                    return Err(err(
+                        loc,
+                        format!("operand {r} refers to a later instruction or beyond the tape"),
+                    ));
+                }
+                Ok(r)
+            })
+            .collect()
+    };
+    match op {
+        "input" => {
+            if raw.len() != 3 {
+                return Err(err(loc, "'input' takes an argument name and an index"));
+            }
+            let arg = raw[1]
+                .as_str()
+                .ok_or_else(|| err(loc, "input argument must be a name"))?;
+            let index = raw[2]
+                .as_u64()
+                .ok_or_else(|| err(loc, "input index must be a non-negative integer"))?;
+            Ok(Instr::Input {
+                arg: arg.to_string(),
+                index: index as usize,
+            })
+        }
+        "const" => {
+            if raw.len() != 2 {
+                return Err(err(loc, "'const' takes one number"));
+            }
+            let v = raw[1]
+                .as_f64()
+                .ok_or_else(|| err(loc, "'const' value must be a number"))?;
+            if !v.is_finite() {
+                return Err(err(loc, "'const' value must be finite"));
+            }
+            Ok(Instr::Const(v))
+        }
+        _ => {
+            if let Some(u) = UnaryOp::from_name(op) {
+                Ok(Instr::Unary(u, refs(1)?[0]))
+            } else if let Some(b) = BinaryOp::from_name(op) {
+                let r = refs(2)?;
+                Ok(Instr::Binary(b, r[0], r[1]))
+            } else {
+                Err(err(loc, format!("unknown operation '{op}'")))
+            }
+        }
+    }
+}
+
+impl Ir {
+    /// Parses and checks an IR document; `file` names it in errors.
+    pub fn parse(file: &str, text: &str) -> Result<Ir, IrError> {
+        let version: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| err(file, format!("not valid JSON: {e}")))?;
+        match version.get("ir_version").and_then(|v| v.as_u64()) {
+            Some(v) if v == u64::from(IR_VERSION) => {}
+            Some(v) => {
+                return Err(err(
+                    format!("{file}: ir_version"),
+                    format!("version {v} is not supported (this codegen reads {IR_VERSION})"),
+                ))
+            }
+            None => return Err(err(file, "no ir_version field")),
+        }
+        let raw: RawIr = serde_json::from_value(version)
+            .map_err(|e| err(file, format!("does not match IR version {IR_VERSION}: {e}")))?;
+        let _ = (raw.ir_version, raw.generator);
+        let sizes = raw.sizes;
+        let here = |what: &str| format!("{file}: {what}");
+        if !is_ident(&raw.model.name) {
+            return Err(err(
+                here("model.name"),
+                "must be a lower_snake_case identifier",
+            ));
+        }
+        for (what, list, n) in [
+            ("coordinates", &raw.coordinates, sizes.q),
+            ("quasi_velocities", &raw.quasi_velocities, sizes.qr_dot),
+            ("inputs", &raw.inputs, sizes.u),
+            ("parameters", &raw.parameters, sizes.p),
+        ] {
+            if list.len() != n {
+                return Err(err(
+                    here(what),
+                    format!("{} listed but sizes say {n}", list.len()),
+                ));
+            }
+            for (i, q) in list.iter().enumerate() {
+                if !is_ident(&q.name) {
+                    return Err(err(
+                        here(&format!("{what}[{i}].name")),
+                        format!("'{}' is not a lower_snake_case identifier", q.name),
+                    ));
+                }
+            }
+        }
+        for (i, p) in raw.parameters.iter().enumerate() {
+            match p.default {
+                Some(d) if d.is_finite() => {}
+                _ => {
+                    return Err(err(
+                        here(&format!("parameters[{i}] ({})", p.name)),
+                        "needs a finite default",
+                    ))
+                }
+            }
+        }
+        let arg_size = |a: &str| match a {
+            "q" => Some(sizes.q),
+            "qr_dot" => Some(sizes.qr_dot),
+            "p" => Some(sizes.p),
+            _ => None,
+        };
+        let mut functions = Vec::new();
+        for (fi, rf) in raw.functions.into_iter().enumerate() {
+            let floc = format!("{file}: functions[{fi}] ({})", rf.name);
+            let mut tape = Vec::with_capacity(rf.tape.len());
+            for (k, ins) in rf.tape.iter().enumerate() {
+                let loc = format!("{floc}.tape[{k}]");
+                let ins = parse_instr(&loc, ins, k)?;
+                if let Instr::Input { arg, index } = &ins {
+                    if !rf.arguments.contains(arg) {
+                        return Err(err(loc, format!("input from '{arg}', not an argument")));
+                    }
+                    let n = arg_size(arg)
+                        .ok_or_else(|| err(&loc, format!("unknown argument '{arg}'")))?;
+                    if *index >= n {
+                        return Err(err(
+                            loc,
+                            format!("{arg}[{index}] is out of range ({arg} has {n} entries)"),
+                        ));
+                    }
+                }
+                tape.push(ins);
+            }
+            for (oi, o) in rf.outputs.iter().enumerate() {
+                for (ei, [r, c, refi]) in o.entries.iter().enumerate() {
+                    let loc = format!("{floc}.outputs[{oi}] ({}).entries[{ei}]", o.name);
+                    if r >= &o.rows || c >= &o.cols {
+                        return Err(err(
+                            loc,
+                            format!("({r}, {c}) is outside {}×{}", o.rows, o.cols),
+                        ));
+                    }
+                    if refi >= &tape.len() {
+                        return Err(err(loc, format!("refers to tape[{refi}], beyond the tape")));
+                    }
+                }
+            }
+            functions.push(Function {
+                name: rf.name,
+                arguments: rf.arguments,
+                tape,
+                outputs: rf.outputs,
+            });
+        }
+        let (nq, nk, nu) = (sizes.q, sizes.qr_dot, sizes.u);
+        for (name, args) in FUNCTIONS {
+            let f = functions
+                .iter()
+                .find(|f| f.name == name)
+                .ok_or_else(|| err(here("functions"), format!("function '{name}' is missing")))?;
+            if f.arguments != args {
+                return Err(err(
+                    here(&format!("function {name}")),
+                    format!("arguments must be {args:?}, got {:?}", f.arguments),
+                ));
+            }
+            let want: &[(&str, usize, usize)] = match name {
+                "mass_matrix" => &[("m", nk, nk)],
+                "forces" => &[("f", nk, 1)],
+                "input_matrix" => &[("se", nk, nu)],
+                "velocity_map" => &[("s_t", nq, nk)],
+                _ => &[
+                    ("kinetic", 1, 1),
+                    ("potential", 1, 1),
+                    ("dissipation", 1, 1),
+                ],
+            };
+            let got: Vec<(&str, usize, usize)> = f
+                .outputs
+                .iter()
+                .map(|o| (o.name.as_str(), o.rows, o.cols))
+                .collect();
+            if got != want {
+                return Err(err(
+                    here(&format!("function {name}")),
+                    format!("outputs must be {want:?} (name, rows, cols), got {got:?}"),
+                ));
+            }
+        }
+        if functions.len() != FUNCTIONS.len() {
+            return Err(err(
+                here("functions"),
+                format!("expected exactly {} functions", FUNCTIONS.len()),
+            ));
+        }
+        let latex = raw
+            .latex
+            .into_iter()
+            .map(|(k, v)| match v {
+                serde_json::Value::String(s) => Ok((k, s)),
+                _ => Err(err(here(&format!("latex.{k}")), "must be a string")),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Ir {
+            model: raw.model,
+            sizes,
+            coordinates: raw.coordinates,
+            quasi_velocities: raw.quasi_velocities,
+            inputs: raw.inputs,
+            parameters: raw.parameters,
+            notes: raw.notes,
+            functions,
+            latex,
+        })
+    }
+
+    /// The function with this name (present after [`Ir::parse`]).
+    pub fn function(&self, name: &str) -> Option<&Function> {
+        self.functions.iter().find(|f| f.name == name)
+    }
+}
+
+/// The exponent of `pow` when it is a literal integer (generated as `powi`).
+pub fn integer_exponent(tape: &[Instr], b: usize) -> Option<i32> {
+    match tape.get(b) {
+        Some(Instr::Const(c)) if c.fract() == 0.0 && c.abs() <= 64.0 => Some(*c as i32),
+        _ => None,
+    }
+}
+
+/// Evaluates a function's outputs by interpreting its tape (column-major dense matrices).
+/// A reference for tests: the generated code must agree with it bit for bit.
+pub fn interpret(f: &Function, args: &[(&str, &[f64])]) -> Vec<Vec<f64>> {
+    let mut v = Vec::with_capacity(f.tape.len());
+    for ins in &f.tape {
+        let x = match ins {
+            Instr::Input { arg, index } => args
+                .iter()
+                .find(|(a, _)| a == arg)
+                .and_then(|(_, vals)| vals.get(*index).copied())
+                .unwrap_or(f64::NAN),
+            Instr::Const(c) => *c,
+            Instr::Unary(op, a) => op.apply(v[*a]),
+            Instr::Binary(BinaryOp::Pow, a, b) => match integer_exponent(&f.tape, *b) {
+                Some(n) => v[*a].powi(n),
+                None => v[*a].powf(v[*b]),
+            },
+            Instr::Binary(op, a, b) => op.apply(v[*a], v[*b]),
+        };
+        v.push(x);
+    }
+    f.outputs
+        .iter()
+        .map(|o| {
+            let mut out = vec![0.0; o.rows * o.cols];
+            for [r, c, k] in &o.entries {
+                out[c * o.rows + r] = v[*k];
+            }
+            out
+        })
+        .collect()
+}

@@ -1,0 +1,172 @@
+//! `twbr eval`: m(q), f(q, q̇r) and SE(q) at given states, as JSON.
+
+use crate::error::{CliError, CliResult};
+use crate::params::{json_vector, parse_vector, ParamSet};
+use clap::{Args, ValueEnum};
+use serde_json::{json, Value};
+use std::io::{BufRead, Write};
+use twbr_model::DynModel;
+
+/// Which equations to evaluate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Source {
+    /// The equations derived by twbr from the model (default).
+    Derived,
+    /// The paper's appendix (26)–(30), transcribed as printed.
+    Paper,
+}
+
+/// Arguments of `twbr eval`.
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// Generated model to evaluate (see `twbr models`).
+    #[arg(long, default_value = "flexible_twbr")]
+    model: String,
+    /// Derived equations, or the appendix as printed.
+    #[arg(long, value_enum, default_value_t = Source::Derived)]
+    source: Source,
+    /// JSON file with any subset of the parameters, e.g. {"k": 30}.
+    #[arg(long, value_name = "FILE.json")]
+    params: Option<String>,
+    /// Override one parameter (repeatable), applied after --params.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Generalized coordinates q, comma-separated.
+    #[arg(long, allow_hyphen_values = true)]
+    q: Option<String>,
+    /// Quasi-velocities q̇r, comma-separated.
+    #[arg(long = "qr-dot", allow_hyphen_values = true)]
+    qr_dot: Option<String>,
+    /// Read JSON Lines {"q": [..], "qr_dot": [..], "params": {..}} on stdin; one result line each.
+    #[arg(long)]
+    batch: bool,
+}
+
+/// Finds a model by name, or says which exist.
+pub fn find_model(name: &str) -> CliResult<&'static dyn DynModel> {
+    twbr_model::model(name).ok_or_else(|| {
+        let known: Vec<_> = twbr_model::MODELS.iter().map(|m| m.info().name).collect();
+        CliError::usage(format!(
+            "--model: unknown model '{name}'; known models: {}",
+            known.join(", ")
+        ))
+    })
+}
+
+fn rows(m: &nalgebra::DMatrix<f64>) -> Value {
+    Value::Array(
+        (0..m.nrows())
+            .map(|i| json!((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()))
+            .collect(),
+    )
+}
+
+/// Evaluates one state with the chosen source.
+fn evaluate(
+    model: &'static dyn DynModel,
+    source: Source,
+    q: &[f64],
+    qr_dot: &[f64],
+    p: &ParamSet,
+) -> CliResult<Value> {
+    match source {
+        Source::Derived => {
+            let fail = |e: twbr_model::ModelError| CliError::usage(e.to_string());
+            let m = model.mass_matrix(q, p.values()).map_err(fail)?;
+            let f = model.forces(q, qr_dot, p.values()).map_err(fail)?;
+            let se = model.input_matrix(q, p.values()).map_err(fail)?;
+            Ok(json!({"m": rows(&m), "f": f.as_slice(), "se": rows(&se)}))
+        }
+        Source::Paper => {
+            let e = twbr_audit::paper::evaluate(q, qr_dot, p.values());
+            Ok(json!({"m": e.m, "f": e.f, "se": e.se}))
+        }
+    }
+}
+
+fn check_source(model: &'static dyn DynModel, source: Source) -> CliResult {
+    if source == Source::Paper && model.info().name != twbr_audit::paper::MODEL {
+        return Err(CliError::usage(format!(
+            "--source paper: the paper's appendix is a transcription of model {}, not {}",
+            twbr_audit::paper::MODEL,
+            model.info().name
+        )));
+    }
+    Ok(())
+}
+
+/// Runs `twbr eval`.
+pub fn run(a: EvalArgs) -> CliResult {
+    let model = find_model(&a.model)?;
+    check_source(model, a.source)?;
+    let info = model.info();
+    let base = ParamSet::from_flags(info, a.params.as_deref(), &a.set)?;
+    let q_names: Vec<&str> = info.coordinates.iter().map(|s| s.name).collect();
+    let qr_names: Vec<&str> = info.quasi_velocities.iter().map(|s| s.name).collect();
+    if !a.batch {
+        let q = parse_vector(
+            "--q",
+            a.q.as_deref()
+                .ok_or_else(|| CliError::usage("--q is required (or use --batch)"))?,
+            &q_names,
+        )?;
+        let qr_dot = parse_vector(
+            "--qr-dot",
+            a.qr_dot
+                .as_deref()
+                .ok_or_else(|| CliError::usage("--qr-dot is required (or use --batch)"))?,
+            &qr_names,
+        )?;
+        let out = evaluate(model, a.source, &q, &qr_dot, &base)?;
+        println!("{out}");
+        return Ok(());
+    }
+    if a.q.is_some() || a.qr_dot.is_some() {
+        return Err(CliError::usage(
+            "--batch reads states from stdin; do not give --q or --qr-dot",
+        ));
+    }
+    // Results are collected first so that a bad line leaves no partial output.
+    let stdin = std::io::stdin();
+    let mut lines_out = Vec::new();
+    for (n, line) in stdin.lock().lines().enumerate() {
+        let n = n + 1;
+        let line =
+            line.map_err(|e| CliError::usage(format!("stdin line {n}: cannot read: {e}")))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let v: Value = serde_json::from_str(&line)
+            .map_err(|e| CliError::usage(format!("stdin line {n}: not valid JSON: {e}")))?;
+        let obj = v
+            .as_object()
+            .ok_or_else(|| CliError::usage(format!("stdin line {n}: expected a JSON object")))?;
+        for key in obj.keys() {
+            if !matches!(key.as_str(), "q" | "qr_dot" | "params") {
+                return Err(CliError::usage(format!(
+                    "stdin line {n}: unknown field '{key}' (expected q, qr_dot, params)"
+                )));
+            }
+        }
+        let field = |k: &str| {
+            obj.get(k)
+                .ok_or_else(|| CliError::usage(format!("stdin line {n}: missing field '{k}'")))
+        };
+        let q = json_vector(&format!("stdin line {n}: q"), field("q")?, &q_names)?;
+        let qr_dot = json_vector(
+            &format!("stdin line {n}: qr_dot"),
+            field("qr_dot")?,
+            &qr_names,
+        )?;
+        let mut p = base.clone();
+        if let Some(pv) = obj.get("params") {
+            p.apply_json(&format!("stdin line {n}: params"), pv)?;
+        }
+        lines_out.push(evaluate(model, a.source, &q, &qr_dot, &p)?.to_string());
+    }
+    let mut out = std::io::stdout().lock();
+    for l in lines_out {
+        writeln!(out, "{l}").map_err(|e| CliError::failure(format!("stdout: {e}")))?;
+    }
+    Ok(())
+}

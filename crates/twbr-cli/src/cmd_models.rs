@@ -1,0 +1,63 @@
+//! `twbr models`: the generated models, their coordinates and parameters.
+
+use crate::error::CliResult;
+use clap::Args;
+use twbr_model::MODELS;
+
+/// Arguments of `twbr models`.
+#[derive(Args, Debug)]
+pub struct ModelsArgs {
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `twbr models`.
+pub fn run(args: ModelsArgs) -> CliResult {
+    if args.json {
+        let list: Vec<_> = MODELS
+            .iter()
+            .map(|m| {
+                let i = m.info();
+                let syms = |s: &[twbr_model::Symbol]| {
+                    s.iter()
+                        .map(|s| serde_json::json!({"name": s.name, "unit": s.unit, "meaning": s.meaning}))
+                        .collect::<Vec<_>>()
+                };
+                serde_json::json!({
+                    "name": i.name,
+                    "title": i.title,
+                    "coordinates": syms(i.coordinates),
+                    "quasi_velocities": syms(i.quasi_velocities),
+                    "inputs": syms(i.inputs),
+                    "parameters": i.parameters.iter().map(|p| serde_json::json!({
+                        "name": p.name, "unit": p.unit, "default": p.default, "meaning": p.meaning
+                    })).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        println!("{}", serde_json::Value::Array(list));
+        return Ok(());
+    }
+    for m in MODELS {
+        let i = m.info();
+        println!("{} — {}", i.name, i.title);
+        let names =
+            |s: &[twbr_model::Symbol]| s.iter().map(|s| s.name).collect::<Vec<_>>().join(", ");
+        println!("  coordinates q:       {}", names(i.coordinates));
+        println!("  quasi-velocities q̇r: {}", names(i.quasi_velocities));
+        println!("  inputs u:            {}", names(i.inputs));
+        println!("  parameters:");
+        for p in i.parameters {
+            println!(
+                "    {:<8} {:>10} {:<8} {}",
+                p.name,
+                format!("{}", p.default),
+                p.unit,
+                p.meaning
+            );
+        }
+        println!();
+    }
+    Ok(())
+}

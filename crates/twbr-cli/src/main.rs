@@ -1,0 +1,63 @@
+//! `twbr`: evaluate, audit and simulate the generated two-wheeled-robot models.
+
+mod cmd_audit;
+mod cmd_eval;
+mod cmd_models;
+mod cmd_simulate;
+mod error;
+mod params;
+
+use clap::{Parser, Subcommand};
+use error::CliError;
+
+/// twbr: symbolic-derivation toolchain for two-wheeled balancing robots.
+#[derive(Parser, Debug)]
+#[command(name = "twbr", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Evaluate m(q), f(q, q̇r) and SE(q) at one state (or a JSON Lines batch on stdin).
+    Eval(cmd_eval::EvalArgs),
+    /// List the generated models with their coordinates and parameters.
+    Models(cmd_models::ModelsArgs),
+    /// Compare the paper's appendix (26)–(30) with the derivation, entry by entry.
+    Audit(cmd_audit::AuditArgs),
+    /// Simulate one of the paper's scenarios (Figs. 3–5) and write CSV and plots.
+    Simulate(cmd_simulate::SimulateArgs),
+}
+
+fn main() {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            match e.kind() {
+                ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+                    print!("{e}");
+                    std::process::exit(0);
+                }
+                _ => {
+                    // One line naming the problem; clap's full text would be several.
+                    let text = e.to_string();
+                    let first = text.lines().next().unwrap_or("invalid arguments");
+                    eprintln!("twbr: {}", first.trim_start_matches("error: "));
+                    std::process::exit(2);
+                }
+            }
+        }
+    };
+    let result = match cli.command {
+        Command::Eval(a) => cmd_eval::run(a),
+        Command::Models(a) => cmd_models::run(a),
+        Command::Audit(a) => cmd_audit::run(a),
+        Command::Simulate(a) => cmd_simulate::run(a),
+    };
+    if let Err(CliError { message, code }) = result {
+        eprintln!("twbr: {message}");
+        std::process::exit(code);
+    }
+}

@@ -1,0 +1,216 @@
+//! `cargo xtask <command>`; see `cargo xtask --help`.
+
+use anyhow::{bail, Result};
+use clap::{Parser, Subcommand};
+use std::process::Command;
+use xtask::{regen, repo_root, venv};
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "twbr project automation")]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Derive every model (Python venv created as needed), regenerate IR and Rust.
+    Regen {
+        /// Change nothing; exit non-zero naming each stale file.
+        #[arg(long)]
+        check: bool,
+    },
+    /// Regenerate only the Rust from the committed IR (no Python needed).
+    Codegen {
+        /// Change nothing; exit non-zero naming each stale file.
+        #[arg(long)]
+        check: bool,
+    },
+    /// Run every test: Python (format, types, pytest), Rust (fmt, clippy, tests,
+    /// snapshots, fuzz run) and the freshness of the generated code.
+    Test,
+    /// Create or update the Python venv only.
+    Venv,
+}
+
+fn report(changes: &regen::Changes, check: bool) -> Result<()> {
+    if changes.is_empty() {
+        println!("xtask: generated files are up to date");
+        return Ok(());
+    }
+    if check {
+        for f in &changes.stale {
+            eprintln!("xtask: {f} is not up to date, run `cargo xtask regen`");
+        }
+        for f in &changes.obsolete {
+            eprintln!("xtask: {f} is produced by no model any more, run `cargo xtask regen`");
+        }
+        bail!(
+            "{} generated file(s) are stale",
+            changes.stale.len() + changes.obsolete.len()
+        );
+    }
+    for f in &changes.stale {
+        println!("xtask: updated {f}");
+    }
+    for f in &changes.obsolete {
+        println!("xtask: removed {f}");
+    }
+    Ok(())
+}
+
+fn regen_cmd(check: bool) -> Result<()> {
+    let root = repo_root();
+    let py = venv::interpreter(&root)?;
+    let wanted = regen::wanted(&root, &py)?;
+    let changes = regen::compare(&root, &wanted, &regen::committed(&root)?);
+    if !check {
+        regen::apply(&root, &wanted, &changes)?;
+    }
+    report(&changes, check)
+}
+
+fn codegen_cmd(check: bool) -> Result<()> {
+    let root = repo_root();
+    let wanted = regen::codegen(&regen::committed_ir(&root)?)?;
+    let changes = regen::compare(&root, &wanted, &regen::committed_rust(&root)?);
+    if !check {
+        regen::apply(&root, &wanted, &changes)?;
+    }
+    report(&changes, check)
+}
+
+fn step(name: &str, program: &str, args: &[&str], env: &[(&str, &str)]) -> bool {
+    println!("\n=== xtask test: {name}");
+    let root = repo_root();
+    let mut cmd = Command::new(program);
+    cmd.args(args).current_dir(&root);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    match cmd.status() {
+        Ok(s) if s.success() => true,
+        Ok(s) => {
+            eprintln!("xtask test: {name} FAILED ({s})");
+            false
+        }
+        Err(e) => {
+            eprintln!("xtask test: {name} could not start: {e}");
+            false
+        }
+    }
+}
+
+fn test_cmd() -> Result<()> {
+    let root = repo_root();
+    let py = venv::ensure(&root)?;
+    let py = py.to_string_lossy().to_string();
+    let derive_path = root.join("derive").to_string_lossy().to_string();
+    let penv = [
+        ("PYTHONPATH", derive_path.as_str()),
+        ("PYTHONHASHSEED", "0"),
+    ];
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut results: Vec<(&str, bool)> = Vec::new();
+    results.push((
+        "python format (ruff format --check)",
+        step(
+            "python format",
+            &py,
+            &["-m", "ruff", "format", "--check", "derive"],
+            &penv,
+        ),
+    ));
+    results.push((
+        "python lint (ruff check)",
+        step(
+            "python lint",
+            &py,
+            &["-m", "ruff", "check", "derive"],
+            &penv,
+        ),
+    ));
+    results.push((
+        "python types (mypy)",
+        step(
+            "python types",
+            &py,
+            &["-m", "mypy", "derive/twbr_derive"],
+            &penv,
+        ),
+    ));
+    results.push((
+        "python tests (pytest)",
+        step(
+            "python tests",
+            &py,
+            &["-m", "pytest", "-q", "derive/tests"],
+            &penv,
+        ),
+    ));
+    results.push((
+        "rust format (cargo fmt --check)",
+        step(
+            "rust format",
+            &cargo,
+            &["fmt", "--all", "--", "--check"],
+            &[],
+        ),
+    ));
+    results.push((
+        "rust lint (clippy -D warnings)",
+        step(
+            "rust lint",
+            &cargo,
+            &[
+                "clippy",
+                "--workspace",
+                "--all-targets",
+                "--",
+                "-D",
+                "warnings",
+            ],
+            &[],
+        ),
+    ));
+    results.push((
+        "rust tests, snapshots, fuzz run (cargo test)",
+        step(
+            "rust tests",
+            &cargo,
+            &["test", "--workspace"],
+            &[("INSTA_UPDATE", "no"), ("TWBR_PYTHON", py.as_str())],
+        ),
+    ));
+    println!("\n=== xtask test: freshness of generated code (regen --check)");
+    let fresh = regen_cmd(true)
+        .map_err(|e| eprintln!("xtask: {e:#}"))
+        .is_ok();
+    results.push(("freshness (cargo xtask regen --check)", fresh));
+    println!("\n=== xtask test summary");
+    for (name, ok) in &results {
+        println!("  {} {name}", if *ok { "ok    " } else { "FAILED" });
+    }
+    let failed = results.iter().filter(|(_, ok)| !ok).count();
+    println!("steps: {} passed, {failed} failed", results.len() - failed);
+    if failed > 0 {
+        bail!("{failed} test step(s) failed");
+    }
+    Ok(())
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let r = match cli.command {
+        Cmd::Regen { check } => regen_cmd(check),
+        Cmd::Codegen { check } => codegen_cmd(check),
+        Cmd::Test => test_cmd(),
+        Cmd::Venv => {
+            venv::ensure(&repo_root()).map(|p| println!("xtask: venv ready: {}", p.display()))
+        }
+    };
+    if let Err(e) = r {
+        eprintln!("xtask: error: {e:#}");
+        std::process::exit(1);
+    }
+}

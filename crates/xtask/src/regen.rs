@@ -1,0 +1,162 @@
+//! `cargo xtask regen [--check]`: model files → IR (Python) → Rust (codegen), compared
+//! with and, unless checking, written over the committed files, atomically.
+
+use anyhow::{bail, Context, Result};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+use twbr_codegen::{GENERATED_DIR, IR_DIR};
+
+/// Files as `path relative to the root → contents`.
+pub type Tree = BTreeMap<String, String>;
+
+/// What a regeneration would change.
+#[derive(Debug, Default, PartialEq, Eq)]
+pub struct Changes {
+    /// Files whose contents differ or that do not exist yet.
+    pub stale: Vec<String>,
+    /// Committed IR or generated files that no model produces any more.
+    pub obsolete: Vec<String>,
+}
+
+impl Changes {
+    /// True when the tree is up to date.
+    pub fn is_empty(&self) -> bool {
+        self.stale.is_empty() && self.obsolete.is_empty()
+    }
+}
+
+fn read_dir_files(root: &Path, dir: &str, ext: &str) -> Result<Tree> {
+    let mut out = Tree::new();
+    let path = root.join(dir);
+    if !path.exists() {
+        return Ok(out);
+    }
+    for e in std::fs::read_dir(&path).with_context(|| format!("reading {dir}"))? {
+        let p = e?.path();
+        if p.extension().and_then(|x| x.to_str()) == Some(ext) {
+            let name = p.file_name().and_then(|x| x.to_str()).unwrap_or_default();
+            let rel = format!("{dir}/{name}");
+            out.insert(
+                rel,
+                std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?,
+            );
+        }
+    }
+    Ok(out)
+}
+
+/// The committed IR files.
+pub fn committed_ir(root: &Path) -> Result<Tree> {
+    read_dir_files(root, IR_DIR, "json")
+}
+
+/// The committed generated Rust files.
+pub fn committed_rust(root: &Path) -> Result<Tree> {
+    read_dir_files(root, GENERATED_DIR, "rs")
+}
+
+/// Rust generated from IR files (paths relative to the root).
+pub fn codegen(ir: &Tree) -> Result<Tree> {
+    let files: Vec<(String, String)> = ir.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
+    let out = twbr_codegen::generate(&files).map_err(|e| anyhow::anyhow!("codegen: {e}"))?;
+    Ok(out.into_iter().collect())
+}
+
+/// Runs the Python derivation of every model into a fresh IR tree.
+pub fn derive(root: &Path, python: &Path) -> Result<Tree> {
+    let staging = tempfile::tempdir().context("creating a staging directory")?;
+    let out = Command::new(python)
+        .args([
+            "-m",
+            "twbr_derive",
+            "--models",
+            "derive/models",
+            "--root",
+            ".",
+        ])
+        .arg("--out")
+        .arg(staging.path())
+        .current_dir(root)
+        .env("PYTHONPATH", root.join("derive"))
+        .env("PYTHONHASHSEED", "0")
+        .env("PYTHONDONTWRITEBYTECODE", "1")
+        .output()
+        .context("running the derivation (python -m twbr_derive)")?;
+    print!("{}", String::from_utf8_lossy(&out.stdout));
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        let msg = err
+            .lines()
+            .rev()
+            .find(|l| l.starts_with("error: "))
+            .map(|l| l.trim_start_matches("error: ").to_string())
+            .unwrap_or_else(|| err.trim().to_string());
+        bail!("derivation failed, no file was changed: {msg}");
+    }
+    let mut tree = Tree::new();
+    for e in std::fs::read_dir(staging.path())? {
+        let p = e?.path();
+        let name = p
+            .file_name()
+            .and_then(|x| x.to_str())
+            .unwrap_or_default()
+            .to_string();
+        tree.insert(format!("{IR_DIR}/{name}"), std::fs::read_to_string(&p)?);
+    }
+    Ok(tree)
+}
+
+/// Compares wanted files with the committed ones in the two generated folders.
+pub fn compare(root: &Path, wanted: &Tree, committed: &Tree) -> Changes {
+    let _ = root;
+    let mut c = Changes::default();
+    for (path, text) in wanted {
+        if committed.get(path) != Some(text) {
+            c.stale.push(path.clone());
+        }
+    }
+    for path in committed.keys() {
+        if !wanted.contains_key(path) {
+            c.obsolete.push(path.clone());
+        }
+    }
+    c
+}
+
+/// Writes each file via a temporary file in its own folder and a rename, then removes
+/// obsolete files. Nothing is written when any temporary file cannot be prepared.
+pub fn apply(root: &Path, wanted: &Tree, changes: &Changes) -> Result<()> {
+    let mut staged = Vec::new();
+    for path in &changes.stale {
+        let target = root.join(path);
+        let dir = target.parent().context("file without folder")?;
+        std::fs::create_dir_all(dir)?;
+        let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
+        std::io::Write::write_all(&mut tmp, wanted[path].as_bytes())?;
+        staged.push((tmp, target));
+    }
+    for (tmp, target) in staged {
+        tmp.persist(&target)
+            .with_context(|| format!("replacing {}", target.display()))?;
+    }
+    for path in &changes.obsolete {
+        std::fs::remove_file(root.join(path))?;
+    }
+    Ok(())
+}
+
+/// All wanted files: the derived IR and the Rust generated from it.
+pub fn wanted(root: &Path, python: &Path) -> Result<Tree> {
+    let ir = derive(root, python)?;
+    let mut all = codegen(&ir)?;
+    all.extend(ir);
+    Ok(all)
+}
+
+/// All committed IR and generated files.
+pub fn committed(root: &Path) -> Result<Tree> {
+    let mut all = committed_ir(root)?;
+    all.extend(committed_rust(root)?);
+    Ok(all)
+}

@@ -1,0 +1,171 @@
+//! `cargo xtask regen` on a scratch copy of the repository: `--check` names stale files
+//! when a model changed without regen or a generated file was edited by hand, and a
+//! broken model changes no file.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn real_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .nth(2)
+        .unwrap()
+        .to_path_buf()
+}
+
+fn python() -> PathBuf {
+    match std::env::var_os("TWBR_PYTHON") {
+        Some(p) => PathBuf::from(p),
+        None => xtask::venv::ensure(&real_root()).expect("the Python venv"),
+    }
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let name = e.file_name();
+        if name == ".venv"
+            || name == "__pycache__"
+            || name == ".pytest_cache"
+            || name == ".mypy_cache"
+            || name == ".ruff_cache"
+        {
+            continue;
+        }
+        let (src, dst) = (e.path(), to.join(&name));
+        if src.is_dir() {
+            copy_dir(&src, &dst);
+        } else {
+            std::fs::copy(&src, &dst).unwrap();
+        }
+    }
+}
+
+/// A scratch root holding what regen reads and writes.
+fn scratch() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let real = real_root();
+    copy_dir(&real.join("derive"), &dir.path().join("derive"));
+    copy_dir(
+        &real.join("crates/twbr-model/ir"),
+        &dir.path().join("crates/twbr-model/ir"),
+    );
+    copy_dir(
+        &real.join("crates/twbr-model/src/generated"),
+        &dir.path().join("crates/twbr-model/src/generated"),
+    );
+    dir
+}
+
+fn xtask(root: &Path, args: &[&str]) -> (bool, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .env("TWBR_REPO_ROOT", root)
+        .env("TWBR_PYTHON", python())
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (out.status.success(), text)
+}
+
+fn snapshot(root: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files = Vec::new();
+    for dir in ["crates/twbr-model/ir", "crates/twbr-model/src/generated"] {
+        for e in std::fs::read_dir(root.join(dir)).unwrap() {
+            let p = e.unwrap().path();
+            files.push((p.clone(), std::fs::read(&p).unwrap()));
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn check_passes_on_an_unchanged_copy() {
+    let dir = scratch();
+    let (ok, text) = xtask(dir.path(), &["regen", "--check"]);
+    assert!(ok, "{text}");
+    assert!(text.contains("up to date"), "{text}");
+}
+
+#[test]
+fn check_fails_when_a_model_changes_without_regen_and_regen_fixes_it() {
+    let dir = scratch();
+    let model = dir.path().join("derive/models/flexible_twbr.py");
+    let src = std::fs::read_to_string(&model).unwrap();
+    let changed = src.replacen("\"k\", \"N*m/rad\", 25.0", "\"k\", \"N*m/rad\", 26.0", 1);
+    assert_ne!(src, changed, "the test edit must change the model");
+    std::fs::write(&model, changed).unwrap();
+    let before = snapshot(dir.path());
+    let (ok, text) = xtask(dir.path(), &["regen", "--check"]);
+    assert!(!ok, "regen --check passed on a changed model:\n{text}");
+    assert!(
+        text.contains("crates/twbr-model/ir/flexible_twbr.json is not up to date"),
+        "{text}"
+    );
+    assert!(
+        text.contains("crates/twbr-model/src/generated/flexible_twbr.rs is not up to date"),
+        "{text}"
+    );
+    assert_eq!(before, snapshot(dir.path()), "--check changed files");
+    let (ok, text) = xtask(dir.path(), &["regen"]);
+    assert!(ok, "{text}");
+    assert!(
+        text.contains("updated crates/twbr-model/ir/flexible_twbr.json"),
+        "{text}"
+    );
+    let (ok, text) = xtask(dir.path(), &["regen", "--check"]);
+    assert!(ok, "{text}");
+}
+
+#[test]
+fn check_fails_when_a_generated_file_is_edited_by_hand() {
+    let dir = scratch();
+    let f = dir
+        .path()
+        .join("crates/twbr-model/src/generated/rigid_twbr.rs");
+    let mut text = std::fs::read_to_string(&f).unwrap();
+    text.push_str("\n// a hand edit\n");
+    std::fs::write(&f, text).unwrap();
+    for args in [&["regen", "--check"][..], &["codegen", "--check"][..]] {
+        let (ok, out) = xtask(dir.path(), args);
+        assert!(!ok, "{args:?} passed on an edited file:\n{out}");
+        assert!(
+            out.contains("crates/twbr-model/src/generated/rigid_twbr.rs is not up to date"),
+            "{out}"
+        );
+    }
+}
+
+#[test]
+fn a_broken_model_changes_no_file() {
+    let dir = scratch();
+    // Break one model (an undeclared symbol), and make another one stale, so a
+    // non-atomic regen would write the stale one before failing.
+    let rigid = dir.path().join("derive/models/rigid_twbr.py");
+    let src = std::fs::read_to_string(&rigid).unwrap();
+    let stale = src.replacen("DEPTH = 20.0,", "DEPTH = 21.0,", 1);
+    assert_ne!(src, stale);
+    std::fs::write(&rigid, stale).unwrap();
+    let flex = dir.path().join("derive/models/flexible_twbr.py");
+    let src = std::fs::read_to_string(&flex).unwrap();
+    let broken = src.replacen(
+        "mdl.potential(\"waist spring U^E\", k / 2 * (th2 - th1) ** 2)",
+        "mdl.potential(\"waist spring U^E\", k / 2 * (th2 - th1) ** 2 + ca.SX.sym(\"zeta\"))",
+        1,
+    );
+    assert_ne!(src, broken);
+    std::fs::write(&flex, broken).unwrap();
+    let before = snapshot(dir.path());
+    let (ok, text) = xtask(dir.path(), &["regen"]);
+    assert!(!ok, "regen passed with a broken model:\n{text}");
+    assert!(text.contains("derive/models/flexible_twbr.py"), "{text}");
+    assert!(text.contains("zeta"), "{text}");
+    assert!(text.contains("no file was changed"), "{text}");
+    assert_eq!(before, snapshot(dir.path()), "a failed regen changed files");
+}

@@ -1,0 +1,264 @@
+"""The modelling vocabulary: a model is declared in the terms of the paper's Section 3.
+
+A model file builds a :class:`Model` by declaring
+
+* parameters (name, SI unit, default, meaning),
+* generalized coordinates ``q`` (12) and their velocities ``q̇``,
+* rigid bodies: mass, centroid position ``r(q)`` (1)–(5), orientation ``R(q)`` giving the
+  angular velocity (6), and principal inertias (7),
+* potentials (10)–(11), the dissipation function ``D`` (15), the inputs and the input map
+  ``E(q)`` (16), the nonholonomic constraints ``A(q) q̇ = 0`` (17)–(18), and the independent
+  quasi-velocities ``q̇r`` (22) as linear functions of ``q̇``.
+
+Nothing in here knows about a particular robot. Everything from ``T, U, D, E, A`` onward
+(M, V, S, m, f, SE) is derived in :mod:`twbr_derive.lagrange` and :mod:`twbr_derive.routh`.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import casadi as ca
+
+NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
+UNIT_RE = re.compile(r"^(1|[A-Za-z]+(\^-?[0-9]+)?([*/][A-Za-z]+(\^-?[0-9]+)?)*)$")
+
+
+class ModelError(Exception):
+    """A mistake in a model declaration; the message names the model file and the item."""
+
+    def __init__(self, model: str, item: str, problem: str) -> None:
+        super().__init__(f"model {model}: {item}: {problem}")
+        self.model = model
+        self.item = item
+        self.problem = problem
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A named scalar of a model: a coordinate, a velocity, an input or a parameter."""
+
+    name: str
+    unit: str
+    meaning: str
+    latex: str
+    symbol: ca.SX
+    default: float | None = None
+    positive: bool = False
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body: centroid position r(q) in the fixed frame, orientation R(q), inertias."""
+
+    name: str
+    mass: ca.SX
+    position: ca.SX  # 3×1, in {OXYZ}
+    rotations: tuple[tuple[str, ca.SX], ...]  # R = R_1(a_1) R_2(a_2) …, body frame → {OXYZ}
+    inertia: tuple[ca.SX, ca.SX, ca.SX]  # principal Jxx, Jyy, Jzz in the body frame (7)
+
+
+AXES = ("x", "y", "z")
+
+
+def elementary_rotation(axis: str, angle: ca.SX) -> ca.SX:
+    """The rotation matrix by ``angle`` about the fixed ``axis`` ('x', 'y' or 'z')."""
+    c, s = ca.cos(angle), ca.sin(angle)
+    if axis == "x":
+        return ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, c, -s), ca.horzcat(0, s, c))
+    if axis == "y":
+        return ca.vertcat(ca.horzcat(c, 0, s), ca.horzcat(0, 1, 0), ca.horzcat(-s, 0, c))
+    return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
+
+
+@dataclass
+class Model:
+    """A mechanical model under construction. See the module docstring."""
+
+    name: str
+    title: str
+    source: str = ""
+    description: str = ""
+    parameters: list[Quantity] = field(default_factory=list)
+    coordinates: list[Quantity] = field(default_factory=list)
+    velocities: list[Quantity] = field(default_factory=list)
+    quasi_velocities: list[Quantity] = field(default_factory=list)
+    quasi_velocity_definitions: list[ca.SX] = field(default_factory=list)
+    inputs: list[Quantity] = field(default_factory=list)
+    bodies: list[Body] = field(default_factory=list)
+    potentials: list[tuple[str, ca.SX]] = field(default_factory=list)
+    gravity_accel: ca.SX | None = None
+    dissipation_function: ca.SX | None = None
+    input_matrix: ca.SX | None = None
+    constraint_matrix: ca.SX | None = None
+    notes: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if not NAME_RE.match(self.name):
+            raise ModelError(self.name, "name", "must be lower_snake_case")
+
+    # -- declarations -------------------------------------------------------------------------
+
+    def _check_new(self, item: str, name: str, unit: str, quasi: bool = False) -> None:
+        if not NAME_RE.match(name):
+            raise ModelError(self.name, item, f"name {name!r} must be lower_snake_case")
+        # A quasi-velocity may share its name with the velocity it equals (alpha_dot).
+        pool = self.quasi_velocities if quasi else self.all_quantities()
+        taken = {q.name for q in pool}
+        if name in taken:
+            raise ModelError(self.name, item, f"name {name!r} is declared twice")
+        if not unit or not UNIT_RE.match(unit):
+            raise ModelError(
+                self.name, item, f"unit {unit!r} must be SI like 'kg*m^2' or 'N*m/rad' or '1'"
+            )
+
+    def parameter(
+        self,
+        name: str,
+        unit: str,
+        default: float | None,
+        meaning: str,
+        latex: str,
+        positive: bool = False,
+    ) -> ca.SX:
+        """Declares a parameter with its SI unit, default value and one-line meaning."""
+        item = f"parameter {name}"
+        self._check_new(item, name, unit)
+        if default is None:
+            raise ModelError(self.name, item, "has no default value")
+        if not isinstance(default, (int, float)) or not math.isfinite(default):
+            raise ModelError(self.name, item, f"default {default!r} is not a finite number")
+        if positive and default <= 0:
+            raise ModelError(self.name, item, f"must be positive, default is {default}")
+        if not meaning:
+            raise ModelError(self.name, item, "has no meaning text")
+        sym = ca.SX.sym(name)
+        self.parameters.append(Quantity(name, unit, meaning, latex, sym, float(default), positive))
+        return sym
+
+    def coordinate(self, name: str, unit: str, meaning: str, latex: str) -> ca.SX:
+        """Declares a generalized coordinate (12); its velocity is ``name + '_dot'``."""
+        item = f"coordinate {name}"
+        self._check_new(item, name, unit)
+        sym = ca.SX.sym(name)
+        vel = ca.SX.sym(name + "_dot")
+        self.coordinates.append(Quantity(name, unit, meaning, latex, sym))
+        self.velocities.append(
+            Quantity(name + "_dot", f"{unit}/s", f"rate of {name}", rf"\dot{{{latex}}}", vel)
+        )
+        return sym
+
+    def dot(self, coordinate: ca.SX) -> ca.SX:
+        """The velocity symbol q̇ of a declared coordinate."""
+        for q, v in zip(self.coordinates, self.velocities):
+            if ca.is_equal(q.symbol, coordinate):
+                return v.symbol
+        raise ModelError(self.name, "dot()", f"{coordinate} is not a declared coordinate")
+
+    def input(self, name: str, unit: str, meaning: str, latex: str) -> ca.SX:
+        """Declares an input (a motor torque of (16))."""
+        item = f"input {name}"
+        self._check_new(item, name, unit)
+        sym = ca.SX.sym(name)
+        self.inputs.append(Quantity(name, unit, meaning, latex, sym))
+        return sym
+
+    def quasi_velocity(
+        self, name: str, unit: str, meaning: str, latex: str, definition: ca.SX
+    ) -> None:
+        """Declares an independent quasi-velocity (22) as a linear function of q̇."""
+        item = f"quasi-velocity {name}"
+        self._check_new(item, name, unit, quasi=True)
+        sym = ca.SX.sym("qr_" + name)
+        self.quasi_velocities.append(Quantity(name, unit, meaning, latex, sym))
+        self.quasi_velocity_definitions.append(ca.SX(definition))
+
+    def body(
+        self,
+        name: str,
+        mass: ca.SX,
+        position: Sequence[ca.SX] | ca.SX,
+        rotations: Sequence[tuple[str, ca.SX]],
+        inertia: tuple[ca.SX, ca.SX, ca.SX],
+    ) -> None:
+        """Declares a rigid body (kinetic energy (8) enters T (9)).
+
+        ``rotations`` lists elementary rotations about fixed axes, outermost first:
+        ``[("z", alpha), ("y", theta)]`` is R = Rz(α)·Ry(θ), "turning θ around Y and then α
+        around Z" as the paper words (6).
+        """
+        pos = ca.vertcat(*position) if isinstance(position, (list, tuple)) else ca.SX(position)
+        item = f"body {name}"
+        if pos.shape != (3, 1):
+            raise ModelError(self.name, item, f"position must be 3×1, got {pos.shape}")
+        for axis, angle in rotations:
+            if axis not in AXES:
+                raise ModelError(self.name, item, f"rotation axis {axis!r} is not x, y or z")
+            if ca.SX(angle).shape != (1, 1):
+                raise ModelError(self.name, item, "a rotation angle must be a scalar")
+        if len(inertia) != 3:
+            raise ModelError(self.name, item, "inertia must be (Jxx, Jyy, Jzz)")
+        rots = tuple((axis, ca.SX(angle)) for axis, angle in rotations)
+        self.bodies.append(Body(name, ca.SX(mass), pos, rots, tuple(ca.SX(j) for j in inertia)))
+
+    def gravity(self, g: ca.SX) -> None:
+        """Uniform gravity g along −Z: U^G = Σ m g z (10)."""
+        self.gravity_accel = ca.SX(g)
+
+    def potential(self, name: str, expr: ca.SX) -> None:
+        """An additional potential energy, e.g. the waist spring U^E (11)."""
+        self.potentials.append((name, ca.SX(expr)))
+
+    def dissipation(self, expr: ca.SX) -> None:
+        """The dissipation function D(q, q̇) (15); its q̇-gradient enters (13)."""
+        self.dissipation_function = ca.SX(expr)
+
+    def input_map(self, e: ca.SX) -> None:
+        """The input map E(q), n×m, so the generalized force is E(q) u (16)."""
+        self.input_matrix = ca.SX(e)
+
+    def constraints(self, a: ca.SX) -> None:
+        """The nonholonomic constraints A(q) q̇ = 0, A r×n (17)–(18)."""
+        self.constraint_matrix = ca.SX(a)
+
+    def note(self, text: str) -> None:
+        """Records a reading of the paper (e.g. a misprint) in the IR."""
+        self.notes.append(text)
+
+    # -- views --------------------------------------------------------------------------------
+
+    def all_quantities(self) -> list[Quantity]:
+        return (
+            self.parameters
+            + self.coordinates
+            + self.velocities
+            + self.quasi_velocities
+            + self.inputs
+        )
+
+    def q(self) -> ca.SX:
+        return ca.vertcat(*[c.symbol for c in self.coordinates])
+
+    def q_dot(self) -> ca.SX:
+        return ca.vertcat(*[v.symbol for v in self.velocities])
+
+    def qr_dot(self) -> ca.SX:
+        return ca.vertcat(*[v.symbol for v in self.quasi_velocities])
+
+    def u(self) -> ca.SX:
+        return ca.vertcat(*[i.symbol for i in self.inputs])
+
+    def p(self) -> ca.SX:
+        return ca.vertcat(*[p.symbol for p in self.parameters])
+
+    def sizes(self) -> tuple[int, int, int, int]:
+        """(n, k, m, np): coordinates, quasi-velocities, inputs, parameters."""
+        return (
+            len(self.coordinates),
+            len(self.quasi_velocities),
+            len(self.inputs),
+            len(self.parameters),
+        )

@@ -1,0 +1,177 @@
+"""One model through the whole derivation: declaration → checks → simplified outputs → IR."""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import sympy as sp
+
+from . import __version__
+from .checks import CheckReport, random_parameters, random_state, self_check
+from .lagrange import lagrange
+from .model import Model, ModelError, Quantity
+from .routh import Reduced, check_constraints_numerically, reduce
+from .symbolic import from_sympy, simplify_entry, to_sympy
+from .tape import build_tape, operation_count
+from .validate import validate
+
+IR_VERSION = 1
+SEED = 20261213
+
+
+@dataclass(frozen=True)
+class Derived:
+    """The IR document of a model and what the derivation measured."""
+
+    ir: dict[str, Any]
+    seconds: float
+    checks: CheckReport
+    operations: dict[str, int]
+
+
+def _symbols(model: Model) -> tuple[list[ca.SX], list[str], list[str]]:
+    """Free symbols of the outputs: q, q̇r, u, p, with sympy names and LaTeX."""
+    qs: list[Quantity] = model.coordinates + model.quasi_velocities + model.inputs + model.parameters
+    return [x.symbol for x in qs], [str(x.symbol) for x in qs], [x.latex for x in qs]
+
+
+def _simplified(model: Model, name: str, expr: ca.SX, rng: np.random.Generator) -> tuple[ca.SX, sp.Matrix]:
+    """sympy-shortened form of a derived matrix, checked equal to CasADi's at random points."""
+    syms, names, _ = _symbols(model)
+    table = {n: s for s, n in zip(syms, names)}
+    original = to_sympy(expr, syms, names)
+    short = original.applyfunc(simplify_entry)
+    rebuilt = ca.SX(*short.shape)
+    for i in range(short.shape[0]):
+        for j in range(short.shape[1]):
+            if short[i, j] != 0:
+                rebuilt[i, j] = from_sympy(short[i, j], table)
+    q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
+    fn = ca.Function("cmp", [q, qr, u, p], [expr, rebuilt])
+    for _ in range(50):
+        qv, qrv = random_state(model, rng)
+        a, b = (np.array(x) for x in fn(qv, qrv, rng.uniform(-5, 5, u.shape[0]), random_parameters(model, rng)))
+        err = np.abs(a - b) / (1.0 + np.abs(a))
+        if err.max() > 1e-9:
+            i, j = np.unravel_index(np.argmax(err), err.shape)
+            raise RuntimeError(f"{model.name}: simplified {name}[{i},{j}] differs from the derivation")
+    return rebuilt, short
+
+
+def _quantities(qs: list[Quantity], with_default: bool = False) -> list[dict[str, Any]]:
+    out = []
+    for x in qs:
+        d: dict[str, Any] = {"name": x.name, "unit": x.unit, "meaning": x.meaning, "latex": x.latex}
+        if with_default:
+            d["default"] = x.default
+            d["positive"] = x.positive
+        out.append(d)
+    return out
+
+
+def entry_names(k: int, m: int) -> dict[str, tuple[str, int, int]]:
+    """Audit names of the entries: m11… (upper triangle), f1…, se1… (rows of SE·u)."""
+    sep = "_" if k > 9 else ""
+    names: dict[str, tuple[str, int, int]] = {}
+    for i in range(k):
+        for j in range(i, k):
+            names[f"m{i + 1}{sep}{j + 1}"] = ("m", i, j)
+    for i in range(k):
+        names[f"f{i + 1}"] = ("f", i, 0)
+    for i in range(k):
+        names[f"se{i + 1}"] = ("se", i, 0)
+    return names
+
+
+def derive(model: Model, source: str, source_bytes: bytes) -> Derived:
+    """Derives one model and builds its IR document."""
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(SEED)
+    validate(model)
+    lg = lagrange(model)
+    red = reduce(model, lg)
+    check_constraints_numerically(model, red.velocity_map, rng)
+
+    short: dict[str, sp.Matrix] = {}
+    simple: dict[str, ca.SX] = {}
+    for name, expr in (
+        ("s_t", red.velocity_map),
+        ("m", red.mass_matrix),
+        ("f", red.forces),
+        ("se", red.input_matrix),
+        ("kinetic", red.kinetic),
+        ("potential", red.potential),
+        ("dissipation", red.dissipated_power),
+    ):
+        simple[name], short[name] = _simplified(model, name, expr, rng)
+    final = Reduced(
+        simple["s_t"],
+        simple["m"],
+        simple["f"],
+        simple["se"],
+        simple["kinetic"],
+        simple["potential"],
+        simple["dissipation"],
+    )
+    checks = self_check(model, final, rng)
+
+    q, qr, p = model.q(), model.qr_dot(), model.p()
+    functions = [
+        build_tape("mass_matrix", [("q", q), ("p", p)], [("m", final.mass_matrix)]),
+        build_tape("forces", [("q", q), ("qr_dot", qr), ("p", p)], [("f", final.forces)]),
+        build_tape("input_matrix", [("q", q), ("p", p)], [("se", final.input_matrix)]),
+        build_tape("velocity_map", [("q", q), ("p", p)], [("s_t", final.velocity_map)]),
+        build_tape(
+            "energy",
+            [("q", q), ("qr_dot", qr), ("p", p)],
+            [
+                ("kinetic", final.kinetic),
+                ("potential", final.potential),
+                ("dissipation", final.dissipated_power),
+            ],
+        ),
+    ]
+    _, names, latex_names = _symbols(model)
+    symbol_names = {sp.Symbol(n, real=True): tex for n, tex in zip(names, latex_names)}
+    n, k, m_in, n_p = model.sizes()
+    u_syms = sp.Matrix([sp.Symbol(str(x.symbol), real=True) for x in model.inputs])
+    se_u = short["se"] * u_syms
+    latex: dict[str, str] = {}
+    for entry, (kind, i, j) in entry_names(k, m_in).items():
+        if kind == "m":
+            e = short["m"][i, j]
+        elif kind == "f":
+            e = short["f"][i, 0]
+        else:
+            e = sp.expand(se_u[i, 0])
+        latex[entry] = sp.latex(e, symbol_names=symbol_names)
+
+    ir: dict[str, Any] = {
+        "ir_version": IR_VERSION,
+        "model": {
+            "name": model.name,
+            "title": model.title,
+            "description": model.description,
+            "source": source,
+            "source_sha256": hashlib.sha256(source_bytes).hexdigest(),
+        },
+        "generator": {"twbr_derive": __version__, "casadi": ca.__version__, "sympy": sp.__version__},
+        "sizes": {"q": n, "qr_dot": k, "u": m_in, "p": n_p},
+        "coordinates": _quantities(model.coordinates),
+        "quasi_velocities": _quantities(model.quasi_velocities),
+        "inputs": _quantities(model.inputs),
+        "parameters": _quantities(model.parameters, with_default=True),
+        "notes": list(model.notes),
+        "functions": functions,
+        "latex": latex,
+    }
+    ops = {fn["name"]: operation_count(fn) for fn in functions}
+    return Derived(ir, time.perf_counter() - t0, checks, ops)
+
+
+__all__ = ["Derived", "ModelError", "derive", "entry_names", "IR_VERSION"]
