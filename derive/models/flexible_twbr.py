@@ -56,12 +56,16 @@ def build() -> Model:
     )
 
     # -- Table 1: physical parameters ---------------------------------------------------------
-    m_b1 = mdl.parameter("m_b1", "kg", M_B1, "mass of body1, the chassis (Table 1)", "M_{b_1}", True)
+    m_b1 = mdl.parameter(
+        "m_b1", "kg", M_B1, "mass of body1, the chassis (Table 1)", "M_{b_1}", True
+    )
     m_b2 = mdl.parameter("m_b2", "kg", M_B2, "mass of body2, the trunk (Table 1)", "M_{b_2}", True)
     m_w = mdl.parameter("m_w", "kg", M_W, "mass of one wheel (Table 1)", "M_{w}", True)
     h_b1 = mdl.parameter("h_b1", "m", H_B1, "height of body1 (Table 1)", "H_{b_1}", True)
     h_b2 = mdl.parameter("h_b2", "m", H_B2, "height of body2 (Table 1)", "H_{b_2}", True)
-    l_b1 = mdl.parameter("l_b1", "m", L_B1, "length of the chassis = wheel track (Table 1)", "L_{b_1}", True)
+    l_b1 = mdl.parameter(
+        "l_b1", "m", L_B1, "length of the chassis = wheel track (Table 1)", "L_{b_1}", True
+    )
     r_w = mdl.parameter("r_w", "m", R_W, "wheel radius (Table 1)", "R_{w}", True)
     k = mdl.parameter("k", "N*m/rad", 25.0, "bending stiffness of the waist spring (Table 1)", "k")
     c = mdl.parameter(
@@ -74,18 +78,33 @@ def build() -> Model:
     # (7): the paper gives no inertia values. Defaults: bodies are solid cuboids of height
     # H, width L_b1 and depth 0.1 m; wheels are solid discs of radius R_w.
     jb1 = [
-        mdl.parameter(f"j_b1{a}", "kg*m^2", v, f"inertia of body1 about its {a[0]} axis "
-                      "(solid cuboid 0.1 m × L_b1 × H_b1)", f"J_{{b_1 {a}}}")
+        mdl.parameter(
+            f"j_b1{a}",
+            "kg*m^2",
+            v,
+            f"inertia of body1 about its {a[0]} axis (solid cuboid 0.1 m × L_b1 × H_b1)",
+            f"J_{{b_1 {a}}}",
+        )
         for a, v in zip(("xx", "yy", "zz"), J_B1)
     ]
     jb2 = [
-        mdl.parameter(f"j_b2{a}", "kg*m^2", v, f"inertia of body2 about its {a[0]} axis "
-                      "(solid cuboid 0.1 m × L_b1 × H_b2)", f"J_{{b_2 {a}}}")
+        mdl.parameter(
+            f"j_b2{a}",
+            "kg*m^2",
+            v,
+            f"inertia of body2 about its {a[0]} axis (solid cuboid 0.1 m × L_b1 × H_b2)",
+            f"J_{{b_2 {a}}}",
+        )
         for a, v in zip(("xx", "yy", "zz"), J_B2)
     ]
     jw = [
-        mdl.parameter(f"j_w{a}", "kg*m^2", v, f"inertia of a wheel about its {a[0]} axis "
-                      "(solid disc of radius R_w)", f"J_{{w {a}}}")
+        mdl.parameter(
+            f"j_w{a}",
+            "kg*m^2",
+            v,
+            f"inertia of a wheel about its {a[0]} axis (solid disc of radius R_w)",
+            f"J_{{w {a}}}",
+        )
         for a, v in zip(("xx", "yy", "zz"), (J_W_DIAM, J_W_AXLE, J_W_DIAM))
     ]
 
@@ -177,18 +196,16 @@ def build() -> Model:
         ca_ * mdl.dot(x) + sa * mdl.dot(y),
     )
     mdl.quasi_velocity("alpha_dot", "rad/s", "yaw rate", r"\dot{\alpha}", mdl.dot(alpha))
-    mdl.quasi_velocity(
-        "theta_b1_dot", "rad/s", "pitch rate of body1", r"\dot{\theta}_{b_1}", d_th1
-    )
-    mdl.quasi_velocity(
-        "theta_b2_dot", "rad/s", "pitch rate of body2", r"\dot{\theta}_{b_2}", d_th2
-    )
+    mdl.quasi_velocity("theta_b1_dot", "rad/s", "pitch rate of body1", r"\dot{\theta}_{b_1}", d_th1)
+    mdl.quasi_velocity("theta_b2_dot", "rad/s", "pitch rate of body2", r"\dot{\theta}_{b_2}", d_th2)
 
     for reading in (
         "(1): z is the constant axle height, taken 0 as in (4)-(5) and (10)",
         "(4): printed r_wi with L_bi, read as the left wheel r_wl with L_b1",
-        "(6): omega computed from R = Rz(alpha) Ry(theta); equals (6) up to the sign of "
-        "its x component, which T does not see since J (7) is diagonal",
+        (
+            "(6): omega computed from R = Rz(alpha) Ry(theta); equals (6) up to the sign of "
+            "its x component, which T does not see since J (7) is diagonal"
+        ),
         "Table 1 'd' (N s^2/rad^2) is (15)'s c, read as N*m*s/rad",
         "(17): first row printed one entry short, read as [-s(alpha), c(alpha), 0, 0, 0, 0, 0]",
         "(18): printed A^T qdot = 0 with A 3x7, read as A qdot = 0",

@@ -16,6 +16,7 @@ from .model import Model, ModelError
 from .routh import Reduced
 
 SAMPLES = 200
+POWER_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,34 @@ def random_state(model: Model, rng: np.random.Generator) -> tuple[np.ndarray, np
     return rng.uniform(-np.pi, np.pi, n), rng.uniform(-2.0, 2.0, k)
 
 
+def _power_residual(
+    fn: ca.Function, qv: np.ndarray, qrv: np.ndarray, uv: np.ndarray, pv: np.ndarray
+) -> float:
+    """|d/dt(T+U) − (q̇rᵀ SE u − P_D)| relative to the largest of those terms."""
+    m, f, se, _, _, _ = (np.array(x) for x in fn(qv, qrv, uv, pv, np.zeros(qrv.shape[0])))
+    acc = np.linalg.solve(m, f.ravel() + se @ uv)
+    de, sup, diss = (float(x) for x in fn(qv, qrv, uv, pv, acc)[3:6])
+    return abs(de - (sup - diss)) / max(abs(de), abs(sup), abs(diss), 1e-300)
+
+
+def _suspect_entries(
+    model: Model,
+    fn: ca.Function,
+    qv: np.ndarray,
+    qrv: np.ndarray,
+    uv: np.ndarray,
+    pv: np.ndarray,
+) -> list[str]:
+    """The quasi-velocities along which alone the balance fails (row i of f and m)."""
+    out = []
+    for i, qr in enumerate(model.quasi_velocities):
+        only = np.zeros_like(qrv)
+        only[i] = qrv[i] if qrv[i] != 0 else 1.0
+        if _power_residual(fn, qv, only, uv, pv) > POWER_TOLERANCE:
+            out.append(f"{qr.name} (f{i + 1})")
+    return out
+
+
 def self_check(model: Model, red: Reduced, rng: np.random.Generator) -> CheckReport:
     """Runs both checks; raises ModelError naming what failed and where."""
     q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
@@ -55,33 +84,35 @@ def self_check(model: Model, red: Reduced, rng: np.random.Generator) -> CheckRep
     )
     min_eig, max_asym, max_res = np.inf, 0.0, 0.0
     for i in range(SAMPLES):
-        pv = np.array([x.default for x in model.parameters]) if i == 0 else random_parameters(
-            model, rng
+        pv = (
+            np.array([x.default for x in model.parameters])
+            if i == 0
+            else random_parameters(model, rng)
         )
         qv, qrv = random_state(model, rng)
         uv = rng.uniform(-5, 5, u.shape[0])
-        m, f, se, _, _, _ = (np.array(x) for x in fn(qv, qrv, uv, pv, np.zeros(qr.shape[0])))
+        m = np.array(fn(qv, qrv, uv, pv, np.zeros(qr.shape[0]))[0])
         where = f"q = {qv.tolist()}, params = {pv.tolist()}"
         asym = float(np.abs(m - m.T).max() / max(1.0, np.abs(m).max()))
         if asym > 1e-12:
-            raise ModelError(model.name, "mass matrix m", f"not symmetric (by {asym:.3g}) at {where}")
+            raise ModelError(
+                model.name, "mass matrix m", f"not symmetric (by {asym:.3g}) at {where}"
+            )
         eig = float(np.linalg.eigvalsh(0.5 * (m + m.T)).min())
-        if not np.all(np.isfinite(m)) or eig <= 0:
+        if not np.all(np.isfinite(m)) or eig <= 1e-12 * max(1.0, float(np.abs(m).max())):
             raise ModelError(
                 model.name, "mass matrix m", f"not positive definite (λmin = {eig:.3g}) at {where}"
             )
-        acc = np.linalg.solve(m, f.ravel() + se @ uv)
-        de, sup, diss = (float(x) for x in fn(qv, qrv, uv, pv, acc)[3:6])
-        residual = de - (sup - diss)
-        scale = max(abs(de), abs(sup), abs(diss), 1e-300)
-        rel = abs(residual) / scale
-        if rel > 1e-9:
+        rel = _power_residual(fn, qv, qrv, uv, pv)
+        if rel > POWER_TOLERANCE:
+            suspects = _suspect_entries(model, fn, qv, qrv, uv, pv)
             raise ModelError(
                 model.name,
                 "power balance",
-                f"d/dt(T+U) = {de:.12g} but q̇rᵀ·SE·u − dissipated power = {sup - diss:.12g} "
-                f"(relative error {rel:.3g}) at {where}, qr_dot = {qrv.tolist()}, "
-                f"u = {uv.tolist()}: f, m or SE is wrong",
+                f"d/dt(T+U) ≠ q̇rᵀ·SE·u − dissipated power (relative error {rel:.3g}) at "
+                f"{where}, qr_dot = {qrv.tolist()}, u = {uv.tolist()}; it fails along "
+                f"{', '.join(suspects) or 'no single quasi-velocity'}: check those rows of "
+                "f and m",
             )
         min_eig, max_asym, max_res = min(min_eig, eig), max(max_asym, asym), max(max_res, rel)
     return CheckReport(SAMPLES, min_eig, max_asym, max_res)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from typing import Any
 
 
@@ -22,6 +23,6 @@ def dumps(v: Any, indent: int = 0) -> str:
             return json.dumps(v, ensure_ascii=False)
         items = [f"{inner}{dumps(x, indent + 1)}" for x in v]
         return "[\n" + ",\n".join(items) + "\n" + pad + "]"
-    if isinstance(v, float) and v != v:
-        raise ValueError("NaN in IR")
+    if isinstance(v, float) and not math.isfinite(v):
+        raise ValueError("a non-finite number cannot enter the IR")
     return json.dumps(v, ensure_ascii=False)

@@ -18,10 +18,14 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import cast
 
 import casadi as ca
+
+Scalar = ca.SX | float
+"""A symbolic expression or a number (ints are accepted as numbers)."""
 
 NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 UNIT_RE = re.compile(r"^(1|[A-Za-z]+(\^-?[0-9]+)?([*/][A-Za-z]+(\^-?[0-9]+)?)*)$")
@@ -179,10 +183,10 @@ class Model:
     def body(
         self,
         name: str,
-        mass: ca.SX,
-        position: Sequence[ca.SX] | ca.SX,
-        rotations: Sequence[tuple[str, ca.SX]],
-        inertia: tuple[ca.SX, ca.SX, ca.SX],
+        mass: Scalar,
+        position: Sequence[Scalar] | ca.SX,
+        rotations: Sequence[tuple[str, Scalar]],
+        inertia: tuple[Scalar, Scalar, Scalar],
     ) -> None:
         """Declares a rigid body (kinetic energy (8) enters T (9)).
 
@@ -190,7 +194,8 @@ class Model:
         ``[("z", alpha), ("y", theta)]`` is R = Rz(α)·Ry(θ), "turning θ around Y and then α
         around Z" as the paper words (6).
         """
-        pos = ca.vertcat(*position) if isinstance(position, (list, tuple)) else ca.SX(position)
+        pos = ca.vertcat(*position) if isinstance(position, (list, tuple)) else position
+        pos = cast(ca.SX, pos)
         item = f"body {name}"
         if pos.shape != (3, 1):
             raise ModelError(self.name, item, f"position must be 3×1, got {pos.shape}")
@@ -202,7 +207,8 @@ class Model:
         if len(inertia) != 3:
             raise ModelError(self.name, item, "inertia must be (Jxx, Jyy, Jzz)")
         rots = tuple((axis, ca.SX(angle)) for axis, angle in rotations)
-        self.bodies.append(Body(name, ca.SX(mass), pos, rots, tuple(ca.SX(j) for j in inertia)))
+        j = (ca.SX(inertia[0]), ca.SX(inertia[1]), ca.SX(inertia[2]))
+        self.bodies.append(Body(name, ca.SX(mass), pos, rots, j))
 
     def gravity(self, g: ca.SX) -> None:
         """Uniform gravity g along −Z: U^G = Σ m g z (10)."""

@@ -5,11 +5,12 @@ from __future__ import annotations
 import hashlib
 import time
 from dataclasses import dataclass
+from importlib import metadata
 from typing import Any
 
 import casadi as ca
 import numpy as np
-import sympy as sp
+import sympy as sp  # type: ignore[import-untyped]
 
 from . import __version__
 from .checks import CheckReport, random_parameters, random_state, self_check
@@ -36,11 +37,15 @@ class Derived:
 
 def _symbols(model: Model) -> tuple[list[ca.SX], list[str], list[str]]:
     """Free symbols of the outputs: q, q̇r, u, p, with sympy names and LaTeX."""
-    qs: list[Quantity] = model.coordinates + model.quasi_velocities + model.inputs + model.parameters
+    qs: list[Quantity] = (
+        model.coordinates + model.quasi_velocities + model.inputs + model.parameters
+    )
     return [x.symbol for x in qs], [str(x.symbol) for x in qs], [x.latex for x in qs]
 
 
-def _simplified(model: Model, name: str, expr: ca.SX, rng: np.random.Generator) -> tuple[ca.SX, sp.Matrix]:
+def _simplified(
+    model: Model, name: str, expr: ca.SX, rng: np.random.Generator
+) -> tuple[ca.SX, sp.Matrix]:
     """sympy-shortened form of a derived matrix, checked equal to CasADi's at random points."""
     syms, names, _ = _symbols(model)
     table = {n: s for s, n in zip(syms, names)}
@@ -55,11 +60,16 @@ def _simplified(model: Model, name: str, expr: ca.SX, rng: np.random.Generator) 
     fn = ca.Function("cmp", [q, qr, u, p], [expr, rebuilt])
     for _ in range(50):
         qv, qrv = random_state(model, rng)
-        a, b = (np.array(x) for x in fn(qv, qrv, rng.uniform(-5, 5, u.shape[0]), random_parameters(model, rng)))
+        a, b = (
+            np.array(x)
+            for x in fn(qv, qrv, rng.uniform(-5, 5, u.shape[0]), random_parameters(model, rng))
+        )
         err = np.abs(a - b) / (1.0 + np.abs(a))
         if err.max() > 1e-9:
-            i, j = np.unravel_index(np.argmax(err), err.shape)
-            raise RuntimeError(f"{model.name}: simplified {name}[{i},{j}] differs from the derivation")
+            i, j = (int(v) for v in np.unravel_index(np.argmax(err), err.shape))
+            raise RuntimeError(
+                f"{model.name}: simplified {name}[{i},{j}] differs from the derivation"
+            )
     return rebuilt, short
 
 
@@ -160,7 +170,11 @@ def derive(model: Model, source: str, source_bytes: bytes) -> Derived:
             "source": source,
             "source_sha256": hashlib.sha256(source_bytes).hexdigest(),
         },
-        "generator": {"twbr_derive": __version__, "casadi": ca.__version__, "sympy": sp.__version__},
+        "generator": {
+            "twbr_derive": __version__,
+            "casadi": metadata.version("casadi"),
+            "sympy": metadata.version("sympy"),
+        },
         "sizes": {"q": n, "qr_dot": k, "u": m_in, "p": n_p},
         "coordinates": _quantities(model.coordinates),
         "quasi_velocities": _quantities(model.quasi_velocities),
@@ -174,4 +188,4 @@ def derive(model: Model, source: str, source_bytes: bytes) -> Derived:
     return Derived(ir, time.perf_counter() - t0, checks, ops)
 
 
-__all__ = ["Derived", "ModelError", "derive", "entry_names", "IR_VERSION"]
+__all__ = ["IR_VERSION", "Derived", "ModelError", "derive", "entry_names"]

@@ -49,13 +49,15 @@ def block_solve(k: ca.SX, rhs: ca.SX) -> ca.SX:
             raise ValueError("blocks are not triangular")
         r = rhs[rows, :]
         for j in coupled:
-            r = r - k[rows, j] @ x[j]
+            xj = x[j]
+            assert xj is not None  # ensured by the choice of the block
+            r = r - k[rows, j] @ xj
         kb = k[rows, cols]
         sol = ca.inv_minor(kb) @ r if len(rows) > 1 else r / kb
         for i, c in enumerate(cols):
             x[c] = sol[i, :]
         del blocks[bi]
-    return ca.vertcat(*x)
+    return ca.vertcat(*[xi for xi in x if xi is not None])
 
 
 @dataclass(frozen=True)
@@ -71,6 +73,31 @@ class Reduced:
     dissipated_power: ca.SX  # q̇ᵀ ∂D/∂q̇ at q̇ = Sᵀ q̇r
 
 
+def _constraint_rank_check(model: Model, a: ca.SX, stacked: ca.SX) -> None:
+    """A of full row rank and [A; B] invertible at random states, else a ModelError."""
+    q, p = model.q(), model.p()
+    fn = ca.Function("ranks", [q, p], [a, stacked])
+    defaults = np.array([x.default for x in model.parameters], dtype=float)
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        qv = rng.uniform(-3, 3, q.shape[0])
+        av, kv = (np.array(x) for x in fn(qv, defaults))
+        if a.shape[0] and np.linalg.matrix_rank(av) < a.shape[0]:
+            raise ModelError(
+                model.name,
+                "constraints A",
+                f"rows are linearly dependent (rank {np.linalg.matrix_rank(av)} < "
+                f"{a.shape[0]}) at q = {np.round(qv, 3).tolist()}",
+            )
+        if np.linalg.matrix_rank(kv) < kv.shape[0]:
+            raise ModelError(
+                model.name,
+                "quasi-velocities",
+                "together with the constraints A they do not determine every velocity q̇ "
+                f"(the stacked matrix [A; B] is singular at q = {np.round(qv, 3).tolist()})",
+            )
+
+
 def velocity_map(model: Model) -> ca.SX:
     """Sᵀ(q), from A(q) and the quasi-velocity definitions (20)–(22)."""
     n, k, _, _ = model.sizes()
@@ -79,6 +106,7 @@ def velocity_map(model: Model) -> ca.SX:
     a = model.constraint_matrix if model.constraint_matrix is not None else ca.SX(0, n)
     r = a.shape[0]
     stacked = ca.vertcat(a, b)
+    _constraint_rank_check(model, a, stacked)
     rhs = ca.vertcat(ca.SX.zeros(r, k), ca.SX.eye(k))
     try:
         return block_solve(stacked, rhs)
@@ -109,7 +137,7 @@ def reduce(model: Model, lg: Lagrange) -> Reduced:
 
 
 def check_constraints_numerically(model: Model, s_t: ca.SX, rng: np.random.Generator) -> None:
-    """A(q) Sᵀ(q) = 0 and [A; B] of full rank at random states (a ModelError otherwise)."""
+    """A(q) Sᵀ(q) = 0 at random states and parameters (a ModelError otherwise)."""
     if model.constraint_matrix is None:
         return
     q, p = model.q(), model.p()
@@ -118,12 +146,10 @@ def check_constraints_numerically(model: Model, s_t: ca.SX, rng: np.random.Gener
     for _ in range(20):
         qv = rng.uniform(-3, 3, q.shape[0])
         a, ast = (np.array(x) for x in fa(qv, defaults))
-        if np.linalg.matrix_rank(a) < a.shape[0]:
-            raise ModelError(
-                model.name, "constraints A", f"rows are linearly dependent at q = {qv.tolist()}"
-            )
         scale = max(1.0, float(np.abs(a).max()))
-        if np.abs(ast).max() > 1e-10 * scale:
+        if not np.all(np.isfinite(ast)) or np.abs(ast).max() > 1e-10 * scale:
             raise ModelError(
-                model.name, "S(q)", f"A·Sᵀ ≠ 0 (max {np.abs(ast).max():.3g}) at q = {qv.tolist()}"
+                model.name,
+                "S(q)",
+                f"A·Sᵀ ≠ 0 (max |A·Sᵀ| = {np.abs(ast).max():.3g}) at q = {qv.tolist()}",
             )

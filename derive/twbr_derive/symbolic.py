@@ -7,10 +7,11 @@ notation. Every rewritten entry is checked numerically against the CasADi origin
 
 from __future__ import annotations
 
-from typing import Callable, Mapping
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import casadi as ca
-import sympy as sp
+import sympy as sp  # type: ignore[import-untyped]
 
 _UNARY: dict[int, Callable[[sp.Expr], sp.Expr]] = {
     ca.OP_NEG: lambda a: -a,
@@ -100,7 +101,7 @@ def from_sympy(expr: sp.Expr, symbols: Mapping[str, ca.SX]) -> ca.SX:
         if e.is_Integer and int(e) < 0:
             return 1 / ca.constpow(base, -int(e))
         return ca.constpow(base, float(e)) if e.is_Number else base ** from_sympy(e, symbols)
-    funcs: dict[type, Callable[[ca.SX], ca.SX]] = {
+    funcs: dict[Any, Callable[[ca.SX], ca.SX]] = {
         sp.sin: ca.sin,
         sp.cos: ca.cos,
         sp.tan: ca.tan,

@@ -15,7 +15,9 @@ def _check_uses(model: Model, item: str, expr: ca.SX, allowed: set[str]) -> None
     unknown = sorted(_free_names(expr) - allowed)
     if unknown:
         raise ModelError(
-            model.name, item, f"uses {', '.join(unknown)}, which is not declared (or not allowed here)"
+            model.name,
+            item,
+            f"uses {', '.join(unknown)}, which is not declared (or not allowed here)",
         )
 
 

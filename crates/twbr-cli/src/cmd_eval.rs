@@ -4,7 +4,7 @@ use crate::error::{CliError, CliResult};
 use crate::params::{json_vector, parse_vector, ParamSet};
 use clap::{Args, ValueEnum};
 use serde_json::{json, Value};
-use std::io::{BufRead, Write};
+use std::io::BufRead;
 use twbr_model::DynModel;
 
 /// Which equations to evaluate.
@@ -118,8 +118,7 @@ pub fn run(a: EvalArgs) -> CliResult {
             &qr_names,
         )?;
         let out = evaluate(model, a.source, &q, &qr_dot, &base)?;
-        println!("{out}");
-        return Ok(());
+        return crate::output::print(&format!("{out}\n"));
     }
     if a.q.is_some() || a.qr_dot.is_some() {
         return Err(CliError::usage(
@@ -164,9 +163,9 @@ pub fn run(a: EvalArgs) -> CliResult {
         }
         lines_out.push(evaluate(model, a.source, &q, &qr_dot, &p)?.to_string());
     }
-    let mut out = std::io::stdout().lock();
-    for l in lines_out {
-        writeln!(out, "{l}").map_err(|e| CliError::failure(format!("stdout: {e}")))?;
+    let mut text = lines_out.join("\n");
+    if !text.is_empty() {
+        text.push('\n');
     }
-    Ok(())
+    crate::output::print(&text)
 }

@@ -1,6 +1,8 @@
 //! `twbr models`: the generated models, their coordinates and parameters.
 
 use crate::error::CliResult;
+use crate::output::print;
+use std::fmt::Write;
 use clap::Args;
 use twbr_model::MODELS;
 
@@ -36,20 +38,21 @@ pub fn run(args: ModelsArgs) -> CliResult {
                 })
             })
             .collect();
-        println!("{}", serde_json::Value::Array(list));
-        return Ok(());
+        return print(&format!("{}\n", serde_json::Value::Array(list)));
     }
+    let mut out = String::new();
     for m in MODELS {
         let i = m.info();
-        println!("{} — {}", i.name, i.title);
+        let _ = writeln!(out, "{} — {}", i.name, i.title);
         let names =
             |s: &[twbr_model::Symbol]| s.iter().map(|s| s.name).collect::<Vec<_>>().join(", ");
-        println!("  coordinates q:       {}", names(i.coordinates));
-        println!("  quasi-velocities q̇r: {}", names(i.quasi_velocities));
-        println!("  inputs u:            {}", names(i.inputs));
-        println!("  parameters:");
+        let _ = writeln!(out, "  coordinates q:       {}", names(i.coordinates));
+        let _ = writeln!(out, "  quasi-velocities q̇r: {}", names(i.quasi_velocities));
+        let _ = writeln!(out, "  inputs u:            {}", names(i.inputs));
+        let _ = writeln!(out, "  parameters:");
         for p in i.parameters {
-            println!(
+            let _ = writeln!(
+                out,
                 "    {:<8} {:>10} {:<8} {}",
                 p.name,
                 format!("{}", p.default),
@@ -57,7 +60,7 @@ pub fn run(args: ModelsArgs) -> CliResult {
                 p.meaning
             );
         }
-        println!();
+        let _ = writeln!(out);
     }
-    Ok(())
+    print(&out)
 }

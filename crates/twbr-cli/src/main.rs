@@ -5,6 +5,7 @@ mod cmd_eval;
 mod cmd_models;
 mod cmd_simulate;
 mod error;
+mod output;
 mod params;
 
 use clap::{Parser, Subcommand};
@@ -31,13 +32,24 @@ enum Command {
 }
 
 fn main() {
+    // A panic is a bug; the user still gets one line, not a backtrace.
+    std::panic::set_hook(Box::new(|info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown cause".into());
+        let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+        eprintln!("twbr: internal error{at}: {msg} (please report this)");
+    }));
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
             match e.kind() {
                 ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
-                    print!("{e}");
+                    let _ = output::print(&e.to_string());
                     std::process::exit(0);
                 }
                 _ => {

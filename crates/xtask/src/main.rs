@@ -135,7 +135,7 @@ fn test_cmd() -> Result<()> {
         step(
             "python types",
             &py,
-            &["-m", "mypy", "derive/twbr_derive"],
+            &["-m", "mypy", "derive/twbr_derive", "derive/models", "derive/tests"],
             &penv,
         ),
     ));
