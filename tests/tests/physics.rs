@@ -20,7 +20,11 @@ fn mass_matrix_is_symmetric_positive_definite() {
             let (q, p) = (rng.vec(nq, -3.2, 3.2), rng.params(m.info()));
             let mm = m.mass_matrix(&q, &p).unwrap();
             assert_eq!(mm, mm.transpose(), "{} m not symmetric", m.info().name);
-            assert!(mm.clone().cholesky().is_some(), "{} m not positive definite", m.info().name);
+            assert!(
+                mm.clone().cholesky().is_some(),
+                "{} m not positive definite",
+                m.info().name
+            );
         }
     }
 }
@@ -33,8 +37,12 @@ fn power_balance_holds() {
     for m in twbr_model::MODELS {
         let (nq, nk, nu, _) = m.info().sizes();
         for _ in 0..100 {
-            let (q, qr, u, p) =
-                (rng.vec(nq, -3.0, 3.0), rng.vec(nk, -2.0, 2.0), rng.vec(nu, -3.0, 3.0), rng.params(m.info()));
+            let (q, qr, u, p) = (
+                rng.vec(nq, -3.0, 3.0),
+                rng.vec(nk, -2.0, 2.0),
+                rng.vec(nu, -3.0, 3.0),
+                rng.params(m.info()),
+            );
             let (qd, qrdd) = m.state_derivative(&q, &qr, &u, &p).unwrap();
             let total = |h: f64| {
                 let q: Vec<f64> = q.iter().zip(qd.iter()).map(|(a, b)| a + h * b).collect();
@@ -42,7 +50,8 @@ fn power_balance_holds() {
                 m.energy(&q, &qr, &p).unwrap().total()
             };
             let h = 1e-4; // fourth-order central difference
-            let de_dt = (-total(2.0 * h) + 8.0 * total(h) - 8.0 * total(-h) + total(-2.0 * h)) / (12.0 * h);
+            let de_dt =
+                (-total(2.0 * h) + 8.0 * total(h) - 8.0 * total(-h) + total(-2.0 * h)) / (12.0 * h);
             let supplied = (DVector::from_column_slice(&qr).transpose()
                 * m.input_matrix(&q, &p).unwrap()
                 * DVector::from_column_slice(&u))[0];
@@ -109,7 +118,13 @@ fn locked_waist_reduces_to_the_rigid_robot() {
             j_wzz: f.j_wzz,
         };
         let th = rng.uniform(-3.0, 3.0);
-        let (x, y, al, pl, pr) = (rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0));
+        let (x, y, al, pl, pr) = (
+            rng.uniform(-2.0, 2.0),
+            rng.uniform(-2.0, 2.0),
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-3.0, 3.0),
+        );
         let qr3 = rng.vec(3, -2.0, 2.0);
         let qf = [x, y, al, th, th, pl, pr];
         let qrf = [qr3[0], qr3[1], qr3[2], qr3[2]];
@@ -132,10 +147,17 @@ fn locked_waist_reduces_to_the_rigid_robot() {
         let se_rig = rg.input_matrix(&qrig, rpv.as_slice()).unwrap();
         let close = |a: &DMatrix<f64>, b: &DMatrix<f64>, what: &str| {
             let scale = a.amax().max(b.amax()).max(1.0);
-            assert!((a - b).amax() < 1e-10 * scale, "{what}: locked flexible\n{a}\nrigid\n{b}");
+            assert!(
+                (a - b).amax() < 1e-10 * scale,
+                "{what}: locked flexible\n{a}\nrigid\n{b}"
+            );
         };
         close(&m_red, &m_rig, "m");
-        close(&DMatrix::from_column_slice(3, 1, f_red.as_slice()), &DMatrix::from_column_slice(3, 1, f_rig.as_slice()), "f");
+        close(
+            &DMatrix::from_column_slice(3, 1, f_red.as_slice()),
+            &DMatrix::from_column_slice(3, 1, f_rig.as_slice()),
+            "f",
+        );
         close(&se_red, &se_rig, "SE");
     }
 }
@@ -151,7 +173,12 @@ fn typed_and_dynamic_interfaces_agree() {
     let u = nalgebra::SVector::<f64, 2>::from([0.3, -0.7]);
     let d = flexible_twbr::state_derivative(&q, &qr, &u, &p).unwrap();
     let (qd, qrdd) = flexible()
-        .state_derivative(q.as_slice(), qr.as_slice(), u.as_slice(), p.to_vector().as_slice())
+        .state_derivative(
+            q.as_slice(),
+            qr.as_slice(),
+            u.as_slice(),
+            p.to_vector().as_slice(),
+        )
         .unwrap();
     assert_eq!(d.q_dot.as_slice(), qd.as_slice());
     assert_eq!(d.qr_ddot.as_slice(), qrdd.as_slice());

@@ -135,7 +135,13 @@ fn test_cmd() -> Result<()> {
         step(
             "python types",
             &py,
-            &["-m", "mypy", "derive/twbr_derive", "derive/models", "derive/tests"],
+            &[
+                "-m",
+                "mypy",
+                "derive/twbr_derive",
+                "derive/models",
+                "derive/tests",
+            ],
             &penv,
         ),
     ));
