@@ -57,17 +57,45 @@ fn receiver(tape: &[Instr], names: &[Option<TokenStream>], k: usize) -> TokenStr
     }
 }
 
+/// How an argument element is read: the expression naming it, and a `let` that binds a
+/// coordinate or quasi-velocity to its own name (so the code reads like the model).
+struct Input {
+    name: TokenStream,
+    binding: Option<TokenStream>,
+}
+
+/// Names a coordinate or quasi-velocity may be bound to: unique, and clear of the
+/// function arguments, the output and the temporaries `t0, t1, …`.
+fn bindable(names: &[&str]) -> Vec<bool> {
+    names
+        .iter()
+        .map(|n| {
+            let reserved = matches!(*n, "q" | "qr_dot" | "p" | "out" | "u")
+                || (n.starts_with('t')
+                    && n.len() > 1
+                    && n[1..].chars().all(|c| c.is_ascii_digit()));
+            !reserved && names.iter().filter(|m| *m == n).count() == 1
+        })
+        .collect()
+}
+
+/// The nonzeros of one output: `(row, col, value)`.
+type Entries = Vec<(usize, usize, TokenStream)>;
+
 /// Straight-line Rust for one tape: `let` bindings, and each output's nonzeros.
-fn body(
-    f: &Function,
-    arg_names: &dyn Fn(&str, usize) -> TokenStream,
-) -> (TokenStream, Vec<Vec<(usize, usize, TokenStream)>>) {
+fn body(f: &Function, arg_names: &dyn Fn(&str, usize) -> Input) -> (TokenStream, Vec<Entries>) {
     let mut lets = TokenStream::new();
     let mut names: Vec<Option<TokenStream>> = Vec::with_capacity(f.tape.len());
     let mut t = 0usize;
-    for (k, ins) in f.tape.iter().enumerate() {
+    for ins in &f.tape {
         match ins {
-            Instr::Input { arg, index } => names.push(Some(arg_names(arg, *index))),
+            Instr::Input { arg, index } => {
+                let input = arg_names(arg, *index);
+                if let Some(binding) = input.binding {
+                    lets.extend(binding);
+                }
+                names.push(Some(input.name));
+            }
             Instr::Const(_) => names.push(None),
             Instr::Unary(op, a) => {
                 let a = receiver(&f.tape, &names, *a);
@@ -117,7 +145,6 @@ fn body(
                 names.push(Some(quote!(#v)));
             }
         }
-        let _ = k;
     }
     let outs = f
         .outputs
@@ -216,20 +243,31 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> TokenStream {
         .map(|q| q.name.as_str())
         .collect();
     let p_names: Vec<&str> = ir.parameters.iter().map(|q| q.name.as_str()).collect();
-    let arg_names = |arg: &str, i: usize| -> TokenStream {
+    let state_names: Vec<&str> = q_names.iter().chain(&qr_names).copied().collect();
+    let can_bind = bindable(&state_names);
+    let arg_names = |arg: &str, i: usize| -> Input {
         let i_lit = usize_lit(i);
-        match arg {
-            "q" => {
-                let _ = q_names[i];
-                quote!(q[#i_lit])
-            }
-            "qr_dot" => {
-                let _ = qr_names[i];
-                quote!(qr_dot[#i_lit])
-            }
+        let (read, slot) = match arg {
+            "q" => (quote!(q[#i_lit]), i),
+            "qr_dot" => (quote!(qr_dot[#i_lit]), q_names.len() + i),
             _ => {
                 let f = ident(p_names[i]);
-                quote!(p.#f)
+                return Input {
+                    name: quote!(p.#f),
+                    binding: None,
+                };
+            }
+        };
+        if can_bind[slot] {
+            let v = ident(state_names[slot]);
+            Input {
+                name: quote!(#v),
+                binding: Some(quote!(let #v = #read;)),
+            }
+        } else {
+            Input {
+                name: read,
+                binding: None,
             }
         }
     };
@@ -347,7 +385,6 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> TokenStream {
     quote! {
         #![doc = #module_doc]
         #![allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
-        #![allow(clippy::too_many_lines, clippy::neg_multiply, clippy::double_neg)]
 
         use crate::{Energy, ModelError, ModelInfo, StateDerivative};
         use nalgebra::{SMatrix, SVector};

@@ -80,6 +80,9 @@ fn codegen_cmd(check: bool) -> Result<()> {
     report(&changes, check)
 }
 
+/// One step of `cargo xtask test`: its name, the program, its arguments, extra environment.
+type Step<'a> = (&'a str, &'a str, &'a [&'a str], &'a [(&'a str, &'a str)]);
+
 fn step(name: &str, program: &str, args: &[&str], env: &[(&str, &str)]) -> bool {
     println!("\n=== xtask test: {name}");
     let root = repo_root();
@@ -103,91 +106,63 @@ fn step(name: &str, program: &str, args: &[&str], env: &[(&str, &str)]) -> bool 
 
 fn test_cmd() -> Result<()> {
     let root = repo_root();
-    let py = venv::ensure(&root)?;
-    let py = py.to_string_lossy().to_string();
+    let py = venv::ensure(&root)?.to_string_lossy().to_string();
     let derive_path = root.join("derive").to_string_lossy().to_string();
-    let penv = [
-        ("PYTHONPATH", derive_path.as_str()),
-        ("PYTHONHASHSEED", "0"),
-    ];
+    let penv: &[(&str, &str)] = &[("PYTHONPATH", &derive_path), ("PYTHONHASHSEED", "0")];
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut results: Vec<(&str, bool)> = Vec::new();
-    results.push((
-        "python format (ruff format --check)",
-        step(
-            "python format",
+    let mypy = [
+        "-m",
+        "mypy",
+        "derive/twbr_derive",
+        "derive/models",
+        "derive/tests",
+    ];
+    let clippy = [
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ];
+    let steps: [Step; 7] = [
+        (
+            "python format (ruff format --check)",
             &py,
             &["-m", "ruff", "format", "--check", "derive"],
-            &penv,
+            penv,
         ),
-    ));
-    results.push((
-        "python lint (ruff check)",
-        step(
-            "python lint",
+        (
+            "python lint (ruff check)",
             &py,
             &["-m", "ruff", "check", "derive"],
-            &penv,
+            penv,
         ),
-    ));
-    results.push((
-        "python types (mypy)",
-        step(
-            "python types",
-            &py,
-            &[
-                "-m",
-                "mypy",
-                "derive/twbr_derive",
-                "derive/models",
-                "derive/tests",
-            ],
-            &penv,
-        ),
-    ));
-    results.push((
-        "python tests (pytest)",
-        step(
-            "python tests",
+        ("python types (mypy)", &py, &mypy, penv),
+        (
+            "python tests (pytest)",
             &py,
             &["-m", "pytest", "-q", "derive/tests"],
-            &penv,
+            penv,
         ),
-    ));
-    results.push((
-        "rust format (cargo fmt --check)",
-        step(
-            "rust format",
+        (
+            "rust format (cargo fmt --check)",
             &cargo,
             &["fmt", "--all", "--", "--check"],
             &[],
         ),
-    ));
-    results.push((
-        "rust lint (clippy -D warnings)",
-        step(
-            "rust lint",
-            &cargo,
-            &[
-                "clippy",
-                "--workspace",
-                "--all-targets",
-                "--",
-                "-D",
-                "warnings",
-            ],
-            &[],
-        ),
-    ));
-    results.push((
-        "rust tests, snapshots, fuzz run (cargo test)",
-        step(
-            "rust tests",
+        ("rust lint (clippy -D warnings)", &cargo, &clippy, &[]),
+        (
+            "rust tests, snapshots, fuzz run (cargo test)",
             &cargo,
             &["test", "--workspace"],
-            &[("INSTA_UPDATE", "no"), ("TWBR_PYTHON", py.as_str())],
+            &[("INSTA_UPDATE", "no"), ("TWBR_PYTHON", &py)],
         ),
-    ));
+    ];
+    let mut results: Vec<(&str, bool)> = steps
+        .iter()
+        .map(|(name, program, args, env)| (*name, step(name, program, args, env)))
+        .collect();
     println!("\n=== xtask test: freshness of generated code (regen --check)");
     let fresh = regen_cmd(true)
         .map_err(|e| eprintln!("xtask: {e:#}"))

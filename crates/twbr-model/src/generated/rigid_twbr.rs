@@ -9,7 +9,6 @@
     clippy::excessive_precision,
     clippy::unreadable_literal
 )]
-#![allow(clippy::too_many_lines, clippy::neg_multiply, clippy::double_neg)]
 use crate::{Energy, ModelError, ModelInfo, StateDerivative};
 use nalgebra::{SMatrix, SVector};
 /// Number of generalized coordinates q.
@@ -283,17 +282,20 @@ pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t5 = t1 + t4;
     let t6 = 0.5 * p.h_b;
     let t7 = t6 * p.m_b;
-    let t8 = q[3].cos();
+    let theta_b = q[3];
+    let t8 = theta_b.cos();
     let t9 = t7 * t8;
-    let t10 = q[3].sin();
+    let t10 = theta_b.sin();
     let t11 = t10 * t10;
     let t12 = p.j_bxx * t11;
     let t13 = 1.0 - t11;
     let t14 = p.j_bzz * t13;
     let t15 = t12 + t14;
-    let t16 = q[4].sin();
+    let phi_l = q[4];
+    let t16 = phi_l.sin();
     let t17 = t16 * t16;
-    let t18 = q[5].sin();
+    let phi_r = q[5];
+    let t18 = phi_r.sin();
     let t19 = t18 * t18;
     let t20 = t17 + t19;
     let t21 = p.j_wxx * t20;
@@ -334,19 +336,24 @@ pub fn forces(
     let t0 = (-2.0) * p.f_roll;
     let t1 = 0.5 * p.h_b;
     let t2 = t1 * p.m_b;
-    let t3 = qr_dot[1] * qr_dot[1];
-    let t4 = qr_dot[2] * qr_dot[2];
+    let alpha_dot = qr_dot[1];
+    let t3 = alpha_dot * alpha_dot;
+    let theta_b_dot = qr_dot[2];
+    let t4 = theta_b_dot * theta_b_dot;
     let t5 = t3 + t4;
     let t6 = t2 * t5;
-    let t7 = q[3].sin();
+    let theta_b = q[3];
+    let t7 = theta_b.sin();
     let t8 = t6 * t7;
     let t9 = t0 + t8;
     let t10 = 0.5 * p.j_wxx;
     let t11 = t10 * t3;
     let t12 = t11 / p.r_w;
-    let t13 = 2.0 * q[4];
+    let phi_l = q[4];
+    let t13 = 2.0 * phi_l;
     let t14 = t13.sin();
-    let t15 = 2.0 * q[5];
+    let phi_r = q[5];
+    let t15 = 2.0 * phi_r;
     let t16 = t15.sin();
     let t17 = t14 + t16;
     let t18 = t12 * t17;
@@ -356,20 +363,21 @@ pub fn forces(
     let t22 = t21 / p.r_w;
     let t23 = t22 * t17;
     let t24 = t19 + t23;
-    let t25 = p.j_bzz * qr_dot[2];
-    let t26 = 2.0 * q[3];
+    let t25 = p.j_bzz * theta_b_dot;
+    let t26 = 2.0 * theta_b;
     let t27 = t26.sin();
     let t28 = t25 * t27;
-    let t29 = p.j_bxx * qr_dot[2];
+    let t29 = p.j_bxx * theta_b_dot;
     let t30 = t29 * t27;
     let t31 = t28 - t30;
     let t32 = 0.25 * p.j_wxx;
     let t33 = t32 / p.r_w;
-    let t34 = (-4.0) * qr_dot[0];
+    let r0_dot = qr_dot[0];
+    let t34 = (-4.0) * r0_dot;
     let t35 = t34 * t14;
     let t36 = t34 * t16;
     let t37 = t35 + t36;
-    let t38 = p.l_b * qr_dot[1];
+    let t38 = p.l_b * alpha_dot;
     let t39 = t38 * t16;
     let t40 = t37 + t39;
     let t41 = t38 * t14;
@@ -378,7 +386,7 @@ pub fn forces(
     let t44 = t31 + t43;
     let t45 = 0.25 * p.j_wzz;
     let t46 = t45 / p.r_w;
-    let t47 = 4.0 * qr_dot[0];
+    let t47 = 4.0 * r0_dot;
     let t48 = t47 * t14;
     let t49 = t47 * t16;
     let t50 = t48 + t49;
@@ -388,18 +396,18 @@ pub fn forces(
     let t54 = t44 + t53;
     let t55 = (-0.5) * p.h_b;
     let t56 = t55 * p.m_b;
-    let t57 = t56 * qr_dot[0];
+    let t57 = t56 * r0_dot;
     let t58 = t57 * t7;
     let t59 = t54 + t58;
     let t60 = (-0.25) * p.m_b;
-    let t61 = t60 * qr_dot[2];
+    let t61 = t60 * theta_b_dot;
     let t62 = p.h_b * p.h_b;
     let t63 = t61 * t62;
     let t64 = t63 * t27;
     let t65 = t59 + t64;
-    let t66 = qr_dot[1] * t65;
+    let t66 = alpha_dot * t65;
     let t67 = p.j_bxx * t3;
-    let t68 = q[3].cos();
+    let t68 = theta_b.cos();
     let t69 = t67 * t68;
     let t70 = 0.5 * p.g;
     let t71 = t70 * p.h_b;
@@ -440,8 +448,9 @@ pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
 /// The velocity map Sᵀ(q) of (20)–(21): q̇ = Sᵀ(q) q̇r; S spans the null space of A(q) (17).
 #[inline]
 pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
-    let t0 = q[2].cos();
-    let t1 = q[2].sin();
+    let alpha = q[2];
+    let t0 = alpha.cos();
+    let t1 = alpha.sin();
     let t2 = 1.0 / p.r_w;
     let t3 = 0.5 * p.l_b;
     let t4 = t3 / p.r_w;
@@ -462,19 +471,23 @@ pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
 /// dissipated power q̇ᵀ ∂D/∂q̇ of (15), at q̇ = Sᵀ q̇r.
 #[inline]
 pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> Energy {
-    let t0 = qr_dot[0] * qr_dot[0];
+    let r0_dot = qr_dot[0];
+    let t0 = r0_dot * r0_dot;
     let t1 = p.m_w * t0;
     let t2 = 0.5 * p.j_byy;
-    let t3 = qr_dot[2] * qr_dot[2];
+    let theta_b_dot = qr_dot[2];
+    let t3 = theta_b_dot * theta_b_dot;
     let t4 = t2 * t3;
     let t5 = t1 + t4;
     let t6 = 0.5 * p.m_b;
     let t7 = t6 * t0;
     let t8 = t5 + t7;
     let t9 = 0.5 * p.j_bxx;
-    let t10 = qr_dot[1] * qr_dot[1];
+    let alpha_dot = qr_dot[1];
+    let t10 = alpha_dot * alpha_dot;
     let t11 = t9 * t10;
-    let t12 = q[3].sin();
+    let theta_b = q[3];
+    let t12 = theta_b.sin();
     let t13 = t12 * t12;
     let t14 = t11 * t13;
     let t15 = t8 + t14;
@@ -485,9 +498,11 @@ pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> En
     let t20 = t15 + t19;
     let t21 = 0.5 * p.j_wxx;
     let t22 = t21 * t10;
-    let t23 = q[4].sin();
+    let phi_l = q[4];
+    let t23 = phi_l.sin();
     let t24 = t23 * t23;
-    let t25 = q[5].sin();
+    let phi_r = q[5];
+    let t25 = phi_r.sin();
     let t26 = t25 * t25;
     let t27 = t24 + t26;
     let t28 = t22 * t27;
@@ -520,9 +535,9 @@ pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> En
     let t55 = t48 + t54;
     let t56 = 0.5 * p.h_b;
     let t57 = t56 * p.m_b;
-    let t58 = t57 * qr_dot[0];
-    let t59 = t58 * qr_dot[2];
-    let t60 = q[3].cos();
+    let t58 = t57 * r0_dot;
+    let t59 = t58 * theta_b_dot;
+    let t60 = theta_b.cos();
     let t61 = t59 * t60;
     let t62 = t55 + t61;
     let t63 = 0.5 * p.g;
@@ -530,7 +545,7 @@ pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> En
     let t65 = t64 * p.m_b;
     let t66 = t65 * t60;
     let t67 = 2.0 * p.f_roll;
-    let t68 = t67 * qr_dot[0];
+    let t68 = t67 * r0_dot;
     Energy {
         kinetic: t62,
         potential: t66,
