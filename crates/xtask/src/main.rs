@@ -104,9 +104,45 @@ fn step(name: &str, program: &str, args: &[&str], env: &[(&str, &str)]) -> bool 
     }
 }
 
+/// pdflatex for the audit's LaTeX test: installed from Debian's texlive-latex-base when
+/// missing and this is a Debian machine run as root (as on CI); else the test says it skips.
+fn ensure_pdflatex() -> bool {
+    let has = || Command::new("pdflatex").arg("--version").output().is_ok();
+    if has() {
+        return true;
+    }
+    let root = Command::new("id")
+        .arg("-u")
+        .output()
+        .map(|o| o.stdout == b"0\n")
+        .unwrap_or(false);
+    if root && Command::new("apt-get").arg("--version").output().is_ok() {
+        println!(
+            "xtask: installing pdflatex (Debian package texlive-latex-base) for the LaTeX test"
+        );
+        let quiet = |args: &[&str]| {
+            Command::new("apt-get")
+                .args(args)
+                .env("DEBIAN_FRONTEND", "noninteractive")
+                .status()
+                .map(|s| s.success())
+                .unwrap_or(false)
+        };
+        if quiet(&["update", "-qq"]) && quiet(&["install", "-y", "-qq", "texlive-latex-base"]) {
+            return has();
+        }
+    }
+    eprintln!("xtask: pdflatex is not available; the LaTeX compile test will report that it skips");
+    false
+}
+
 fn test_cmd() -> Result<()> {
     let root = repo_root();
     let py = venv::ensure(&root)?.to_string_lossy().to_string();
+    let mut test_env = vec![("INSTA_UPDATE", "no"), ("TWBR_PYTHON", py.as_str())];
+    if ensure_pdflatex() {
+        test_env.push(("TWBR_REQUIRE_PDFLATEX", "1"));
+    }
     let derive_path = root.join("derive").to_string_lossy().to_string();
     let penv: &[(&str, &str)] = &[("PYTHONPATH", &derive_path), ("PYTHONHASHSEED", "0")];
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
@@ -156,7 +192,7 @@ fn test_cmd() -> Result<()> {
             "rust tests, snapshots, fuzz run (cargo test)",
             &cargo,
             &["test", "--workspace"],
-            &[("INSTA_UPDATE", "no"), ("TWBR_PYTHON", &py)],
+            &test_env,
         ),
     ];
     let mut results: Vec<(&str, bool)> = steps

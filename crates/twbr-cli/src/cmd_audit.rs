@@ -1,0 +1,100 @@
+//! `twbr audit`: the paper's appendix (26)–(30) against the derivation, as
+//! Markdown (default), a standalone LaTeX document or JSON (see
+//! crates/twbr-audit).
+
+use crate::error::{CliError, CliResult};
+use clap::{Args, ValueEnum};
+use std::io::Write;
+use std::path::Path;
+
+/// Report formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Verdict table, checks, one section per differing entry.
+    Markdown,
+    /// Standalone LaTeX document with the corrected appendix (pdflatex).
+    Latex,
+    /// {"entries": [...], "checks": [...]}.
+    Json,
+}
+
+/// Arguments of `twbr audit`.
+#[derive(Args, Debug)]
+pub struct AuditArgs {
+    /// Report format.
+    #[arg(long, value_enum, default_value_t = Format::Markdown)]
+    format: Format,
+    /// Write the report to FILE (atomically) instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    out: Option<String>,
+}
+
+/// Renders the audit in a format.
+pub fn render(format: Format) -> String {
+    let audit = twbr_audit::run(&twbr_audit::diagnosis::Config::default());
+    match format {
+        Format::Markdown => twbr_audit::report::markdown::render(&audit),
+        Format::Latex => twbr_audit::report::latex::render(&audit),
+        Format::Json => twbr_audit::report::json::render(&audit),
+    }
+}
+
+/// Checks that `--out` can be written before the audit runs.
+fn check_out(path: &str) -> CliResult {
+    let p = Path::new(path);
+    if path.is_empty() || p.is_dir() {
+        return Err(CliError::usage(format!("--out {path}: not a file name")));
+    }
+    let dir = p
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(CliError::usage(format!(
+            "--out {path}: directory {} does not exist",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Writes `text` to `path` via a temporary file in the same directory and a
+/// rename, so a reader never sees a partial report.
+fn write_atomically(path: &str, text: &str) -> CliResult {
+    let p = Path::new(path);
+    let dir = p
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = p
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .ok_or_else(|| CliError::usage(format!("--out {path}: not a file name")))?;
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, p)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        CliError::usage(format!("--out {path}: cannot write: {e}"))
+    })
+}
+
+/// Runs `twbr audit`.
+pub fn run(a: AuditArgs) -> CliResult {
+    if let Some(path) = &a.out {
+        check_out(path)?;
+    }
+    let text = render(a.format);
+    match &a.out {
+        Some(path) => write_atomically(path, &text),
+        None => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(text.as_bytes())
+                .map_err(|e| CliError::failure(format!("stdout: {e}")))
+        }
+    }
+}
