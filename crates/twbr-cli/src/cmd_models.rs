@@ -2,8 +2,8 @@
 
 use crate::error::CliResult;
 use crate::output::print;
-use std::fmt::Write;
 use clap::Args;
+use std::fmt::Write;
 use twbr_model::MODELS;
 
 /// Arguments of `twbr models`.

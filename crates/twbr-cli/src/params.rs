@@ -160,14 +160,4 @@ impl ParamSet {
     pub fn values(&self) -> &[f64] {
         &self.values
     }
-
-    /// The value of one parameter (None for an unknown name).
-    pub fn get(&self, name: &str) -> Option<f64> {
-        self.info.param_index(name).map(|i| self.values[i])
-    }
-
-    /// The model these parameters belong to.
-    pub fn info(&self) -> &'static ModelInfo {
-        self.info
-    }
 }

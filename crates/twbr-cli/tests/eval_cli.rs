@@ -57,9 +57,16 @@ fn params_file_and_set_override_defaults_in_order() {
     let file = dir.path().join("p.json");
     std::fs::write(&file, r#"{"k": 40, "m_b2": 7.5}"#).unwrap();
     let f = file.to_str().unwrap();
-    let a = json(&twbr(&["eval", "--params", f, "--set", "k=30", "--q", Q, "--qr-dot", QR], None));
+    let a = json(&twbr(
+        &[
+            "eval", "--params", f, "--set", "k=30", "--q", Q, "--qr-dot", QR,
+        ],
+        None,
+    ));
     let b = json(&twbr(
-        &["eval", "--set", "m_b2=7.5", "--set", "k=30", "--q", Q, "--qr-dot", QR],
+        &[
+            "eval", "--set", "m_b2=7.5", "--set", "k=30", "--q", Q, "--qr-dot", QR,
+        ],
         None,
     ));
     assert_eq!(a, b);
@@ -80,19 +87,41 @@ fn batch_gives_one_line_per_input_in_order_with_partial_params() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     assert_eq!(lines.len(), 2);
-    assert_eq!(lines[0], json(&twbr(&["eval", "--q", Q, "--qr-dot", QR], None)));
-    assert_eq!(lines[1], json(&twbr(&["eval", "--set", "k=30", "--q", Q, "--qr-dot", QR], None)));
+    assert_eq!(
+        lines[0],
+        json(&twbr(&["eval", "--q", Q, "--qr-dot", QR], None))
+    );
+    assert_eq!(
+        lines[1],
+        json(&twbr(
+            &["eval", "--set", "k=30", "--q", Q, "--qr-dot", QR],
+            None
+        ))
+    );
 }
 
 #[test]
 fn rigid_model_is_selectable() {
     let v = json(&twbr(
-        &["eval", "--model", "rigid_twbr", "--q", "0,0,0,0.1,0,0", "--qr-dot", "0,0,0"],
+        &[
+            "eval",
+            "--model",
+            "rigid_twbr",
+            "--q",
+            "0,0,0,0.1,0,0",
+            "--qr-dot",
+            "0,0,0",
+        ],
         None,
     ));
     assert_eq!(v["m"].as_array().unwrap().len(), 3);
     let list = json(&twbr(&["models", "--json"], None));
-    let names: Vec<&str> = list.as_array().unwrap().iter().map(|m| m["name"].as_str().unwrap()).collect();
+    let names: Vec<&str> = list
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
     assert_eq!(names, ["flexible_twbr", "rigid_twbr"]);
 }
 
@@ -108,30 +137,122 @@ fn bad_inputs_get_one_line_and_exit_2() {
     let no = not_obj.to_str().unwrap();
     let cases: Vec<(Vec<&str>, Option<String>, &str)> = vec![
         (vec!["eval", "--bogus"], None, "--bogus"),
-        (vec!["eval", "--q", "1,2", "--qr-dot", QR], None, "--q needs 7"),
-        (vec!["eval", "--q", Q, "--qr-dot", "1,2,3"], None, "--qr-dot needs 4"),
-        (vec!["eval", "--q", "0,0,0,x,0,0,0", "--qr-dot", QR], None, "not a number"),
-        (vec!["eval", "--q", "0,0,0,inf,0,0,0", "--qr-dot", QR], None, "not a finite number"),
-        (vec!["eval", "--q", Q, "--qr-dot", QR, "--set", "bogus=1"], None, "valid names: m_b1"),
-        (vec!["eval", "--q", Q, "--qr-dot", QR, "--set", "k"], None, "NAME=VALUE"),
-        (vec!["eval", "--q", Q, "--qr-dot", QR, "--set", "m_b1=0"], None, "must be positive"),
-        (vec!["eval", "--q", Q, "--qr-dot", QR, "--set", "r_w=-0.1"], None, "must be positive"),
-        (vec!["eval", "--q", Q, "--qr-dot", QR, "--params", "/nonexistent.json"], None, "cannot read"),
-        (vec!["eval", "--q", Q, "--qr-dot", QR, "--params", bj], None, "not valid JSON"),
-        (vec!["eval", "--q", Q, "--qr-dot", QR, "--params", no], None, "JSON object"),
-        (vec!["eval", "--model", "nope", "--q", Q, "--qr-dot", QR], None, "known models"),
+        (
+            vec!["eval", "--q", "1,2", "--qr-dot", QR],
+            None,
+            "--q needs 7",
+        ),
+        (
+            vec!["eval", "--q", Q, "--qr-dot", "1,2,3"],
+            None,
+            "--qr-dot needs 4",
+        ),
+        (
+            vec!["eval", "--q", "0,0,0,x,0,0,0", "--qr-dot", QR],
+            None,
+            "not a number",
+        ),
+        (
+            vec!["eval", "--q", "0,0,0,inf,0,0,0", "--qr-dot", QR],
+            None,
+            "not a finite number",
+        ),
+        (
+            vec!["eval", "--q", Q, "--qr-dot", QR, "--set", "bogus=1"],
+            None,
+            "valid names: m_b1",
+        ),
+        (
+            vec!["eval", "--q", Q, "--qr-dot", QR, "--set", "k"],
+            None,
+            "NAME=VALUE",
+        ),
+        (
+            vec!["eval", "--q", Q, "--qr-dot", QR, "--set", "m_b1=0"],
+            None,
+            "must be positive",
+        ),
+        (
+            vec!["eval", "--q", Q, "--qr-dot", QR, "--set", "r_w=-0.1"],
+            None,
+            "must be positive",
+        ),
+        (
+            vec![
+                "eval",
+                "--q",
+                Q,
+                "--qr-dot",
+                QR,
+                "--params",
+                "/nonexistent.json",
+            ],
+            None,
+            "cannot read",
+        ),
+        (
+            vec!["eval", "--q", Q, "--qr-dot", QR, "--params", bj],
+            None,
+            "not valid JSON",
+        ),
+        (
+            vec!["eval", "--q", Q, "--qr-dot", QR, "--params", no],
+            None,
+            "JSON object",
+        ),
+        (
+            vec!["eval", "--model", "nope", "--q", Q, "--qr-dot", QR],
+            None,
+            "known models",
+        ),
         (vec!["eval", "--qr-dot", QR], None, "--q is required"),
-        (vec!["eval", "--batch"], Some("{\"q\": [1]}\n".to_string()), "stdin line 1: q needs 7"),
-        (vec!["eval", "--batch"], Some(format!("{{\"q\": [{Q}], \"qr_dot\": [{QR}]}}\nnot json\n")), "stdin line 2: not valid JSON"),
-        (vec!["eval", "--batch"], Some(format!("{{\"q\": [{Q}], \"qr_dot\": [{QR}], \"x\": 1}}\n")), "unknown field 'x'"),
-        (vec!["eval", "--batch"], Some(format!("{{\"q\": [{Q}], \"qr_dot\": [{QR}], \"params\": {{\"g\": \"a\"}}}}\n")), "must be a number"),
-        (vec!["eval", "--model", "rigid_twbr", "--source", "paper", "--q", "0,0,0,0,0,0", "--qr-dot", "0,0,0"], None, "transcription of model flexible_twbr"),
+        (
+            vec!["eval", "--batch"],
+            Some("{\"q\": [1]}\n".to_string()),
+            "stdin line 1: q needs 7",
+        ),
+        (
+            vec!["eval", "--batch"],
+            Some(format!("{{\"q\": [{Q}], \"qr_dot\": [{QR}]}}\nnot json\n")),
+            "stdin line 2: not valid JSON",
+        ),
+        (
+            vec!["eval", "--batch"],
+            Some(format!("{{\"q\": [{Q}], \"qr_dot\": [{QR}], \"x\": 1}}\n")),
+            "unknown field 'x'",
+        ),
+        (
+            vec!["eval", "--batch"],
+            Some(format!(
+                "{{\"q\": [{Q}], \"qr_dot\": [{QR}], \"params\": {{\"g\": \"a\"}}}}\n"
+            )),
+            "must be a number",
+        ),
+        (
+            vec![
+                "eval",
+                "--model",
+                "rigid_twbr",
+                "--source",
+                "paper",
+                "--q",
+                "0,0,0,0,0,0",
+                "--qr-dot",
+                "0,0,0",
+            ],
+            None,
+            "transcription of model flexible_twbr",
+        ),
     ];
     for (args, stdin, needle) in cases {
         let o = twbr(&args, stdin.as_deref());
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: more than one line: {err}");
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{args:?}: more than one line: {err}"
+        );
         assert!(err.contains(needle), "{args:?}: '{err}' lacks '{needle}'");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert!(o.stdout.is_empty(), "{args:?}: partial output on stdout");

@@ -1,0 +1,59 @@
+//! CSV of a trajectory: one header line, one line per grid row.
+//!
+//! Numbers are printed as the shortest decimal that reads back to the same
+//! f64 (ryu), so the text is exact, and the same run gives the same bytes.
+
+use crate::run::Trajectory;
+
+/// The CSV text of a trajectory: header `t,<coordinates>,<quasi-velocities>,energy`.
+pub fn render(traj: &Trajectory) -> String {
+    let header = traj.header().join(",");
+    let width = traj.header().len();
+    let mut out = String::with_capacity((traj.t.len() + 1) * width * 22);
+    out.push_str(&header);
+    out.push('\n');
+    let mut buf = ryu::Buffer::new();
+    for ((t, x), e) in traj.t.iter().zip(&traj.states).zip(&traj.energy) {
+        out.push_str(buf.format(*t));
+        for v in x.iter().chain(std::iter::once(e)) {
+            out.push(',');
+            out.push_str(buf.format(*v));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// Parses CSV text written by [`render`] back into its header and rows
+/// (for tests and tools that read the output).
+pub fn parse(text: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .ok_or("empty CSV")?
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .enumerate()
+        .map(|(i, line)| {
+            let row: Vec<f64> = line
+                .split(',')
+                .map(|v| {
+                    v.parse::<f64>()
+                        .map_err(|e| format!("line {}: {v}: {e}", i + 2))
+                })
+                .collect::<Result<_, _>>()?;
+            if row.len() != header.len() {
+                return Err(format!(
+                    "line {}: {} fields, header has {}",
+                    i + 2,
+                    row.len(),
+                    header.len()
+                ));
+            }
+            Ok(row)
+        })
+        .collect::<Result<_, String>>()?;
+    Ok((header, rows))
+}

@@ -1,0 +1,476 @@
+//! Adaptive Dormand–Prince 5(4) with dense output sampled on an exact grid.
+//!
+//! The method, step-size control and dense output follow Hairer, Nørsett &
+//! Wanner, *Solving Ordinary Differential Equations I* (2nd ed., §II.4–II.6)
+//! and their code DOPRI5: 7 stages with FSAL, the 5th-order solution
+//! propagated, the embedded 4th-order one for the error estimate
+//!
+//! ```text
+//! err = sqrt( 1/n · Σ_i ( h·Σ_j e_j k_j,i / sk_i )² ),  sk_i = atol + rtol·max(|y_i|, |y_new,i|)
+//! ```
+//!
+//! a step accepted when err ≤ 1, the next step size from the PI controller
+//! with Lund stabilisation (safety 0.9, factors 0.2…10, β = 0.04), and the
+//! 4th-order continuous extension of Dormand & Prince to sample each grid time
+//! t_k inside an accepted step. A grid time that coincides with a step end gets
+//! that step's solution itself; the last step is shortened to end exactly at
+//! the grid's last time.
+
+use super::{all_finite, eval, Grid, IntegrationError, OdeSystem, Stats, StopCause};
+
+/// Tolerances and limits of the adaptive integrator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// Relative tolerance, > 0.
+    pub rtol: f64,
+    /// Absolute tolerance, > 0.
+    pub atol: f64,
+    /// Largest step size, in s (default: the whole span, as in DOPRI5; the
+    /// grid is sampled by dense output, so steps may span several rows).
+    pub h_max: Option<f64>,
+    /// Largest number of steps (accepted + rejected) before giving up.
+    pub max_steps: usize,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            rtol: 1e-9,
+            atol: 1e-9,
+            h_max: None,
+            max_steps: 10_000_000,
+        }
+    }
+}
+
+// Butcher tableau of Dormand & Prince (1980), as in DOPRI5.
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+// Error coefficients: 5th-order minus embedded 4th-order weights.
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+// Dense output of order 4 (Shampine 1986, as in DOPRI5's CONTD5).
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+// Step-size control of DOPRI5.
+const SAFE: f64 = 0.9;
+const FAC_MIN: f64 = 0.2; // the step shrinks by at most 5×
+const FAC_MAX: f64 = 10.0; // and grows by at most 10×
+const BETA: f64 = 0.04;
+
+/// Integrates from `y0` at `grid.t0` to `grid.end()`, calling
+/// `observe(k, t_k, y(t_k))` at every grid row k = 0..=n (row 0 is `y0`).
+pub fn integrate<S, O>(
+    sys: &mut S,
+    y0: &[f64],
+    grid: Grid,
+    tol: Tolerances,
+    mut observe: O,
+) -> Result<Stats, IntegrationError<S::Error>>
+where
+    S: OdeSystem,
+    O: FnMut(usize, f64, &[f64]) -> Result<(), S::Error>,
+{
+    let n = sys.dim();
+    assert_eq!(y0.len(), n, "dopri5: y0 has the wrong dimension");
+    assert!(
+        tol.rtol > 0.0 && tol.atol > 0.0,
+        "dopri5: tolerances must be positive"
+    );
+    let mut stats = Stats::default();
+    let mut emit = |k: usize, t: f64, y: &[f64]| {
+        if !all_finite(y) {
+            return Err(IntegrationError {
+                t,
+                state: y.to_vec(),
+                cause: StopCause::NonFiniteState,
+            });
+        }
+        observe(k, t, y).map_err(|e| IntegrationError {
+            t,
+            state: y.to_vec(),
+            cause: StopCause::Observer(e),
+        })
+    };
+
+    let t_end = grid.end();
+    emit(0, grid.t0, y0)?;
+    if grid.n == 0 {
+        return Ok(stats);
+    }
+    let h_max = tol.h_max.unwrap_or(f64::INFINITY).min(t_end - grid.t0);
+
+    let mut t = grid.t0;
+    let mut y = y0.to_vec();
+    let mut k = vec![vec![0.0; n]; 7];
+    let mut y_stage = vec![0.0; n];
+    let mut y_new = vec![0.0; n];
+    let mut dense = vec![vec![0.0; n]; 5];
+    let mut out = vec![0.0; n];
+
+    eval(sys, t, &y, &mut k[0], &mut stats)?;
+    let mut h = initial_step(sys, t, &y, &k[0], h_max, tol, &mut stats)?;
+    let mut next_row = 1;
+    let mut fac_old: f64 = 1e-4;
+    let mut last_rejected = false;
+
+    while next_row <= grid.n {
+        if stats.accepted + stats.rejected >= tol.max_steps {
+            return Err(IntegrationError {
+                t,
+                state: y,
+                cause: StopCause::TooManySteps {
+                    limit: tol.max_steps,
+                },
+            });
+        }
+        if h.abs() <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
+            return Err(IntegrationError {
+                t,
+                state: y,
+                cause: StopCause::StepSizeTooSmall { h },
+            });
+        }
+        // Shorten the step to land exactly on the end (within round-off, by
+        // stretching the last step a little rather than leaving a sliver).
+        let last = t + 1.01 * h >= t_end;
+        if last {
+            h = t_end - t;
+        }
+
+        // Stages 2–7 (k[0] is g(t, y), FSAL from the previous step).
+        let stage = |coeffs: &[(usize, f64)], y: &[f64], k: &[Vec<f64>], out: &mut [f64]| {
+            for i in 0..n {
+                let mut s = 0.0;
+                for &(j, a) in coeffs {
+                    s += a * k[j][i];
+                }
+                out[i] = y[i] + h * s;
+            }
+        };
+        stage(&[(0, A21)], &y, &k, &mut y_stage);
+        eval(sys, t + C2 * h, &y_stage, &mut k[1], &mut stats)?;
+        stage(&[(0, A31), (1, A32)], &y, &k, &mut y_stage);
+        eval(sys, t + C3 * h, &y_stage, &mut k[2], &mut stats)?;
+        stage(&[(0, A41), (1, A42), (2, A43)], &y, &k, &mut y_stage);
+        eval(sys, t + C4 * h, &y_stage, &mut k[3], &mut stats)?;
+        stage(
+            &[(0, A51), (1, A52), (2, A53), (3, A54)],
+            &y,
+            &k,
+            &mut y_stage,
+        );
+        eval(sys, t + C5 * h, &y_stage, &mut k[4], &mut stats)?;
+        stage(
+            &[(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)],
+            &y,
+            &k,
+            &mut y_stage,
+        );
+        let t_new = if last { t_end } else { t + h };
+        eval(sys, t_new, &y_stage, &mut k[5], &mut stats)?;
+        stage(
+            &[(0, A71), (2, A73), (3, A74), (4, A75), (5, A76)],
+            &y,
+            &k,
+            &mut y_new,
+        );
+        eval(sys, t_new, &y_new, &mut k[6], &mut stats)?;
+
+        // Error estimate (embedded 4th-order solution).
+        let mut err = 0.0;
+        for i in 0..n {
+            let e = h
+                * (E1 * k[0][i]
+                    + E3 * k[2][i]
+                    + E4 * k[3][i]
+                    + E5 * k[4][i]
+                    + E6 * k[5][i]
+                    + E7 * k[6][i]);
+            let sk = tol.atol + tol.rtol * y[i].abs().max(y_new[i].abs());
+            err += (e / sk) * (e / sk);
+        }
+        let err = (err / n as f64).sqrt();
+        if !err.is_finite() {
+            return Err(IntegrationError {
+                t: t_new,
+                state: y_new,
+                cause: StopCause::NonFiniteState,
+            });
+        }
+
+        // PI step-size controller with Lund stabilisation.
+        let fac11 = err.powf(0.2 - BETA * 0.75);
+        let fac = (fac11 / fac_old.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+        let mut h_new = h / fac;
+
+        if err <= 1.0 {
+            fac_old = err.max(1e-4);
+            stats.accepted += 1;
+            // Dense output coefficients on [t, t_new].
+            for i in 0..n {
+                let ydiff = y_new[i] - y[i];
+                let bspl = h * k[0][i] - ydiff;
+                dense[0][i] = y[i];
+                dense[1][i] = ydiff;
+                dense[2][i] = bspl;
+                dense[3][i] = ydiff - h * k[6][i] - bspl;
+                dense[4][i] = h
+                    * (D1 * k[0][i]
+                        + D3 * k[2][i]
+                        + D4 * k[3][i]
+                        + D5 * k[4][i]
+                        + D6 * k[5][i]
+                        + D7 * k[6][i]);
+            }
+            while next_row <= grid.n && grid.time(next_row) <= t_new {
+                let tk = grid.time(next_row);
+                if tk == t_new {
+                    emit(next_row, tk, &y_new)?;
+                } else {
+                    let theta = (tk - t) / h;
+                    let theta1 = 1.0 - theta;
+                    for i in 0..n {
+                        out[i] = dense[0][i]
+                            + theta
+                                * (dense[1][i]
+                                    + theta1
+                                        * (dense[2][i]
+                                            + theta * (dense[3][i] + theta1 * dense[4][i])));
+                    }
+                    emit(next_row, tk, &out)?;
+                }
+                next_row += 1;
+            }
+            k.swap(0, 6); // FSAL
+            std::mem::swap(&mut y, &mut y_new);
+            t = t_new;
+            if last_rejected {
+                h_new = h_new.min(h);
+            }
+            last_rejected = false;
+        } else {
+            h_new = h / (fac11 / SAFE).min(1.0 / FAC_MIN);
+            last_rejected = true;
+            stats.rejected += 1;
+        }
+        h = h_new.min(h_max);
+    }
+    Ok(stats)
+}
+
+/// Hairer's initial step-size guess (HINIT of DOPRI5, order 5).
+fn initial_step<S: OdeSystem>(
+    sys: &mut S,
+    t: f64,
+    y: &[f64],
+    f0: &[f64],
+    h_max: f64,
+    tol: Tolerances,
+    stats: &mut Stats,
+) -> Result<f64, IntegrationError<S::Error>> {
+    let n = y.len();
+    let sk: Vec<f64> = y.iter().map(|v| tol.atol + tol.rtol * v.abs()).collect();
+    let norm = |v: &[f64]| {
+        (v.iter()
+            .zip(&sk)
+            .map(|(a, s)| (a / s) * (a / s))
+            .sum::<f64>()
+            / n as f64)
+            .sqrt()
+    };
+    let (dnf, dny) = (norm(f0), norm(y));
+    let mut h = if dnf <= 1e-5 || dny <= 1e-5 {
+        1e-6
+    } else {
+        0.01 * dny / dnf
+    };
+    h = h.min(h_max);
+    let y1: Vec<f64> = y.iter().zip(f0).map(|(a, b)| a + h * b).collect();
+    let mut f1 = vec![0.0; n];
+    eval(sys, t + h, &y1, &mut f1, stats)?;
+    let diff: Vec<f64> = f1.iter().zip(f0).map(|(a, b)| a - b).collect();
+    let der2 = norm(&diff) / h;
+    let der12 = der2.abs().max(dnf);
+    let h1 = if der12 <= 1e-15 {
+        (h * 1e-3).max(1e-6)
+    } else {
+        (0.01 / der12).powf(0.2)
+    };
+    Ok((100.0 * h).min(h1).min(h_max))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::test_systems::{decay, forced, oscillator};
+    use crate::integrate::FnSystem;
+
+    fn run<S: OdeSystem<Error = String>>(
+        sys: &mut S,
+        y0: &[f64],
+        grid: Grid,
+        tol: Tolerances,
+    ) -> (Vec<Vec<f64>>, Stats) {
+        let mut rows = Vec::new();
+        let stats = integrate(sys, y0, grid, tol, |k, t, y| {
+            assert_eq!(k, rows.len());
+            assert_eq!(t, grid.time(k));
+            rows.push(y.to_vec());
+            Ok(())
+        })
+        .unwrap();
+        (rows, stats)
+    }
+
+    fn tight(tol: f64) -> Tolerances {
+        Tolerances {
+            rtol: tol,
+            atol: tol,
+            ..Tolerances::default()
+        }
+    }
+
+    #[test]
+    fn oscillator_matches_cosine_on_every_grid_row() {
+        let omega = 3.0;
+        let grid = Grid::until(0.0, 0.01, 10.0);
+        let (rows, _) = run(&mut oscillator(omega), &[1.0, 0.0], grid, tight(1e-12));
+        assert_eq!(rows.len(), grid.n + 1);
+        for (k, y) in rows.iter().enumerate() {
+            let t = grid.time(k);
+            assert!((y[0] - (omega * t).cos()).abs() < 1e-10, "x at t = {t}");
+            assert!(
+                (y[1] + omega * (omega * t).sin()).abs() < 3e-10,
+                "v at t = {t}"
+            );
+        }
+    }
+
+    #[test]
+    fn dense_output_between_steps_is_accurate() {
+        // A large h_max lets steps span many grid rows, so most rows come from
+        // the continuous extension, not from step ends.
+        let grid = Grid::until(0.0, 0.001, 5.0);
+        let tol = Tolerances {
+            h_max: Some(1.0),
+            ..tight(1e-10)
+        };
+        let (rows, stats) = run(&mut decay(0.7), &[2.0], grid, tol);
+        assert!(stats.accepted < grid.n / 10, "{stats:?}");
+        let err = rows
+            .iter()
+            .enumerate()
+            .map(|(k, y)| (y[0] - 2.0 * (-0.7 * grid.time(k)).exp()).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-9, "max error {err:e}");
+    }
+
+    #[test]
+    fn error_follows_the_tolerance() {
+        let grid = Grid::until(0.0, 0.1, 20.0);
+        let end_err = |tol: f64| {
+            let (rows, stats) = run(&mut oscillator(1.0), &[1.0, 0.0], grid, tight(tol));
+            ((rows.last().unwrap()[0] - grid.end().cos()).abs(), stats)
+        };
+        let (loose, s_loose) = end_err(1e-5);
+        let (strict, s_strict) = end_err(1e-10);
+        assert!(strict < loose / 1000.0, "{loose:e} vs {strict:e}");
+        assert!(s_strict.accepted > s_loose.accepted);
+    }
+
+    #[test]
+    fn non_autonomous_and_ends_exactly_on_the_grid() {
+        let grid = Grid::until(0.0, 0.3, 3.0);
+        let (rows, _) = run(&mut forced(), &[0.0], grid, tight(1e-11));
+        assert_eq!(rows.len(), 11);
+        assert!((rows[10][0] - 3.0f64.sin()).abs() < 1e-10);
+    }
+
+    #[test]
+    fn singular_rhs_is_reported() {
+        let mut sys = FnSystem::new(1, |t, y: &[f64], d: &mut [f64]| {
+            if y[0] > 2.0 {
+                return Err(format!("y too large at t = {t}"));
+            }
+            d[0] = 1.0;
+            Ok(())
+        });
+        let err = integrate(
+            &mut sys,
+            &[0.0],
+            Grid::until(0.0, 0.5, 5.0),
+            tight(1e-8),
+            |_, _, _| Ok(()),
+        )
+        .unwrap_err();
+        assert!(matches!(err.cause, StopCause::Rhs(_)));
+        assert!(err.state[0] > 2.0);
+    }
+
+    #[test]
+    fn step_limit_is_reported() {
+        let tol = Tolerances {
+            max_steps: 5,
+            ..tight(1e-12)
+        };
+        let err = integrate(
+            &mut oscillator(10.0),
+            &[1.0, 0.0],
+            Grid::until(0.0, 0.1, 10.0),
+            tol,
+            |_, _, _| Ok(()),
+        )
+        .unwrap_err();
+        assert_eq!(err.cause, StopCause::TooManySteps { limit: 5 });
+    }
+
+    #[test]
+    fn non_finite_initial_state_is_refused_before_any_row() {
+        let mut rows = 0;
+        let err = integrate(
+            &mut decay(1.0),
+            &[f64::INFINITY],
+            Grid::until(0.0, 0.1, 1.0),
+            tight(1e-8),
+            |_, _, _| {
+                rows += 1;
+                Ok(())
+            },
+        )
+        .unwrap_err();
+        assert_eq!(rows, 0);
+        assert_eq!(err.cause, StopCause::NonFiniteState);
+    }
+}

@@ -1,0 +1,101 @@
+//! Simulation of the generated two-wheeled-robot models, and the paper's three
+//! simulations (Section 4, Figs. 3–5).
+//!
+//! The state is X = [q, q̇r] — all NQ coordinates (12) and the NK independent
+//! quasi-velocities (22) — moved by
+//!
+//! ```text
+//! q̇  = Sᵀ(q) · q̇r                               (21)
+//! m(q) · q̈r = f(q, q̇r) + SE(q) · u(t, X)        (24)–(25)
+//! ```
+//!
+//! Layers, bottom up:
+//!
+//! - [`integrate`]: RK4 and Dormand–Prince 5(4) for any [`integrate::OdeSystem`],
+//!   with output on an exact grid t_k = k·dt and faults that carry (t, state);
+//! - [`equations`]: the terms m, f, SE, Sᵀ from the derived model
+//!   ([`equations::Derived`]) or the paper's appendix as printed
+//!   ([`equations::Paper`]);
+//! - [`system`]: the robot as an ODE system, with pluggable torques
+//!   ([`system::Input`]) and locked quasi-velocities;
+//! - [`scenario`]: the paper's three simulations with their defaults;
+//! - [`run`]: [`run::simulate`] records a [`run::Trajectory`] with its energy;
+//! - [`csv`], [`plot`], [`output`], [`progress`]: what the `twbr simulate`
+//!   command writes and shows.
+//!
+//! ```no_run
+//! use twbr_sim::equations::Derived;
+//! use twbr_sim::run::{simulate, Method, Settings};
+//! use twbr_sim::scenario::{Scenario, ScenarioKind};
+//! use twbr_sim::system::ConstantTorque;
+//!
+//! let model = twbr_model::model("flexible_twbr").unwrap();
+//! let params = model.info().default_params();
+//! let sc = Scenario::new(ScenarioKind::Fall, model.info()).unwrap();
+//! let input = ConstantTorque(sc.torque.clone());
+//! let settings = Settings { method: Method::Rk4, dt: sc.dt, t_end: sc.t_end };
+//! let traj = simulate(&Derived(model), &params, &sc, &input, &settings, &mut |_, _| {}).unwrap();
+//! println!("{}", twbr_sim::csv::render(&traj));
+//! ```
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod csv;
+pub mod equations;
+mod error;
+pub mod integrate;
+pub mod output;
+pub mod plot;
+pub mod progress;
+pub mod run;
+pub mod scenario;
+pub mod system;
+
+pub use error::SimError;
+
+use std::path::{Path, PathBuf};
+
+/// The CSV file name of trajectory `index` of a run of `scenario`: the first
+/// `<scenario>.csv`, any further one `<scenario>-<equations>.csv` (so
+/// `--compare` gives `fall.csv` and `fall-paper.csv`).
+pub fn csv_name(scenario: &scenario::Scenario, index: usize, traj: &run::Trajectory) -> String {
+    if index == 0 {
+        format!("{}.csv", scenario.kind.name())
+    } else {
+        format!("{}-{}.csv", scenario.kind.name(), traj.equations)
+    }
+}
+
+/// The files a run writes for `scenario` into `dir`: one figure with all the
+/// trajectories, `<scenario>.svg` and `<scenario>.png`, and a CSV (see
+/// [`csv_name`]) for each trajectory that ran to the end — one that stopped at
+/// a fault is drawn up to the fault but gets no CSV. Rendered in memory;
+/// write them with [`output::write_files`] (the CSVs come last).
+pub fn render_outputs(
+    dir: &Path,
+    scenario: &scenario::Scenario,
+    trajs: &[&run::Trajectory],
+) -> Result<Vec<(PathBuf, Vec<u8>)>, SimError> {
+    let name = scenario.kind.name();
+    let spec = scenario.plot();
+    let mut files = vec![
+        (
+            dir.join(format!("{name}.svg")),
+            plot::render_svg(&spec, trajs)?.into_bytes(),
+        ),
+        (
+            dir.join(format!("{name}.png")),
+            plot::render_png(&spec, trajs)?,
+        ),
+    ];
+    for (i, traj) in trajs.iter().enumerate() {
+        if traj.stopped_at.is_none() {
+            files.push((
+                dir.join(csv_name(scenario, i, traj)),
+                csv::render(traj).into_bytes(),
+            ));
+        }
+    }
+    Ok(files)
+}

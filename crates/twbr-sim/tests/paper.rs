@@ -1,0 +1,144 @@
+//! The paper's appendix as printed (`--source paper`): how its rows are used,
+//! and what it does to the three simulations compared with the derivation.
+
+use twbr_model::DynModel;
+use twbr_sim::equations::{Derived, Equations, Paper};
+use twbr_sim::integrate::dopri5::Tolerances;
+use twbr_sim::run::{simulate, simulate_partial, Method, Outcome, Settings, Trajectory};
+use twbr_sim::scenario::{Scenario, ScenarioKind};
+use twbr_sim::system::ConstantTorque;
+
+fn model() -> &'static dyn DynModel {
+    twbr_model::model("flexible_twbr").expect("flexible_twbr is generated")
+}
+
+fn run(eq: &dyn Equations, kind: ScenarioKind, t_end: f64) -> Outcome {
+    let sc = Scenario::new(kind, model().info()).unwrap();
+    let input = ConstantTorque(sc.torque.clone());
+    let settings = Settings {
+        method: Method::Dopri5(Tolerances {
+            rtol: 1e-11,
+            atol: 1e-11,
+            ..Tolerances::default()
+        }),
+        dt: 1e-3,
+        t_end,
+    };
+    let p = model().info().default_params();
+    simulate_partial(eq, &p, &sc, &input, &settings, &mut |_, _| {}).unwrap()
+}
+
+fn max_difference(a: &Trajectory, b: &Trajectory) -> f64 {
+    a.states
+        .iter()
+        .zip(&b.states)
+        .flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn missing_se_row_is_zero_and_s_is_the_printed_one() {
+    let paper = Paper::new(model()).unwrap();
+    let p = model().info().default_params();
+    let q = [0.3, -0.2, 0.7, 0.4, -0.5, 1.0, 2.0];
+    let qr = [0.5, -0.4, 0.3, 0.2];
+    let t = paper.terms(&q, &qr, &p).unwrap();
+    let printed = twbr_audit::paper::evaluate(&q, &qr, &p);
+    assert_eq!(t.se.nrows(), 4);
+    for (i, row) in printed.se.iter().enumerate() {
+        assert_eq!([t.se[(i, 0)], t.se[(i, 1)]], *row, "SE row {i}");
+    }
+    for i in printed.se.len()..4 {
+        assert_eq!(
+            [t.se[(i, 0)], t.se[(i, 1)]],
+            [0.0, 0.0],
+            "SE row {i} is not printed"
+        );
+    }
+    let s = twbr_audit::paper::s_matrix(&q, &p);
+    for (i, row) in s.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            assert_eq!(t.st[(j, i)], *v);
+        }
+    }
+    for i in 0..4 {
+        for j in 0..4 {
+            assert_eq!(t.m[(i, j)], printed.m[i][j]);
+        }
+        assert_eq!(t.f[i], printed.f[i]);
+    }
+}
+
+#[test]
+fn the_energy_column_is_the_derived_energy_for_both_sources() {
+    let d = run(&Derived(model()), ScenarioKind::Fall, 0.5).traj;
+    let p = run(&Paper::new(model()).unwrap(), ScenarioKind::Fall, 0.5).traj;
+    let q: Vec<f64> = p.states[100][..7].to_vec();
+    let qr: Vec<f64> = p.states[100][7..].to_vec();
+    let e = model()
+        .energy(&q, &qr, &model().info().default_params())
+        .unwrap();
+    assert_eq!(p.energy[100], e.total());
+    assert_eq!(d.energy[0], p.energy[0]);
+}
+
+#[test]
+fn with_the_chassis_held_the_appendix_gives_the_derived_motion() {
+    // Only m44 and f4 act when r0, α and θb1 are locked; they are printed right.
+    let d = run(&Derived(model()), ScenarioKind::Flexibility, 5.0);
+    let p = run(
+        &Paper::new(model()).unwrap(),
+        ScenarioKind::Flexibility,
+        5.0,
+    );
+    assert!(d.fault.is_none() && p.fault.is_none());
+    let diff = max_difference(&d.traj, &p.traj);
+    assert!(diff < 1e-8, "paper and derived differ by {diff:e}");
+}
+
+#[test]
+fn in_the_free_fall_the_appendix_departs_from_the_derivation() {
+    let d = run(&Derived(model()), ScenarioKind::Fall, 10.0);
+    let p = run(&Paper::new(model()).unwrap(), ScenarioKind::Fall, 10.0);
+    assert!(d.fault.is_none());
+    // α stays exactly 0 with the appendix too (f2 carries a factor α̇).
+    let alpha = p.traj.column("alpha").unwrap();
+    assert!(alpha.iter().all(|a| *a == 0.0));
+    let n = d.traj.t.len().min(p.traj.t.len());
+    let th = |t: &Trajectory| t.column("theta_b1").unwrap()[..n].to_vec();
+    let gap = th(&d.traj)
+        .iter()
+        .zip(th(&p.traj))
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(gap > 0.1, "θb1 of paper and derived differ by only {gap}");
+}
+
+#[test]
+fn under_yaw_torques_the_appendix_blows_up_and_partial_keeps_the_rows() {
+    // The appendix's yaw run leaves the derived one and diverges in finite
+    // time (see docs/simulation): `simulate` reports it as an error, while
+    // `simulate_partial` keeps the rows before the fault.
+    let paper = Paper::new(model()).unwrap();
+    let outcome = run(&paper, ScenarioKind::Yaw, 10.0);
+    let fault = outcome
+        .fault
+        .as_ref()
+        .expect("the appendix's yaw run stops");
+    {
+        let t = outcome.traj.stopped_at.unwrap();
+        assert!(outcome.traj.t.len() > 100, "stopped at once");
+        assert!(fault.to_string().contains("paper equations"), "{fault}");
+        assert!(*outcome.traj.t.last().unwrap() <= t);
+        let sc = Scenario::new(ScenarioKind::Yaw, model().info()).unwrap();
+        let input = ConstantTorque(sc.torque.clone());
+        let settings = Settings {
+            method: Method::Rk4,
+            dt: 1e-3,
+            t_end: 10.0,
+        };
+        let p = model().info().default_params();
+        let strict = simulate(&paper, &p, &sc, &input, &settings, &mut |_, _| {});
+        assert!(strict.is_err());
+    }
+}
