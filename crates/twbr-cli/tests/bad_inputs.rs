@@ -368,6 +368,48 @@ fn bad_input_table_is_exercised_and_up_to_date() {
             2,
         ),
     ]);
+    let out = tmp.path().join("sim");
+    let out = out.to_str().unwrap();
+    let sim = |extra: &[&str], code: i32| {
+        let mut args = vec!["simulate"];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--out", out, "--quiet"]);
+        let row = cli_case("simulation", &args, None, code);
+        let csvs = std::fs::read_dir(out)
+            .map(|d| {
+                d.filter(|e| {
+                    e.as_ref()
+                        .unwrap()
+                        .path()
+                        .extension()
+                        .is_some_and(|x| x == "csv")
+                })
+                .count()
+            })
+            .unwrap_or(0);
+        assert_eq!(csvs, 0, "{extra:?}: a CSV was left behind");
+        row
+    };
+    rows.extend([
+        sim(&["tumble"], 2),
+        sim(&["fall", "--dt", "-0.001"], 2),
+        sim(&["fall", "--dt", "fast"], 2),
+        sim(&["fall", "--t-end", "inf"], 2),
+        sim(&["fall", "--init", "theta_b3=0.1"], 2),
+        sim(&["fall", "--torque", "1"], 2),
+        sim(&["fall", "--method", "euler"], 2),
+        sim(&["fall", "--set", "k=nan"], 2),
+        sim(
+            &["fall", "--init", "theta_b2_dot=1e200", "--t-end", "0.01"],
+            1,
+        ),
+    ]);
+    rows.push(cli_case(
+        "simulation",
+        &["simulate", "fall", "--out", "/proc/no/such/dir", "--quiet"],
+        None,
+        2,
+    ));
     let doc = render(&rows, t);
     let path = root().join("docs/bad-inputs.md");
     if std::env::var_os("TWBR_UPDATE_DOCS").is_some() {
