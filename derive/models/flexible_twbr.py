@@ -26,25 +26,15 @@ from __future__ import annotations
 import casadi as ca
 
 from twbr_derive.model import Model
-
-
-def cuboid_inertia(mass: float, depth: float, width: float, height: float) -> tuple[float, ...]:
-    """Principal inertias (Jxx, Jyy, Jzz) of a solid cuboid about its centroid."""
-    return (
-        mass * (width**2 + height**2) / 12,
-        mass * (depth**2 + height**2) / 12,
-        mass * (depth**2 + width**2) / 12,
-    )
-
+from twbr_derive.shapes import solid_cuboid, solid_disc
 
 # Table 1 values, and the geometry the inertia defaults are computed from.
 M_B1, M_B2, M_W = 10.0, 10.0, 1.5
 H_B1, H_B2, L_B1, R_W = 0.4, 0.25, 0.4, 0.15
 DEPTH = 0.1  # front-to-back depth of both bodies, m (not in the paper; an assumption)
-J_B1 = cuboid_inertia(M_B1, DEPTH, L_B1, H_B1)
-J_B2 = cuboid_inertia(M_B2, DEPTH, L_B1, H_B2)
-J_W_AXLE = M_W * R_W**2 / 2  # solid disc about its axle
-J_W_DIAM = M_W * R_W**2 / 4  # solid disc (thin) about a diameter
+J_B1 = solid_cuboid(M_B1, DEPTH, L_B1, H_B1)
+J_B2 = solid_cuboid(M_B2, DEPTH, L_B1, H_B2)
+J_W = solid_disc(M_W, R_W)
 
 
 def build() -> Model:
@@ -77,36 +67,9 @@ def build() -> Model:
     )
     # (7): the paper gives no inertia values. Defaults: bodies are solid cuboids of height
     # H, width L_b1 and depth 0.1 m; wheels are solid discs of radius R_w.
-    jb1 = [
-        mdl.parameter(
-            f"j_b1{a}",
-            "kg*m^2",
-            v,
-            f"inertia of body1 about its {a[0]} axis (solid cuboid 0.1 m × L_b1 × H_b1)",
-            f"J_{{b_1 {a}}}",
-        )
-        for a, v in zip(("xx", "yy", "zz"), J_B1)
-    ]
-    jb2 = [
-        mdl.parameter(
-            f"j_b2{a}",
-            "kg*m^2",
-            v,
-            f"inertia of body2 about its {a[0]} axis (solid cuboid 0.1 m × L_b1 × H_b2)",
-            f"J_{{b_2 {a}}}",
-        )
-        for a, v in zip(("xx", "yy", "zz"), J_B2)
-    ]
-    jw = [
-        mdl.parameter(
-            f"j_w{a}",
-            "kg*m^2",
-            v,
-            f"inertia of a wheel about its {a[0]} axis (solid disc of radius R_w)",
-            f"J_{{w {a}}}",
-        )
-        for a, v in zip(("xx", "yy", "zz"), (J_W_DIAM, J_W_AXLE, J_W_DIAM))
-    ]
+    jb1 = mdl.inertias("b1", "body1", "b_1", J_B1, "solid cuboid 0.1 m × L_b1 × H_b1")
+    jb2 = mdl.inertias("b2", "body2", "b_2", J_B2, "solid cuboid 0.1 m × L_b1 × H_b2")
+    jw = mdl.inertias("w", "a wheel", "w", J_W, "solid disc of radius R_w")
 
     # -- (12): generalized coordinates ---------------------------------------------------------
     x = mdl.coordinate("x", "m", "X position of the axle centre P0", "x")
@@ -127,7 +90,7 @@ def build() -> Model:
         m_b1,
         [x + h_b1 / 2 * s1 * ca_, y + h_b1 / 2 * s1 * sa, z + h_b1 / 2 * c1],
         [("z", alpha), ("y", th1)],
-        (jb1[0], jb1[1], jb1[2]),
+        jb1,
     )
     mdl.body(  # (3)
         "body2",
@@ -138,21 +101,21 @@ def build() -> Model:
             z + h_b1 * c1 + h_b2 / 2 * c2,
         ],
         [("z", alpha), ("y", th2)],
-        (jb2[0], jb2[1], jb2[2]),
+        jb2,
     )
     mdl.body(  # (4), read as the left wheel
         "wheel_l",
         m_w,
         [x - l_b1 / 2 * sa, y + l_b1 / 2 * ca_, 0],
         [("z", alpha), ("y", ph_l)],
-        (jw[0], jw[1], jw[2]),
+        jw,
     )
     mdl.body(  # (5)
         "wheel_r",
         m_w,
         [x + l_b1 / 2 * sa, y - l_b1 / 2 * ca_, 0],
         [("z", alpha), ("y", ph_r)],
-        (jw[0], jw[1], jw[2]),
+        jw,
     )
 
     # -- (10)–(11): potential energy -----------------------------------------------------------

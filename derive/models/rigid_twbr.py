@@ -11,6 +11,7 @@ from __future__ import annotations
 import casadi as ca
 
 from twbr_derive.model import Model
+from twbr_derive.shapes import solid_cuboid, solid_disc
 
 M_B, M_W, H_B, L_B, R_W, DEPTH = 20.0, 1.5, 0.65, 0.4, 0.15, 0.1
 
@@ -29,32 +30,10 @@ def build() -> Model:
     g = mdl.parameter("g", "m/s^2", 9.8, "acceleration of gravity", "g")
     f_roll = mdl.parameter("f_roll", "N", 5.0, "roll friction force between wheel and ground", "F")
     # Defaults: the body is a solid cuboid DEPTH × L_b × H_b, the wheels solid discs.
-    cuboid = (
-        M_B * (L_B**2 + H_B**2) / 12,
-        M_B * (DEPTH**2 + H_B**2) / 12,
-        M_B * (DEPTH**2 + L_B**2) / 12,
+    jb = mdl.inertias(
+        "b", "the body", "b", solid_cuboid(M_B, DEPTH, L_B, H_B), "solid cuboid 0.1 m × L_b × H_b"
     )
-    jb = [
-        mdl.parameter(
-            f"j_b{a}",
-            "kg*m^2",
-            v,
-            f"inertia of the body about its {a[0]} axis (solid cuboid 0.1 m × L_b × H_b)",
-            f"J_{{b {a}}}",
-        )
-        for a, v in zip(("xx", "yy", "zz"), cuboid)
-    ]
-    disc = (M_W * R_W**2 / 4, M_W * R_W**2 / 2, M_W * R_W**2 / 4)
-    jw = [
-        mdl.parameter(
-            f"j_w{a}",
-            "kg*m^2",
-            v,
-            f"inertia of a wheel about its {a[0]} axis (solid disc of radius R_w)",
-            f"J_{{w {a}}}",
-        )
-        for a, v in zip(("xx", "yy", "zz"), disc)
-    ]
+    jw = mdl.inertias("w", "a wheel", "w", solid_disc(M_W, R_W), "solid disc of radius R_w")
 
     x = mdl.coordinate("x", "m", "X position of the axle centre", "x")
     y = mdl.coordinate("y", "m", "Y position of the axle centre", "y")
@@ -69,21 +48,21 @@ def build() -> Model:
         m_b,
         [x + h_b / 2 * s * ca_, y + h_b / 2 * s * sa, h_b / 2 * c],
         [("z", alpha), ("y", th)],
-        (jb[0], jb[1], jb[2]),
+        jb,
     )
     mdl.body(
         "wheel_l",
         m_w,
         [x - l_b / 2 * sa, y + l_b / 2 * ca_, 0],
         [("z", alpha), ("y", ph_l)],
-        (jw[0], jw[1], jw[2]),
+        jw,
     )
     mdl.body(
         "wheel_r",
         m_w,
         [x + l_b / 2 * sa, y - l_b / 2 * ca_, 0],
         [("z", alpha), ("y", ph_r)],
-        (jw[0], jw[1], jw[2]),
+        jw,
     )
     mdl.gravity(g)
     mdl.dissipation(f_roll * r_w * (mdl.dot(ph_l) + mdl.dot(ph_r)))

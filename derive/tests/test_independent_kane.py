@@ -19,7 +19,6 @@ the IR is compared with Kane's kinematic relations.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -27,82 +26,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 import pytest
 import sympy as sp  # type: ignore[import-untyped]
 import sympy.physics.mechanics as me  # type: ignore[import-untyped]
-
-Array = npt.NDArray[np.float64]
+from ir_tape import Array, IrModel
 
 IR_DIR = Path(__file__).resolve().parents[2] / "crates" / "twbr-model" / "ir"
 SAMPLES = 40
 TOL = 1e-9
 SEED = 71_2026
-
-
-# -- the IR: a tape interpreter -----------------------------------------------------------------
-
-UNARY: dict[str, Callable[[float], float]] = {
-    "neg": lambda a: -a,
-    "sq": lambda a: a * a,
-    "twice": lambda a: 2.0 * a,
-    "inv": lambda a: 1.0 / a,
-    "sqrt": math.sqrt,
-    "sin": math.sin,
-    "cos": math.cos,
-    "tan": math.tan,
-    "atan": math.atan,
-    "tanh": math.tanh,
-    "exp": math.exp,
-    "log": math.log,
-    "abs": abs,
-}
-BINARY: dict[str, Callable[[float, float], float]] = {
-    "add": lambda a, b: a + b,
-    "sub": lambda a, b: a - b,
-    "mul": lambda a, b: a * b,
-    "div": lambda a, b: a / b,
-    "pow": lambda a, b: a**b,
-    "atan2": math.atan2,
-}
-
-
-class IrModel:
-    """One IR document; its functions evaluated by running their tapes."""
-
-    def __init__(self, path: Path) -> None:
-        with path.open(encoding="utf-8") as fh:
-            self.doc: dict[str, Any] = json.load(fh)
-        self.coordinates: list[str] = [c["name"] for c in self.doc["coordinates"]]
-        self.quasi_velocities: list[str] = [c["name"] for c in self.doc["quasi_velocities"]]
-        self.parameters: list[str] = [p["name"] for p in self.doc["parameters"]]
-        self.defaults: Array = np.array([p["default"] for p in self.doc["parameters"]], float)
-        self.functions: dict[str, dict[str, Any]] = {f["name"]: f for f in self.doc["functions"]}
-
-    def evaluate(self, name: str, args: dict[str, Array]) -> dict[str, Array]:
-        """Runs the tape of function ``name`` on the named argument vectors."""
-        fn = self.functions[name]
-        assert sorted(fn["arguments"]) == sorted(args), (name, fn["arguments"])
-        values: list[float] = []
-        for ins in fn["tape"]:
-            op = ins[0]
-            if op == "input":
-                values.append(float(args[ins[1]][ins[2]]))
-            elif op == "const":
-                values.append(float(ins[1]))
-            elif op in UNARY and len(ins) == 2:
-                values.append(UNARY[op](values[ins[1]]))
-            elif op in BINARY and len(ins) == 3:
-                values.append(BINARY[op](values[ins[1]], values[ins[2]]))
-            else:
-                raise ValueError(f"{name}: unknown tape instruction {ins!r}")
-        out: dict[str, Array] = {}
-        for o in fn["outputs"]:
-            mat = np.zeros((o["rows"], o["cols"]))
-            for row, col, ref in o["entries"]:
-                mat[row, col] = values[ref]
-            out[o["name"]] = mat
-        return out
 
 
 # -- the robots, built again for Kane's method --------------------------------------------------
@@ -341,7 +273,7 @@ def models(request: pytest.FixtureRequest) -> tuple[IrModel, KaneModel]:
     path = IR_DIR / f"{robot.ir_name}.json"
     if not path.exists():
         pytest.fail(f"{path} is missing: run `cargo xtask regen`")
-    return IrModel(path), kane_model(robot)
+    return IrModel.load(path), kane_model(robot)
 
 
 def test_ir_equals_kane(models: tuple[IrModel, KaneModel]) -> None:

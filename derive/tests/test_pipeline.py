@@ -10,6 +10,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 import pytest
+from ir_tape import IrModel
 
 from twbr_derive.irjson import dumps
 from twbr_derive.lagrange import lagrange
@@ -19,51 +20,6 @@ from twbr_derive.routh import reduce
 from twbr_derive.tape import build_tape
 
 ROOT = Path(__file__).resolve().parents[2]
-
-UNARY = {
-    "neg": lambda a: -a,
-    "sq": lambda a: a * a,
-    "twice": lambda a: 2 * a,
-    "inv": lambda a: 1 / a,
-    "sqrt": math.sqrt,
-    "sin": math.sin,
-    "cos": math.cos,
-    "tan": math.tan,
-    "atan": math.atan,
-    "tanh": math.tanh,
-    "exp": math.exp,
-    "log": math.log,
-    "abs": abs,
-}
-BINARY = {
-    "add": lambda a, b: a + b,
-    "sub": lambda a, b: a - b,
-    "mul": lambda a, b: a * b,
-    "div": lambda a, b: a / b,
-    "pow": lambda a, b: a**b,
-    "atan2": math.atan2,
-}
-
-
-def run_tape(fn: dict[str, Any], args: dict[str, list[float]]) -> list[np.ndarray]:
-    v: list[float] = []
-    for ins in fn["tape"]:
-        op = ins[0]
-        if op == "input":
-            v.append(args[ins[1]][ins[2]])
-        elif op == "const":
-            v.append(ins[1])
-        elif op in UNARY:
-            v.append(UNARY[op](v[ins[1]]))
-        else:
-            v.append(BINARY[op](v[ins[1]], v[ins[2]]))
-    outs = []
-    for o in fn["outputs"]:
-        m = np.zeros((o["rows"], o["cols"]))
-        for r, c, k in o["entries"]:
-            m[r, c] = v[k]
-        outs.append(m)
-    return outs
 
 
 @pytest.fixture(scope="module")
@@ -97,17 +53,17 @@ def test_tape_reproduces_casadi(rigid: ModelSource, rigid_ir: dict[str, Any]) ->
     red = reduce(mdl, lagrange(mdl))
     q, qr, p = mdl.q(), mdl.qr_dot(), mdl.p()
     ref = ca.Function("ref", [q, qr, p], [red.mass_matrix, red.forces, red.input_matrix])
-    fns = {f["name"]: f for f in rigid_ir["functions"]}
+    ir = IrModel(rigid_ir)
     rng = np.random.default_rng(3)
     defaults = np.array([x.default for x in mdl.parameters])
     for _ in range(30):
         qv, qrv = rng.uniform(-3, 3, 6), rng.uniform(-2, 2, 3)
         pv = defaults * rng.uniform(0.3, 3, defaults.shape)
-        args = {"q": list(qv), "qr_dot": list(qrv), "p": list(pv)}
         m, f, se = (np.array(x) for x in ref(qv, qrv, pv))
-        assert np.allclose(run_tape(fns["mass_matrix"], args)[0], m, rtol=1e-12, atol=1e-12)
-        assert np.allclose(run_tape(fns["forces"], args)[0], f, rtol=1e-11, atol=1e-11)
-        assert np.allclose(run_tape(fns["input_matrix"], args)[0], se, rtol=1e-12, atol=1e-12)
+        qa, pa = {"q": qv, "p": pv}, {"q": qv, "qr_dot": qrv, "p": pv}
+        assert np.allclose(ir.evaluate("mass_matrix", qa)["m"], m, rtol=1e-12, atol=1e-12)
+        assert np.allclose(ir.evaluate("forces", pa)["f"], f, rtol=1e-11, atol=1e-11)
+        assert np.allclose(ir.evaluate("input_matrix", qa)["se"], se, rtol=1e-12, atol=1e-12)
 
 
 def test_tape_shares_subexpressions_and_skips_zeros() -> None:

@@ -143,6 +143,23 @@ class Model:
         self.parameters.append(Quantity(name, unit, meaning, latex, sym, float(default), positive))
         return sym
 
+    def inertias(
+        self, part: str, what: str, latex_part: str, values: tuple[float, ...], shape: str
+    ) -> tuple[ca.SX, ca.SX, ca.SX]:
+        """Declares the principal inertias ``j_<part>xx``, ``yy``, ``zz`` (7) of ``what``,
+        with defaults ``values`` computed for the named ``shape``."""
+        jxx, jyy, jzz = (
+            self.parameter(
+                f"j_{part}{a}",
+                "kg*m^2",
+                v,
+                f"inertia of {what} about its {a[0]} axis ({shape})",
+                f"J_{{{latex_part} {a}}}",
+            )
+            for a, v in zip(("xx", "yy", "zz"), values, strict=True)
+        )
+        return jxx, jyy, jzz
+
     def coordinate(self, name: str, unit: str, meaning: str, latex: str) -> ca.SX:
         """Declares a generalized coordinate (12); its velocity is ``name + '_dot'``."""
         item = f"coordinate {name}"
