@@ -16,7 +16,7 @@
 //! that step's solution itself; the last step is shortened to end exactly at
 //! the grid's last time.
 
-use super::{all_finite, eval, Grid, IntegrationError, OdeSystem, Stats, StopCause};
+use super::{emit_row, eval, Grid, IntegrationError, OdeSystem, Stats, StopCause};
 
 /// Tolerances and limits of the adaptive integrator.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,23 +109,9 @@ where
         "dopri5: tolerances must be positive"
     );
     let mut stats = Stats::default();
-    let mut emit = |k: usize, t: f64, y: &[f64]| {
-        if !all_finite(y) {
-            return Err(IntegrationError {
-                t,
-                state: y.to_vec(),
-                cause: StopCause::NonFiniteState,
-            });
-        }
-        observe(k, t, y).map_err(|e| IntegrationError {
-            t,
-            state: y.to_vec(),
-            cause: StopCause::Observer(e),
-        })
-    };
 
     let t_end = grid.end();
-    emit(0, grid.t0, y0)?;
+    emit_row(&mut observe, 0, grid.t0, y0)?;
     if grid.n == 0 {
         return Ok(stats);
     }
@@ -257,7 +243,7 @@ where
             while next_row <= grid.n && grid.time(next_row) <= t_new {
                 let tk = grid.time(next_row);
                 if tk == t_new {
-                    emit(next_row, tk, &y_new)?;
+                    emit_row(&mut observe, next_row, tk, &y_new)?;
                 } else {
                     let theta = (tk - t) / h;
                     let theta1 = 1.0 - theta;
@@ -269,7 +255,7 @@ where
                                         * (dense[2][i]
                                             + theta * (dense[3][i] + theta1 * dense[4][i])));
                     }
-                    emit(next_row, tk, &out)?;
+                    emit_row(&mut observe, next_row, tk, &out)?;
                 }
                 next_row += 1;
             }

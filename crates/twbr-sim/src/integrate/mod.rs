@@ -162,6 +162,30 @@ pub struct Stats {
     pub rejected: usize,
 }
 
+/// Hands row `k` at time `t` to the observer, after checking that the state is finite.
+pub(crate) fn emit_row<E, O>(
+    observe: &mut O,
+    k: usize,
+    t: f64,
+    y: &[f64],
+) -> Result<(), IntegrationError<E>>
+where
+    O: FnMut(usize, f64, &[f64]) -> Result<(), E>,
+{
+    if !all_finite(y) {
+        return Err(IntegrationError {
+            t,
+            state: y.to_vec(),
+            cause: StopCause::NonFiniteState,
+        });
+    }
+    observe(k, t, y).map_err(|e| IntegrationError {
+        t,
+        state: y.to_vec(),
+        cause: StopCause::Observer(e),
+    })
+}
+
 pub(crate) fn all_finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }

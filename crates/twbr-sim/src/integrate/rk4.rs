@@ -12,7 +12,7 @@
 //!
 //! The step size is the output interval, so row k is the k-th step.
 
-use super::{all_finite, eval, Grid, IntegrationError, OdeSystem, Stats, StopCause};
+use super::{emit_row, eval, Grid, IntegrationError, OdeSystem, Stats};
 
 /// Integrates from `y0` at `grid.t0` over the grid, calling
 /// `observe(k, t_k, y_k)` at every row k = 0..=n (row 0 is `y0`).
@@ -32,21 +32,7 @@ where
     let mut y = y0.to_vec();
     let (mut k1, mut k2, mut k3, mut k4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut tmp = vec![0.0; n];
-    let emit = |k: usize, t: f64, y: &[f64], observe: &mut O| {
-        if !all_finite(y) {
-            return Err(IntegrationError {
-                t,
-                state: y.to_vec(),
-                cause: StopCause::NonFiniteState,
-            });
-        }
-        observe(k, t, y).map_err(|e| IntegrationError {
-            t,
-            state: y.to_vec(),
-            cause: StopCause::Observer(e),
-        })
-    };
-    emit(0, grid.time(0), &y, &mut observe)?;
+    emit_row(&mut observe, 0, grid.time(0), &y)?;
     let h = grid.dt;
     for k in 0..grid.n {
         let t = grid.time(k);
@@ -67,7 +53,7 @@ where
             y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         stats.accepted += 1;
-        emit(k + 1, grid.time(k + 1), &y, &mut observe)?;
+        emit_row(&mut observe, k + 1, grid.time(k + 1), &y)?;
     }
     Ok(stats)
 }
@@ -76,7 +62,7 @@ where
 mod tests {
     use super::*;
     use crate::integrate::test_systems::{decay, forced, oscillator};
-    use crate::integrate::FnSystem;
+    use crate::integrate::{FnSystem, StopCause};
 
     fn run<S: OdeSystem<Error = String>>(sys: &mut S, y0: &[f64], grid: Grid) -> Vec<Vec<f64>> {
         let mut rows = Vec::new();
