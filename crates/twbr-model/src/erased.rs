@@ -63,11 +63,42 @@ pub fn linearize_fd<M: DynModel + ?Sized>(
     Ok(Linearization { a, b, x_dot })
 }
 
-/// A model behind a trait object, with slices in and heap matrices out:
-/// what the CLI, the simulator and the audit use to pick a model by name.
+/// The terms of the input-affine form (24)–(25) at one state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Terms {
+    /// m(q), NK×NK (26).
+    pub m: DMatrix<f64>,
+    /// f(q, q̇r), NK (28).
+    pub f: DVector<f64>,
+    /// SE(q), NK×NU (30).
+    pub se: DMatrix<f64>,
+    /// Sᵀ(q), NQ×NK (21).
+    pub st: DMatrix<f64>,
+}
+
+/// The one model interface: a model behind a trait object, with slices in and heap
+/// matrices out. A generated model ([`Erased`]) is one source of a `DynModel`; printed
+/// equations (a claims file, `twbr_audit::ClaimedModel`) are another. Simulation,
+/// control and the audit take `&dyn DynModel` and know nothing of where it came from.
 pub trait DynModel: Sync + Send {
-    /// The model's self-description.
+    /// The model's self-description: names, units, defaults (of the derived model for
+    /// printed equations, whose coordinates and parameters are the same).
     fn info(&self) -> &'static ModelInfo;
+    /// Where the equations come from, as a short name for file names, legends and
+    /// messages: `derived` for a generated model.
+    fn label(&self) -> &'static str {
+        "derived"
+    }
+    /// m, f, SE and Sᵀ at (q, q̇r) at once (a source that evaluates them together
+    /// overrides this).
+    fn terms(&self, q: &[f64], qr_dot: &[f64], p: &[f64]) -> Result<Terms, ModelError> {
+        Ok(Terms {
+            m: self.mass_matrix(q, p)?,
+            f: self.forces(q, qr_dot, p)?,
+            se: self.input_matrix(q, p)?,
+            st: self.velocity_map(q, p)?,
+        })
+    }
     /// m(q) (26), NK×NK.
     fn mass_matrix(&self, q: &[f64], p: &[f64]) -> Result<DMatrix<f64>, ModelError>;
     /// f(q, q̇r) (28), NK.
@@ -78,14 +109,35 @@ pub trait DynModel: Sync + Send {
     fn velocity_map(&self, q: &[f64], p: &[f64]) -> Result<DMatrix<f64>, ModelError>;
     /// Energies (9)–(11) and dissipated power (15).
     fn energy(&self, q: &[f64], qr_dot: &[f64], p: &[f64]) -> Result<Energy, ModelError>;
-    /// (q̇, q̈r) of (21), (24).
+    /// (q̇, q̈r) of (21), (24). The default solves m·q̈r = f + SE·u from [`terms`]
+    /// (Cholesky); generated models override it with their fused, allocation-free code.
+    /// An error when m is not positive definite or q̈r is not finite.
+    ///
+    /// [`terms`]: DynModel::terms
     fn state_derivative(
         &self,
         q: &[f64],
         qr_dot: &[f64],
         u: &[f64],
         p: &[f64],
-    ) -> Result<(DVector<f64>, DVector<f64>), ModelError>;
+    ) -> Result<(DVector<f64>, DVector<f64>), ModelError> {
+        let nu = self.info().inputs.len();
+        if u.len() != nu {
+            return Err(ModelError::WrongLength {
+                what: "u",
+                expected: nu,
+                got: u.len(),
+            });
+        }
+        let t = self.terms(q, qr_dot, p)?;
+        let rhs = &t.f + &t.se * DVector::from_column_slice(u);
+        let qr_ddot =
+            t.m.cholesky()
+                .map(|c| c.solve(&rhs))
+                .filter(|x| x.iter().all(|v| v.is_finite()))
+                .ok_or(ModelError::SingularMassMatrix)?;
+        Ok((&t.st * DVector::from_column_slice(qr_dot), qr_ddot))
+    }
     /// A = ∂ẋ/∂x and B = ∂ẋ/∂u of x = [q, q̇r] at any state and input (see
     /// [`Linearization`]). The default is [`linearize_fd`]; generated models override it
     /// with their exact Jacobians.

@@ -37,7 +37,7 @@ pub mod math;
 mod model;
 
 #[cfg(feature = "std")]
-pub use erased::{linearize_fd, DynModel, Erased, Linearization};
+pub use erased::{linearize_fd, DynModel, Erased, Linearization, Terms};
 pub use generated::*;
 pub use info::{ModelInfo, Parameter, Symbol};
 pub use model::{
