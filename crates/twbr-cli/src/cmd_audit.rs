@@ -42,7 +42,7 @@ pub fn claims_of(
     model: Option<&str>,
 ) -> CliResult<std::sync::Arc<twbr_audit::claims::Claims>> {
     if let Some(m) = model {
-        crate::cmd_eval::find_model(m)?;
+        crate::args::find_model(m)?;
     }
     match (claims, model) {
         (Some(path), m) => twbr_audit::claims::Claims::load(path, m)

@@ -1,21 +1,13 @@
 //! `twbr eval`: m(q), f(q, q̇r) and SE(q) at given states, as JSON.
 
+use crate::args::{find_model, Source};
 use crate::error::{CliError, CliResult};
-use crate::output::{check_finite, check_matrix, check_vector};
+use crate::output::{check_finite, check_matrix, check_vector, rows};
 use crate::params::{json_vector, parse_vector, ParamSet};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde_json::{json, Value};
 use std::io::BufRead;
 use twbr_model::DynModel;
-
-/// Which equations to evaluate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Source {
-    /// The equations derived by twbr from the model (default).
-    Derived,
-    /// The paper's appendix (26)–(30), transcribed as printed (its claims file).
-    Paper,
-}
 
 /// Arguments of `twbr eval`.
 #[derive(Args, Debug)]
@@ -44,25 +36,6 @@ pub struct EvalArgs {
     /// Read JSON Lines {"q": [..], "qr_dot": [..], "params": {..}} on stdin; one result line each.
     #[arg(long)]
     batch: bool,
-}
-
-/// Finds a model by name, or says which exist.
-pub fn find_model(name: &str) -> CliResult<&'static dyn DynModel> {
-    twbr_model::model(name).ok_or_else(|| {
-        let known: Vec<_> = twbr_model::MODELS.iter().map(|m| m.info().name).collect();
-        CliError::usage(format!(
-            "--model: unknown model '{name}'; known models: {}",
-            known.join(", ")
-        ))
-    })
-}
-
-fn rows(m: &nalgebra::DMatrix<f64>) -> Value {
-    Value::Array(
-        (0..m.nrows())
-            .map(|i| json!((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()))
-            .collect(),
-    )
 }
 
 /// Evaluates one state: derived, or the claims' printed equations. An entry

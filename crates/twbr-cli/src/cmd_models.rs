@@ -20,7 +20,7 @@ pub struct ModelsArgs {
 /// Runs `twbr models`.
 pub fn run(args: ModelsArgs) -> CliResult {
     let models: Vec<&'static dyn twbr_model::DynModel> = match &args.model {
-        Some(name) => vec![crate::cmd_eval::find_model(name)?],
+        Some(name) => vec![crate::args::find_model(name)?],
         None => MODELS.to_vec(),
     };
     for m in &models {

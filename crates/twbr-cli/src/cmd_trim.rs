@@ -1,9 +1,10 @@
 //! `twbr trim`: an operating point with q̈r = 0, solving for the free variables
 //! (see twbr_control::trim), as JSON.
 
-use crate::cmd_linearize::{check_finite, control_error, ModelArgs};
-use crate::error::{CliError, CliResult};
-use crate::params::parse_number;
+use crate::args::{names, ModelArgs};
+use crate::error::{control_error, CliError, CliResult};
+use crate::output::check_json;
+use crate::params::{parse_number, positive};
 use clap::Args;
 use serde_json::json;
 use twbr_control::trim::{self, Trim, TrimOptions, TrimSpec};
@@ -69,11 +70,7 @@ pub fn solve(
     }
     let mut opts = TrimOptions::default();
     if let Some(t) = tol {
-        let v = parse_number("--tol", t)?;
-        if v <= 0.0 {
-            return Err(CliError::usage(format!("--tol must be positive, got {v}")));
-        }
-        opts.tol = v;
+        opts.tol = positive("--tol", parse_number("--tol", t)?)?;
     }
     trim::trim(model, p, &spec, opts).map_err(control_error)
 }
@@ -83,7 +80,6 @@ pub fn run(a: TrimArgs) -> CliResult {
     let (model, p) = a.model.load()?;
     let t = solve(model, p.values(), &a.fix, &a.free, a.tol.as_deref())?;
     let info = model.info();
-    let names = |l: &[twbr_model::Symbol]| l.iter().map(|s| s.name).collect::<Vec<_>>();
     let out = json!({
         "model": info.name,
         "q": t.point.q,
@@ -98,6 +94,6 @@ pub fn run(a: TrimArgs) -> CliResult {
         "free": t.free,
         "iterations": t.iterations,
     });
-    check_finite("trim", &out)?;
+    check_json("trim", &out)?;
     crate::output::print(&format!("{out}\n"))
 }

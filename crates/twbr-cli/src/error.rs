@@ -47,3 +47,22 @@ impl fmt::Display for CliError {
 
 /// Result of a subcommand.
 pub type CliResult<T = ()> = Result<T, CliError>;
+
+/// A control-design error: the user's (exit 2) or a numerical failure (exit 1).
+pub fn control_error(e: twbr_control::ControlError) -> CliError {
+    if e.is_user_error() {
+        CliError::usage(e.to_string())
+    } else {
+        CliError::failure(e.to_string())
+    }
+}
+
+/// A simulation error: a configuration or output error is the user's (exit 2), a fault
+/// during the run or a plot that cannot be drawn a failure (exit 1).
+pub fn sim_error(e: twbr_sim::SimError) -> CliError {
+    use twbr_sim::SimError;
+    match e {
+        SimError::Config(_) | SimError::Output { .. } => CliError::usage(e.to_string()),
+        SimError::Fault { .. } | SimError::Plot(_) => CliError::failure(e.to_string()),
+    }
+}

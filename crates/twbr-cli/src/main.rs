@@ -1,5 +1,6 @@
 //! `twbr`: evaluate, audit and simulate the generated two-wheeled-robot models.
 
+mod args;
 mod cmd_audit;
 mod cmd_eval;
 mod cmd_linearize;

@@ -1,7 +1,10 @@
 //! Writing results to stdout: a closed pipe (`twbr models | head`) ends quietly;
-//! numbers are checked finite before they are printed ([`check_finite`]).
+//! numbers are checked finite before they are printed ([`check_finite`], [`check_json`]);
+//! matrices and eigenvalues as JSON ([`rows`], [`eigen_json`]).
 
 use crate::error::{CliError, CliResult};
+use nalgebra::{Complex, DMatrix};
+use serde_json::{json, Value};
 use std::io::Write;
 
 /// Writes `text` to stdout; a broken pipe is not an error, any other failure is.
@@ -52,6 +55,61 @@ pub fn check_matrix(name: &str, m: &nalgebra::DMatrix<f64>) -> CliResult {
     )
 }
 
+/// A matrix as a JSON array of rows (a 0-column matrix gives empty rows).
+pub fn rows(m: &DMatrix<f64>) -> Value {
+    Value::Array(
+        (0..m.nrows())
+            .map(|i| json!((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()))
+            .collect(),
+    )
+}
+
+/// Eigenvalues as [[re, im], …], sorted by decreasing real part, then imaginary part.
+pub fn eigen_json(eig: &[Complex<f64>]) -> Value {
+    let mut e = eig.to_vec();
+    e.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    json!(e.iter().map(|l| [l.re, l.im]).collect::<Vec<_>>())
+}
+
+/// Checks that every number of a JSON value is finite (serde_json writes NaN as null);
+/// the error names the first entry that is not, e.g. `linearize: a[0][3] is not finite`.
+pub fn check_json(what: &str, v: &Value) -> CliResult {
+    fn walk(v: &Value, path: &mut String) -> bool {
+        match v {
+            Value::Null => false,
+            Value::Array(a) => a.iter().enumerate().all(|(i, x)| {
+                let len = path.len();
+                path.push_str(&format!("[{i}]"));
+                let ok = walk(x, path);
+                if ok {
+                    path.truncate(len);
+                }
+                ok
+            }),
+            Value::Object(o) => o.iter().all(|(k, x)| {
+                let len = path.len();
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+                let ok = walk(x, path);
+                if ok {
+                    path.truncate(len);
+                }
+                ok
+            }),
+            Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+            _ => true,
+        }
+    }
+    let mut path = String::new();
+    if walk(v, &mut path) {
+        Ok(())
+    } else {
+        Err(CliError::failure(format!("{what}: {path} is not finite")))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -75,5 +133,21 @@ mod tests {
         m[(1, 0)] = f64::INFINITY;
         let e = check_matrix("m", &m).unwrap_err();
         assert_eq!(e.message, "m[1][0] = inf is not finite");
+    }
+
+    #[test]
+    fn a_model_without_inputs_has_one_empty_row_of_b_per_state() {
+        assert_eq!(rows(&DMatrix::zeros(3, 0)), json!([[], [], []]));
+        assert_eq!(
+            rows(&DMatrix::from_row_slice(1, 2, &[1.0, 2.0])),
+            json!([[1.0, 2.0]])
+        );
+    }
+
+    #[test]
+    fn non_finite_results_are_refused() {
+        let e = check_json("x", &json!({"a": [[1.0, null]]})).unwrap_err();
+        assert_eq!(e.message, "x: a[0][1] is not finite");
+        assert!(check_json("x", &json!({"a": [[1.0, 2.0]], "m": "name"})).is_ok());
     }
 }

@@ -19,6 +19,20 @@ pub fn parse_number(what: &str, text: &str) -> CliResult<f64> {
     Ok(v)
 }
 
+/// `text` parsed as a number ([`parse_number`]), or `default` when the flag is absent.
+pub fn number(flag: &str, text: Option<&str>, default: f64) -> CliResult<f64> {
+    text.map_or(Ok(default), |t| parse_number(flag, t))
+}
+
+/// `v` when it is positive, else an error naming `flag`.
+pub fn positive(flag: &str, v: f64) -> CliResult<f64> {
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CliError::usage(format!("{flag} must be positive, got {v}")))
+    }
+}
+
 /// Parses a comma-separated vector of exactly `names.len()` finite numbers.
 pub fn parse_vector(what: &str, text: &str, names: &[&str]) -> CliResult<Vec<f64>> {
     let parts: Vec<&str> = text.split(',').collect();

@@ -17,10 +17,10 @@
 
 use crate::error::{ControlError, Result};
 use twbr_model::DynModel;
-use twbr_sim::equations::Derived;
-use twbr_sim::run::{simulate_partial, Settings, Trajectory};
+use twbr_sim::run::{simulate_partial, Settings};
 use twbr_sim::scenario::Scenario;
 use twbr_sim::system::Input;
+use twbr_sim::trajectory::Trajectory;
 use twbr_sim::SimError;
 
 /// An impulsive push (see the module documentation).
@@ -69,7 +69,6 @@ pub fn run(
     settings: &Settings,
     push: Option<Push>,
 ) -> std::result::Result<BalanceRun, SimError> {
-    let eq = Derived(model);
     let (nq, nk, nu, _) = model.info().sizes();
     let quiet = &mut |_: usize, _: usize| {};
     let push_row = match push {
@@ -92,7 +91,7 @@ pub fn run(
         t_end: first_end,
         ..*settings
     };
-    let out = simulate_partial(&eq, p, &scenario(model, q0, qr0, &s1), law, &s1, quiet)?;
+    let out = simulate_partial(model, p, &scenario(model, q0, qr0, &s1), law, &s1, quiet)?;
     let mut traj = out.traj;
     let mut fault = out.fault;
     let mut push_time = None;
@@ -115,7 +114,7 @@ pub fn run(
             t_end: settings.t_end - first_end,
             ..*settings
         };
-        let out2 = simulate_partial(&eq, p, &scenario(model, q, &qr1, &s2), law, &s2, quiet)?;
+        let out2 = simulate_partial(model, p, &scenario(model, q, &qr1, &s2), law, &s2, quiet)?;
         let rows = out2.traj.t.len();
         traj.t
             .extend((0..rows).map(|i| (k + i) as f64 * settings.dt));

@@ -9,13 +9,16 @@
 //! - [`lqr`]: the LQR gain on the design model;
 //! - [`law`]: the LQR and PD balance laws as simulator inputs (with saturation);
 //! - [`closed_loop`]: closed-loop runs on the nonlinear model, pushes, the recovery
-//!   test and the bisection for the largest recoverable tilt.
+//!   test and the bisection for the largest recoverable tilt;
+//! - [`balance`]: the balance experiment (a law from a tilt, with saturation and a push)
+//!   and the recovery table with its monotonicity check.
 //!
 //! Linearizations always come from [`twbr_model::DynModel::linearize`].
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod balance;
 pub mod care;
 pub mod closed_loop;
 pub mod design;

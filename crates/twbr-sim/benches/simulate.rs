@@ -4,7 +4,6 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use twbr_sim::equations::Derived;
 use twbr_sim::integrate::dopri5::Tolerances;
 use twbr_sim::run::{simulate, Method, Settings};
 use twbr_sim::scenario::{Scenario, ScenarioKind};
@@ -12,7 +11,7 @@ use twbr_sim::system::ConstantTorque;
 
 fn bench(c: &mut Criterion) {
     let model = twbr_model::model("flexible_twbr").expect("flexible_twbr is generated");
-    let eq = Derived(model);
+    let eq = model;
     let params = model.info().default_params();
     let methods = [
         ("rk4 dt=1ms", Method::Rk4),
@@ -36,7 +35,7 @@ fn bench(c: &mut Criterion) {
                         dt: 1e-3,
                         t_end: 1.0,
                     };
-                    simulate(&eq, &params, &sc, &input, &settings, &mut |_, _| {})
+                    simulate(eq, &params, &sc, &input, &settings, &mut |_, _| {})
                         .map(|t| black_box(t.energy.len()))
                         .expect("simulation")
                 })

@@ -19,11 +19,11 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::Duration;
 use twbr_model::DynModel;
-use twbr_sim::equations::Derived;
 use twbr_sim::integrate::Tolerances;
-use twbr_sim::run::{simulate, simulate_partial, Method, Settings, Trajectory};
+use twbr_sim::run::{simulate, simulate_partial, Method, Settings};
 use twbr_sim::scenario::{Scenario, ScenarioKind};
 use twbr_sim::system::ConstantTorque;
+use twbr_sim::trajectory::Trajectory;
 
 const T_END: f64 = 10.0;
 const DT: f64 = 1e-3;
@@ -109,7 +109,7 @@ fn run(case: &Case, method: Method, dt: f64) -> Result<Trajectory, twbr_sim::Sim
         t_end: T_END,
     };
     simulate(
-        &Derived(case.model),
+        case.model,
         &case.params,
         &sc,
         &input,
@@ -129,7 +129,7 @@ fn rk4_stable(case: &Case, dt: f64) -> bool {
         t_end: T_END,
     };
     let o = simulate_partial(
-        &Derived(case.model),
+        case.model,
         &case.params,
         &sc,
         &input,

@@ -3,19 +3,32 @@
 //! Numbers are printed as the shortest decimal that reads back to the same
 //! f64 (ryu), so the text is exact, and the same run gives the same bytes.
 
-use crate::run::Trajectory;
+use crate::trajectory::Trajectory;
 
 /// The CSV text of a trajectory: header `t,<coordinates>,<quasi-velocities>,energy`.
 pub fn render(traj: &Trajectory) -> String {
-    let header = traj.header().join(",");
-    let width = traj.header().len();
-    let mut out = String::with_capacity((traj.t.len() + 1) * width * 22);
-    out.push_str(&header);
+    render_with_inputs(traj, &[])
+}
+
+/// As [`render`], with the inputs u at each row appended as the columns
+/// `<input names>` (a closed-loop run, where u is a function of the state); `inputs`
+/// empty gives the plain trajectory. Rows beyond `inputs` get no input columns, so
+/// `inputs` must have one entry per row when it is not empty.
+pub fn render_with_inputs(traj: &Trajectory, inputs: &[Vec<f64>]) -> String {
+    let mut header = traj.header();
+    if !inputs.is_empty() {
+        header.extend(traj.info.inputs.iter().map(|s| s.name));
+    }
+    let mut out = String::with_capacity((traj.t.len() + 1) * header.len() * 22);
+    out.push_str(&header.join(","));
     out.push('\n');
     let mut buf = ryu::Buffer::new();
-    for ((t, x), e) in traj.t.iter().zip(&traj.states).zip(&traj.energy) {
+    let none: &[f64] = &[];
+    let rows = traj.t.iter().zip(&traj.states).zip(&traj.energy);
+    for (k, ((t, x), e)) in rows.enumerate() {
         out.push_str(buf.format(*t));
-        for v in x.iter().chain(std::iter::once(e)) {
+        let u = inputs.get(k).map_or(none, |u| u.as_slice());
+        for v in x.iter().chain(std::iter::once(e)).chain(u) {
             out.push(',');
             out.push_str(buf.format(*v));
         }

@@ -13,19 +13,16 @@
 //!
 //! - [`integrate`]: RK4 and Dormand–Prince 5(4) for any [`integrate::OdeSystem`],
 //!   with output on an exact grid t_k = k·dt and faults that carry (t, state);
-//! - [`equations`]: the terms m, f, SE, Sᵀ from the derived model
-//!   ([`equations::Derived`]) or the paper's appendix as printed
-//!   ([`equations::Paper`]);
-//! - [`system`]: the robot as an ODE system, with pluggable torques
-//!   ([`system::Input`]) and locked quasi-velocities;
+//! - [`system`]: the robot as an ODE system on any `&dyn twbr_model::DynModel` (a
+//!   generated model, or printed equations from a claims file — the simulator does not
+//!   know which), with pluggable torques ([`system::Input`]) and locked quasi-velocities;
 //! - [`scenario`]: the paper's three simulations with their defaults, and the
 //!   free run of any model ([`scenario::Scenario::free`]);
-//! - [`run`]: [`run::simulate`] records a [`run::Trajectory`] with its energy;
+//! - [`run`]: [`run::simulate`] records a [`trajectory::Trajectory`] with its energy;
 //! - [`csv`], [`plot`], [`output`], [`progress`]: what the `twbr simulate`
 //!   command writes and shows.
 //!
 //! ```no_run
-//! use twbr_sim::equations::Derived;
 //! use twbr_sim::run::{simulate, Method, Settings};
 //! use twbr_sim::scenario::{Scenario, ScenarioKind};
 //! use twbr_sim::system::ConstantTorque;
@@ -35,7 +32,7 @@
 //! let sc = Scenario::new(ScenarioKind::Fall, model.info()).unwrap();
 //! let input = ConstantTorque(sc.torque.clone());
 //! let settings = Settings { method: Method::Rk4, dt: sc.dt, t_end: sc.t_end };
-//! let traj = simulate(&Derived(model), &params, &sc, &input, &settings, &mut |_, _| {}).unwrap();
+//! let traj = simulate(model, &params, &sc, &input, &settings, &mut |_, _| {}).unwrap();
 //! println!("{}", twbr_sim::csv::render(&traj));
 //! ```
 
@@ -43,7 +40,6 @@
 #![warn(missing_docs)]
 
 pub mod csv;
-pub mod equations;
 mod error;
 pub mod integrate;
 pub mod output;
@@ -52,6 +48,7 @@ pub mod progress;
 pub mod run;
 pub mod scenario;
 pub mod system;
+pub mod trajectory;
 
 pub use error::SimError;
 
@@ -61,7 +58,11 @@ use std::path::{Path, PathBuf};
 /// `<scenario>.csv`, any further one `<scenario>-<equations>.csv` (so
 /// `--compare` gives `fall.csv` and `fall-paper.csv`); a free run is named
 /// after its model (`rigid_twbr.csv`).
-pub fn csv_name(scenario: &scenario::Scenario, index: usize, traj: &run::Trajectory) -> String {
+pub fn csv_name(
+    scenario: &scenario::Scenario,
+    index: usize,
+    traj: &trajectory::Trajectory,
+) -> String {
     if index == 0 {
         format!("{}.csv", scenario.name())
     } else {
@@ -78,7 +79,7 @@ pub fn csv_name(scenario: &scenario::Scenario, index: usize, traj: &run::Traject
 pub fn render_outputs(
     dir: &Path,
     scenario: &scenario::Scenario,
-    trajs: &[&run::Trajectory],
+    trajs: &[&trajectory::Trajectory],
 ) -> Result<Vec<(PathBuf, Vec<u8>)>, SimError> {
     let name = scenario.name();
     let first = trajs

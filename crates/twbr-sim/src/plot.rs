@@ -15,13 +15,28 @@
 //! row always included); the CSV keeps every row.
 
 use crate::error::SimError;
-use crate::run::Trajectory;
-use crate::scenario::PlotSpec;
+use crate::trajectory::Trajectory;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use resvg::{tiny_skia, usvg};
 use std::sync::{Arc, OnceLock};
+
+/// What a scenario's figure shows: which state columns, against t.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotSpec {
+    /// Figure title.
+    pub title: String,
+    /// The columns plotted (coordinates, quasi-velocities or `energy`), in legend order.
+    pub columns: Vec<&'static str>,
+    /// Label of the y axis, with unit.
+    pub y_label: String,
+    /// When the columns have different units: the unit of each column, shown in
+    /// its legend entry (empty when they share the unit of the y label).
+    pub column_units: Vec<&'static str>,
+    /// Horizontal reference lines (value, label), e.g. θ = π for the fall.
+    pub references: Vec<(f64, &'static str)>,
+}
 
 /// Size of both images, in pixels.
 pub const SIZE: (u32, u32) = (1000, 600);

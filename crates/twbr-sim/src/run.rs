@@ -1,12 +1,13 @@
 //! Running a scenario: integrate X = [q, q̇r] and record every grid row with
 //! its energy T + U.
 
-use crate::equations::Equations;
 use crate::error::SimError;
 use crate::integrate::{dopri5, rk4, sdirk4, Grid, IntegrationError, Stats, StopCause};
 use crate::scenario::Scenario;
 use crate::system::{Fault, Input, RobotSystem};
-use twbr_model::ModelInfo;
+use twbr_model::{DynModel, ModelInfo};
+
+use crate::trajectory::{describe_state, Trajectory};
 
 /// Most rows one run may record (about 1 GB of state).
 pub const MAX_ROWS: usize = 10_000_000;
@@ -32,70 +33,6 @@ impl Method {
             Method::Sdirk4(_) => "sdirk4",
         }
     }
-}
-
-/// A simulated trajectory: one row per grid time.
-#[derive(Debug, Clone)]
-pub struct Trajectory {
-    /// Which equations made it (`derived` or `paper`).
-    pub equations: &'static str,
-    /// The model whose names the columns carry.
-    pub info: &'static ModelInfo,
-    /// Times t_k = k·dt, in s.
-    pub t: Vec<f64>,
-    /// States X(t_k) = [q, q̇r].
-    pub states: Vec<Vec<f64>>,
-    /// Total energy T + U at each row, in J (always the derived energy).
-    pub energy: Vec<f64>,
-    /// Integrator statistics.
-    pub stats: Stats,
-    /// When the run stopped at a fault before the end (see [`simulate_partial`]),
-    /// the time of the fault; the rows end before it.
-    pub stopped_at: Option<f64>,
-}
-
-impl Trajectory {
-    /// Column names: `t`, the coordinates, the quasi-velocities, `energy`.
-    pub fn header(&self) -> Vec<&'static str> {
-        std::iter::once("t")
-            .chain(self.info.coordinates.iter().map(|s| s.name))
-            .chain(self.info.quasi_velocities.iter().map(|s| s.name))
-            .chain(std::iter::once("energy"))
-            .collect()
-    }
-
-    /// One column by name (`t`, a coordinate, a quasi-velocity or `energy`).
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        match name {
-            "t" => Some(self.t.clone()),
-            "energy" => Some(self.energy.clone()),
-            _ => {
-                let i = self.header().iter().position(|h| *h == name)? - 1;
-                Some(self.states.iter().map(|x| x[i]).collect())
-            }
-        }
-    }
-
-    /// Largest relative energy change max_k |E_k − E_0| / |E_0|.
-    pub fn energy_drift(&self) -> f64 {
-        let e0 = self.energy[0];
-        self.energy
-            .iter()
-            .map(|e| (e - e0).abs() / e0.abs())
-            .fold(0.0, f64::max)
-    }
-}
-
-/// Formats a state as `name=value, …` for messages (shortest round-trip numbers).
-pub fn describe_state(info: &ModelInfo, state: &[f64]) -> String {
-    let mut buf = ryu::Buffer::new();
-    info.coordinates
-        .iter()
-        .chain(info.quasi_velocities)
-        .zip(state)
-        .map(|(s, v)| format!("{}={}", s.name, buf.format(*v)))
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// How to integrate: method, output interval and duration.
@@ -150,18 +87,18 @@ pub fn check_settings(settings: &Settings) -> Result<Grid, SimError> {
     Ok(Grid::until(0.0, dt, t_end))
 }
 
-/// Simulates `scenario` with equations `eq`, parameters `params` (in the
+/// Simulates `scenario` with model `model`, parameters `params` (in the
 /// model's order) and torques from `input`, on rows t = 0, dt, …, ≤ t_end.
 /// `progress(k, n)` is called after each row k of n. A fault is an error.
 pub fn simulate(
-    eq: &dyn Equations,
+    model: &dyn DynModel,
     params: &[f64],
     scenario: &Scenario,
     input: &dyn Input,
     settings: &Settings,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Trajectory, SimError> {
-    let outcome = simulate_partial(eq, params, scenario, input, settings, progress)?;
+    let outcome = simulate_partial(model, params, scenario, input, settings, progress)?;
     match outcome.fault {
         Some(fault) => Err(fault),
         None => Ok(outcome.traj),
@@ -171,14 +108,14 @@ pub fn simulate(
 /// As [`simulate`], but a fault during the run returns the rows before it
 /// with the fault (the error is then only for a bad configuration).
 pub fn simulate_partial(
-    eq: &dyn Equations,
+    model: &dyn DynModel,
     params: &[f64],
     scenario: &Scenario,
     input: &dyn Input,
     settings: &Settings,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Outcome, SimError> {
-    let info = eq.info();
+    let info = model.info();
     let grid = check_settings(settings)?;
     if scenario.info.name != info.name {
         return Err(SimError::Config(format!(
@@ -209,12 +146,12 @@ pub fn simulate_partial(
         )));
     }
 
-    let mut sys = RobotSystem::new(eq, params, input, &scenario.locked);
+    let mut sys = RobotSystem::new(model, params, input, &scenario.locked);
     let nq = sys.nq();
     let y0 = scenario.initial_state();
     let rows = grid.n + 1;
     let mut traj = Trajectory {
-        equations: eq.label(),
+        equations: model.label(),
         info,
         t: Vec::with_capacity(rows),
         states: Vec::with_capacity(rows),
@@ -224,7 +161,7 @@ pub fn simulate_partial(
     };
     let mut record = |k: usize, t: f64, y: &[f64]| -> Result<(), Fault> {
         let (q, qr_dot) = y.split_at(nq);
-        let e = eq.energy(q, qr_dot, params).map_err(Fault::Energy)?;
+        let e = model.energy(q, qr_dot, params).map_err(Fault::Energy)?;
         if !e.total().is_finite() {
             return Err(Fault::NonFiniteEnergy);
         }
@@ -246,7 +183,7 @@ pub fn simulate_partial(
         }
         Err(e) => {
             traj.stopped_at = Some(e.t);
-            Some(fault(eq.label(), info, e))
+            Some(fault(model.label(), info, e))
         }
     };
     Ok(Outcome { traj, fault })

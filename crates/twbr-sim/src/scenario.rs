@@ -23,7 +23,8 @@
 //! [`ScenarioKind::needs`]); [`Scenario::new`] names the missing ones.
 
 use crate::error::SimError;
-use crate::run::Trajectory;
+use crate::plot::PlotSpec;
+use crate::trajectory::Trajectory;
 use std::fmt;
 use std::str::FromStr;
 use twbr_model::ModelInfo;
@@ -107,22 +108,6 @@ impl FromStr for ScenarioKind {
                 ))
             })
     }
-}
-
-/// What a scenario's figure shows: which state columns, against t.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlotSpec {
-    /// Figure title.
-    pub title: String,
-    /// The columns plotted (coordinates, quasi-velocities or `energy`), in legend order.
-    pub columns: Vec<&'static str>,
-    /// Label of the y axis, with unit.
-    pub y_label: String,
-    /// When the columns have different units: the unit of each column, shown in
-    /// its legend entry (empty when they share the unit of the y label).
-    pub column_units: Vec<&'static str>,
-    /// Horizontal reference lines (value, label), e.g. θ = π for the fall.
-    pub references: Vec<(f64, &'static str)>,
 }
 
 /// A scenario's initial state, input, locked coordinates and run length.

@@ -19,11 +19,10 @@
 //! i.e. the rows of the locked coordinates, which would carry the unknown
 //! holding forces, are dropped; with q̇r_L = 0 the terms m_FL·q̈r_L vanish.
 
-use crate::equations::{solve_spd, Equations};
 use crate::integrate::{fd_jacobian, OdeSystem};
 use nalgebra::{DMatrix, DVector};
 use std::fmt;
-use twbr_model::ModelError;
+use twbr_model::{DynModel, ModelError};
 
 /// Motor torques u as a function of time and state: plug a controller in here.
 ///
@@ -87,9 +86,9 @@ impl fmt::Display for Fault {
     }
 }
 
-/// The robot's ODE system: equations, parameters, input and locked coordinates.
+/// The robot's ODE system: model, parameters, input and locked coordinates.
 pub struct RobotSystem<'a> {
-    eq: &'a dyn Equations,
+    model: &'a dyn DynModel,
     params: &'a [f64],
     input: &'a dyn Input,
     free: Vec<usize>,
@@ -99,17 +98,17 @@ pub struct RobotSystem<'a> {
 }
 
 impl<'a> RobotSystem<'a> {
-    /// The system for `eq` with parameters `params`, torques from `input` and
+    /// The system for `model` with parameters `params`, torques from `input` and
     /// the quasi-velocities with indices `locked` held at zero.
     pub fn new(
-        eq: &'a dyn Equations,
+        model: &'a dyn DynModel,
         params: &'a [f64],
         input: &'a dyn Input,
         locked: &[usize],
     ) -> Self {
-        let (nq, nk, nu, _) = eq.info().sizes();
+        let (nq, nk, nu, _) = model.info().sizes();
         RobotSystem {
-            eq,
+            model,
             params,
             input,
             free: (0..nk).filter(|i| !locked.contains(i)).collect(),
@@ -147,12 +146,12 @@ impl OdeSystem for RobotSystem<'_> {
         self.torque(t, y)?;
         let (q, qr_dot) = y.split_at(nq);
         let (q_dot, qr_ddot) = if self.free.len() == nk {
-            self.eq
+            self.model
                 .state_derivative(q, qr_dot, &self.u, self.params)
                 .map_err(Fault::Model)?
         } else {
             let terms = self
-                .eq
+                .model
                 .terms(q, qr_dot, self.params)
                 .map_err(Fault::Model)?;
             let rhs = &terms.f + &terms.se * DVector::from_column_slice(&self.u);
@@ -170,12 +169,11 @@ impl OdeSystem for RobotSystem<'_> {
         Ok(())
     }
 
-    /// ∂ẋ/∂x for the implicit method. With no coordinate locked and equations
-    /// that have [`Equations::linearize`] (the derived model): the model's
-    /// A + B·∂u/∂x, the torque's ∂u/∂x by forward differences of the input
-    /// (zero for constant torques). Otherwise (locked coordinates — the
-    /// reduced solve m_FF — or the paper's appendix): forward differences of
-    /// the right-hand side.
+    /// ∂ẋ/∂x for the implicit method. With no coordinate locked: the model's
+    /// A + B·∂u/∂x ([`DynModel::linearize`]: exact for a generated model, central
+    /// differences for printed equations), the torque's ∂u/∂x by forward differences
+    /// of the input (zero for constant torques). With locked coordinates (the reduced
+    /// solve m_FF): forward differences of the right-hand side.
     fn jacobian(
         &mut self,
         t: f64,
@@ -187,28 +185,36 @@ impl OdeSystem for RobotSystem<'_> {
         if self.free.len() == self.nk {
             let u0 = self.torque(t, y)?.to_vec();
             let (q, qr_dot) = y.split_at(nq);
-            if let Some(lin) = self.eq.linearize(q, qr_dot, &u0, self.params) {
-                let lin = lin.map_err(Fault::Model)?;
-                jac.copy_from(&lin.a);
-                if !u0.is_empty() {
-                    let mut yp = y.to_vec();
-                    let mut du_dx = DMatrix::zeros(u0.len(), y.len());
-                    for j in 0..y.len() {
-                        let delta = (f64::EPSILON * y[j].abs().max(1e-5)).sqrt();
-                        yp[j] = y[j] + delta;
-                        let delta = yp[j] - y[j];
-                        let u = self.torque(t, &yp)?;
-                        for (i, (ui, u0i)) in u.iter().zip(&u0).enumerate() {
-                            du_dx[(i, j)] = (ui - u0i) / delta;
-                        }
-                        yp[j] = y[j];
+            let lin = self
+                .model
+                .linearize(q, qr_dot, &u0, self.params)
+                .map_err(Fault::Model)?;
+            jac.copy_from(&lin.a);
+            if !u0.is_empty() {
+                let mut yp = y.to_vec();
+                let mut du_dx = DMatrix::zeros(u0.len(), y.len());
+                for j in 0..y.len() {
+                    let delta = (f64::EPSILON * y[j].abs().max(1e-5)).sqrt();
+                    yp[j] = y[j] + delta;
+                    let delta = yp[j] - y[j];
+                    let u = self.torque(t, &yp)?;
+                    for (i, (ui, u0i)) in u.iter().zip(&u0).enumerate() {
+                        du_dx[(i, j)] = (ui - u0i) / delta;
                     }
-                    jac.gemm(1.0, &lin.b, &du_dx, 1.0);
+                    yp[j] = y[j];
                 }
-                self.torque(t, y)?;
-                return Ok(());
+                jac.gemm(1.0, &lin.b, &du_dx, 1.0);
             }
+            self.torque(t, y)?;
+            return Ok(());
         }
         fd_jacobian(self, t, y, dydt, jac)
     }
+}
+
+/// Solves m·x = b for a symmetric positive-definite m (Cholesky), or None when
+/// m is not positive definite or the solution is not finite.
+fn solve_spd(m: DMatrix<f64>, b: DVector<f64>) -> Option<DVector<f64>> {
+    let x = m.cholesky()?.solve(&b);
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }

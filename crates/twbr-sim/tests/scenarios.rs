@@ -3,13 +3,14 @@
 //! integrators, determinism and faults. Every expectation is computed from
 //! runs; nothing is a stored result.
 
+use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 use twbr_model::{DynModel, Energy, ModelError, ModelInfo};
-use twbr_sim::equations::{Derived, Equations, Terms};
 use twbr_sim::integrate::dopri5::Tolerances;
-use twbr_sim::run::{simulate, Method, Settings, Trajectory};
+use twbr_sim::run::{simulate, Method, Settings};
 use twbr_sim::scenario::{Scenario, ScenarioKind};
 use twbr_sim::system::{ConstantTorque, Input};
+use twbr_sim::trajectory::Trajectory;
 use twbr_sim::SimError;
 
 fn model() -> &'static dyn DynModel {
@@ -42,7 +43,7 @@ fn run(kind: ScenarioKind, method: Method, dt: f64, t_end: Option<f64>, p: &[f64
         dt,
         t_end: t_end.unwrap_or(sc.t_end),
     };
-    simulate(&Derived(model()), p, &sc, &input, &settings, &mut |_, _| {}).unwrap()
+    simulate(model(), p, &sc, &input, &settings, &mut |_, _| {}).unwrap()
 }
 
 fn col(t: &Trajectory, name: &str) -> Vec<f64> {
@@ -309,24 +310,8 @@ fn a_closure_controller_is_called_with_time_and_state() {
         u[0] = 0.0;
         u[1] = 1.0;
     };
-    let a = simulate(
-        &Derived(model()),
-        &p,
-        &sc,
-        &constant,
-        &settings,
-        &mut |_, _| {},
-    )
-    .unwrap();
-    let b = simulate(
-        &Derived(model()),
-        &p,
-        &sc,
-        &closure,
-        &settings,
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let a = simulate(model(), &p, &sc, &constant, &settings, &mut |_, _| {}).unwrap();
+    let b = simulate(model(), &p, &sc, &closure, &settings, &mut |_, _| {}).unwrap();
     assert_eq!(a.states, b.states);
     // A state-feedback law changes the motion: damping the chassis pitch rate
     // through both wheels (u = K·θ̇b1) keeps the chassis nearer upright.
@@ -334,15 +319,7 @@ fn a_closure_controller_is_called_with_time_and_state() {
         u[0] = 5.0 * qr[2];
         u[1] = 5.0 * qr[2] + 1.0;
     };
-    let c = simulate(
-        &Derived(model()),
-        &p,
-        &sc,
-        &feedback,
-        &settings,
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let c = simulate(model(), &p, &sc, &feedback, &settings, &mut |_, _| {}).unwrap();
     assert_ne!(a.states, c.states);
 }
 
@@ -360,7 +337,7 @@ fn a_non_finite_initial_state_is_refused() {
         t_end: 1.0,
     };
     let err = simulate(
-        &Derived(model()),
+        model(),
         &params(&[]),
         &sc,
         &input,
@@ -393,7 +370,7 @@ fn a_non_finite_torque_stops_the_run_at_its_time() {
     };
     let mut rows = 0;
     let err = simulate(
-        &Derived(model()),
+        model(),
         &params(&[]),
         &sc,
         &input,
@@ -417,19 +394,28 @@ fn a_non_finite_torque_stops_the_run_at_its_time() {
 /// The derived equations, except that m(q) is singular once θb2 > 0.3.
 struct SingularAbove(&'static dyn DynModel);
 
-impl Equations for SingularAbove {
-    fn label(&self) -> &'static str {
-        "test"
-    }
+impl DynModel for SingularAbove {
     fn info(&self) -> &'static ModelInfo {
         self.0.info()
     }
-    fn terms(&self, q: &[f64], qr_dot: &[f64], p: &[f64]) -> Result<Terms, ModelError> {
-        let mut t = Derived(self.0).terms(q, qr_dot, p)?;
+    fn label(&self) -> &'static str {
+        "test"
+    }
+    fn mass_matrix(&self, q: &[f64], p: &[f64]) -> Result<DMatrix<f64>, ModelError> {
+        let mut m = self.0.mass_matrix(q, p)?;
         if q[4] > 0.3 {
-            t.m.fill(0.0);
+            m.fill(0.0);
         }
-        Ok(t)
+        Ok(m)
+    }
+    fn forces(&self, q: &[f64], qr_dot: &[f64], p: &[f64]) -> Result<DVector<f64>, ModelError> {
+        self.0.forces(q, qr_dot, p)
+    }
+    fn input_matrix(&self, q: &[f64], p: &[f64]) -> Result<DMatrix<f64>, ModelError> {
+        self.0.input_matrix(q, p)
+    }
+    fn velocity_map(&self, q: &[f64], p: &[f64]) -> Result<DMatrix<f64>, ModelError> {
+        self.0.velocity_map(q, p)
     }
     fn energy(&self, q: &[f64], qr_dot: &[f64], p: &[f64]) -> Result<Energy, ModelError> {
         self.0.energy(q, qr_dot, p)
@@ -520,15 +506,7 @@ fn a_free_run_starts_at_rest_plus_init_and_is_named_after_its_model() {
     };
     let p = info.default_params();
     let input = ConstantTorque(sc.torque.clone());
-    let t = simulate(
-        &Derived(rigid()),
-        &p,
-        &sc,
-        &input,
-        &settings,
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let t = simulate(rigid(), &p, &sc, &input, &settings, &mut |_, _| {}).unwrap();
     assert_eq!(t.states[0][3], 0.2);
     let files = twbr_sim::render_outputs(std::path::Path::new("d"), &sc, &[&t]).unwrap();
     let names: Vec<String> = files.iter().map(|(p, _)| p.display().to_string()).collect();

@@ -7,13 +7,13 @@
 
 use nalgebra::DMatrix;
 use twbr_model::DynModel;
-use twbr_sim::equations::Derived;
 use twbr_sim::integrate::{
     dopri5, fd_jacobian, sdirk4, FnSystem, Grid, OdeSystem, Stats, StopCause, Tolerances,
 };
-use twbr_sim::run::{simulate, Method, Settings, Trajectory};
+use twbr_sim::run::{simulate, Method, Settings};
 use twbr_sim::scenario::{Scenario, ScenarioKind};
 use twbr_sim::system::{ConstantTorque, RobotSystem};
+use twbr_sim::trajectory::Trajectory;
 
 fn tol(rtol: f64, atol: f64) -> Tolerances {
     Tolerances {
@@ -251,7 +251,7 @@ fn run(sc: &Scenario, method: Method, t_end: f64, p: &[f64]) -> Trajectory {
         dt: 1e-3,
         t_end,
     };
-    simulate(&Derived(model()), p, sc, &input, &settings, &mut |_, _| {}).unwrap()
+    simulate(model(), p, sc, &input, &settings, &mut |_, _| {}).unwrap()
 }
 
 fn max_q_difference(a: &Trajectory, b: &Trajectory) -> f64 {
@@ -336,8 +336,8 @@ fn robot_jacobian_matches_differences_of_the_rhs() {
         let v = -(40.0 * q[i_theta] + 3.0 * qr_dot[2]);
         u.iter_mut().for_each(|x| *x = v);
     };
-    let eq = Derived(model());
-    let mut sys = RobotSystem::new(&eq, &p, &input, &[]);
+    let eq = model();
+    let mut sys = RobotSystem::new(eq, &p, &input, &[]);
     let n = sys.dim();
     let y: Vec<f64> = (0..n).map(|i| 0.1 + 0.05 * i as f64).collect();
     let mut dy = vec![0.0; n];
@@ -351,7 +351,7 @@ fn robot_jacobian_matches_differences_of_the_rhs() {
     // The torque's own term is there: columns θb1 and θ̇b1 differ from the
     // constant-torque Jacobian.
     let zero = ConstantTorque(vec![0.0; 2]);
-    let mut sys0 = RobotSystem::new(&eq, &p, &zero, &[]);
+    let mut sys0 = RobotSystem::new(eq, &p, &zero, &[]);
     let mut jac0 = DMatrix::zeros(n, n);
     sys0.rhs(0.0, &y, &mut dy).unwrap();
     sys0.jacobian(0.0, &y, &dy, &mut jac0).unwrap();

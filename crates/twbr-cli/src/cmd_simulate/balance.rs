@@ -1,10 +1,9 @@
-//! `twbr simulate balance`: the nonlinear generated model (21), (24) — not its
-//! linearization — under the LQR designed at the trimmed operating point (or the PD law
-//! of `examples/balance.rs`), from an initial tilt, with optional torque saturation and a
-//! push; CSV, plot, and `--find-max-tilt`, the recovery table by bisection over runs.
+//! `twbr simulate balance`: the balance experiment of `twbr_control::balance` — the
+//! nonlinear model under the LQR designed at the trimmed point (or the PD law of
+//! `examples/balance.rs`), from an initial tilt, with optional torque saturation and a
+//! push — as CSV and plot, or `--find-max-tilt`, the recovery table.
 //!
-//! A child module of `cmd_simulate` (it reads the shared `SimulateArgs`); its own flags
-//! are [`BalanceFlags`], flattened at the end of `SimulateArgs`.
+//! Its own flags are [`BalanceFlags`], flattened at the end of `SimulateArgs`.
 //!
 //! - Operating point: `twbr trim`'s defaults (the coordinates the dynamics depend on —
 //!   the pitch angles — and the inputs free, everything else 0). With roll friction the
@@ -19,20 +18,16 @@
 //!   ±π/2, no fault).
 
 use super::SimulateArgs;
-use crate::cmd_eval::find_model;
-use crate::cmd_linearize::control_error;
-use crate::cmd_lqr::DesignArgs;
-use crate::error::{CliError, CliResult};
-use crate::params::{parse_number, ParamSet};
+use crate::args::{find_model, names, DesignArgs};
+use crate::error::{control_error, CliError, CliResult};
+use crate::params::{number, parse_number, positive, ParamSet};
 use clap::{Args, ValueEnum};
 use std::path::Path;
-use twbr_control::closed_loop::{self, BalanceRun, Criteria, Pitch, Push, Verdict};
-use twbr_control::law::{LqrLaw, PdLaw};
-use twbr_control::lqr::LqrDesign;
+use twbr_control::balance::{self, Balance, Controller};
+use twbr_control::closed_loop::{self, BalanceRun, Criteria, Push};
 use twbr_control::trim::{self, TrimSpec};
-use twbr_model::DynModel;
+use twbr_model::{DynModel, ModelInfo};
 use twbr_sim::run::Settings;
-use twbr_sim::system::Input;
 
 /// The scenario name that dispatches here.
 pub const SCENARIO: &str = "balance";
@@ -43,26 +38,21 @@ pub const DEFAULT_T_END: f64 = 10.0;
 /// Torque limit of the saturated rows of `--find-max-tilt` when `--torque-limit` is not
 /// given, N·m per input.
 pub const DEFAULT_TABLE_LIMIT: f64 = 5.0;
-/// Largest tilt tried by the bisection, rad (below π/2, where the body lies on the ground).
-pub const MAX_TILT: f64 = 1.5;
-/// The recovery table also runs the tilts k/GRID_CHECK of the largest recovered one,
-/// k = 1…GRID_CHECK−1, to check the monotonicity the bisection assumes.
-pub const GRID_CHECK: usize = 8;
 
 /// The control law of the balance scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Controller {
+pub enum ControllerArg {
     /// LQR at the trimmed point (Q = R = I unless --weights-state/--weights-input).
     Lqr,
     /// The PD law of examples/balance.rs on the first pitch angle and the speed.
     Pd,
 }
 
-impl Controller {
-    fn name(self) -> &'static str {
-        match self {
-            Controller::Lqr => "LQR",
-            Controller::Pd => "PD",
+impl From<ControllerArg> for Controller {
+    fn from(c: ControllerArg) -> Controller {
+        match c {
+            ControllerArg::Lqr => Controller::Lqr,
+            ControllerArg::Pd => Controller::Pd,
         }
     }
 }
@@ -72,7 +62,7 @@ impl Controller {
 pub struct BalanceFlags {
     /// balance: control law [default: lqr].
     #[arg(long, value_enum)]
-    pub controller: Option<Controller>,
+    pub controller: Option<ControllerArg>,
     /// balance: saturate every input at ±N·m.
     #[arg(long = "torque-limit", value_name = "N*m", allow_hyphen_values = true)]
     pub torque_limit: Option<String>,
@@ -106,27 +96,16 @@ pub fn reject_flags(f: &BalanceFlags) -> CliResult {
         ("--push-along", f.push_along.is_some()),
         ("--find-max-tilt", f.find_max_tilt),
         ("--tilt-resolution", f.tilt_resolution.is_some()),
-        ("--weights-state", !f.design.weights_state.is_empty()),
-        ("--weights-input", !f.design.weights_input.is_empty()),
-        ("--keep", !f.design.keep.is_empty()),
     ];
-    match given.iter().find(|(_, g)| *g) {
-        Some((flag, _)) => Err(CliError::usage(format!(
+    let flag = given
+        .iter()
+        .find_map(|(flag, g)| g.then_some(*flag))
+        .or_else(|| f.design.given());
+    match flag {
+        Some(flag) => Err(CliError::usage(format!(
             "{flag} applies to the balance scenario only"
         ))),
         None => Ok(()),
-    }
-}
-
-fn number(flag: &str, text: Option<&str>, default: f64) -> CliResult<f64> {
-    text.map_or(Ok(default), |t| parse_number(flag, t))
-}
-
-fn positive(flag: &str, v: f64) -> CliResult<f64> {
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(CliError::usage(format!("{flag} must be positive, got {v}")))
     }
 }
 
@@ -142,57 +121,82 @@ fn settings(a: &SimulateArgs) -> CliResult<Settings> {
     Ok(s)
 }
 
-/// Everything a balance run needs, parsed and designed before anything runs.
-struct Setup {
+/// The initial state: every pitch angle at [`DEFAULT_TILT`], then each `--init`.
+fn initial_state(
+    a: &SimulateArgs,
     model: &'static dyn DynModel,
-    params: ParamSet,
-    design: LqrDesign,
-    pitch: Vec<usize>,
-    q0: Vec<f64>,
-    qr0: Vec<f64>,
-    settings: Settings,
-    push: Option<Push>,
-    limit: Option<f64>,
-}
-
-impl Setup {
-    fn law(&self, c: Controller, limit: Option<f64>) -> CliResult<Box<dyn Input>> {
-        Ok(match c {
-            Controller::Lqr => Box::new(LqrLaw::new(&self.design, limit).map_err(control_error)?),
-            Controller::Pd => {
-                let name = self.model.info().coordinates[self.pitch[0]].name;
-                Box::new(PdLaw::new(self.model, name, limit).map_err(control_error)?)
-            }
-        })
+    pitch: &[usize],
+) -> CliResult<(Vec<f64>, Vec<f64>)> {
+    let info = model.info();
+    let (nq, nk, _, _) = info.sizes();
+    let mut q0 = vec![0.0; nq];
+    for &i in pitch {
+        q0[i] = DEFAULT_TILT;
     }
-
-    fn judge_pitch(&self) -> Pitch {
-        Pitch::new(self.model, &self.pitch, &self.design.point.q)
-    }
-
-    fn run(&self, law: &dyn Input, q0: &[f64]) -> CliResult<BalanceRun> {
-        closed_loop::run(
-            self.model,
-            self.params.values(),
-            law,
-            q0,
-            &self.qr0,
-            &self.settings,
-            self.push,
-        )
-        .map_err(|e| CliError::usage(e.to_string()))
-    }
-
-    fn tilted(&self, tilt: f64) -> Vec<f64> {
-        let mut q = self.q0.clone();
-        for &i in &self.pitch {
-            q[i] = tilt;
+    let mut qr0 = vec![0.0; nk];
+    for assignment in &a.init {
+        let (name, value) = assignment
+            .split_once('=')
+            .ok_or_else(|| CliError::usage(format!("--init {assignment}: expected NAME=VALUE")))?;
+        let name = name.trim();
+        let v = parse_number(&format!("--init {name}"), value)?;
+        if let Some(i) = info.coordinates.iter().position(|s| s.name == name) {
+            q0[i] = v;
+        } else if let Some(i) = info.quasi_velocities.iter().position(|s| s.name == name) {
+            qr0[i] = v;
+        } else {
+            return Err(CliError::usage(format!(
+                "--init: unknown state name '{name}'; valid names: {}",
+                twbr_control::design::state_names(model).join(", ")
+            )));
         }
-        q
     }
+    Ok((q0, qr0))
 }
 
-fn setup(a: &SimulateArgs) -> CliResult<Setup> {
+/// `--push T,IMPULSE` and `--push-along NAME`.
+fn push(
+    f: &BalanceFlags,
+    model: &'static dyn DynModel,
+    pitch: &[usize],
+    t_end: f64,
+) -> CliResult<Option<Push>> {
+    let info: &ModelInfo = model.info();
+    let Some(text) = &f.push else {
+        if f.push_along.is_some() {
+            return Err(CliError::usage("--push-along needs --push T,IMPULSE"));
+        }
+        return Ok(None);
+    };
+    let (t, j) = text
+        .split_once(',')
+        .ok_or_else(|| CliError::usage(format!("--push {text}: expected T,IMPULSE")))?;
+    let t = parse_number("--push (time)", t)?;
+    let impulse = parse_number("--push (impulse)", j)?;
+    if !(t > 0.0 && t < t_end) {
+        return Err(CliError::usage(format!(
+            "--push time {t} must be inside the run, 0 < t < {t_end} s"
+        )));
+    }
+    let along = match &f.push_along {
+        Some(n) => info
+            .quasi_velocities
+            .iter()
+            .position(|s| s.name == n.trim())
+            .ok_or_else(|| {
+                CliError::usage(format!(
+                    "--push-along {n}: not a quasi-velocity of model {}; valid names: {}",
+                    info.name,
+                    names(info.quasi_velocities).join(", ")
+                ))
+            })?,
+        None => balance::default_push_along(model, pitch),
+    };
+    Ok(Some(Push { t, impulse, along }))
+}
+
+/// Parses the flags, trims the upright point and designs the LQR, before anything runs.
+fn setup(a: &SimulateArgs) -> CliResult<Balance> {
     for (flag, given) in [
         ("--compare", a.compare),
         ("--source", a.source.is_some()),
@@ -223,83 +227,16 @@ fn setup(a: &SimulateArgs) -> CliResult<Setup> {
         None => None,
     };
     let p = params.values();
+    let pitch = balance::pitch_coordinates(model, p).map_err(control_error)?;
     let spec = TrimSpec::defaults(model, p).map_err(control_error)?;
-    let (nq, nk, _, _) = info.sizes();
-    let pitch: Vec<usize> = (0..nq).filter(|&i| spec.free[i]).collect();
-    if pitch.is_empty() {
-        return Err(CliError::usage(format!(
-            "model {}: the dynamics depend on no coordinate, so there is nothing to balance",
-            info.name
-        )));
-    }
     let t = trim::trim(model, p, &spec, Default::default())
         .map_err(|e| CliError::failure(format!("trim of the upright point: {e}")))?;
     let design = f.design.design(model, p, &t.point)?;
-    let mut q0 = vec![0.0; nq];
-    for &i in &pitch {
-        q0[i] = DEFAULT_TILT;
-    }
-    let mut qr0 = vec![0.0; nk];
-    for assignment in &a.init {
-        let (name, value) = assignment
-            .split_once('=')
-            .ok_or_else(|| CliError::usage(format!("--init {assignment}: expected NAME=VALUE")))?;
-        let name = name.trim();
-        let v = parse_number(&format!("--init {name}"), value)?;
-        if let Some(i) = info.coordinates.iter().position(|s| s.name == name) {
-            q0[i] = v;
-        } else if let Some(i) = info.quasi_velocities.iter().position(|s| s.name == name) {
-            qr0[i] = v;
-        } else {
-            return Err(CliError::usage(format!(
-                "--init: unknown state name '{name}'; valid names: {}",
-                twbr_control::design::state_names(model).join(", ")
-            )));
-        }
-    }
-    let push = match &f.push {
-        None => {
-            if f.push_along.is_some() {
-                return Err(CliError::usage("--push-along needs --push T,IMPULSE"));
-            }
-            None
-        }
-        Some(text) => {
-            let (t, j) = text
-                .split_once(',')
-                .ok_or_else(|| CliError::usage(format!("--push {text}: expected T,IMPULSE")))?;
-            let t = parse_number("--push (time)", t)?;
-            let impulse = parse_number("--push (impulse)", j)?;
-            if !(t > 0.0 && t < settings.t_end) {
-                return Err(CliError::usage(format!(
-                    "--push time {t} must be inside the run, 0 < t < {} s",
-                    settings.t_end
-                )));
-            }
-            let along = match &f.push_along {
-                Some(n) => info
-                    .quasi_velocities
-                    .iter()
-                    .position(|s| s.name == n.trim())
-                    .ok_or_else(|| {
-                        CliError::usage(format!(
-                            "--push-along {n}: not a quasi-velocity of model {}; valid names: {}",
-                            info.name,
-                            info.quasi_velocities
-                                .iter()
-                                .map(|s| s.name)
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ))
-                    })?,
-                None => default_push_along(model, &pitch),
-            };
-            Some(Push { t, impulse, along })
-        }
-    };
-    Ok(Setup {
+    let (q0, qr0) = initial_state(a, model, &pitch)?;
+    let push = push(f, model, &pitch, settings.t_end)?;
+    Ok(Balance {
         model,
-        params,
+        params: p.to_vec(),
         design,
         pitch,
         q0,
@@ -308,41 +245,6 @@ fn setup(a: &SimulateArgs) -> CliResult<Setup> {
         push,
         limit,
     })
-}
-
-/// The rate of the last pitch angle (the top body), else the last quasi-velocity.
-fn default_push_along(model: &dyn DynModel, pitch: &[usize]) -> usize {
-    let info = model.info();
-    pitch
-        .iter()
-        .rev()
-        .find_map(|&i| {
-            let name = format!("{}_dot", info.coordinates[i].name);
-            info.quasi_velocities.iter().position(|s| s.name == name)
-        })
-        .unwrap_or(info.quasi_velocities.len() - 1)
-}
-
-fn csv(run: &BalanceRun) -> String {
-    let base = twbr_sim::csv::render(&run.traj);
-    let mut buf = ryu::Buffer::new();
-    let mut out = String::with_capacity(base.len() + run.inputs.len() * 48);
-    let mut lines = base.lines();
-    out.push_str(lines.next().unwrap_or(""));
-    for s in run.traj.info.inputs {
-        out.push(',');
-        out.push_str(s.name);
-    }
-    out.push('\n');
-    for (line, u) in lines.zip(&run.inputs) {
-        out.push_str(line);
-        for v in u {
-            out.push(',');
-            out.push_str(buf.format(*v));
-        }
-        out.push('\n');
-    }
-    out
 }
 
 fn display(p: &Path) -> String {
@@ -359,103 +261,58 @@ fn fmt_list(v: &[f64]) -> String {
 /// Runs `twbr simulate balance`.
 pub fn run(a: SimulateArgs) -> CliResult {
     let s = setup(&a)?;
-    let controller = a.balance.controller.unwrap_or(Controller::Lqr);
     if a.balance.find_max_tilt {
         return recovery_table(&a, &s);
     }
+    let controller: Controller = a.balance.controller.unwrap_or(ControllerArg::Lqr).into();
     twbr_sim::output::prepare_dir(&a.out).map_err(|e| CliError::usage(format!("--out: {e}")))?;
-    let law = s.law(controller, s.limit)?;
-    let run = s.run(law.as_ref(), &s.q0)?;
+    let law = s.law(controller, s.limit).map_err(control_error)?;
+    let run = s
+        .run(law.as_ref(), &s.q0)
+        .map_err(|e| CliError::usage(e.to_string()))?;
     if let Some(f) = &run.fault {
         return Err(CliError::failure(f.to_string()));
     }
     let verdict = closed_loop::judge(&run, &s.judge_pitch(), &Criteria::default());
-    let info = s.model.info();
-    let title = format!(
-        "Balance of {} under {}{}: {} from {}",
-        info.name,
-        controller.name(),
-        s.limit
-            .map(|l| format!(" (|τ| ≤ {l} N·m)"))
-            .unwrap_or_default(),
-        verdict_short(&verdict),
-        s.pitch
-            .iter()
-            .map(|&i| format!(
-                "{}(0) = {}",
-                twbr_sim::plot::symbol(info.coordinates[i].name),
-                s.q0[i]
-            ))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    let title = match s.push {
-        Some(pu) => {
-            let qv = &info.quasi_velocities[pu.along];
-            let unit = if qv.unit == "m/s" { "N·s" } else { "N·m·s" };
-            let along = qv
-                .name
-                .strip_suffix("_dot")
-                .map_or(qv.name.to_string(), |c| {
-                    format!("{} rate", twbr_sim::plot::symbol(c))
-                });
-            format!(
-                "{title}; push {} {unit} ({along}) at {} s",
-                pu.impulse,
-                run.push_time.unwrap_or(pu.t)
-            )
-        }
-        None => title,
-    };
+    let title = s.title(controller, &run, &verdict);
     let targets: Vec<(usize, f64)> = s.pitch.iter().map(|&i| (i, s.design.point.q[i])).collect();
     let svg = plot::render_svg(&title, &run, &targets, s.limit).map_err(CliError::failure)?;
     let png = twbr_sim::plot::svg_to_png(&svg).map_err(|e| CliError::failure(e.to_string()))?;
+    let csv = twbr_sim::csv::render_with_inputs(&run.traj, &run.inputs);
     let files = vec![
         (a.out.join("balance.svg"), svg.into_bytes()),
         (a.out.join("balance.png"), png),
-        (a.out.join("balance.csv"), csv(&run).into_bytes()),
+        (a.out.join("balance.csv"), csv.into_bytes()),
     ];
     twbr_sim::output::write_files(&files).map_err(|e| CliError::failure(e.to_string()))?;
-    if !a.quiet {
-        let trimmed: Vec<f64> = s.pitch.iter().map(|&i| s.design.point.q[i]).collect();
-        crate::output::print(&format!(
-            "balance ({}, {}, {}, {} rows, t = 0…{} s): {verdict}; trimmed pitch [{}] rad, \
-             torques [{}] N·m; wrote {}\n",
-            info.name,
-            controller.name(),
-            s.settings.method.name(),
-            run.traj.t.len(),
-            (run.traj.t.last().copied().unwrap_or(0.0) * 1e9).round() / 1e9,
-            fmt_list(&trimmed),
-            fmt_list(&s.design.point.u),
-            files
-                .iter()
-                .map(|(p, _)| display(p))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ))?;
+    if a.quiet {
+        return Ok(());
     }
-    Ok(())
+    let trimmed: Vec<f64> = s.pitch.iter().map(|&i| s.design.point.q[i]).collect();
+    crate::output::print(&format!(
+        "balance ({}, {}, {}, {} rows, t = 0…{} s): {verdict}; trimmed pitch [{}] rad, \
+         torques [{}] N·m; wrote {}\n",
+        s.model.info().name,
+        controller.name(),
+        s.settings.method.name(),
+        run.traj.t.len(),
+        (run.traj.t.last().copied().unwrap_or(0.0) * 1e9).round() / 1e9,
+        fmt_list(&trimmed),
+        fmt_list(&s.design.point.u),
+        files
+            .iter()
+            .map(|(p, _)| display(p))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ))
 }
 
-fn verdict_short(v: &Verdict) -> &'static str {
-    match v {
-        Verdict::Recovered => "recovered",
-        Verdict::Fell { .. } => "fell",
-        Verdict::NotSettled { .. } => "not settled",
-        Verdict::Fault(_) => "fault",
-    }
-}
-
-/// `--find-max-tilt`: the markdown recovery table on stdout.
-fn recovery_table(a: &SimulateArgs, s: &Setup) -> CliResult {
-    if a.balance.controller.is_some() || a.balance.push.is_some() {
-        // The table compares the laws itself; a push would be applied in every run.
-        if a.balance.controller.is_some() {
-            return Err(CliError::usage(
-                "--find-max-tilt compares LQR and PD itself; do not give --controller",
-            ));
-        }
+/// `--find-max-tilt`: the Markdown recovery table on stdout.
+fn recovery_table(a: &SimulateArgs, s: &Balance) -> CliResult {
+    if a.balance.controller.is_some() {
+        return Err(CliError::usage(
+            "--find-max-tilt compares LQR and PD itself; do not give --controller",
+        ));
     }
     let resolution = positive(
         "--tilt-resolution",
@@ -466,91 +323,8 @@ fn recovery_table(a: &SimulateArgs, s: &Setup) -> CliResult {
         )?,
     )?;
     let limit = s.limit.unwrap_or(DEFAULT_TABLE_LIMIT);
-    let criteria = Criteria::default();
-    let pitch = s.judge_pitch();
-    let info = s.model.info();
-    let mut rows = Vec::new();
-    for lim in [None, Some(limit)] {
-        for c in [Controller::Lqr, Controller::Pd] {
-            let law = s.law(c, lim)?;
-            let mut last_fail: Option<Verdict> = None;
-            let mut runs = 0usize;
-            let mut recovers = |tilt: f64| -> twbr_control::Result<bool> {
-                runs += 1;
-                let run = s
-                    .run(law.as_ref(), &s.tilted(tilt))
-                    .map_err(|e| twbr_control::ControlError::Invalid(e.message))?;
-                let v = closed_loop::judge(&run, &pitch, &criteria);
-                let ok = v == Verdict::Recovered;
-                if !ok {
-                    last_fail = Some(v);
-                }
-                Ok(ok)
-            };
-            let (lo, hi) = closed_loop::max_tilt(&mut recovers, MAX_TILT, resolution)
-                .map_err(control_error)?;
-            // The bisection assumes recovery is monotone in the tilt: check a grid below.
-            let mut grid_fail = None;
-            if lo.is_finite() && lo > 0.0 {
-                for k in 1..GRID_CHECK {
-                    let tilt = lo * k as f64 / GRID_CHECK as f64;
-                    if !recovers(tilt).map_err(control_error)? {
-                        grid_fail = Some(tilt);
-                        break;
-                    }
-                }
-            }
-            let fail = if grid_fail.is_some() {
-                None
-            } else {
-                last_fail.clone()
-            };
-            rows.push((c, lim, lo, hi, fail, runs, grid_fail));
-        }
-    }
-    let mut out = format!(
-        "Recovery of {} from an initial tilt of every pitch angle ({}), at rest, t_end = {} s, \
-         {}; recovered = within {} rad of the trimmed lean and |pitch rate| ≤ {} rad/s over \
-         the last {} s, never at ±π/2, no fault. Bisection to {resolution} rad over [0, {MAX_TILT}] rad.\n\n\
-         Check: every tilt k/{GRID_CHECK} of the largest one, k = 1…{}, is recovered too.\n\n\
-         | controller | torque limit (N·m per wheel) | largest tilt recovered (rad) | smallest tilt not recovered (rad) | check below | runs |\n\
-         |---|---|---|---|---|---|\n",
-        info.name,
-        s.pitch
-            .iter()
-            .map(|&i| info.coordinates[i].name)
-            .collect::<Vec<_>>()
-            .join(", "),
-        s.settings.t_end,
-        s.settings.method.name(),
-        criteria.angle_tol,
-        criteria.rate_tol,
-        criteria.window,
-        GRID_CHECK - 1,
-    );
-    for (c, lim, lo, hi, fail, runs, grid_fail) in rows {
-        let hi_text = match (hi, &fail) {
-            (Some(h), Some(v)) => format!("{h:.4} ({})", verdict_short(v)),
-            (Some(h), None) => format!("{h:.4}"),
-            (None, _) => format!("none up to {MAX_TILT}"),
-        };
-        let check = match grid_fail {
-            Some(t) => format!("fails at {t:.4}"),
-            None if lo.is_finite() && lo > 0.0 => "all recovered".to_string(),
-            None => "—".to_string(),
-        };
-        out.push_str(&format!(
-            "| {} | {} | {} | {hi_text} | {check} | {runs} |\n",
-            c.name(),
-            lim.map_or("none".to_string(), |l| format!("{l}")),
-            if lo.is_nan() {
-                "none".to_string()
-            } else {
-                format!("{lo:.4}")
-            },
-        ));
-    }
-    crate::output::print(&out)
+    let table = balance::recovery_table(s, limit, resolution).map_err(control_error)?;
+    crate::output::print(&table.markdown(s))
 }
 
 /// The balance figure: pitch angles (with their trimmed values) above, inputs below.

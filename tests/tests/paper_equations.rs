@@ -1,18 +1,19 @@
-//! The paper's appendix as printed (`--source paper`): how its rows are used,
+//! The paper's appendix as printed (`twbr_audit::ClaimedModel`, `--source paper`): how its rows are used,
 //! and what it does to the three simulations compared with the derivation.
 
+use twbr_audit::ClaimedModel;
 use twbr_model::DynModel;
-use twbr_sim::equations::{Derived, Equations, Paper};
 use twbr_sim::integrate::dopri5::Tolerances;
-use twbr_sim::run::{simulate, simulate_partial, Method, Outcome, Settings, Trajectory};
+use twbr_sim::run::{simulate, simulate_partial, Method, Outcome, Settings};
 use twbr_sim::scenario::{Scenario, ScenarioKind};
 use twbr_sim::system::ConstantTorque;
+use twbr_sim::trajectory::Trajectory;
 
 fn model() -> &'static dyn DynModel {
     twbr_model::model("flexible_twbr").expect("flexible_twbr is generated")
 }
 
-fn run(eq: &dyn Equations, kind: ScenarioKind, t_end: f64) -> Outcome {
+fn run(eq: &dyn DynModel, kind: ScenarioKind, t_end: f64) -> Outcome {
     let sc = Scenario::new(kind, model().info()).unwrap();
     let input = ConstantTorque(sc.torque.clone());
     let settings = Settings {
@@ -38,7 +39,7 @@ fn max_difference(a: &Trajectory, b: &Trajectory) -> f64 {
 
 #[test]
 fn missing_se_row_is_zero_and_s_is_the_printed_one() {
-    let paper = Paper::new(model()).unwrap();
+    let paper = ClaimedModel::paper(model()).unwrap();
     assert!(paper.claims_s(), "the paper's claims give S (20)");
     let p = model().info().default_params();
     let q = [0.3, -0.2, 0.7, 0.4, -0.5, 1.0, 2.0];
@@ -81,7 +82,7 @@ fn a_claims_file_without_s_moves_with_the_derived_velocity_map() {
     );
     let claims = std::sync::Arc::new(twbr_audit::claims::Claims::load(path, None).unwrap());
     let rigid = claims.model;
-    let eq = Paper::from_claims(claims, "claims").unwrap();
+    let eq = ClaimedModel::new(claims, "claims").unwrap();
     assert!(!eq.claims_s());
     assert_eq!(eq.label(), "claims");
     let p = rigid.info().default_params();
@@ -98,7 +99,7 @@ fn a_claims_file_without_s_moves_with_the_derived_velocity_map() {
 fn simulating_claims_needs_every_entry_of_m_and_f() {
     let text = "model = \"rigid_twbr\"\ntitle = \"t\"\n[entries]\nm11 = \"m_b\"\n";
     let claims = twbr_audit::claims::Claims::parse("few.toml", text, None).unwrap();
-    let e = Paper::from_claims(std::sync::Arc::new(claims), "claims")
+    let e = ClaimedModel::new(std::sync::Arc::new(claims), "claims")
         .err()
         .unwrap();
     assert!(e.starts_with("few.toml: m12 is not claimed"), "{e}");
@@ -106,8 +107,13 @@ fn simulating_claims_needs_every_entry_of_m_and_f() {
 
 #[test]
 fn the_energy_column_is_the_derived_energy_for_both_sources() {
-    let d = run(&Derived(model()), ScenarioKind::Fall, 0.5).traj;
-    let p = run(&Paper::new(model()).unwrap(), ScenarioKind::Fall, 0.5).traj;
+    let d = run(model(), ScenarioKind::Fall, 0.5).traj;
+    let p = run(
+        &ClaimedModel::paper(model()).unwrap(),
+        ScenarioKind::Fall,
+        0.5,
+    )
+    .traj;
     let q: Vec<f64> = p.states[100][..7].to_vec();
     let qr: Vec<f64> = p.states[100][7..].to_vec();
     let e = model()
@@ -120,9 +126,9 @@ fn the_energy_column_is_the_derived_energy_for_both_sources() {
 #[test]
 fn with_the_chassis_held_the_appendix_gives_the_derived_motion() {
     // Only m44 and f4 act when r0, α and θb1 are locked; they are printed right.
-    let d = run(&Derived(model()), ScenarioKind::Flexibility, 5.0);
+    let d = run(model(), ScenarioKind::Flexibility, 5.0);
     let p = run(
-        &Paper::new(model()).unwrap(),
+        &ClaimedModel::paper(model()).unwrap(),
         ScenarioKind::Flexibility,
         5.0,
     );
@@ -133,8 +139,12 @@ fn with_the_chassis_held_the_appendix_gives_the_derived_motion() {
 
 #[test]
 fn in_the_free_fall_the_appendix_departs_from_the_derivation() {
-    let d = run(&Derived(model()), ScenarioKind::Fall, 10.0);
-    let p = run(&Paper::new(model()).unwrap(), ScenarioKind::Fall, 10.0);
+    let d = run(model(), ScenarioKind::Fall, 10.0);
+    let p = run(
+        &ClaimedModel::paper(model()).unwrap(),
+        ScenarioKind::Fall,
+        10.0,
+    );
     assert!(d.fault.is_none());
     // α stays exactly 0 with the appendix too (f2 carries a factor α̇).
     let alpha = p.traj.column("alpha").unwrap();
@@ -154,7 +164,7 @@ fn under_yaw_torques_the_appendix_blows_up_and_partial_keeps_the_rows() {
     // The appendix's yaw run leaves the derived one and diverges in finite
     // time (see docs/simulation): `simulate` reports it as an error, while
     // `simulate_partial` keeps the rows before the fault.
-    let paper = Paper::new(model()).unwrap();
+    let paper = ClaimedModel::paper(model()).unwrap();
     let outcome = run(&paper, ScenarioKind::Yaw, 10.0);
     let fault = outcome
         .fault

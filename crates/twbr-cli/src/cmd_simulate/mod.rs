@@ -2,22 +2,25 @@
 //! model from rest (`twbr simulate --model NAME`), and write its CSV and plots
 //! (see crates/twbr-sim).
 
-use crate::cmd_eval::{find_model, Source};
-use crate::error::{CliError, CliResult};
-use crate::params::{parse_number, parse_vector, ParamSet};
+use crate::args::{find_model, Source};
+use crate::error::{sim_error, CliError, CliResult};
+use crate::params::{number, parse_number, parse_vector, positive, ParamSet};
 use clap::{Args, ValueEnum};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use twbr_sim::equations::{Derived, Equations, Paper};
+use std::sync::Arc;
+use twbr_audit::claims::Claims;
+use twbr_audit::ClaimedModel;
+use twbr_model::DynModel;
 use twbr_sim::integrate::dopri5::Tolerances;
 use twbr_sim::progress::Progress;
-use twbr_sim::run::{check_settings, simulate_partial, Method, Settings, Trajectory};
+use twbr_sim::run::{check_settings, simulate_partial, Method, Settings};
 use twbr_sim::scenario::{Scenario, ScenarioKind};
 use twbr_sim::system::ConstantTorque;
+use twbr_sim::trajectory::Trajectory;
 use twbr_sim::SimError;
 
-#[path = "cmd_balance.rs"]
-mod cmd_balance;
+mod balance;
 
 /// Default relative and absolute tolerance of dopri5.
 pub const DEFAULT_TOL: f64 = 1e-12;
@@ -98,29 +101,9 @@ pub struct SimulateArgs {
     /// No progress bar and no summary.
     #[arg(long)]
     quiet: bool,
-    /// Flags of the balance scenario (cmd_balance.rs), boxed to keep the args small.
+    /// Flags of the balance scenario (balance.rs), boxed to keep the args small.
     #[command(flatten)]
-    balance: Box<cmd_balance::BalanceFlags>,
-}
-
-/// A configuration error is the user's (exit 2); anything else is a failure (exit 1).
-fn sim_error(e: SimError) -> CliError {
-    match e {
-        SimError::Config(_) | SimError::Output { .. } => CliError::usage(e.to_string()),
-        SimError::Fault { .. } | SimError::Plot(_) => CliError::failure(e.to_string()),
-    }
-}
-
-fn number(flag: &str, text: Option<&str>, default: f64) -> CliResult<f64> {
-    text.map_or(Ok(default), |t| parse_number(flag, t))
-}
-
-fn positive(flag: &str, v: f64) -> CliResult<f64> {
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(CliError::usage(format!("{flag} must be positive, got {v}")))
-    }
+    balance: Box<balance::BalanceFlags>,
 }
 
 /// The scenario named on the command line, or the free run of the model.
@@ -220,34 +203,58 @@ fn display(p: &Path) -> String {
     p.display().to_string()
 }
 
-/// Runs `twbr simulate`.
-pub fn run(a: SimulateArgs) -> CliResult {
-    if a.scenario.as_deref() == Some(cmd_balance::SCENARIO) {
-        return cmd_balance::run(a);
-    }
-    cmd_balance::reject_flags(&a.balance)?;
-    let claims = match (&a.claims, a.source) {
-        (Some(_), Some(Source::Derived)) => {
-            return Err(CliError::usage(
-                "--claims gives printed equations; it does not go with --source derived",
-            ))
-        }
-        (Some(path), _) => Some(std::sync::Arc::new(
-            twbr_audit::claims::Claims::load(path, None)
-                .map_err(|e| CliError::usage(e.to_string()))?,
+/// `--claims FILE`: the claims file, checked against `--model` and `--source`.
+fn claims_of(a: &SimulateArgs) -> CliResult<Option<Arc<Claims>>> {
+    match (&a.claims, a.source) {
+        (Some(_), Some(Source::Derived)) => Err(CliError::usage(
+            "--claims gives printed equations; it does not go with --source derived",
         )),
-        (None, _) => None,
-    };
-    let model = match &claims {
-        Some(c) => {
+        (Some(path), _) => {
+            let c = Claims::load(path, None).map_err(|e| CliError::usage(e.to_string()))?;
             let claimed = c.model.info().name;
             if let Some(m) = a.model.as_deref().filter(|m| *m != claimed) {
                 return Err(CliError::usage(format!(
                     "--model {m}: the claims file is for model {claimed}"
                 )));
             }
-            c.model
+            Ok(Some(Arc::new(c)))
         }
+        (None, _) => Ok(None),
+    }
+}
+
+/// Printed equations, when asked for: the claims file's, or the paper's appendix (for
+/// the paper's model only).
+fn printed_equations(
+    a: &SimulateArgs,
+    claims: Option<Arc<Claims>>,
+    model: &'static dyn DynModel,
+) -> CliResult<Option<ClaimedModel>> {
+    let printed = match (claims, a.compare, a.source) {
+        (Some(c), _, _) => ClaimedModel::new(c, "claims").map_err(CliError::usage)?,
+        (None, true, _) | (None, false, Some(Source::Paper)) => ClaimedModel::paper(model)
+            .map_err(|e| CliError::usage(format!("--source paper / --compare: {e}")))?,
+        _ => return Ok(None),
+    };
+    if !a.quiet && a.claims.is_some() && !printed.claims_s() {
+        eprintln!(
+            "twbr: note: {} has no [S]; q̇ = Sᵀq̇r uses the derived velocity map of {}",
+            printed.claims().path,
+            model.info().name
+        );
+    }
+    Ok(Some(printed))
+}
+
+/// Runs `twbr simulate`.
+pub fn run(a: SimulateArgs) -> CliResult {
+    if a.scenario.as_deref() == Some(balance::SCENARIO) {
+        return balance::run(a);
+    }
+    balance::reject_flags(&a.balance)?;
+    let claims = claims_of(&a)?;
+    let model = match &claims {
+        Some(c) => c.model,
         None => find_model(a.model.as_deref().unwrap_or(twbr_audit::paper::MODEL))?,
     };
     let info = model.info();
@@ -259,42 +266,23 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let params = ParamSet::from_flags(info, a.params.as_deref(), &a.set)?;
     let (scenario, settings) = configure(&a, info)?;
     twbr_sim::output::prepare_dir(&a.out).map_err(|e| CliError::usage(format!("--out: {e}")))?;
-
-    let derived = Derived(model);
-    // Printed equations: the claims file's, or the paper's appendix (for the paper's
-    // model only), built only when asked for.
-    let paper = match (&claims, a.compare, a.source) {
-        (Some(c), _, _) => Some(Paper::from_claims(c.clone(), "claims").map_err(CliError::usage)?),
-        (None, true, _) | (None, false, Some(Source::Paper)) => Some(
-            Paper::new(model)
-                .map_err(|e| CliError::usage(format!("--source paper / --compare: {e}")))?,
-        ),
-        _ => None,
-    };
-    if let (Some(c), Some(p), false) = (&claims, &paper, a.quiet) {
-        if !p.claims_s() {
-            eprintln!(
-                "twbr: note: {} has no [S]; q̇ = Sᵀq̇r uses the derived velocity map of {}",
-                c.path, info.name
-            );
-        }
-    }
-    let sources: Vec<&dyn Equations> = match (&paper, a.compare) {
-        (Some(p), true) => vec![&derived, p],
+    let printed = printed_equations(&a, claims, model)?;
+    let sources: Vec<&dyn DynModel> = match (&printed, a.compare) {
+        (Some(p), true) => vec![model, p],
         (Some(p), false) => vec![p],
-        (None, _) => vec![&derived],
+        (None, _) => vec![model],
     };
     let show_progress = !a.quiet && std::io::stdout().is_terminal();
     let input = ConstantTorque(scenario.torque.clone());
     let mut trajs: Vec<Trajectory> = Vec::new();
     let mut warnings = Vec::new();
-    for (i, eq) in sources.iter().enumerate() {
+    for (i, source) in sources.iter().enumerate() {
         let mut progress = Progress::new(
             show_progress,
-            format!("{} ({})", scenario.name(), eq.label()),
+            format!("{} ({})", scenario.name(), source.label()),
         );
         let outcome = simulate_partial(
-            *eq,
+            *source,
             params.values(),
             &scenario,
             &input,
@@ -321,7 +309,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
             warnings.push(format!(
                 "warning: {fault}; {} not written, the plot shows the {} run up to the fault",
                 display(&stale),
-                eq.label()
+                source.label()
             ));
         }
         trajs.push(outcome.traj);
