@@ -1,11 +1,34 @@
-//! The derivation's Python environment: `derive/.venv`, from the pinned
-//! `derive/requirements.txt`, created or updated only when the pins change.
+//! The derivation's Python environment: `derive/.venv`, from the pinned requirement files,
+//! created or updated only when the pins change.
+//!
+//! Two sets: [`Requirements::Derive`] (`derive/requirements.txt`: CasADi, sympy, numpy —
+//! what `cargo xtask regen` needs) and [`Requirements::Dev`] (also
+//! `derive/requirements-dev.txt`: pytest, ruff, mypy and scipy, for `cargo xtask test`).
+//! A stamp per file in the venv (`.twbr-<file>`) records the text it was installed from,
+//! so a regen after a test run installs nothing, and a test run after a regen installs
+//! only what the dev pins add.
 
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const STAMP: &str = ".twbr-requirements.txt";
+/// Which requirement files the venv must satisfy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Requirements {
+    /// `derive/requirements.txt`: the derivation (`cargo xtask regen`).
+    Derive,
+    /// That and `derive/requirements-dev.txt`: the tests, linters and the scipy references.
+    Dev,
+}
+
+impl Requirements {
+    fn files(self) -> &'static [&'static str] {
+        match self {
+            Requirements::Derive => &["derive/requirements.txt"],
+            Requirements::Dev => &["derive/requirements.txt", "derive/requirements-dev.txt"],
+        }
+    }
+}
 
 /// The venv's Python interpreter.
 pub fn python(root: &Path) -> PathBuf {
@@ -13,26 +36,43 @@ pub fn python(root: &Path) -> PathBuf {
 }
 
 /// The interpreter to derive with: `TWBR_PYTHON` when set (an existing venv), else the
-/// project venv, created or updated as needed.
+/// project venv with the derivation's pins, created or updated as needed.
 pub fn interpreter(root: &Path) -> Result<PathBuf> {
     match std::env::var_os("TWBR_PYTHON") {
         Some(p) => Ok(PathBuf::from(p)),
-        None => ensure(root),
+        None => ensure_for(root, Requirements::Derive),
     }
 }
 
-/// Creates or updates the venv when `requirements.txt` differs from what it was built from.
+/// The venv with every pin (tests included), created or updated as needed.
 pub fn ensure(root: &Path) -> Result<PathBuf> {
+    ensure_for(root, Requirements::Dev)
+}
+
+/// The stamp of a requirement file inside the venv.
+fn stamp(venv: &Path, file: &str) -> PathBuf {
+    let name = Path::new(file).file_name().expect("a file name");
+    venv.join(format!(".twbr-{}", name.to_string_lossy()))
+}
+
+/// Creates or updates the venv when one of `req`'s files differs from the text it was
+/// installed from (its stamp).
+pub fn ensure_for(root: &Path, req: Requirements) -> Result<PathBuf> {
     let venv = root.join("derive/.venv");
-    let req_path = root.join("derive/requirements.txt");
-    let req = std::fs::read_to_string(&req_path)
-        .with_context(|| format!("reading {}", req_path.display()))?;
     let py = python(root);
-    if py.exists() && std::fs::read_to_string(venv.join(STAMP)).ok().as_deref() == Some(&req) {
+    let mut texts = Vec::new();
+    for f in req.files() {
+        let text = std::fs::read_to_string(root.join(f))
+            .with_context(|| format!("reading {}", root.join(f).display()))?;
+        texts.push((stamp(&venv, f), text));
+    }
+    let current = |(s, t): &(PathBuf, String)| std::fs::read_to_string(s).ok().as_ref() == Some(t);
+    if py.exists() && texts.iter().all(current) {
         return Ok(py);
     }
     eprintln!(
-        "xtask: setting up the Python venv in derive/.venv (pinned: derive/requirements.txt)"
+        "xtask: setting up the Python venv in derive/.venv (pinned: {})",
+        req.files().join(", ")
     );
     let host = ["python3", "python"]
         .into_iter()
@@ -44,20 +84,15 @@ pub fn ensure(root: &Path) -> Result<PathBuf> {
             "python3 -m venv",
         )?;
     }
-    run(
-        Command::new(&py)
-            .args([
-                "-m",
-                "pip",
-                "install",
-                "--quiet",
-                "--disable-pip-version-check",
-                "-r",
-            ])
-            .arg(&req_path),
-        "pip install -r derive/requirements.txt",
-    )?;
-    std::fs::write(venv.join(STAMP), req)?;
+    let mut pip = Command::new(&py);
+    pip.args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"]);
+    for f in req.files() {
+        pip.arg("-r").arg(root.join(f));
+    }
+    run(&mut pip, &format!("pip install -r {}", req.files().join(" -r ")))?;
+    for (s, t) in &texts {
+        std::fs::write(s, t)?;
+    }
     Ok(py)
 }
 

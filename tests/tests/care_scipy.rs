@@ -1,5 +1,5 @@
 //! The Riccati solver against `scipy.linalg.solve_continuous_are` (scipy pinned in
-//! derive/requirements.txt) on the same matrices: random stabilisable systems and the
+//! derive/requirements-dev.txt) on the same matrices: random stabilisable systems and the
 //! design models of every generated robot at its trimmed operating point.
 //!
 //! The interpreter is `$TWBR_PYTHON` (set by `cargo xtask test`), else the worktree's
@@ -17,7 +17,7 @@ fn python() -> PathBuf {
     if let Some(p) = std::env::var_os("TWBR_PYTHON") {
         return PathBuf::from(p);
     }
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../derive/.venv/bin/python");
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../derive/.venv/bin/python");
     assert!(
         p.exists(),
         "no Python for the scipy comparison: set TWBR_PYTHON or create derive/.venv"
