@@ -18,12 +18,30 @@
 //!
 //! `pi` is π unless the claims file maps a symbol called `pi`. Every error
 //! names a 1-based column (in characters) of the expression.
+//!
+//! A run of `+ -` (or of `* /`) is one n-ary node ([`Node::Sum`],
+//! [`Node::Product`]) built by a loop and evaluated by a loop, so sums and
+//! products of any length parse, evaluate and print without recursing per
+//! operand. Only nesting recurses — parentheses, signs, powers and function
+//! calls — and it is capped at [`MAX_DEPTH`] levels with its own message.
 
 use std::fmt;
 
-/// How deep an expression may nest (operations inside operations); deeper
-/// input is rejected, so evaluating or dropping a tree never exhausts the stack.
+/// How deep an expression may nest (parentheses, signs, powers and function
+/// calls inside each other); deeper input is rejected, so parsing, evaluating
+/// or dropping a tree never exhausts the stack. The length of a sum or a
+/// product is not nesting and has no limit.
 pub const MAX_DEPTH: usize = 200;
+
+/// The message for input nested deeper than [`MAX_DEPTH`].
+fn too_deep(column: usize) -> SyntaxError {
+    SyntaxError {
+        message: format!(
+            "expression nested too deeply (more than {MAX_DEPTH} levels of parentheses, signs, powers or function calls)"
+        ),
+        column,
+    }
+}
 
 /// A function of the expression language.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -81,7 +99,7 @@ impl Func {
     }
 }
 
-/// A binary operation.
+/// An operation of a [`Node::Sum`] (`+`, `-`) or a [`Node::Product`] (`*`, `/`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Op {
     /// `+`
@@ -92,8 +110,6 @@ pub enum Op {
     Mul,
     /// `/`
     Div,
-    /// `^`
-    Pow,
 }
 
 /// A parsed expression. `V` is what a symbol is: its name and column after
@@ -108,8 +124,14 @@ pub enum Node<V> {
     Pi,
     /// Unary minus.
     Neg(Box<Node<V>>),
-    /// A binary operation.
-    Bin(Op, Box<Node<V>>, Box<Node<V>>),
+    /// `a ± b ± …`: the first operand, then each `+` or `-` with its operand,
+    /// evaluated left to right (((a ± b) ± c) …).
+    Sum(Box<Node<V>>, Vec<(Op, Node<V>)>),
+    /// `a */ b */ …`: the first operand, then each `*` or `/` with its
+    /// operand, evaluated left to right.
+    Product(Box<Node<V>>, Vec<(Op, Node<V>)>),
+    /// `base ^ exponent`.
+    Pow(Box<Node<V>>, Box<Node<V>>),
     /// A function call.
     Call(Func, Box<Node<V>>),
 }
@@ -268,6 +290,16 @@ struct Parser {
 /// A node and its depth.
 type Built = (Ast, usize);
 
+/// A run of operands of one precedence level, as read.
+struct Chain {
+    first: Built,
+    rest: Vec<(Op, Ast)>,
+    /// The deepest operand's depth.
+    depth: usize,
+    /// The column of the first operation.
+    column: usize,
+}
+
 impl Parser {
     fn peek(&self) -> &Tok {
         &self.toks[self.pos].0
@@ -290,67 +322,87 @@ impl Parser {
     }
     fn node(&self, n: Ast, depth: usize, column: usize) -> Result<Built, SyntaxError> {
         if depth > MAX_DEPTH {
-            return Err(SyntaxError {
-                message: format!("expression nested too deeply (more than {MAX_DEPTH} levels)"),
-                column,
-            });
+            return Err(too_deep(column));
         }
         Ok((n, depth))
     }
-    fn bin(&self, op: Op, a: Built, b: Built, column: usize) -> Result<Built, SyntaxError> {
-        let d = a.1.max(b.1) + 1;
-        self.node(Node::Bin(op, Box::new(a.0), Box::new(b.0)), d, column)
+
+    /// A run of operands joined by the operations `ops` picks from the next
+    /// token (`+ -` or `* /`), read by a loop (not by recursion).
+    fn chain(
+        &mut self,
+        operand: fn(&mut Self) -> Result<Built, SyntaxError>,
+        ops: fn(&Tok) -> Option<Op>,
+    ) -> Result<Chain, SyntaxError> {
+        let first = operand(self)?;
+        let mut c = Chain {
+            depth: first.1,
+            first,
+            rest: Vec::new(),
+            column: 0,
+        };
+        while let Some(op) = ops(self.peek()) {
+            let (_, col) = self.bump();
+            if c.rest.is_empty() {
+                c.column = col;
+            }
+            let (n, d) = operand(self)?;
+            c.depth = c.depth.max(d);
+            c.rest.push((op, n));
+        }
+        Ok(c)
+    }
+
+    fn sum_op(t: &Tok) -> Option<Op> {
+        match t {
+            Tok::Plus => Some(Op::Add),
+            Tok::Minus => Some(Op::Sub),
+            _ => None,
+        }
+    }
+
+    fn product_op(t: &Tok) -> Option<Op> {
+        match t {
+            Tok::Star => Some(Op::Mul),
+            Tok::Slash => Some(Op::Div),
+            _ => None,
+        }
+    }
+
+    /// A chain as one node: its only operand when there is no operation.
+    fn joined(
+        &self,
+        c: Chain,
+        make: fn(Box<Ast>, Vec<(Op, Ast)>) -> Ast,
+    ) -> Result<Built, SyntaxError> {
+        if c.rest.is_empty() {
+            return Ok(c.first);
+        }
+        self.node(make(Box::new(c.first.0), c.rest), c.depth + 1, c.column)
     }
 
     fn sum(&mut self) -> Result<Built, SyntaxError> {
-        let mut left = self.product()?;
-        loop {
-            let op = match self.peek() {
-                Tok::Plus => Op::Add,
-                Tok::Minus => Op::Sub,
-                _ => return Ok(left),
-            };
-            let (_, col) = self.bump();
-            let right = self.product()?;
-            left = self.bin(op, left, right, col)?;
-        }
+        let c = self.chain(Self::product, Self::sum_op)?;
+        self.joined(c, Node::Sum)
     }
 
     /// The top level of a sum: its summands, a subtraction's sign moved into
     /// the summand (`a - b` gives `a` and `-b`, which sum to the same number
     /// bit for bit), and the whole sum.
     fn summands(&mut self) -> Result<(Vec<Ast>, Built), SyntaxError> {
-        let first = self.product()?;
-        let mut parts = vec![first.0.clone()];
-        let mut left = first;
-        loop {
-            let op = match self.peek() {
-                Tok::Plus => Op::Add,
-                Tok::Minus => Op::Sub,
-                _ => return Ok((parts, left)),
-            };
-            let (_, col) = self.bump();
-            let right = self.product()?;
-            parts.push(match op {
-                Op::Sub => Node::Neg(Box::new(right.0.clone())),
-                _ => right.0.clone(),
-            });
-            left = self.bin(op, left, right, col)?;
-        }
+        let c = self.chain(Self::product, Self::sum_op)?;
+        let mut parts = Vec::with_capacity(c.rest.len() + 1);
+        parts.push(c.first.0.clone());
+        parts.extend(c.rest.iter().map(|(op, n)| match op {
+            Op::Sub => Node::Neg(Box::new(n.clone())),
+            _ => n.clone(),
+        }));
+        Ok((parts, self.joined(c, Node::Sum)?))
     }
 
     fn product(&mut self) -> Result<Built, SyntaxError> {
-        let mut left = self.unary()?;
-        loop {
-            let op = match self.peek() {
-                Tok::Star => Op::Mul,
-                Tok::Slash => Op::Div,
-                _ => return Ok(left),
-            };
-            let (_, col) = self.bump();
-            let right = self.unary()?;
-            left = self.bin(op, left, right, col)?;
-        }
+        let c = self.chain(Self::unary, Self::product_op)?;
+        self.joined(c, Node::Product)
     }
 
     fn unary(&mut self) -> Result<Built, SyntaxError> {
@@ -378,10 +430,7 @@ impl Parser {
     ) -> Result<Built, SyntaxError> {
         self.level += 1;
         if self.level > MAX_DEPTH {
-            return Err(SyntaxError {
-                message: format!("expression nested too deeply (more than {MAX_DEPTH} levels)"),
-                column,
-            });
+            return Err(too_deep(column));
         }
         let r = rule(self);
         self.level -= 1;
@@ -393,7 +442,8 @@ impl Parser {
         if *self.peek() == Tok::Caret {
             let (_, col) = self.bump();
             let exp = self.guarded(col, Self::unary)?;
-            return self.bin(Op::Pow, base, exp, col);
+            let depth = base.1.max(exp.1) + 1;
+            return self.node(Node::Pow(Box::new(base.0), Box::new(exp.0)), depth, col);
         }
         Ok(base)
     }
@@ -504,22 +554,48 @@ impl<V> Node<V> {
 
     /// The same tree with every symbol mapped by `f`, or the first error.
     pub fn resolve<W, E>(self, f: &mut impl FnMut(V) -> Result<W, E>) -> Result<Node<W>, E> {
+        self.resolve_to_nodes(&mut |v| f(v).map(Node::Var))
+    }
+
+    /// The same tree with every symbol replaced by the node `f` gives (a
+    /// symbol, or e.g. [`Node::Pi`]), or the first error.
+    pub fn resolve_to_nodes<W, E>(
+        self,
+        f: &mut impl FnMut(V) -> Result<Node<W>, E>,
+    ) -> Result<Node<W>, E> {
+        let chain = |first: Box<Node<V>>, rest: Vec<(Op, Node<V>)>, f: &mut _| {
+            let first = Box::new(first.resolve_to_nodes(f)?);
+            let rest = rest
+                .into_iter()
+                .map(|(op, n)| Ok((op, n.resolve_to_nodes(f)?)))
+                .collect::<Result<Vec<_>, E>>()?;
+            Ok::<_, E>((first, rest))
+        };
         Ok(match self {
             Node::Num(x) => Node::Num(x),
             Node::Pi => Node::Pi,
-            Node::Var(v) => Node::Var(f(v)?),
-            Node::Neg(a) => Node::Neg(Box::new(a.resolve(f)?)),
-            Node::Bin(op, a, b) => {
-                let a = a.resolve(f)?;
-                Node::Bin(op, Box::new(a), Box::new(b.resolve(f)?))
+            Node::Var(v) => f(v)?,
+            Node::Neg(a) => Node::Neg(Box::new(a.resolve_to_nodes(f)?)),
+            Node::Sum(a, rest) => {
+                let (a, rest) = chain(a, rest, f)?;
+                Node::Sum(a, rest)
             }
-            Node::Call(func, a) => Node::Call(func, Box::new(a.resolve(f)?)),
+            Node::Product(a, rest) => {
+                let (a, rest) = chain(a, rest, f)?;
+                Node::Product(a, rest)
+            }
+            Node::Pow(a, b) => {
+                let a = a.resolve_to_nodes(f)?;
+                Node::Pow(Box::new(a), Box::new(b.resolve_to_nodes(f)?))
+            }
+            Node::Call(func, a) => Node::Call(func, Box::new(a.resolve_to_nodes(f)?)),
         })
     }
 }
 
 impl Expr {
-    /// The value at a sample. `x^n` with an integer n (|n| ≤ 64) is `powi`
+    /// The value at a sample. A sum or a product is evaluated left to right
+    /// (as `((a + b) - c) …`). `x^n` with an integer n (|n| ≤ 64) is `powi`
     /// (for n = 2 that is exactly x·x), any other power `powf`.
     pub fn eval(&self, v: &[f64]) -> f64 {
         match self {
@@ -527,21 +603,21 @@ impl Expr {
             Node::Pi => std::f64::consts::PI,
             Node::Var(s) => v[s.index],
             Node::Neg(a) => -a.eval(v),
-            Node::Bin(op, a, b) => {
-                let x = a.eval(v);
-                match op {
+            Node::Sum(a, rest) | Node::Product(a, rest) => {
+                rest.iter().fold(a.eval(v), |x, (op, b)| match op {
                     Op::Add => x + b.eval(v),
                     Op::Sub => x - b.eval(v),
                     Op::Mul => x * b.eval(v),
                     Op::Div => x / b.eval(v),
-                    Op::Pow => {
-                        let y = b.eval(v);
-                        if y.fract() == 0.0 && y.abs() <= 64.0 {
-                            x.powi(y as i32)
-                        } else {
-                            x.powf(y)
-                        }
-                    }
+                })
+            }
+            Node::Pow(a, b) => {
+                let x = a.eval(v);
+                let y = b.eval(v);
+                if y.fract() == 0.0 && y.abs() <= 64.0 {
+                    x.powi(y as i32)
+                } else {
+                    x.powf(y)
                 }
             }
             Node::Call(f, a) => f.apply(a.eval(v)),
@@ -581,30 +657,38 @@ fn number_latex(x: f64) -> String {
     format!("{x}")
 }
 
-fn latex_of(n: &Expr) -> String {
-    let wrap = |n: &Expr| match n {
-        Node::Bin(Op::Add | Op::Sub, ..) | Node::Neg(_) => {
-            format!("\\left({}\\right)", latex_of(n))
-        }
+/// An operand in LaTeX, in parentheses when it is a sum or a negation.
+fn wrapped(n: &Expr) -> String {
+    match n {
+        Node::Sum(..) | Node::Neg(_) => format!("\\left({}\\right)", latex_of(n)),
         _ => latex_of(n),
-    };
+    }
+}
+
+fn latex_of(n: &Expr) -> String {
     match n {
         Node::Num(x) => number_latex(*x),
         Node::Pi => "\\pi".into(),
         Node::Var(s) => symbol_latex(&s.written),
-        Node::Neg(a) => format!("-{}", wrap(a)),
-        Node::Bin(Op::Add, a, b) => format!("{} + {}", latex_of(a), latex_of(b)),
-        Node::Bin(Op::Sub, a, b) => format!("{} - {}", latex_of(a), wrap(b)),
-        Node::Bin(Op::Mul, a, b) => {
-            let sep = if matches!(**b, Node::Num(_) | Node::Neg(_)) {
-                " \\cdot "
-            } else {
-                " "
-            };
-            format!("{}{sep}{}", wrap(a), wrap(b))
+        Node::Neg(a) => format!("-{}", wrapped(a)),
+        Node::Sum(a, rest) => {
+            let mut s = latex_of(a);
+            for (op, b) in rest {
+                match op {
+                    Op::Sub => {
+                        s.push_str(" - ");
+                        s.push_str(&wrapped(b));
+                    }
+                    _ => {
+                        s.push_str(" + ");
+                        s.push_str(&latex_of(b));
+                    }
+                }
+            }
+            s
         }
-        Node::Bin(Op::Div, a, b) => format!("\\frac{{{}}}{{{}}}", latex_of(a), latex_of(b)),
-        Node::Bin(Op::Pow, a, b) => {
+        Node::Product(a, rest) => product_latex(a, rest),
+        Node::Pow(a, b) => {
             let base = match **a {
                 Node::Num(_) | Node::Var(_) | Node::Pi => latex_of(a),
                 _ => format!("\\left({}\\right)", latex_of(a)),
@@ -614,6 +698,31 @@ fn latex_of(n: &Expr) -> String {
         Node::Call(Func::Sqrt, a) => format!("\\sqrt{{{}}}", latex_of(a)),
         Node::Call(f, a) => format!("\\{}\\left({}\\right)", f.name(), latex_of(a)),
     }
+}
+
+/// A product left to right: `a b` (with `\cdot` before a number or a
+/// negation), and `\frac{everything so far}{b}` for a division.
+fn product_latex(first: &Expr, rest: &[(Op, Expr)]) -> String {
+    // The first operand alone is parenthesised as a factor but not as a numerator.
+    let mut s: Option<String> = None;
+    for (op, b) in rest {
+        s = Some(match op {
+            Op::Div => {
+                let num = s.unwrap_or_else(|| latex_of(first));
+                format!("\\frac{{{num}}}{{{}}}", latex_of(b))
+            }
+            _ => {
+                let sep = if matches!(b, Node::Num(_) | Node::Neg(_)) {
+                    " \\cdot "
+                } else {
+                    " "
+                };
+                let left = s.unwrap_or_else(|| wrapped(first));
+                format!("{left}{sep}{}", wrapped(b))
+            }
+        });
+    }
+    s.unwrap_or_else(|| latex_of(first))
 }
 
 #[cfg(test)]
@@ -666,7 +775,7 @@ mod tests {
         assert_eq!(terms.len(), 4);
         assert!(matches!(terms[1], Node::Neg(_)));
         assert!(
-            matches!(terms[2], Node::Bin(Op::Sub, ..)),
+            matches!(terms[2], Node::Sum(..)),
             "a group stays one term"
         );
     }
@@ -691,14 +800,44 @@ mod tests {
 
     #[test]
     fn deep_nesting_is_an_error_not_a_stack_overflow() {
-        let deep = format!("{}a{}", "(".repeat(5000), ")".repeat(5000));
-        assert!(err(&deep).contains("nested too deeply"));
+        let deep = format!("{}a{}", "(".repeat(10_000), ")".repeat(10_000));
+        assert_eq!(
+            err(&deep),
+            "expression nested too deeply (more than 200 levels of parentheses, signs, powers or function calls) at column 201"
+        );
         let minus = format!("{}a", "-".repeat(5000));
         assert!(err(&minus).contains("nested too deeply"));
-        let long = vec!["a"; 5000].join("+");
-        assert!(err(&long).contains("nested too deeply"));
         let pow = vec!["a"; 5000].join("^");
         assert!(err(&pow).contains("nested too deeply"));
+        let calls = format!("{}a{}", "sin(".repeat(5000), ")".repeat(5000));
+        assert!(err(&calls).contains("nested too deeply"));
+        // 200 levels are fine.
+        let ok = format!("{}a{}", "(".repeat(MAX_DEPTH - 1), ")".repeat(MAX_DEPTH - 1));
+        assert_eq!(resolved(&ok, &["a"]).eval(&[3.0]), 3.0);
+    }
+
+    #[test]
+    fn long_sums_and_products_are_not_nesting() {
+        let n = 100_000;
+        let sum = vec!["a"; n].join(" + ");
+        let e = resolved(&sum, &["a"]);
+        assert_eq!(e.eval(&[0.5]), n as f64 * 0.5);
+        assert_eq!(e.latex().len(), sum.len());
+        let product = vec!["a"; n].join("*");
+        assert_eq!(resolved(&product, &["a"]).eval(&[1.0]), 1.0);
+        let (terms, _) = parse_summands(&vec!["a*b/2"; n].join(" - ")).unwrap();
+        assert_eq!(terms.len(), n);
+        let mixed = vec!["(a - b*a/b)"; 1000].join("*");
+        assert_eq!(resolved(&mixed, &["a", "b"]).eval(&[2.0, 3.0]), 0.0);
+    }
+
+    #[test]
+    fn chains_evaluate_left_to_right_bit_for_bit() {
+        let v = [0.1, 0.7, 1e-17];
+        let e = |t: &str| resolved(t, &["a", "b", "c"]).eval(&v);
+        assert_eq!(e("a + b - c + a"), ((0.1 + 0.7) - 1e-17) + 0.1);
+        assert_eq!(e("a * b / c * a"), ((0.1 * 0.7) / 1e-17) * 0.1);
+        assert_eq!(e("a - b*c/a + c"), (0.1 - (0.7 * 1e-17) / 0.1) + 1e-17);
     }
 
     #[test]
@@ -710,5 +849,12 @@ mod tests {
         );
         let e = resolved("-(a - b)^2", &["a", "b"]);
         assert_eq!(e.latex(), "-\\left(a - b\\right)^{2}");
+        let e = resolved("(a + b)*c/d*-a - (b - c) + 2*a", &["a", "b", "c", "d"]);
+        assert_eq!(
+            e.latex(),
+            "\\frac{\\left(a + b\\right) c}{d} \\cdot \\left(-a\\right) - \\left(b - c\\right) + 2 a"
+        );
+        let e = resolved("(a + b)/c", &["a", "b", "c"]);
+        assert_eq!(e.latex(), "\\frac{a + b}{c}");
     }
 }

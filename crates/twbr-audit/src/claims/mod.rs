@@ -355,48 +355,26 @@ impl Resolver<'_> {
         ClaimsError(format!("{}: {at}: {e}", self.file))
     }
 
-    /// Resolves every symbol of a parsed expression to its index in a sample.
+    /// Resolves every symbol of a parsed expression to its index in a sample;
+    /// `pi` that is not a mapped symbol is π.
     fn resolve(&self, at: &str, ast: expr::Ast) -> Result<Expr, ClaimsError> {
-        ast.resolve(&mut |s: Sym| {
+        ast.resolve_to_nodes(&mut |s: Sym| {
             let target = match self.symbols.iter().find(|(w, _)| *w == s.name) {
-                Some((_, n)) => Some(n.as_str()),
-                None if s.name == "pi" => None,
-                None => Some(s.name.as_str()),
+                Some((_, n)) => n.as_str(),
+                None if s.name == "pi" => return Ok(expr::Node::Pi),
+                None => s.name.as_str(),
             };
-            let index = match target {
-                None => return Ok(Slot {
-                    index: usize::MAX,
-                    written: s.name,
-                }),
-                Some(n) => self.names.iter().position(|m| *m == n),
-            };
-            match index {
-                Some(index) => Ok(Slot {
+            match self.names.iter().position(|m| *m == target) {
+                Some(index) => Ok(expr::Node::Var(Slot {
                     index,
                     written: s.name,
-                }),
+                })),
                 None => Err(ClaimsError(format!(
                     "{}: {at}: unknown symbol '{}' at column {} (not in [symbols] and not a name of model {})",
                     self.file, s.name, s.column, self.model.name
                 ))),
             }
         })
-        .map(pi_slots)
-    }
-}
-
-/// `pi` that is not a mapped symbol is π.
-fn pi_slots(e: Expr) -> Expr {
-    match e {
-        expr::Node::Var(s) if s.index == usize::MAX => expr::Node::Pi,
-        expr::Node::Var(s) => expr::Node::Var(s),
-        expr::Node::Num(x) => expr::Node::Num(x),
-        expr::Node::Pi => expr::Node::Pi,
-        expr::Node::Neg(a) => expr::Node::Neg(Box::new(pi_slots(*a))),
-        expr::Node::Bin(op, a, b) => {
-            expr::Node::Bin(op, Box::new(pi_slots(*a)), Box::new(pi_slots(*b)))
-        }
-        expr::Node::Call(f, a) => expr::Node::Call(f, Box::new(pi_slots(*a))),
     }
 }
 
