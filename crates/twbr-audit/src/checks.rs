@@ -20,8 +20,8 @@
 //!   printed equations (26)–(30), and along the derived ones as a control.
 
 use crate::claims::Claims;
-use crate::compare::{vars_at, Layout};
-use crate::paper::{section3 as s3, Vars};
+use crate::compare::Layout;
+use crate::paper::{section3 as s3, vars_at, Vars};
 use crate::sampling::Sampler;
 use crate::units::Dim;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};

@@ -6,7 +6,6 @@
 
 use crate::claims::{entry_kinds, entry_name, Claims, EntryKind};
 use crate::diagnosis::{EntrySpec, Eval, Part};
-use crate::paper::Vars;
 use std::sync::Arc;
 use twbr_model::{DynModel, ModelInfo};
 
@@ -45,37 +44,6 @@ impl Layout {
     pub fn p<'a>(&self, v: &'a [f64]) -> &'a [f64] {
         &v[self.nq + self.nk + self.nu..]
     }
-}
-
-/// Where each parameter of [`crate::paper::vars::PARAMETERS`] sits in the
-/// model's parameter vector, looked up by name (flexible_twbr only).
-pub fn param_indices(info: &ModelInfo) -> Vec<(&'static str, usize)> {
-    crate::paper::vars::PARAMETERS
-        .iter()
-        .map(|&n| {
-            let i = info
-                .param_index(n)
-                .unwrap_or_else(|| panic!("{} has no parameter {n}", info.name));
-            (n, i)
-        })
-        .collect()
-}
-
-/// The paper's variables at a sample, with the indices of [`param_indices`].
-pub fn vars_with(layout: &Layout, idx: &[(&'static str, usize)], v: &[f64]) -> Vars {
-    let p = layout.p(v);
-    Vars::new(layout.q(v), layout.qr_dot(v), layout.u(v), |name| {
-        let (_, i) = idx
-            .iter()
-            .find(|(n, _)| *n == name)
-            .expect("known parameter");
-        p[*i]
-    })
-}
-
-/// The paper's variables at a sample of flexible_twbr's space.
-pub fn vars_at(info: &'static ModelInfo, v: &[f64]) -> Vars {
-    vars_with(&Layout::of(info), &param_indices(info), v)
 }
 
 /// The derived value of an entry at a sample.

@@ -59,7 +59,7 @@ impl Audit {
     }
 }
 
-/// Audits the paper's appendix (`docs/paper/appendix.toml`) against flexible_twbr.
+/// Audits the paper's appendix ([`paper::APPENDIX_PATH`]) against flexible_twbr.
 pub fn run(config: &Config) -> Audit {
     run_claims(paper::claims(), config)
 }

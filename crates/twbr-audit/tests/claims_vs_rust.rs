@@ -1,4 +1,4 @@
-//! The paper's claims file (docs/paper/appendix.toml) against the former Rust
+//! The paper's claims file (crates/twbr-audit/src/paper/appendix.toml) against the former Rust
 //! transcription (tests/rust_transcription/appendix.rs, test-only): the same
 //! entries, the same terms with the same labels and LaTeX, and the same
 //! values to 1e-15 (relative) at 2000 random states and parameter sets.
@@ -7,7 +7,7 @@
 #[path = "rust_transcription/appendix.rs"]
 mod appendix;
 
-use twbr_audit::compare::vars_at;
+use twbr_audit::paper::vars_at;
 use twbr_audit::sampling::Sampler;
 
 #[test]

@@ -1,4 +1,4 @@
-//! The paper's claims file (docs/paper/appendix.toml) against values
+//! The paper's claims file (crates/twbr-audit/src/paper/appendix.toml) against values
 //! computed by hand (and independently in Python) at one state, term by term.
 //!
 //! State: θb1 = π/6, θb2 = π/2, ṙ0 = 1.5, α̇ = 2, θ̇b1 = 1, θ̇b2 = 3, τl = 2,

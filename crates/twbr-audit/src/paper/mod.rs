@@ -1,6 +1,6 @@
 //! The paper's own things: its appendix (26)–(30) as a claims file
-//! (`docs/paper/appendix.toml`, embedded in the binary so `twbr audit` works
-//! from any directory), and the parts of Section 3 the `paper-section3`
+//! (`appendix.toml` next to this module, embedded in the binary so `twbr audit`
+//! works from any directory), and the parts of Section 3 the `paper-section3`
 //! checks use, transcribed *as printed* in [`section3`] with the paper's
 //! variables in [`vars`].
 
@@ -9,17 +9,17 @@ pub mod vars;
 
 use crate::claims::Claims;
 use std::sync::{Arc, OnceLock};
-pub use vars::Vars;
+pub use vars::{vars_at, Vars};
 
 /// The model the appendix is a transcription of.
 pub const MODEL: &str = "flexible_twbr";
 
 /// Where the appendix's claims file lives in the repository (and how
 /// messages and reports name it).
-pub const APPENDIX_PATH: &str = "docs/paper/appendix.toml";
+pub const APPENDIX_PATH: &str = "crates/twbr-audit/src/paper/appendix.toml";
 
 /// The appendix's claims file, as committed.
-pub const APPENDIX_TOML: &str = include_str!("../../../../docs/paper/appendix.toml");
+pub const APPENDIX_TOML: &str = include_str!("appendix.toml");
 
 /// The appendix's claims, read once.
 ///

@@ -1,5 +1,5 @@
 //! The parts of Section 3 the audit checks beyond the appendix, as printed
-//! (S (20) is in the claims file, `docs/paper/appendix.toml`):
+//! (S (20) is in the claims file, `paper/appendix.toml`):
 //! positions (2)–(5), angular velocity (6), gravity (10), E (16), A (17),
 //! and the printed shapes of (18), (24)–(25) and (30).
 

@@ -2,6 +2,9 @@
 //! the model's: M_b1 → m_b1, H_b1 → h_b1, L_b1 → l_b1, R_w → r_w, F → f_roll,
 //! J_b1xx → j_b1xx, …; q (12), q̇r (22) and u = (τ_l, τ_r) (16).
 
+use crate::compare::Layout;
+use twbr_model::ModelInfo;
+
 /// The parameter names of flexible_twbr the appendix uses, in the order of
 /// the model's parameter vector (docs/INTERFACES.md); a test checks this
 /// against the generated `INFO`.
@@ -101,4 +104,35 @@ impl Vars {
             tau_r: u[1],
         }
     }
+}
+
+/// Where each parameter of [`PARAMETERS`] sits in the model's parameter
+/// vector, looked up by name (flexible_twbr only).
+pub fn param_indices(info: &ModelInfo) -> Vec<(&'static str, usize)> {
+    PARAMETERS
+        .iter()
+        .map(|&n| {
+            let i = info
+                .param_index(n)
+                .unwrap_or_else(|| panic!("{} has no parameter {n}", info.name));
+            (n, i)
+        })
+        .collect()
+}
+
+/// The paper's variables at a sample, with the indices of [`param_indices`].
+pub fn vars_with(layout: &Layout, idx: &[(&'static str, usize)], v: &[f64]) -> Vars {
+    let p = layout.p(v);
+    Vars::new(layout.q(v), layout.qr_dot(v), layout.u(v), |name| {
+        let (_, i) = idx
+            .iter()
+            .find(|(n, _)| *n == name)
+            .expect("known parameter");
+        p[*i]
+    })
+}
+
+/// The paper's variables at a sample of flexible_twbr's space.
+pub fn vars_at(info: &'static ModelInfo, v: &[f64]) -> Vars {
+    vars_with(&Layout::of(info), &param_indices(info), v)
 }

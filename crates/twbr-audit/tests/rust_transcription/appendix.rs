@@ -1,5 +1,5 @@
 //! The former Rust transcription of the appendix (26)–(30), term by term —
-//! retired: the appendix is now `docs/paper/appendix.toml`. It is kept here,
+//! retired: the appendix is now `crates/twbr-audit/src/paper/appendix.toml`. It is kept here,
 //! test-only, so that `tests/claims_vs_rust.rs` can show the claims file and
 //! it agree term by term at random states; it is not a source of truth.
 //!
