@@ -2,6 +2,8 @@
 //!
 //! - [`claims`]: a reviewer's claims file — the printed entries in plain
 //!   math, for any model — with its expression parser;
+//! - [`ClaimedModel`]: the printed equations of a claims file as a
+//!   [`twbr_model::DynModel`], for `eval`, `simulate` and control design;
 //! - [`paper`]: the paper's appendix as a claims file (embedded), and the
 //!   parts of Section 3 its checks use, transcribed as printed;
 //! - [`diagnosis`]: the paper-independent engine that compares a derived
@@ -17,6 +19,7 @@
 #![forbid(unsafe_code)]
 
 pub mod checks;
+mod claimed;
 pub mod claims;
 pub mod compare;
 pub mod diagnosis;
@@ -25,6 +28,7 @@ pub mod report;
 pub mod sampling;
 pub mod units;
 
+pub use claimed::ClaimedModel;
 use claims::{CheckSuite, Claims};
 use diagnosis::{Config, EntryReport};
 use std::sync::Arc;

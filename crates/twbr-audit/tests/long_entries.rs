@@ -22,7 +22,9 @@ fn a_flat_sum_of_250_terms_is_audited() {
     let claims = Claims::parse("long.toml", &text, None).unwrap();
     let entry = claims.entry("m11").unwrap();
     assert_eq!(entry.terms.len(), 252);
-    assert!(entry.latex.starts_with("\\frac{M_{b}}{250} + \\frac{M_{b}}{250} + "));
+    assert!(entry
+        .latex
+        .starts_with("\\frac{M_{b}}{250} + \\frac{M_{b}}{250} + "));
     let audit = twbr_audit::run_claims(Arc::new(claims), &Default::default());
     let m11 = audit.entries.iter().find(|e| e.name == "m11").unwrap();
     assert_eq!(m11.verdict, Verdict::Agrees, "{}", m11.summary);

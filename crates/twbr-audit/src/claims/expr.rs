@@ -774,10 +774,7 @@ mod tests {
         let (terms, _) = parse_summands("a - b*c + (d - e) - -f").unwrap();
         assert_eq!(terms.len(), 4);
         assert!(matches!(terms[1], Node::Neg(_)));
-        assert!(
-            matches!(terms[2], Node::Sum(..)),
-            "a group stays one term"
-        );
+        assert!(matches!(terms[2], Node::Sum(..)), "a group stays one term");
     }
 
     #[test]
@@ -812,7 +809,11 @@ mod tests {
         let calls = format!("{}a{}", "sin(".repeat(5000), ")".repeat(5000));
         assert!(err(&calls).contains("nested too deeply"));
         // 200 levels are fine.
-        let ok = format!("{}a{}", "(".repeat(MAX_DEPTH - 1), ")".repeat(MAX_DEPTH - 1));
+        let ok = format!(
+            "{}a{}",
+            "(".repeat(MAX_DEPTH - 1),
+            ")".repeat(MAX_DEPTH - 1)
+        );
         assert_eq!(resolved(&ok, &["a"]).eval(&[3.0]), 3.0);
     }
 
