@@ -4,14 +4,16 @@
 //!   math, for any model — with its expression parser;
 //! - [`ClaimedModel`]: the printed equations of a claims file as a
 //!   [`twbr_model::DynModel`], for `eval`, `simulate` and control design;
-//! - [`paper`]: the paper's appendix as a claims file (embedded), and the
-//!   parts of Section 3 its checks use, transcribed as printed;
+//! - [`paper`]: the paper's appendix as a claims file (embedded), the
+//!   parts of Section 3 its checks use, transcribed as printed, and the
+//!   checks themselves;
 //! - [`diagnosis`]: the paper-independent engine that compares a derived
 //!   entry with printed terms at random samples and says how they differ;
 //! - [`sampling`], [`units`]: the sample space and the dimensions;
 //! - [`compare`]: derived entries next to claimed ones, for any model;
-//! - [`checks`]: the equation-level checks of the paper's Section 3 (run
-//!   when a claims file asks for `paper-section3`);
+//! - [`checks`]: equation-level check suites, by name (the registry a
+//!   claims file's `checks = […]` is validated against); the paper's
+//!   Section 3 suite `paper-section3` is [`paper::checks`];
 //! - [`report`]: Markdown, LaTeX and JSON.
 //!
 //! [`run`] audits the paper's appendix; [`run_claims`] any claims file.
@@ -29,7 +31,7 @@ pub mod sampling;
 pub mod units;
 
 pub use claimed::ClaimedModel;
-use claims::{CheckSuite, Claims};
+use claims::Claims;
 use diagnosis::{Config, EntryReport};
 use std::sync::Arc;
 
@@ -74,13 +76,11 @@ pub fn run_claims(claims: Arc<Claims>, config: &Config) -> Audit {
     let entries = diagnosis::audit(&claims.space, &compare::entries(&claims), config);
     let mut all_checks = Vec::new();
     for suite in &claims.checks {
-        match suite {
-            CheckSuite::PaperSection3 => all_checks.extend(checks::run(
-                &claims,
-                config.seed,
-                config.condition_samples.max(20),
-            )),
-        }
+        all_checks.extend((suite.run)(
+            &claims,
+            config.seed,
+            config.condition_samples.max(20),
+        ));
     }
     Audit {
         derived_latex: compare::derived_latex(claims.model.info().name),

@@ -28,6 +28,7 @@
 
 pub mod expr;
 
+use crate::checks::Suite;
 use crate::sampling::{Kind, Quantity, Space};
 use crate::units::Dim;
 use expr::{Expr, Slot, Sym};
@@ -47,18 +48,6 @@ impl fmt::Display for ClaimsError {
 }
 
 impl std::error::Error for ClaimsError {}
-
-/// The equation-level check suites a claims file can ask for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CheckSuite {
-    /// `paper-section3`: Section 3 of the flexible-robot paper ([`crate::checks`]);
-    /// for model flexible_twbr, with S (20) in the claims file.
-    PaperSection3,
-}
-
-impl CheckSuite {
-    const KNOWN: &'static str = "paper-section3";
-}
 
 /// What an entry name stands for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -237,8 +226,8 @@ pub struct Claims {
     pub model: &'static dyn DynModel,
     /// Shown in the report.
     pub title: String,
-    /// The equation-level check suites to run.
-    pub checks: Vec<CheckSuite>,
+    /// The equation-level check suites to run (from [`crate::checks::SUITES`]).
+    pub checks: Vec<&'static Suite>,
     /// (symbol as written, model name), in the file's order.
     pub symbols: Vec<(String, String)>,
     /// The claimed entries, in the model's entry order.
@@ -473,12 +462,10 @@ fn joined_latex(terms: &[ClaimedTerm]) -> String {
     s
 }
 
-impl Claims {
-    /// Reads a claims file's text. `path` names it in messages; `model`, when
-    /// given (`--model`), must be the file's model.
-    pub fn parse(path: &str, text: &str, model: Option<&str>) -> Result<Claims, ClaimsError> {
-        let fail = |what: String| ClaimsError(format!("{path}: {what}"));
-        let raw: RawClaims = toml::from_str(text).map_err(|e| {
+impl RawClaims {
+    /// Parsing: the TOML text into the file's tables, nothing checked against a model.
+    fn read(path: &str, text: &str) -> Result<RawClaims, ClaimsError> {
+        toml::from_str(text).map_err(|e| {
             let at = e
                 .span()
                 .map(|s| {
@@ -487,173 +474,37 @@ impl Claims {
                 })
                 .unwrap_or_default();
             let msg = e.message().lines().next().unwrap_or("").trim().to_string();
-            fail(format!("not a valid claims file (TOML): {msg}{at}"))
-        })?;
-        let dynmodel = twbr_model::model(&raw.model).ok_or_else(|| {
-            fail(format!(
-                "model = \"{}\": unknown model; known models: {}",
-                raw.model,
-                known_models()
-            ))
-        })?;
-        if let Some(m) = model {
-            if m != raw.model {
-                return Err(fail(format!(
-                    "the claims are about model {}, but --model is {m} (give --model {})",
-                    raw.model, raw.model
-                )));
-            }
-        }
+            ClaimsError(format!("{path}: not a valid claims file (TOML): {msg}{at}"))
+        })
+    }
+
+    /// Validation: every table checked against the model and every expression
+    /// parsed and resolved; then the requirements of the check suites asked for.
+    fn validate(self, path: &str, model: Option<&str>) -> Result<Claims, ClaimsError> {
+        let fail = |what: String| ClaimsError(format!("{path}: {what}"));
+        let dynmodel = model_of(&self.model, model).map_err(fail)?;
         let info = dynmodel.info();
-        let names = model_names(info);
         let (nq, nk, _, _) = info.sizes();
-
-        let mut checks = Vec::new();
-        for c in &raw.checks {
-            match c.as_str() {
-                "paper-section3" => {
-                    if info.name != crate::paper::MODEL {
-                        return Err(fail(format!(
-                            "checks: paper-section3 checks Section 3 of the paper, which is about model {}, not {}",
-                            crate::paper::MODEL,
-                            info.name
-                        )));
-                    }
-                    if raw.s.is_none() {
-                        return Err(fail(
-                            "checks: paper-section3 needs S (20) as printed, in a [S] table".into(),
-                        ));
-                    }
-                    checks.push(CheckSuite::PaperSection3);
-                }
-                other => {
-                    return Err(fail(format!(
-                        "checks: unknown check suite '{other}'; known: {}",
-                        CheckSuite::KNOWN
-                    )))
-                }
-            }
-        }
-
-        let mut symbols = Vec::new();
-        for (sym, target) in &raw.symbols {
-            let target = target.as_str().ok_or_else(|| {
-                fail(format!(
-                    "[symbols] {sym}: expected a string, the name of a quantity of model {}",
-                    info.name
-                ))
-            })?;
-            if !is_identifier(sym) || expr::Func::is_name(sym) {
-                return Err(fail(format!(
-                    "[symbols] {sym}: not a usable symbol (letters, digits and _, not starting with a digit, and not a function name)"
-                )));
-            }
-            if !names.contains(&target) {
-                return Err(fail(format!(
-                    "[symbols] {sym} = \"{target}\": model {} has no quantity '{target}'; its names: {}",
-                    info.name,
-                    names.join(", ")
-                )));
-            }
-            symbols.push((sym.clone(), target.to_string()));
-        }
+        let checks = check_suites(&self.checks).map_err(fail)?;
+        let symbols = symbols(&self.symbols, info).map_err(fail)?;
+        families(&self.equations, &self.report.tags).map_err(fail)?;
         let r = Resolver {
             file: path,
             model: info,
-            names: names.clone(),
+            names: model_names(info),
             symbols: &symbols,
         };
-
-        for family in raw.equations.keys() {
-            if !matches!(family.as_str(), "m" | "f" | "se") {
-                return Err(fail(format!("[equations] {family}: expected m, f or se")));
-            }
-        }
-        for family in raw.report.tags.keys() {
-            if !matches!(family.as_str(), "m" | "f" | "se") {
-                return Err(fail(format!("[report.tags] {family}: expected m, f or se")));
-            }
-        }
-
-        let mut entries = Vec::new();
-        for (name, value) in &raw.entries {
-            let kind = parse_entry_name(name, info.name, nk)
-                .map_err(|e| fail(format!("[entries] {name}: {e}")))?;
-            let mut equation = None;
-            let mut latex = None;
-            let terms = match value {
-                toml::Value::String(s) => split_terms(&r, name, s)?,
-                toml::Value::Array(list) => labelled_terms(&r, name, list)?,
-                toml::Value::Table(t) => {
-                    for key in t.keys() {
-                        if !matches!(key.as_str(), "expr" | "terms" | "equation" | "latex") {
-                            return Err(fail(format!(
-                                "[entries] {name}: unknown key '{key}' (an entry has expr or terms, equation, latex)"
-                            )));
-                        }
-                    }
-                    let text = |key: &str| -> Result<Option<String>, ClaimsError> {
-                        match t.get(key) {
-                            None => Ok(None),
-                            Some(toml::Value::String(s)) => Ok(Some(s.clone())),
-                            Some(_) => Err(fail(format!("[entries] {name}: {key} must be a string"))),
-                        }
-                    };
-                    equation = text("equation")?;
-                    latex = text("latex")?;
-                    match (t.get("expr"), t.get("terms")) {
-                        (Some(toml::Value::String(s)), None) => split_terms(&r, name, s)?,
-                        (None, Some(toml::Value::Array(list))) => labelled_terms(&r, name, list)?,
-                        _ => {
-                            return Err(fail(format!(
-                                "[entries] {name}: give either expr = \"…\" or terms = [ … ]"
-                            )))
-                        }
-                    }
-                }
-                _ => {
-                    return Err(fail(format!(
-                        "[entries] {name}: expected an expression (a string), a list of terms or a table"
-                    )))
-                }
-            };
-            let latex = latex.unwrap_or_else(|| joined_latex(&terms));
-            entries.push(ClaimedEntry {
-                name: name.clone(),
-                kind,
-                equation,
-                latex,
-                terms,
-            });
-        }
+        let mut entries = self
+            .entries
+            .iter()
+            .map(|(name, value)| claimed_entry(&r, name, value, nk))
+            .collect::<Result<Vec<_>, _>>()?;
         let order = entry_kinds(nk);
         entries.sort_by_key(|e| order.iter().position(|k| *k == e.kind));
-
-        let s = match &raw.s {
+        let s = match &self.s {
             None => None,
-            Some(table) => {
-                let mut out = Vec::new();
-                for (key, value) in table {
-                    let ij = key
-                        .strip_prefix('s')
-                        .filter(|r| r.len() == 2 && r.bytes().all(|b| b.is_ascii_digit()))
-                        .map(|r| (r.as_bytes()[0] - b'0', r.as_bytes()[1] - b'0'))
-                        .map(|(i, j)| (i as usize, j as usize))
-                        .filter(|&(i, j)| i >= 1 && i <= nk && j >= 1 && j <= nq);
-                    let Some((i, j)) = ij else {
-                        return Err(fail(format!(
-                            "[S] {key}: S is {nk}×{nq} (one row per quasi-velocity, one column per coordinate): write s<i><j> with i ≤ {nk}, j ≤ {nq}"
-                        )));
-                    };
-                    let text = value.as_str().ok_or_else(|| {
-                        fail(format!("[S] {key}: expected an expression (a string)"))
-                    })?;
-                    out.push((i - 1, j - 1, r.expr(&format!("[S] {key}"), text)?));
-                }
-                Some(out)
-            }
+            Some(table) => Some(s_table(&r, table, nk, nq)?),
         };
-
         let latex_of = |name: &str| -> String {
             symbols
                 .iter()
@@ -662,19 +513,196 @@ impl Claims {
                 .unwrap_or_else(|| name.replace('_', "\\_"))
         };
         let space = space(info, &latex_of).map_err(fail)?;
-        Ok(Claims {
+        let claims = Claims {
             path: path.to_string(),
             model: dynmodel,
-            title: raw.title,
+            title: self.title,
             checks,
             symbols,
             entries,
-            equations: raw.equations,
+            equations: self.equations,
             s,
-            readings: raw.readings,
-            report: raw.report,
+            readings: self.readings,
+            report: self.report,
             space,
+        };
+        for suite in &claims.checks {
+            (suite.requires)(&claims).map_err(|e| fail(format!("checks: {e}")))?;
+        }
+        Ok(claims)
+    }
+}
+
+/// The model a file names, which must be `--model` when that is given.
+fn model_of(name: &str, model: Option<&str>) -> Result<&'static dyn DynModel, String> {
+    let dynmodel = twbr_model::model(name).ok_or_else(|| {
+        format!(
+            "model = \"{name}\": unknown model; known models: {}",
+            known_models()
+        )
+    })?;
+    match model {
+        Some(m) if m != name => Err(format!(
+            "the claims are about model {name}, but --model is {m} (give --model {name})"
+        )),
+        _ => Ok(dynmodel),
+    }
+}
+
+/// The check suites asked for, by name from the registry [`crate::checks::SUITES`].
+fn check_suites(names: &[String]) -> Result<Vec<&'static Suite>, String> {
+    names
+        .iter()
+        .map(|c| {
+            crate::checks::suite(c).ok_or_else(|| {
+                format!(
+                    "checks: unknown check suite '{c}'; known: {}",
+                    crate::checks::known()
+                )
+            })
         })
+        .collect()
+}
+
+/// `[symbols]`: each a usable symbol mapped to a name of the model.
+fn symbols(table: &toml::Table, info: &ModelInfo) -> Result<Vec<(String, String)>, String> {
+    let names = model_names(info);
+    let mut out = Vec::new();
+    for (sym, target) in table {
+        let target = target.as_str().ok_or_else(|| {
+            format!(
+                "[symbols] {sym}: expected a string, the name of a quantity of model {}",
+                info.name
+            )
+        })?;
+        if !is_identifier(sym) || expr::Func::is_name(sym) {
+            return Err(format!(
+                "[symbols] {sym}: not a usable symbol (letters, digits and _, not starting with a digit, and not a function name)"
+            ));
+        }
+        if !names.contains(&target) {
+            return Err(format!(
+                "[symbols] {sym} = \"{target}\": model {} has no quantity '{target}'; its names: {}",
+                info.name,
+                names.join(", ")
+            ));
+        }
+        out.push((sym.clone(), target.to_string()));
+    }
+    Ok(out)
+}
+
+/// `[equations]` and `[report.tags]` are keyed by family: m, f or se.
+fn families(
+    equations: &BTreeMap<String, String>,
+    tags: &BTreeMap<String, String>,
+) -> Result<(), String> {
+    for (table, keys) in [("equations", equations), ("report.tags", tags)] {
+        if let Some(family) = keys
+            .keys()
+            .find(|k| !matches!(k.as_str(), "m" | "f" | "se"))
+        {
+            return Err(format!("[{table}] {family}: expected m, f or se"));
+        }
+    }
+    Ok(())
+}
+
+/// One entry of `[entries]`: an expression, a list of labelled terms, or a table.
+fn claimed_entry(
+    r: &Resolver<'_>,
+    name: &str,
+    value: &toml::Value,
+    nk: usize,
+) -> Result<ClaimedEntry, ClaimsError> {
+    let fail = |what: String| ClaimsError(format!("{}: [entries] {name}: {what}", r.file));
+    let kind = parse_entry_name(name, r.model.name, nk).map_err(fail)?;
+    let (terms, equation, latex) = match value {
+        toml::Value::String(s) => (split_terms(r, name, s)?, None, None),
+        toml::Value::Array(list) => (labelled_terms(r, name, list)?, None, None),
+        toml::Value::Table(t) => entry_table(r, name, t)?,
+        _ => {
+            return Err(fail(
+                "expected an expression (a string), a list of terms or a table".into(),
+            ))
+        }
+    };
+    Ok(ClaimedEntry {
+        name: name.to_string(),
+        kind,
+        equation,
+        latex: latex.unwrap_or_else(|| joined_latex(&terms)),
+        terms,
+    })
+}
+
+/// An entry written as a table: `expr` or `terms`, and optional `equation`, `latex`.
+#[allow(clippy::type_complexity)]
+fn entry_table(
+    r: &Resolver<'_>,
+    name: &str,
+    t: &toml::Table,
+) -> Result<(Vec<ClaimedTerm>, Option<String>, Option<String>), ClaimsError> {
+    let fail = |what: String| ClaimsError(format!("{}: [entries] {name}: {what}", r.file));
+    if let Some(key) = t
+        .keys()
+        .find(|k| !matches!(k.as_str(), "expr" | "terms" | "equation" | "latex"))
+    {
+        return Err(fail(format!(
+            "unknown key '{key}' (an entry has expr or terms, equation, latex)"
+        )));
+    }
+    let text = |key: &str| -> Result<Option<String>, ClaimsError> {
+        match t.get(key) {
+            None => Ok(None),
+            Some(toml::Value::String(s)) => Ok(Some(s.clone())),
+            Some(_) => Err(fail(format!("{key} must be a string"))),
+        }
+    };
+    let (equation, latex) = (text("equation")?, text("latex")?);
+    let terms = match (t.get("expr"), t.get("terms")) {
+        (Some(toml::Value::String(s)), None) => split_terms(r, name, s)?,
+        (None, Some(toml::Value::Array(list))) => labelled_terms(r, name, list)?,
+        _ => return Err(fail("give either expr = \"…\" or terms = [ … ]".into())),
+    };
+    Ok((terms, equation, latex))
+}
+
+/// `[S]`: S(q) as printed, `s<i><j>` over q̇r × q.
+fn s_table(
+    r: &Resolver<'_>,
+    table: &toml::Table,
+    nk: usize,
+    nq: usize,
+) -> Result<Vec<(usize, usize, Expr)>, ClaimsError> {
+    let fail = |what: String| ClaimsError(format!("{}: {what}", r.file));
+    let mut out = Vec::new();
+    for (key, value) in table {
+        let ij = key
+            .strip_prefix('s')
+            .filter(|r| r.len() == 2 && r.bytes().all(|b| b.is_ascii_digit()))
+            .map(|r| (r.as_bytes()[0] - b'0', r.as_bytes()[1] - b'0'))
+            .map(|(i, j)| (i as usize, j as usize))
+            .filter(|&(i, j)| i >= 1 && i <= nk && j >= 1 && j <= nq);
+        let Some((i, j)) = ij else {
+            return Err(fail(format!(
+                "[S] {key}: S is {nk}×{nq} (one row per quasi-velocity, one column per coordinate): write s<i><j> with i ≤ {nk}, j ≤ {nq}"
+            )));
+        };
+        let text = value
+            .as_str()
+            .ok_or_else(|| fail(format!("[S] {key}: expected an expression (a string)")))?;
+        out.push((i - 1, j - 1, r.expr(&format!("[S] {key}"), text)?));
+    }
+    Ok(out)
+}
+
+impl Claims {
+    /// Reads a claims file's text: parses the TOML, then validates it against its
+    /// model (and the requirements of the check suites it asks for). `path` names it
+    /// in messages; `model`, when given (`--model`), must be the file's model.
+    pub fn parse(path: &str, text: &str, model: Option<&str>) -> Result<Claims, ClaimsError> {
+        RawClaims::read(path, text)?.validate(path, model)
     }
 
     /// Reads a claims file from disk (see [`Claims::parse`]).

@@ -1,9 +1,10 @@
 //! The paper's own things: its appendix (26)–(30) as a claims file
 //! (`appendix.toml` next to this module, embedded in the binary so `twbr audit`
-//! works from any directory), and the parts of Section 3 the `paper-section3`
+//! works from any directory); the parts of Section 3 the `paper-section3`
 //! checks use, transcribed *as printed* in [`section3`] with the paper's
-//! variables in [`vars`].
+//! variables in [`vars`]; and those checks, [`checks`].
 
+pub mod checks;
 pub mod section3;
 pub mod vars;
 
