@@ -24,6 +24,9 @@ use twbr_model::{DynModel, Energy, ModelError, ModelInfo, Terms};
 /// which take no q̇r, evaluate the claimed entries at q̇r = 0. `linearize` is the trait's
 /// default (central differences of the state derivative): printed equations have no
 /// exact Jacobians.
+/// m, f and SE at one state.
+type MFSe = (DMatrix<f64>, DVector<f64>, DMatrix<f64>);
+
 #[derive(Clone)]
 pub struct ClaimedModel {
     claims: Arc<Claims>,
@@ -102,12 +105,7 @@ impl ClaimedModel {
     }
 
     /// m, f and SE as claimed at (q, q̇r) (lengths checked by the caller).
-    fn evaluate(
-        &self,
-        q: &[f64],
-        qr_dot: &[f64],
-        p: &[f64],
-    ) -> Result<(DMatrix<f64>, DVector<f64>, DMatrix<f64>), ModelError> {
+    fn evaluate(&self, q: &[f64], qr_dot: &[f64], p: &[f64]) -> Result<MFSe, ModelError> {
         let (_, nk, nu, _) = self.info().sizes();
         let e = self
             .claims

@@ -701,28 +701,34 @@ fn latex_of(n: &Expr) -> String {
 }
 
 /// A product left to right: `a b` (with `\cdot` before a number or a
-/// negation), and `\frac{everything so far}{b}` for a division.
+/// negation), and `\frac{everything so far}{b}` for a division. Every
+/// `\frac{` opens before the first operand, so the text is built in one pass.
 fn product_latex(first: &Expr, rest: &[(Op, Expr)]) -> String {
+    let divisions = rest.iter().filter(|(op, _)| *op == Op::Div).count();
+    let mut s = "\\frac{".repeat(divisions);
     // The first operand alone is parenthesised as a factor but not as a numerator.
-    let mut s: Option<String> = None;
+    match rest.first() {
+        Some((Op::Div, _)) | None => s.push_str(&latex_of(first)),
+        Some(_) => s.push_str(&wrapped(first)),
+    }
     for (op, b) in rest {
-        s = Some(match op {
+        match op {
             Op::Div => {
-                let num = s.unwrap_or_else(|| latex_of(first));
-                format!("\\frac{{{num}}}{{{}}}", latex_of(b))
+                s.push_str("}{");
+                s.push_str(&latex_of(b));
+                s.push('}');
             }
             _ => {
-                let sep = if matches!(b, Node::Num(_) | Node::Neg(_)) {
+                s.push_str(if matches!(b, Node::Num(_) | Node::Neg(_)) {
                     " \\cdot "
                 } else {
                     " "
-                };
-                let left = s.unwrap_or_else(|| wrapped(first));
-                format!("{left}{sep}{}", wrapped(b))
+                });
+                s.push_str(&wrapped(b));
             }
-        });
+        }
     }
-    s.unwrap_or_else(|| latex_of(first))
+    s
 }
 
 #[cfg(test)]
@@ -825,7 +831,13 @@ mod tests {
         assert_eq!(e.eval(&[0.5]), n as f64 * 0.5);
         assert_eq!(e.latex().len(), sum.len());
         let product = vec!["a"; n].join("*");
-        assert_eq!(resolved(&product, &["a"]).eval(&[1.0]), 1.0);
+        let e = resolved(&product, &["a"]);
+        assert_eq!(e.eval(&[1.0]), 1.0);
+        assert_eq!(e.latex().len(), 2 * n - 1);
+        let quotient = vec!["a"; n].join("/");
+        let e = resolved(&quotient, &["a"]);
+        assert_eq!(e.eval(&[1.0]), 1.0);
+        assert!(e.latex().starts_with("\\frac{\\frac{"));
         let (terms, _) = parse_summands(&vec!["a*b/2"; n].join(" - ")).unwrap();
         assert_eq!(terms.len(), n);
         let mixed = vec!["(a - b*a/b)"; 1000].join("*");

@@ -636,13 +636,11 @@ fn claimed_entry(
     })
 }
 
+/// An entry's terms, equation label and LaTeX, as written.
+type EntryParts = (Vec<ClaimedTerm>, Option<String>, Option<String>);
+
 /// An entry written as a table: `expr` or `terms`, and optional `equation`, `latex`.
-#[allow(clippy::type_complexity)]
-fn entry_table(
-    r: &Resolver<'_>,
-    name: &str,
-    t: &toml::Table,
-) -> Result<(Vec<ClaimedTerm>, Option<String>, Option<String>), ClaimsError> {
+fn entry_table(r: &Resolver<'_>, name: &str, t: &toml::Table) -> Result<EntryParts, ClaimsError> {
     let fail = |what: String| ClaimsError(format!("{}: [entries] {name}: {what}", r.file));
     if let Some(key) = t
         .keys()

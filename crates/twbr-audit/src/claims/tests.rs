@@ -190,3 +190,41 @@ fn pi_is_a_constant_unless_mapped() {
     let v = vec![0.0; 24];
     assert_eq!(c.entry("m11").unwrap().value(&v), std::f64::consts::PI);
 }
+
+#[test]
+fn check_suites_come_from_the_registry_and_check_their_own_requirements() {
+    assert_eq!(crate::checks::known(), "paper-section3");
+    let paper = crate::paper::APPENDIX_TOML;
+    let c = Claims::parse("a.toml", paper, None).unwrap();
+    let names: Vec<&str> = c.checks.iter().map(|s| s.name).collect();
+    assert_eq!(names, ["paper-section3"]);
+    // The paper's suite needs S (20): the appendix without its [S] table is refused.
+    let (head, rest) = paper.split_once("\n[S]\n").unwrap();
+    let tail = &rest[rest.find("[[readings]]").unwrap()..];
+    let e = Claims::parse("a.toml", &format!("{head}\n{tail}"), None)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "a.toml: checks: paper-section3 needs S (20) as printed, in a [S] table"
+    );
+    let e = err("checks = [\"paper-section3\"]\n").replace(HEAD, "");
+    assert!(e.contains("unknown field") || e.contains("checks"), "{e}");
+}
+
+#[test]
+fn a_100000_term_sum_parses_and_evaluates() {
+    let sum = vec!["M_b/100000"; 100_000].join(" + ");
+    let c = parse(&format!("[entries]\nm11 = \"{sum}\"\n")).unwrap();
+    let m11 = c.entry("m11").unwrap();
+    assert_eq!(m11.terms.len(), 100_000);
+    let mut p = c.model.info().default_params();
+    p[0] = 3.0;
+    let e = c.evaluate(&[0.0; 6], &[0.0; 3], &p).unwrap();
+    assert!((e.m[0][0].unwrap() - 3.0).abs() < 1e-9);
+    // One term that is itself a 100 000-operand product and sum.
+    let one = format!("({})*M_b", vec!["M_b/M_b"; 100_000].join(" * "));
+    let c = parse(&format!("[entries]\nm11 = \"{one}\"\n")).unwrap();
+    let e = c.evaluate(&[0.0; 6], &[0.0; 3], &p).unwrap();
+    assert_eq!(e.m[0][0], Some(3.0));
+}

@@ -5,6 +5,9 @@
 use crate::paper::{section3 as s3, Vars};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
+/// A printed position of Section 3, e.g. a wheel centre (4): r(q, p).
+pub(super) type Position = fn(&Vars) -> [f64; 3];
+
 /// R = Rz(α)·Ry(θ): "θ about Y, then α about Z".
 fn rotation(alpha: f64, theta: f64) -> Matrix3<f64> {
     let (sa, ca) = alpha.sin_cos();
@@ -45,18 +48,18 @@ fn moved(v: &Vars, q_dot: &[f64; 7], t: f64) -> Vars {
     }
 }
 
-fn velocity(pos: fn(&Vars) -> [f64; 3], v: &Vars, q_dot: &[f64; 7]) -> Vector3<f64> {
+fn velocity(pos: Position, v: &Vars, q_dot: &[f64; 7]) -> Vector3<f64> {
     let h = 1e-6;
     let (a, b) = (pos(&moved(v, q_dot, h)), pos(&moved(v, q_dot, -h)));
     Vector3::new(a[0] - b[0], a[1] - b[1], a[2] - b[2]) / (2.0 * h)
 }
 
 /// The wheels: the centre position (4)–(5) and the index of the wheel's angle in q.
-pub(super) const WHEELS: [(fn(&Vars) -> [f64; 3], usize); 2] = [(s3::r_wl, 5), (s3::r_wr, 6)];
+pub(super) const WHEELS: [(Position, usize); 2] = [(s3::r_wl, 5), (s3::r_wr, 6)];
 
 /// Velocity of a wheel's contact point: centre velocity + ω × (−R_w ẑ).
 pub(super) fn contact_velocity(
-    pos: fn(&Vars) -> [f64; 3],
+    pos: Position,
     phi_index: usize,
     v: &Vars,
     q_dot: &[f64; 7],
@@ -95,7 +98,7 @@ pub(super) fn null_space(a: &[[f64; 7]; 3]) -> Vec<[f64; 7]> {
 /// angular velocity (6) for every part (θ = φ for a wheel) and the diagonal
 /// inertias (7).
 pub(super) fn kinetic_from_section3(v: &Vars, q_dot: &[f64; 7]) -> f64 {
-    let tt = |m: f64, pos: fn(&Vars) -> [f64; 3]| 0.5 * m * velocity(pos, v, q_dot).norm_squared();
+    let tt = |m: f64, pos: Position| 0.5 * m * velocity(pos, v, q_dot).norm_squared();
     let tr = |theta: f64, theta_dot: f64, j: [f64; 3]| {
         let w = s3::omega(theta, q_dot[2], theta_dot);
         0.5 * (j[0] * w[0] * w[0] + j[1] * w[1] * w[1] + j[2] * w[2] * w[2])

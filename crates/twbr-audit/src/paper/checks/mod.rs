@@ -41,7 +41,7 @@ pub const SECTION3: Suite = Suite {
 };
 
 /// Every check of the suite, in report order: its name and what computes it.
-pub const CHECKS: &[(&str, fn(&Samples) -> Verdict)] = &[
+pub const CHECKS: &[(&str, CheckFn)] = &[
     ("eq17-shape", constraints::eq17_shape),
     ("eq17-rolling", constraints::eq17_rolling),
     ("eq20-null-space", constraints::eq20_null_space),
@@ -62,6 +62,9 @@ pub const CHECKS: &[(&str, fn(&Samples) -> Verdict)] = &[
 
 /// What a check finds: whether the equation is consistent, and the summary.
 pub type Verdict = (bool, String);
+
+/// One check of the suite.
+pub type CheckFn = fn(&Samples) -> Verdict;
 
 /// The suite is about Section 3 of the paper: model flexible_twbr, with S (20)
 /// as printed.
