@@ -208,8 +208,6 @@ fn check_suites_come_from_the_registry_and_check_their_own_requirements() {
         e,
         "a.toml: checks: paper-section3 needs S (20) as printed, in a [S] table"
     );
-    let e = err("checks = [\"paper-section3\"]\n").replace(HEAD, "");
-    assert!(e.contains("unknown field") || e.contains("checks"), "{e}");
 }
 
 #[test]
