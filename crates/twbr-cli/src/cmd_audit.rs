@@ -1,5 +1,5 @@
 //! `twbr audit`: a claims file (default: the paper's appendix (26)–(30),
-//! `docs/paper/appendix.toml`, embedded) against the derivation of its
+//! `crates/twbr-audit/src/paper/appendix.toml`, embedded) against the derivation of its
 //! model, as Markdown (default), a standalone LaTeX document or JSON (see
 //! crates/twbr-audit).
 
@@ -28,7 +28,7 @@ pub struct AuditArgs {
     /// Write the report to FILE (atomically) instead of standard output.
     #[arg(long, value_name = "FILE")]
     out: Option<String>,
-    /// The claims file to audit [default: the paper's appendix, docs/paper/appendix.toml].
+    /// The claims file to audit [default: the paper's appendix, embedded].
     #[arg(long, value_name = "FILE.toml")]
     claims: Option<String>,
     /// The model to audit against [default: the claims file's]; must be the file's model.

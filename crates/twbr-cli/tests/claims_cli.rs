@@ -63,7 +63,7 @@ fn the_default_audit_is_the_committed_report_from_any_directory() {
         "--model",
         "flexible_twbr",
         "--claims",
-        "docs/paper/appendix.toml",
+        twbr_audit::paper::APPENDIX_PATH,
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(out.stdout == committed);
