@@ -78,7 +78,7 @@ fn missing_se_row_is_zero_and_s_is_the_printed_one() {
 fn a_claims_file_without_s_moves_with_the_derived_velocity_map() {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../docs/claims/rigid_twbr.toml"
+        "/../docs/claims/rigid_twbr.toml"
     );
     let claims = std::sync::Arc::new(twbr_audit::claims::Claims::load(path, None).unwrap());
     let rigid = claims.model;
