@@ -27,6 +27,8 @@ Readings of the paper (each is recorded in the IR's notes as well):
 ``build()`` returns two models: ``flexible_twbr`` (A as printed (17)) and
 ``flexible_twbr_rolling``, the same robot with A derived from the rolling of its wheels
 instead. Both come from this one file, so the regen's content hash of this file covers both.
+Both give the paper's equation numbers of the derived functions (``mdl.equations``): for
+the rolling variant they name the same equations, (20)–(30), formed with the derived A.
 """
 
 from __future__ import annotations
@@ -210,6 +212,15 @@ def hominid() -> Model:
     mdl.quasi_velocity("alpha_dot", "rad/s", "yaw rate", r"\dot{\alpha}", mdl.dot(alpha))
     mdl.quasi_velocity("theta_b1_dot", "rad/s", "pitch rate of body1", r"\dot{\theta}_{b_1}", d_th1)
     mdl.quasi_velocity("theta_b2_dot", "rad/s", "pitch rate of body2", r"\dot{\theta}_{b_2}", d_th2)
+
+    # -- (20)–(30): the derived functions are the paper's S, m, f, SE; T, U and D -------------
+    mdl.equations(
+        mass_matrix="(26)–(27)",
+        forces="(28)–(29)",
+        input_matrix="(30)",
+        velocity_map="(20)–(21)",
+        energy="(8)–(11), (15)",
+    )
 
     for reading in (
         "(1): z is the constant axle height, taken 0 as in (4)-(5) and (10)",

@@ -173,3 +173,44 @@ def test_cli_exits_2_with_one_error_line_and_writes_nothing(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: model models/nobuild.py: build()")
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("numbers", "words"),
+    [
+        ({"mass": "(26)"}, "'mass' is not a derived function (one of mass_matrix, forces"),
+        ({"forces": ""}, "forces: the equation numbers must be a non-empty string"),
+        ({"forces": "  "}, "must be a non-empty string"),
+        ({"energy": 8}, "must be a non-empty string, got 8"),
+        ({"energy": "(8)\n(9)"}, "must be one line"),
+        ({}, "names no function"),
+    ],
+)
+def test_equation_numbers_are_checked_when_declared(numbers: dict[str, object], words: str) -> None:
+    mdl = cart_pole()
+    with pytest.raises(ModelError) as e:
+        mdl.equations(**numbers)  # type: ignore[arg-type]
+    assert (e.value.model, e.value.item) == ("cart_pole", "equations")
+    assert words in e.value.problem, str(e.value)
+
+
+def test_equation_numbers_declared_twice_and_a_bad_one_set_directly() -> None:
+    mdl = cart_pole()
+    mdl.equations(mass_matrix="(3)")
+    with pytest.raises(ModelError, match="mass_matrix: declared twice"):
+        mdl.equations(forces="(4)", mass_matrix="(5)")
+
+    def edit(m: Model, s: dict[str, ca.SX]) -> None:
+        m.equation_numbers = {"forces": ""}
+
+    expect(edit, "equations", "forces: the equation numbers must be a non-empty string")
+
+
+def test_equation_numbers_reach_the_ir_in_the_order_of_the_functions() -> None:
+    mdl = cart_pole()
+    mdl.equations(energy="(1)–(2)", mass_matrix="(3)")
+    assert derive(mdl, "test/cart_pole.py", b"").ir["model"]["equations"] == {
+        "mass_matrix": "(3)",
+        "energy": "(1)–(2)",
+    }
+    assert derive(cart_pole(), "test/cart_pole.py", b"").ir["model"]["equations"] == {}

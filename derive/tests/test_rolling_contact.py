@@ -13,7 +13,8 @@ from ir_tape import IrModel
 from twbr_derive.contact import disc_rows, with_rolling_constraints
 from twbr_derive.loader import ModelSource, load_file
 from twbr_derive.model import Model, ModelError
-from twbr_derive.pipeline import derive
+from twbr_derive.pipeline import constrained, derive
+from twbr_derive.validate import validate
 
 ROOT = Path(__file__).resolve().parents[2]
 IR = ROOT / "crates" / "twbr-model" / "ir"
@@ -141,6 +142,17 @@ def test_two_wheels_on_one_axle_give_three_independent_rows(flexible: ModelSourc
         )
         assert np.allclose(av, expected, atol=1e-14)
         assert np.linalg.matrix_rank(av) == 3
+
+
+def test_validation_only_checks_and_the_pipeline_builds_a() -> None:
+    """validate() leaves the declaration as it is; A comes from the contact step."""
+    mdl = coin()
+    assert validate(mdl) is None  # type: ignore[func-returns-value]
+    assert mdl.constraint_matrix is None and not mdl.notes
+    derived = constrained(mdl)
+    assert derived.constraint_matrix is not None and derived.constraint_matrix.shape == (2, 5)
+    assert derived.notes[-1].startswith("constraints A: derived from rolling without slip")
+    assert mdl.constraint_matrix is None
 
 
 def test_typed_a_is_compared_with_rolling_and_the_difference_recorded() -> None:

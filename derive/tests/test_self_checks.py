@@ -13,14 +13,14 @@ from twbr_derive import checks
 from twbr_derive.lagrange import lagrange
 from twbr_derive.loader import load_file
 from twbr_derive.model import Model
+from twbr_derive.pipeline import constrained
 from twbr_derive.routh import Reduced, reduce
-from twbr_derive.validate import validate
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def coin() -> Model:
-    return validate(load_file(ROOT / "derive/models/rolling_disc.py", ROOT)[0].model)
+    return constrained(load_file(ROOT / "derive/models/rolling_disc.py", ROOT)[0].model)
 
 
 def test_a_model_with_a_coordinate_singularity_derives_and_reports_it() -> None:
@@ -113,6 +113,6 @@ def test_a_mass_matrix_singular_everywhere_fails_clearly() -> None:
 
 
 def test_the_cart_pole_passes_with_round_off_residuals() -> None:
-    mdl = validate(cart_pole())
+    mdl = constrained(cart_pole())
     report = checks.self_check(mdl, reduce(mdl, lagrange(mdl)), np.random.default_rng(0))
     assert report.singular_samples == 0 and report.max_power_residual < 1e-13

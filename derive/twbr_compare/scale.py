@@ -10,8 +10,8 @@ one JSON object per member on stdout:
 
 with ``"seconds": null, "operations": null`` when the derivation did not finish within
 ``--timeout`` seconds. ``cargo xtask scale-report`` reads these lines for its table and
-plot. ``--shortening off`` bypasses the shortening (``pipeline.SHORTEN = False``), a
-development measurement of the derivation without it. ``--out DIR`` also writes each
+plot. ``--shortening off`` bypasses the shortening (``pipeline.derive(..., shorten=False)``),
+a development measurement of the derivation without it. ``--out DIR`` also writes each
 derived member's IR to ``DIR/<model>.json`` (as ``python -m twbr_derive`` does).
 """
 
@@ -33,12 +33,10 @@ def derive_member(n: int, shortening: bool, out: str | None) -> dict[str, Any]:
     from twbr_derive.irjson import dumps
     from twbr_derive.loader import load_file
 
-    if not shortening:
-        pipeline.SHORTEN = False
     members = {ms.model.name: ms for ms in load_file(FAMILY, ROOT)}
     ms = members[f"segmented_twbr_n{n}"]
     t0 = time.perf_counter()
-    d = pipeline.derive(ms.model, ms.path, ms.source)
+    d = pipeline.derive(ms.model, ms.path, ms.source, shorten=shortening)
     seconds = time.perf_counter() - t0
     if out is not None:
         path = Path(out) / f"{ms.model.name}.json"

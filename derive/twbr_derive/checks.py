@@ -106,14 +106,13 @@ class _Evaluator:
 
     def __init__(self, model: Model, red: Reduced) -> None:
         q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
-        assert model.input_matrix is not None
         q_dot = red.velocity_map @ qr  # (21)
         energy = red.kinetic + red.potential
         grad = ca.gradient(energy, q) * q_dot  # ∂(T+U)/∂q_j · q̇_j, term by term
         quad = 0.5 * (qr @ qr.T) * red.mass_matrix  # ½ q̇r_i m_ij q̇r_j
         f_terms = qr * red.forces
         se_terms = (qr @ u.T) * red.input_matrix if u.shape[0] else ca.SX(0, 1)
-        e_terms = (q_dot @ u.T) * model.input_matrix if u.shape[0] else ca.SX(0, 1)
+        e_terms = (q_dot @ u.T) * model.e() if u.shape[0] else ca.SX(0, 1)
         self.fn = ca.Function(
             "checks",
             [q, qr, u, p],

@@ -8,7 +8,9 @@ A model file builds a :class:`Model` by declaring
   angular velocity (6), and principal inertias (7),
 * potentials (10)–(11), the dissipation function ``D`` (15), the inputs and the input map
   ``E(q)`` (16), the nonholonomic constraints ``A(q) q̇ = 0`` (17)–(18), and the independent
-  quasi-velocities ``q̇r`` (22) as linear functions of ``q̇``.
+  quasi-velocities ``q̇r`` (22) as linear functions of ``q̇``,
+* optionally, the equation numbers of a source (a paper) that the derived functions
+  transcribe (``mdl.equations``), for the IR and the generated code's docs.
 
 Nothing in here knows about a particular robot. Everything from ``T, U, D, E, A`` onward
 (M, V, S, m, f, SE) is derived in :mod:`twbr_derive.lagrange` and :mod:`twbr_derive.routh`.
@@ -94,6 +96,17 @@ CRATE_ROOT_NAMES = frozenset(["generated", "info", "model", "state_derivative", 
 """Items of the twbr-model crate root that a model module (named after the model) would
 collide with."""
 
+DERIVED_FUNCTIONS = (
+    "mass_matrix",
+    "forces",
+    "input_matrix",
+    "velocity_map",
+    "energy",
+    "residual_jacobian",
+    "velocity_jacobian",
+)
+"""The functions of the IR, in its order: the names ``Model.equations`` accepts."""
+
 TEMPORARY_RE = re.compile(r"^t[0-9]+$")  # tape temporaries t0, t1, … of the generated code
 
 
@@ -107,6 +120,19 @@ def identifier_problem(name: str, model_name: bool = False) -> str | None:
         return f"name {name!r} is used by the generated code"
     if model_name and name in CRATE_ROOT_NAMES:
         return f"name {name!r} is used by the generated code (an item of the twbr-model crate)"
+    return None
+
+
+def equation_problem(function: str, numbers: object) -> str | None:
+    """Why ``numbers`` cannot be the equation numbers of ``function``, or None."""
+    if function not in DERIVED_FUNCTIONS:
+        return f"{function!r} is not a derived function (one of {', '.join(DERIVED_FUNCTIONS)})"
+    if not isinstance(numbers, str) or not numbers.strip():
+        return f"{function}: the equation numbers must be a non-empty string, got {numbers!r}"
+    if numbers != numbers.strip() or not numbers.isprintable():
+        return (
+            f"{function}: the equation numbers {numbers!r} must be one line, without outer spaces"
+        )
     return None
 
 
@@ -193,6 +219,7 @@ class Model:
     constraint_matrix: ca.SX | None = None
     rolling_discs: list[RollingDisc] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    equation_numbers: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         problem = identifier_problem(self.name, model_name=True)
@@ -365,6 +392,23 @@ class Model:
             raise ModelError(self.name, item, "the radius must be a scalar")
         self.rolling_discs.append(RollingDisc(body, r, axle))
 
+    def equations(self, **numbers: str) -> None:
+        """The equation numbers of the source that the derived functions transcribe, by
+        function name (:data:`DERIVED_FUNCTIONS`), e.g. ``mass_matrix="(26)–(27)"``.
+
+        Optional: a model that transcribes no printed equations declares none. The numbers
+        go into the IR (``model.equations``) and the docs of the generated functions."""
+        item = "equations"
+        if not numbers:
+            raise ModelError(self.name, item, "names no function")
+        for function, text in numbers.items():
+            problem = equation_problem(function, text)
+            if problem is not None:
+                raise ModelError(self.name, item, problem)
+            if function in self.equation_numbers:
+                raise ModelError(self.name, item, f"{function}: declared twice")
+            self.equation_numbers = {**self.equation_numbers, function: text}
+
     def note(self, text: str) -> None:
         """Records a reading of the paper (e.g. a misprint) in the IR."""
         self.notes.append(text)
@@ -394,6 +438,12 @@ class Model:
 
     def p(self) -> ca.SX:
         return ca.vertcat(*[p.symbol for p in self.parameters])
+
+    def e(self) -> ca.SX:
+        """The input map E(q) (16); n×0 for a model without inputs that declares none."""
+        if self.input_matrix is None:
+            return ca.SX(len(self.coordinates), 0)
+        return self.input_matrix
 
     def sizes(self) -> tuple[int, int, int, int]:
         """(n, k, m, np): coordinates, quasi-velocities, inputs, parameters."""

@@ -1,4 +1,5 @@
-"""One model through the whole derivation: declaration → checks → simplified outputs → IR."""
+"""One model through the whole derivation: declaration → checks → A from rolling discs →
+M, V, S, m, f, SE → simplified outputs → self-checks → IR."""
 
 from __future__ import annotations
 
@@ -15,19 +16,18 @@ import numpy as np
 from . import __version__
 from .cache import IR_VERSION, package_sha256
 from .checks import CheckReport, random_parameters, random_state, self_check
+from .contact import with_rolling_constraints
 from .jacobians import jacobian_tapes
 from .lagrange import lagrange
-from .model import Model, ModelError, Quantity
+from .model import DERIVED_FUNCTIONS, Model, ModelError, Quantity
 from .routh import Reduced, check_constraints_numerically, reduce
 from .shorten import shorten_matrix
 from .tape import build_tape, operation_count
 from .texprint import Printer
 from .trigpoly import Poly, Ring, from_casadi
-from .validate import validate
+from .validate import check_quasi_velocity_count, validate
 
 SEED = 20261213
-SHORTEN = True
-"""False keeps CasADi's own expressions in the tapes (to measure what shortening gains)."""
 
 
 @dataclass(frozen=True)
@@ -55,18 +55,19 @@ def _ring(model: Model) -> Ring:
 
 
 def _simplified(
-    model: Model, ring: Ring, name: str, expr: ca.SX, rng: np.random.Generator
+    model: Model, ring: Ring, name: str, expr: ca.SX, rng: np.random.Generator, shorten: bool
 ) -> tuple[ca.SX, list[Poly]]:
     """Shortened form of a derived matrix, checked equal to CasADi's at random points.
 
     The entries are expanded into polynomials in sin/cos of the coordinates (returned,
-    column-major, for printing) and rebuilt in a short factored form (see shorten.py).
+    column-major, for printing) and rebuilt in a short factored form (see shorten.py);
+    with ``shorten`` false, CasADi's own expression is kept (and checked all the same).
     """
     syms, _, _ = _symbols(model)
     args = ca.vertcat(*syms) if syms else ca.SX(0, 1)
     original = ca.Function("original", [args], [ca.densify(ca.SX(expr))])
     short = from_casadi(ring, original)[0]
-    rebuilt = shorten_matrix(ring, syms, short, expr.shape) if SHORTEN else ca.SX(expr)
+    rebuilt = shorten_matrix(ring, syms, short, expr.shape) if shorten else ca.SX(expr)
     q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
     fn = ca.Function("cmp", [q, qr, u, p], [expr, rebuilt])
     for _ in range(50):
@@ -117,17 +118,39 @@ def entry_names(k: int, m: int) -> dict[str, tuple[str, int, int]]:
     return names
 
 
+def constrained(model: Model) -> Model:
+    """The first steps: the declaration checked (it is not changed), then the model with A
+    (17) built from its rolling discs (or a typed A compared with them, a note), then
+    k = n − r checked."""
+    validate(model)
+    model = with_rolling_constraints(model)
+    check_quasi_velocity_count(model)
+    return model
+
+
+def equations(model: Model) -> dict[str, str]:
+    """The IR's ``model.equations``: the numbers the model file gives, in the IR's order of
+    functions (empty when it gives none)."""
+    return {f: model.equation_numbers[f] for f in DERIVED_FUNCTIONS if f in model.equation_numbers}
+
+
 def derive(
-    model: Model, source: str, source_bytes: bytes, siblings: Sequence[str] | None = None
+    model: Model,
+    source: str,
+    source_bytes: bytes,
+    siblings: Sequence[str] | None = None,
+    *,
+    shorten: bool = True,
 ) -> Derived:
     """Derives one model and builds its IR document.
 
     ``siblings`` names every model its source file builds (default: this one), recorded
-    for the freshness check.
+    for the freshness check. ``shorten=False`` keeps CasADi's own expressions in the tapes
+    (to measure what shortening gains); the regen always shortens.
     """
     t0 = time.perf_counter()
     rng = np.random.default_rng(SEED)
-    model = validate(model)  # E n×0 without inputs; A from rolling discs
+    model = constrained(model)
     lg = lagrange(model)
     red = reduce(model, lg)
     check_constraints_numerically(model, red.velocity_map, rng)
@@ -144,7 +167,7 @@ def derive(
         ("potential", red.potential),
         ("dissipation", red.dissipated_power),
     ):
-        simple[name], short[name] = _simplified(model, ring, name, expr, rng)
+        simple[name], short[name] = _simplified(model, ring, name, expr, rng, shorten)
     final = Reduced(
         simple["s_t"],
         simple["m"],
@@ -201,6 +224,7 @@ def derive(
             "description": model.description,
             "source": source,
             "source_sha256": hashlib.sha256(source_bytes).hexdigest(),
+            "equations": equations(model),
         },
         "generator": {
             "twbr_derive": __version__,
@@ -222,4 +246,4 @@ def derive(
     return Derived(ir, time.perf_counter() - t0, checks, ops)
 
 
-__all__ = ["IR_VERSION", "Derived", "ModelError", "derive", "entry_names"]
+__all__ = ["IR_VERSION", "Derived", "ModelError", "constrained", "derive", "entry_names"]

@@ -129,8 +129,7 @@ def reduce(model: Model, lg: Lagrange) -> Reduced:
     s_t_dot_qr = ca.jtimes(qd_of_qr, q, qd_of_qr)  # Ṡᵀ q̇r, with q̇ = Sᵀ q̇r
     v = ca.substitute(lg.velocity_terms, qd, qd_of_qr)
     f = -s @ (ca.substitute(lg.mass_matrix, qd, qd_of_qr) @ s_t_dot_qr + v)  # (28)
-    assert model.input_matrix is not None
-    se = s @ model.input_matrix  # (30)
+    se = s @ model.e()  # (30)
     t = ca.substitute(lg.kinetic, qd, qd_of_qr)
     power = ca.substitute(ca.dot(qd, ca.gradient(lg.dissipation, qd)), qd, qd_of_qr)
     return Reduced(s_t, m, f, se, t, lg.potential, power)

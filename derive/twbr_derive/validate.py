@@ -1,13 +1,14 @@
-"""Structural checks of a model declaration, before anything is derived."""
+"""Structural checks of a model declaration, before anything is derived.
+
+The checks only read the model; building A(q) from rolling discs is the pipeline's next
+step (:mod:`twbr_derive.contact`), after which :func:`check_quasi_velocity_count` checks
+k = n − r."""
 
 from __future__ import annotations
 
-import dataclasses
-
 import casadi as ca
 
-from .contact import with_rolling_constraints
-from .model import Model, ModelError
+from .model import Model, ModelError, equation_problem
 
 
 def _free_names(expr: ca.SX) -> set[str]:
@@ -24,13 +25,12 @@ def _check_uses(model: Model, item: str, expr: ca.SX, allowed: set[str]) -> None
         )
 
 
-def validate(model: Model) -> Model:
+def validate(model: Model) -> None:
     """Raises :class:`ModelError` naming the item when the declaration is inconsistent.
 
-    Returns the model to derive: with no input map, E is n×0 (a model without inputs); with
-    rolling discs, A comes from them (or a typed A is compared with them, see
-    :mod:`twbr_derive.contact`)."""
-    n, k, m, _ = model.sizes()
+    Reads the model and changes nothing. The number of quasi-velocities is checked by
+    :func:`check_quasi_velocity_count` once A is known (typed, or from rolling discs)."""
+    n, _, m, _ = model.sizes()
     if n == 0:
         raise ModelError(model.name, "coordinates", "no generalized coordinates declared")
     if not model.bodies:
@@ -53,19 +53,13 @@ def validate(model: Model) -> Model:
         _check_uses(model, "gravity", model.gravity_accel, params)
     if model.dissipation_function is not None:
         _check_uses(model, "dissipation D", model.dissipation_function, geometric | vels)
-    if model.input_matrix is None:
-        if m:
-            names = ", ".join(i.name for i in model.inputs)
-            raise ModelError(
-                model.name, "input map E", f"not declared, but {m} inputs are ({names})"
-            )
-        model = dataclasses.replace(model, input_matrix=ca.SX(n, 0))  # no inputs: E is n×0
-    assert model.input_matrix is not None
-    if model.input_matrix.shape != (n, m):
-        raise ModelError(
-            model.name, "input map E", f"must be n×m = {n}×{m}, got {model.input_matrix.shape}"
-        )
-    _check_uses(model, "input map E", model.input_matrix, geometric)
+    if model.input_matrix is None and m:
+        names = ", ".join(i.name for i in model.inputs)
+        raise ModelError(model.name, "input map E", f"not declared, but {m} inputs are ({names})")
+    e = model.e()  # n×0 without inputs
+    if e.shape != (n, m):
+        raise ModelError(model.name, "input map E", f"must be n×m = {n}×{m}, got {e.shape}")
+    _check_uses(model, "input map E", e, geometric)
     for disc in model.rolling_discs:
         _check_uses(model, f"rolling_disc {disc.body} radius", disc.radius, params)
     if model.constraint_matrix is not None:
@@ -74,7 +68,15 @@ def validate(model: Model) -> Model:
             raise ModelError(model.name, "constraints A", f"must be r×n = r×{n}, got {a.shape}")
         _check_uses(model, "constraints A", a, geometric)
     _check_quasi_definitions(model, geometric | vels)
-    model = with_rolling_constraints(model)
+    for function, numbers in model.equation_numbers.items():
+        problem = equation_problem(function, numbers)
+        if problem is not None:
+            raise ModelError(model.name, "equations", problem)
+
+
+def check_quasi_velocity_count(model: Model) -> None:
+    """k = n − r: as many quasi-velocities as the constraints A (r×n) leave independent."""
+    n, k, _, _ = model.sizes()
     r = 0 if model.constraint_matrix is None else model.constraint_matrix.shape[0]
     if k != n - r:
         raise ModelError(
@@ -82,7 +84,6 @@ def validate(model: Model) -> Model:
             "quasi-velocities",
             f"{k} declared, but n − r = {n} − {r} = {n - r} are independent",
         )
-    return model
 
 
 def _check_quasi_definitions(model: Model, allowed: set[str]) -> None:
