@@ -163,38 +163,41 @@ def test_statically_bent_trunk_has_the_waist_compliance(family: list[ModelSource
         assert tip == pytest.approx(2.0 / 25.0, rel=1e-12), (model.name, tip)
 
 
-# -- the peer comparison (derive/twbr_compare/kane_compare.py) compares the same model -------------
+# -- the independent reference (derive/twbr_compare/kane_reference.py) is the same model ---------
 
 
 def test_kane_n1_equals_twbr_n1(family: list[ModelSource]) -> None:
-    """Kane's N = 1 robot of the comparison script is twbr's N = 1 (to 1e-9, relative)."""
-    from twbr_compare.kane_compare import KaneNumeric, kane_model, parameter_names
+    """Kane's N = 1 robot of the reference (which the comparison tool times) is twbr's N = 1
+    (to 1e-9, relative)."""
+    from twbr_compare.kane_reference import KaneNumeric, kane_model, parameter_names, segmented
 
     model = family[0].model
     red = reduce(model, lagrange(model))
     q, qr, p = model.q(), model.qr_dot(), model.p()
     ours = ca.Function("ours", [q, qr, p], [red.velocity_map, red.mass_matrix, red.forces])
     se = ca.Function("se", [q, p], [red.input_matrix])
-    km = kane_model(1)
+    km = kane_model(segmented(1))
     kane = KaneNumeric.of(km)
+    kane_names = parameter_names(segmented(1))
     names = [x.name for x in model.parameters]
-    assert sorted(names) == sorted(parameter_names(1))
-    assert [str(s) for s in km.coordinates] == [x.name for x in model.coordinates]
-    order = [names.index(n) for n in parameter_names(1)]
+    assert sorted(names) == sorted(kane_names) and kane.parameters == kane_names
+    assert kane.coordinates == [x.name for x in model.coordinates]
+    assert kane.speeds == [x.name for x in model.quasi_velocities]
+    order = [names.index(n) for n in kane_names]
     rng = np.random.default_rng(13)
     for _ in range(5):
         qv, qrv = random_state(model, rng)
         pv, tau = random_parameters(model, rng), rng.uniform(-5, 5, 2)
         s_t, m, f = (np.array(x) for x in ours(qv, qrv, pv))
         rhs = f.ravel() + np.array(se(qv, pv)) @ tau
-        k_s_t, k_m, k_rhs = kane.reduced(qv, qrv, pv[order], tau)
-        for mine, theirs in ((s_t, k_s_t), (m, k_m), (rhs, k_rhs)):
-            err = np.abs(mine - theirs) / np.maximum(1.0, np.abs(theirs))
+        theirs = kane.reduced(qv, qrv, pv[order], tau)
+        for mine, ref in ((s_t, theirs.s_t), (m, theirs.mass), (rhs, theirs.forcing)):
+            err = np.abs(mine - ref) / np.maximum(1.0, np.abs(ref))
             assert err.max() <= 1e-9, err.max()
         # and the comparison can fail: another joint stiffness on Kane's side is seen
         pk = pv[order].copy()
-        pk[parameter_names(1).index("k")] *= 1.001
-        assert np.abs(kane.reduced(qv, qrv, pk, tau)[2] - rhs).max() > 1e-6
+        pk[kane_names.index("k")] *= 1.001
+        assert np.abs(kane.reduced(qv, qrv, pk, tau).forcing - rhs).max() > 1e-6
 
 
 def test_kane_compare_runs_for_n1(capsys: pytest.CaptureFixture[str]) -> None:
