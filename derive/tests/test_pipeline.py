@@ -61,6 +61,31 @@ def test_derivation_is_deterministic(rigid: ModelSource, rigid_ir: dict[str, Any
     assert dumps(again) == dumps(rigid_ir)
 
 
+def test_shortening_is_a_parameter_of_one_derivation(
+    rigid: ModelSource, rigid_ir: dict[str, Any]
+) -> None:
+    """shorten=False keeps CasADi's expressions (longer tapes) and leaves no state behind."""
+    long = derive(rigid.model, rigid.path, rigid.source, shorten=False)
+    short = derive(rigid.model, rigid.path, rigid.source)
+    assert long.operations["forces"] > short.operations["forces"]
+    assert dumps(short.ir) == dumps(rigid_ir)
+
+
+def test_committed_ir_gives_equation_numbers_only_where_the_model_file_does() -> None:
+    """Only the paper's model file (both of its variants) gives the paper's numbers."""
+    paper = {
+        "mass_matrix": "(26)–(27)",
+        "forces": "(28)–(29)",
+        "input_matrix": "(30)",
+        "velocity_map": "(20)–(21)",
+        "energy": "(8)–(11), (15)",
+    }
+    for path in sorted((ROOT / "crates/twbr-model/ir").glob("*.json")):
+        model = json.loads(path.read_text())["model"]
+        expected = paper if model["source"] == "derive/models/flexible_twbr.py" else {}
+        assert model["equations"] == expected, path.name
+
+
 def test_tape_reproduces_casadi(rigid: ModelSource, rigid_ir: dict[str, Any]) -> None:
     """The IR tape evaluates to what the CasADi derivation evaluates to."""
     mdl = rigid.model

@@ -150,7 +150,7 @@ def derive(
     """
     t0 = time.perf_counter()
     rng = np.random.default_rng(SEED)
-    model = constrained(model)
+    model = constrained(model)  # validate, then A from the rolling discs, then k = n − r
     lg = lagrange(model)
     red = reduce(model, lg)
     check_constraints_numerically(model, red.velocity_map, rng)
