@@ -176,6 +176,7 @@ fn test_cmd() -> Result<()> {
         "-m",
         "mypy",
         "derive/twbr_derive",
+        "derive/twbr_compare",
         "derive/models",
         "derive/tests",
     ];
