@@ -3,6 +3,7 @@
 //! malformed file gives an error naming what and where, never a panic.
 
 use serde::Deserialize;
+use std::collections::BTreeMap;
 use std::fmt;
 
 /// The IR version this codegen reads.
@@ -54,6 +55,10 @@ pub struct ModelMeta {
     pub description: String,
     pub source: String,
     pub source_sha256: String,
+    /// The equation numbers the model file gives for a function (function name → e.g.
+    /// `"(28)–(29)"`); empty when it gives none. Generated docs cite only these.
+    #[serde(default)]
+    pub equations: BTreeMap<String, String>,
 }
 
 /// Sizes of the arguments.
@@ -354,6 +359,19 @@ impl Ir {
                 here("model.name"),
                 "must be a lower_snake_case identifier",
             ));
+        }
+        for (function, numbers) in &raw.model.equations {
+            let loc = || here(&format!("model.equations.{function}"));
+            if !FUNCTIONS.iter().any(|(name, _)| name == function) {
+                let names: Vec<&str> = FUNCTIONS.iter().map(|(name, _)| *name).collect();
+                return Err(err(
+                    loc(),
+                    format!("not a function of the IR (one of {})", names.join(", ")),
+                ));
+            }
+            if numbers.trim().is_empty() || numbers.contains(['\n', '\r']) {
+                return Err(err(loc(), "must be one line of equation numbers"));
+            }
         }
         for (what, list, n) in [
             ("coordinates", &raw.coordinates, sizes.q),

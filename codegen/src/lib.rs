@@ -26,6 +26,55 @@ fn render(tokens: proc_macro2::TokenStream) -> Result<String, IrError> {
     Ok(format!("{HEADER}\n{}", prettyplease::unparse(&file)))
 }
 
+/// Whether a rendered line starts an output assignment (`tw_out0[(r, c)] = …` in a
+/// separate function, `tw_d.m[(r, c)] = …` in `dynamics`): the statements
+/// [`emit::Module::labels`] names, in order.
+fn starts_output_assignment(line: &str) -> bool {
+    let line = line.trim_start();
+    let rest = if let Some(rest) = line.strip_prefix("tw_out") {
+        rest.trim_start_matches(|c: char| c.is_ascii_digit())
+    } else if let Some(rest) = line.strip_prefix("tw_d.") {
+        rest.trim_start_matches(|c: char| c.is_ascii_lowercase() || c == '_')
+    } else {
+        return false;
+    };
+    rest.starts_with("[(")
+}
+
+/// Renders a model's module, each output assignment followed by `// <its label>`.
+fn render_labelled(module: emit::Module, name: &str) -> Result<String, IrError> {
+    let text = render(module.tokens)?;
+    let mut labels = module.labels.iter();
+    let mut out = String::with_capacity(text.len() + 16 * labels.len());
+    let mut open = None;
+    for line in text.lines() {
+        out.push_str(line);
+        if open.is_none() && starts_output_assignment(line) {
+            open = labels.next();
+            if open.is_none() {
+                return Err(IrError {
+                    location: format!("codegen: {name}"),
+                    problem: "more output assignments than labels".into(),
+                });
+            }
+        }
+        if line.ends_with(';') {
+            if let Some(label) = open.take() {
+                out.push_str(" // ");
+                out.push_str(label);
+            }
+        }
+        out.push('\n');
+    }
+    if labels.next().is_some() || open.is_some() {
+        return Err(IrError {
+            location: format!("codegen: {name}"),
+            problem: "fewer output assignments than labels".into(),
+        });
+    }
+    Ok(out)
+}
+
 /// Generates all files from IR documents given as `(file name, text)`, sorted by name.
 /// Returns `(path relative to the repository root, contents)`.
 pub fn generate(ir_files: &[(String, String)]) -> Result<Vec<(String, String)>, IrError> {
@@ -47,7 +96,7 @@ pub fn generate(ir_files: &[(String, String)]) -> Result<Vec<(String, String)>, 
         let ir_path = format!("{IR_DIR}/{}.json", ir.model.name);
         out.push((
             format!("{GENERATED_DIR}/{}.rs", ir.model.name),
-            render(emit::model_module(ir, &ir_path))?,
+            render_labelled(emit::model_module(ir, &ir_path), &ir.model.name)?,
         ));
     }
     out.push((

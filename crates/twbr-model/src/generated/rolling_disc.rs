@@ -3,14 +3,16 @@
 
  Generated from `crates/twbr-model/ir/rolling_disc.json` (model source `derive/models/rolling_disc.py`, SHA-256 `b454a37953e095f4bdbb45cb0d4e2d0ccf2ff989e59ffe3888b989d87a6e249d`).
 
- Coordinates q = [x, y, psi, theta, phi], quasi-velocities q̇r = [psi_dot, theta_dot, phi_dot], inputs u = [].*/
+ Coordinates q = [x, y, psi, theta, phi], quasi-velocities q̇r = [psi_dot, theta_dot, phi_dot], inputs u = [].
+
+ The items every model has in common (`NX`, the structs `Coefficients`, `Dynamics`, `MassFactor` and `Model`, `state_derivative`, `state_derivative_with`, `linearize`) come from `crate::glue::model_glue!`.*/
 #![allow(
     clippy::approx_constant,
     clippy::excessive_precision,
     clippy::unreadable_literal,
     clippy::assign_op_pattern
 )]
-use crate::{math, Energy, ModelError, ModelInfo, StateDerivative};
+use crate::{math, Energy, ModelError, ModelInfo};
 use nalgebra::{SMatrix, SVector};
 /// Number of generalized coordinates q.
 pub const NQ: usize = 5;
@@ -165,7 +167,7 @@ impl Params {
         >::from([self.mass, self.radius, self.g, self.j_dxx, self.j_dyy, self.j_dzz])
     }
 }
-/// The reduced mass matrix m(q) = S M Sᵀ (26), symmetric positive definite.
+/// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
 #[inline]
 pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t0 = p.radius * p.radius;
@@ -192,16 +194,16 @@ pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t21 = t1 + p.j_dxx;
     let t22 = t21 - t8;
     let mut tw_out0 = <SMatrix<f64, NK, NK>>::zeros();
-    tw_out0[(0, 0)] = t15;
-    tw_out0[(1, 0)] = t19;
-    tw_out0[(2, 0)] = t20;
-    tw_out0[(0, 1)] = t19;
-    tw_out0[(1, 1)] = t22;
-    tw_out0[(0, 2)] = t20;
-    tw_out0[(2, 2)] = t2;
+    tw_out0[(0, 0)] = t15; // m11
+    tw_out0[(1, 0)] = t19; // m21
+    tw_out0[(2, 0)] = t20; // m31
+    tw_out0[(0, 1)] = t19; // m12
+    tw_out0[(1, 1)] = t22; // m22
+    tw_out0[(0, 2)] = t20; // m13
+    tw_out0[(2, 2)] = t2; // m33
     tw_out0
 }
-/// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)) (28)–(29), with q̇ = Sᵀ q̇r (21).
+/// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
 #[inline]
 pub fn forces(
     q: &SVector<f64, NQ>,
@@ -282,17 +284,17 @@ pub fn forces(
     let t68 = t65 + t67;
     let t69 = -t68;
     let mut tw_out0 = <SVector<f64, NK>>::zeros();
-    tw_out0[(0, 0)] = t38;
-    tw_out0[(1, 0)] = t55;
-    tw_out0[(2, 0)] = t69;
+    tw_out0[(0, 0)] = t38; // f1
+    tw_out0[(1, 0)] = t55; // f2
+    tw_out0[(2, 0)] = t69; // f3
     tw_out0
 }
-/// The input matrix SE(q) (30): column j is the effect of input u_j on m q̈r.
+/// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
 #[inline]
 pub fn input_matrix(_q: &SVector<f64, NQ>, _p: &Params) -> SMatrix<f64, NK, NU> {
     <SMatrix<f64, NK, NU>>::zeros()
 }
-/// The velocity map Sᵀ(q) of (20)–(21): q̇ = Sᵀ(q) q̇r; S spans the null space of A(q) (17).
+/// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix A(q).
 #[inline]
 pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let psi = q[2];
@@ -307,19 +309,18 @@ pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let t9 = t2 * t4;
     let t10 = -t9;
     let mut tw_out0 = <SMatrix<f64, NQ, NK>>::zeros();
-    tw_out0[(0, 0)] = t5;
-    tw_out0[(1, 0)] = t7;
-    tw_out0[(2, 0)] = 1.0;
-    tw_out0[(0, 1)] = t8;
-    tw_out0[(1, 1)] = t10;
-    tw_out0[(3, 1)] = 1.0;
-    tw_out0[(0, 2)] = t2;
-    tw_out0[(1, 2)] = t6;
-    tw_out0[(4, 2)] = 1.0;
+    tw_out0[(0, 0)] = t5; // st11
+    tw_out0[(1, 0)] = t7; // st21
+    tw_out0[(2, 0)] = 1.0; // st31
+    tw_out0[(0, 1)] = t8; // st12
+    tw_out0[(1, 1)] = t10; // st22
+    tw_out0[(3, 1)] = 1.0; // st42
+    tw_out0[(0, 2)] = t2; // st13
+    tw_out0[(1, 2)] = t6; // st23
+    tw_out0[(4, 2)] = 1.0; // st53
     tw_out0
 }
-/// Kinetic energy T (8)–(9), potential energy U = U^G + U^E (10)–(11) and the
-/// dissipated power q̇ᵀ ∂D/∂q̇ of (15), at q̇ = Sᵀ q̇r.
+/// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the dissipation function D, at q̇ = Sᵀ q̇r.
 #[inline]
 pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> Energy {
     let t0 = p.j_dxx - p.j_dzz;
@@ -371,7 +372,7 @@ pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> En
         dissipation: 0.0,
     }
 }
-/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r of (24), by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
 #[inline]
 pub fn residual_jacobian(
     q: &SVector<f64, NQ>,
@@ -568,24 +569,24 @@ pub fn residual_jacobian(
     let t182 = theta_dot * t181;
     let t183 = t180 + t182;
     let mut tw_out0 = <SMatrix<f64, NK, NQ>>::zeros();
-    tw_out0[(0, 3)] = t56;
-    tw_out0[(1, 3)] = t74;
-    tw_out0[(2, 3)] = t87;
-    tw_out0[(0, 4)] = t125;
-    tw_out0[(1, 4)] = t137;
-    tw_out0[(2, 4)] = t146;
+    tw_out0[(0, 3)] = t56; // dr1/dtheta
+    tw_out0[(1, 3)] = t74; // dr2/dtheta
+    tw_out0[(2, 3)] = t87; // dr3/dtheta
+    tw_out0[(0, 4)] = t125; // dr1/dphi
+    tw_out0[(1, 4)] = t137; // dr2/dphi
+    tw_out0[(2, 4)] = t146; // dr3/dphi
     let mut tw_out1 = <SMatrix<f64, NK, NK>>::zeros();
-    tw_out1[(0, 0)] = t153;
-    tw_out1[(1, 0)] = t156;
-    tw_out1[(2, 0)] = t162;
-    tw_out1[(0, 1)] = t167;
-    tw_out1[(1, 1)] = t169;
-    tw_out1[(2, 1)] = t174;
-    tw_out1[(0, 2)] = t178;
-    tw_out1[(1, 2)] = t183;
+    tw_out1[(0, 0)] = t153; // dr1/dpsi_dot
+    tw_out1[(1, 0)] = t156; // dr2/dpsi_dot
+    tw_out1[(2, 0)] = t162; // dr3/dpsi_dot
+    tw_out1[(0, 1)] = t167; // dr1/dtheta_dot
+    tw_out1[(1, 1)] = t169; // dr2/dtheta_dot
+    tw_out1[(2, 1)] = t174; // dr3/dtheta_dot
+    tw_out1[(0, 2)] = t178; // dr1/dphi_dot
+    tw_out1[(1, 2)] = t183; // dr2/dphi_dot
     (tw_out0, tw_out1)
 }
-/// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map (21), by automatic differentiation.
+/// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
 #[inline]
 pub fn velocity_jacobian(
     q: &SVector<f64, NQ>,
@@ -622,24 +623,16 @@ pub fn velocity_jacobian(
     let t24 = theta_dot * t13;
     let t25 = t23 + t24;
     let mut tw_out0 = <SMatrix<f64, NQ, NQ>>::zeros();
-    tw_out0[(0, 2)] = t12;
-    tw_out0[(1, 2)] = t19;
-    tw_out0[(0, 3)] = t22;
-    tw_out0[(1, 3)] = t25;
+    tw_out0[(0, 2)] = t12; // dqdot1/dpsi
+    tw_out0[(1, 2)] = t19; // dqdot2/dpsi
+    tw_out0[(0, 3)] = t22; // dqdot1/dtheta
+    tw_out0[(1, 3)] = t25; // dqdot2/dtheta
     tw_out0
 }
-/// Number of states x = [q, q̇r].
-pub const NX: usize = NQ + NK;
 /// Number of parameter-only quantities in [`Coefficients`].
 pub const NC: usize = 10;
-/// The parameter-only subexpressions of m, f, SE and Sᵀ, computed once per
-/// parameter set by [`Coefficients::new`] and read by [`dynamics`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Coefficients {
-    k: [f64; NC],
-}
 impl Coefficients {
-    /// Evaluates the parameter-only subexpressions at `p`.
+    /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
     #[inline]
     pub fn new(p: &Params) -> Self {
         let _ = p;
@@ -663,23 +656,6 @@ impl Coefficients {
             k: [p.radius, t2, p.j_dzz, t3, t4, t5, t7, t9, t11, t15],
         }
     }
-}
-impl From<&Params> for Coefficients {
-    fn from(p: &Params) -> Self {
-        Coefficients::new(p)
-    }
-}
-/// m(q) (26), f(q, q̇r) (28), SE(q) (30) and Sᵀ(q) (21) from one pass.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dynamics {
-    /// The reduced mass matrix m(q) (26).
-    pub m: SMatrix<f64, NK, NK>,
-    /// The force vector f(q, q̇r) (28).
-    pub f: SVector<f64, NK>,
-    /// The input matrix SE(q) (30).
-    pub se: SMatrix<f64, NK, NU>,
-    /// The velocity map Sᵀ(q) (21).
-    pub s_t: SMatrix<f64, NQ, NK>,
 }
 /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
 /// ones read from `coefficients` (divisions by them as multiplications by hoisted
@@ -773,33 +749,26 @@ pub fn dynamics(
         se: SMatrix::zeros(),
         s_t: SMatrix::zeros(),
     };
-    tw_d.m[(0, 0)] = t10;
-    tw_d.m[(1, 0)] = t14;
-    tw_d.m[(2, 0)] = t15;
-    tw_d.m[(0, 1)] = t14;
-    tw_d.m[(1, 1)] = t16;
-    tw_d.m[(0, 2)] = t15;
-    tw_d.m[(2, 2)] = coefficients.k[1];
-    tw_d.f[(0, 0)] = t38;
-    tw_d.f[(1, 0)] = t50;
-    tw_d.f[(2, 0)] = t60;
-    tw_d.s_t[(0, 0)] = t64;
-    tw_d.s_t[(1, 0)] = t66;
-    tw_d.s_t[(2, 0)] = 1.0;
-    tw_d.s_t[(0, 1)] = t67;
-    tw_d.s_t[(1, 1)] = t69;
-    tw_d.s_t[(3, 1)] = 1.0;
-    tw_d.s_t[(0, 2)] = t63;
-    tw_d.s_t[(1, 2)] = t65;
-    tw_d.s_t[(4, 2)] = 1.0;
+    tw_d.m[(0, 0)] = t10; // m11
+    tw_d.m[(1, 0)] = t14; // m21
+    tw_d.m[(2, 0)] = t15; // m31
+    tw_d.m[(0, 1)] = t14; // m12
+    tw_d.m[(1, 1)] = t16; // m22
+    tw_d.m[(0, 2)] = t15; // m13
+    tw_d.m[(2, 2)] = coefficients.k[1]; // m33
+    tw_d.f[(0, 0)] = t38; // f1
+    tw_d.f[(1, 0)] = t50; // f2
+    tw_d.f[(2, 0)] = t60; // f3
+    tw_d.s_t[(0, 0)] = t64; // st11
+    tw_d.s_t[(1, 0)] = t66; // st21
+    tw_d.s_t[(2, 0)] = 1.0; // st31
+    tw_d.s_t[(0, 1)] = t67; // st12
+    tw_d.s_t[(1, 1)] = t69; // st22
+    tw_d.s_t[(3, 1)] = 1.0; // st42
+    tw_d.s_t[(0, 2)] = t63; // st13
+    tw_d.s_t[(1, 2)] = t65; // st23
+    tw_d.s_t[(4, 2)] = 1.0; // st53
     tw_d
-}
-/// The Cholesky factorisation m = L·Lᵀ of the mass matrix, unrolled over m's zero
-/// pattern (and its fill-in).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MassFactor {
-    l: SMatrix<f64, NK, NK>,
-    inv: SVector<f64, NK>,
 }
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
@@ -853,119 +822,9 @@ impl MassFactor {
         tw_x
     }
 }
-/// Forward dynamics with precomputed coefficients: q̇ = Sᵀ q̇r (21) and q̈r from
-/// m q̈r = f + SE u (24) through [`dynamics`] and [`MassFactor`]. Allocation-free;
-/// an error only when m(q) is not positive definite.
-#[inline]
-pub fn state_derivative_with(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    coefficients: &Coefficients,
-) -> Result<StateDerivative<NQ, NK>, ModelError> {
-    let tw_d = dynamics(q, qr_dot, coefficients);
-    let qr_ddot = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
-    if !qr_ddot.iter().all(|v| v.is_finite()) {
-        return Err(ModelError::SingularMassMatrix);
-    }
-    Ok(StateDerivative {
-        q_dot: tw_d.s_t * qr_dot,
-        qr_ddot,
-    })
-}
-/// The exact linearization of ẋ = [Sᵀ(q)q̇r, q̈r] at any state x = [q, q̇r] and input
-/// u: `(A, B)` with A = ∂ẋ/∂x = [[∂(Sᵀq̇r)/∂q, Sᵀ], [m⁻¹∂r/∂q, m⁻¹∂r/∂q̇r]] and
-/// B = ∂ẋ/∂u = [[0], [m⁻¹SE]], from [`residual_jacobian`] and
-/// [`velocity_jacobian`] at q̈r = m⁻¹(f + SE u), with one factorisation of m.
-/// Allocation-free; an error only when m(q) is not positive definite.
-pub fn linearize(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    p: &Params,
-) -> Result<(SMatrix<f64, 8, 8>, SMatrix<f64, 8, NU>), ModelError> {
-    let tw_d = dynamics(q, qr_dot, &Coefficients::new(p));
-    let tw_m = MassFactor::new(&tw_d.m)?;
-    let qr_ddot = tw_m.solve(&(tw_d.f + tw_d.se * u));
-    let (tw_dr_dq, tw_dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
-    let mut tw_a = SMatrix::<f64, 8, 8>::zeros();
-    let mut tw_b = SMatrix::<f64, 8, NU>::zeros();
-    tw_a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&velocity_jacobian(q, qr_dot, p));
-    tw_a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&tw_d.s_t);
-    tw_a.fixed_view_mut::<NK, NQ>(NQ, 0).copy_from(&tw_m.solve(&tw_dr_dq));
-    tw_a.fixed_view_mut::<NK, NK>(NQ, NQ).copy_from(&tw_m.solve(&tw_dr_dqr));
-    tw_b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&tw_m.solve(&tw_d.se));
-    if !(tw_a.iter().all(|v| v.is_finite()) && tw_b.iter().all(|v| v.is_finite())) {
-        return Err(ModelError::SingularMassMatrix);
-    }
-    Ok((tw_a, tw_b))
-}
-/// Forward dynamics: q̇ = Sᵀ q̇r (21) and q̈r from m q̈r = f + SE u (24).
-/// Allocation-free; an error only when m(q) is not positive definite.
-pub fn state_derivative(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    p: &Params,
-) -> Result<StateDerivative<NQ, NK>, ModelError> {
-    state_derivative_with(q, qr_dot, u, &Coefficients::new(p))
-}
-/// This model as a [`crate::Model`] (statically sized) and, through
-/// [`crate::Erased`], a [`crate::DynModel`].
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Model;
-impl crate::Model<NQ, NK, NU, NP> for Model {
-    const INFO: &'static ModelInfo = &INFO;
-    fn mass_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NK> {
-        mass_matrix(q, &Params::from_vector(p))
-    }
-    fn forces(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> SVector<f64, NK> {
-        forces(q, qr_dot, &Params::from_vector(p))
-    }
-    fn input_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NU> {
-        input_matrix(q, &Params::from_vector(p))
-    }
-    fn velocity_map(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NQ, NK> {
-        velocity_map(q, &Params::from_vector(p))
-    }
-    fn energy(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> Energy {
-        energy(q, qr_dot, &Params::from_vector(p))
-    }
-    fn residual_jacobian(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        qr_ddot: &SVector<f64, NK>,
-        u: &SVector<f64, NU>,
-        p: &SVector<f64, NP>,
-    ) -> (SMatrix<f64, NK, NQ>, SMatrix<f64, NK, NK>) {
-        residual_jacobian(q, qr_dot, qr_ddot, u, &Params::from_vector(p))
-    }
-    fn velocity_jacobian(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> SMatrix<f64, NQ, NQ> {
-        velocity_jacobian(q, qr_dot, &Params::from_vector(p))
-    }
-    fn state_derivative(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        u: &SVector<f64, NU>,
-        p: &SVector<f64, NP>,
-    ) -> Result<StateDerivative<NQ, NK>, ModelError> {
-        state_derivative(q, qr_dot, u, &Params::from_vector(p))
-    }
-}
-/// The derived entries, simplified, in the paper's notation (LaTeX): `m11`…
-/// (upper triangle of m), `f1`…, and `se1`… (row i of SE·u).
+crate::glue::model_glue!();
+/// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
+/// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[
     (
         "f1",
@@ -998,7 +857,7 @@ pub static DERIVED_LATEX: &[(&str, &str)] = &[
     ("se2", "0"),
     ("se3", "0"),
 ];
-/// How the model reads the paper, where the paper is ambiguous or misprinted.
+/// How the model reads its source, where the source is ambiguous or misprinted.
 pub static NOTES: &[&str] = &[
     "no inputs: a passive system; inertias of a thin uniform disc (J_yy about the axle)",
     "coordinate singularity at theta = +-pi/2 (disc flat): yaw and spin axes align",

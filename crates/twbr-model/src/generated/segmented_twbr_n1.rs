@@ -3,14 +3,16 @@
 
  Generated from `crates/twbr-model/ir/segmented_twbr_n1.json` (model source `derive/models/segmented_twbr.py`, SHA-256 `042dc9fd006fbcb5ae47297b9861b30f4e61ee0af89dcef07003472b594b0043`).
 
- Coordinates q = [x, y, alpha, theta_b1, theta_b2, phi_l, phi_r], quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot], inputs u = [tau_l, tau_r].*/
+ Coordinates q = [x, y, alpha, theta_b1, theta_b2, phi_l, phi_r], quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot], inputs u = [tau_l, tau_r].
+
+ The items every model has in common (`NX`, the structs `Coefficients`, `Dynamics`, `MassFactor` and `Model`, `state_derivative`, `state_derivative_with`, `linearize`) come from `crate::glue::model_glue!`.*/
 #![allow(
     clippy::approx_constant,
     clippy::excessive_precision,
     clippy::unreadable_literal,
     clippy::assign_op_pattern
 )]
-use crate::{math, Energy, ModelError, ModelInfo, StateDerivative};
+use crate::{math, Energy, ModelError, ModelInfo};
 use nalgebra::{SMatrix, SVector};
 /// Number of generalized coordinates q.
 pub const NQ: usize = 7;
@@ -366,7 +368,7 @@ impl Params {
         ])
     }
 }
-/// The reduced mass matrix m(q) = S M Sᵀ (26), symmetric positive definite.
+/// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
 #[inline]
 pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t0 = p.m_b1 + p.m_b2;
@@ -448,19 +450,19 @@ pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t74 = t42 + t73;
     let t75 = 0.25 * t74;
     let mut tw_out0 = <SMatrix<f64, NK, NK>>::zeros();
-    tw_out0[(0, 0)] = t6;
-    tw_out0[(2, 0)] = t13;
-    tw_out0[(3, 0)] = t18;
-    tw_out0[(1, 1)] = t62;
-    tw_out0[(0, 2)] = t13;
-    tw_out0[(2, 2)] = t65;
-    tw_out0[(3, 2)] = t72;
-    tw_out0[(0, 3)] = t18;
-    tw_out0[(2, 3)] = t72;
-    tw_out0[(3, 3)] = t75;
+    tw_out0[(0, 0)] = t6; // m11
+    tw_out0[(2, 0)] = t13; // m31
+    tw_out0[(3, 0)] = t18; // m41
+    tw_out0[(1, 1)] = t62; // m22
+    tw_out0[(0, 2)] = t13; // m13
+    tw_out0[(2, 2)] = t65; // m33
+    tw_out0[(3, 2)] = t72; // m43
+    tw_out0[(0, 3)] = t18; // m14
+    tw_out0[(2, 3)] = t72; // m34
+    tw_out0[(3, 3)] = t75; // m44
     tw_out0
 }
-/// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)) (28)–(29), with q̇ = Sᵀ q̇r (21).
+/// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
 #[inline]
 pub fn forces(
     q: &SVector<f64, NQ>,
@@ -620,13 +622,13 @@ pub fn forces(
     let t146 = t138 + t145;
     let t147 = 0.25 * t146;
     let mut tw_out0 = <SVector<f64, NK>>::zeros();
-    tw_out0[(0, 0)] = t41;
-    tw_out0[(1, 0)] = t87;
-    tw_out0[(2, 0)] = t124;
-    tw_out0[(3, 0)] = t147;
+    tw_out0[(0, 0)] = t41; // f1
+    tw_out0[(1, 0)] = t87; // f2
+    tw_out0[(2, 0)] = t124; // f3
+    tw_out0[(3, 0)] = t147; // f4
     tw_out0
 }
-/// The input matrix SE(q) (30): column j is the effect of input u_j on m q̈r.
+/// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
 #[inline]
 pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
     let t0 = 1.0 / p.r_w;
@@ -634,15 +636,15 @@ pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
     let t2 = 0.5 * t1;
     let t3 = -t2;
     let mut tw_out0 = <SMatrix<f64, NK, NU>>::zeros();
-    tw_out0[(0, 0)] = t0;
-    tw_out0[(1, 0)] = t2;
-    tw_out0[(2, 0)] = -1.0;
-    tw_out0[(0, 1)] = t0;
-    tw_out0[(1, 1)] = t3;
-    tw_out0[(2, 1)] = -1.0;
+    tw_out0[(0, 0)] = t0; // se11
+    tw_out0[(1, 0)] = t2; // se21
+    tw_out0[(2, 0)] = -1.0; // se31
+    tw_out0[(0, 1)] = t0; // se12
+    tw_out0[(1, 1)] = t3; // se22
+    tw_out0[(2, 1)] = -1.0; // se32
     tw_out0
 }
-/// The velocity map Sᵀ(q) of (20)–(21): q̇ = Sᵀ(q) q̇r; S spans the null space of A(q) (17).
+/// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix A(q).
 #[inline]
 pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let alpha = q[2];
@@ -652,19 +654,18 @@ pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let t4 = 0.5 * t3;
     let t5 = -t4;
     let mut tw_out0 = <SMatrix<f64, NQ, NK>>::zeros();
-    tw_out0[(0, 0)] = t1;
-    tw_out0[(1, 0)] = t0;
-    tw_out0[(5, 0)] = t2;
-    tw_out0[(6, 0)] = t2;
-    tw_out0[(2, 1)] = 1.0;
-    tw_out0[(5, 1)] = t4;
-    tw_out0[(6, 1)] = t5;
-    tw_out0[(3, 2)] = 1.0;
-    tw_out0[(4, 3)] = 1.0;
+    tw_out0[(0, 0)] = t1; // st11
+    tw_out0[(1, 0)] = t0; // st21
+    tw_out0[(5, 0)] = t2; // st61
+    tw_out0[(6, 0)] = t2; // st71
+    tw_out0[(2, 1)] = 1.0; // st32
+    tw_out0[(5, 1)] = t4; // st62
+    tw_out0[(6, 1)] = t5; // st72
+    tw_out0[(3, 2)] = 1.0; // st43
+    tw_out0[(4, 3)] = 1.0; // st54
     tw_out0
 }
-/// Kinetic energy T (8)–(9), potential energy U = U^G + U^E (10)–(11) and the
-/// dissipated power q̇ᵀ ∂D/∂q̇ of (15), at q̇ = Sᵀ q̇r.
+/// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the dissipation function D, at q̇ = Sᵀ q̇r.
 #[inline]
 pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> Energy {
     let t0 = 4.0 * p.m_b2;
@@ -797,7 +798,7 @@ pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> En
         dissipation: t117,
     }
 }
-/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r of (24), by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
 #[inline]
 pub fn residual_jacobian(
     q: &SVector<f64, NQ>,
@@ -1245,35 +1246,35 @@ pub fn residual_jacobian(
     let t432 = t410 + t431;
     let t433 = 0.25 * t432;
     let mut tw_out0 = <SMatrix<f64, NK, NQ>>::zeros();
-    tw_out0[(0, 3)] = t22;
-    tw_out0[(1, 3)] = t83;
-    tw_out0[(2, 3)] = t132;
-    tw_out0[(3, 3)] = t146;
-    tw_out0[(0, 4)] = t161;
-    tw_out0[(1, 4)] = t197;
-    tw_out0[(2, 4)] = t212;
-    tw_out0[(3, 4)] = t242;
-    tw_out0[(0, 5)] = t255;
-    tw_out0[(1, 5)] = t275;
-    tw_out0[(0, 6)] = t288;
-    tw_out0[(1, 6)] = t307;
+    tw_out0[(0, 3)] = t22; // dr1/dtheta_b1
+    tw_out0[(1, 3)] = t83; // dr2/dtheta_b1
+    tw_out0[(2, 3)] = t132; // dr3/dtheta_b1
+    tw_out0[(3, 3)] = t146; // dr4/dtheta_b1
+    tw_out0[(0, 4)] = t161; // dr1/dtheta_b2
+    tw_out0[(1, 4)] = t197; // dr2/dtheta_b2
+    tw_out0[(2, 4)] = t212; // dr3/dtheta_b2
+    tw_out0[(3, 4)] = t242; // dr4/dtheta_b2
+    tw_out0[(0, 5)] = t255; // dr1/dphi_l
+    tw_out0[(1, 5)] = t275; // dr2/dphi_l
+    tw_out0[(0, 6)] = t288; // dr1/dphi_r
+    tw_out0[(1, 6)] = t307; // dr2/dphi_r
     let mut tw_out1 = <SMatrix<f64, NK, NK>>::zeros();
-    tw_out1[(1, 0)] = t322;
-    tw_out1[(0, 1)] = t333;
-    tw_out1[(1, 1)] = t351;
-    tw_out1[(2, 1)] = t370;
-    tw_out1[(3, 1)] = t385;
-    tw_out1[(0, 2)] = t386;
-    tw_out1[(1, 2)] = t401;
-    tw_out1[(2, 2)] = t402;
-    tw_out1[(3, 2)] = t412;
-    tw_out1[(0, 3)] = t417;
-    tw_out1[(1, 3)] = t425;
-    tw_out1[(2, 3)] = t433;
-    tw_out1[(3, 3)] = t402;
+    tw_out1[(1, 0)] = t322; // dr2/dr0_dot
+    tw_out1[(0, 1)] = t333; // dr1/dalpha_dot
+    tw_out1[(1, 1)] = t351; // dr2/dalpha_dot
+    tw_out1[(2, 1)] = t370; // dr3/dalpha_dot
+    tw_out1[(3, 1)] = t385; // dr4/dalpha_dot
+    tw_out1[(0, 2)] = t386; // dr1/dtheta_b1_dot
+    tw_out1[(1, 2)] = t401; // dr2/dtheta_b1_dot
+    tw_out1[(2, 2)] = t402; // dr3/dtheta_b1_dot
+    tw_out1[(3, 2)] = t412; // dr4/dtheta_b1_dot
+    tw_out1[(0, 3)] = t417; // dr1/dtheta_b2_dot
+    tw_out1[(1, 3)] = t425; // dr2/dtheta_b2_dot
+    tw_out1[(2, 3)] = t433; // dr3/dtheta_b2_dot
+    tw_out1[(3, 3)] = t402; // dr4/dtheta_b2_dot
     (tw_out0, tw_out1)
 }
-/// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map (21), by automatic differentiation.
+/// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
 #[inline]
 pub fn velocity_jacobian(
     q: &SVector<f64, NQ>,
@@ -1287,22 +1288,14 @@ pub fn velocity_jacobian(
     let t3 = -t2;
     let t4 = r0_dot * t1;
     let mut tw_out0 = <SMatrix<f64, NQ, NQ>>::zeros();
-    tw_out0[(0, 2)] = t3;
-    tw_out0[(1, 2)] = t4;
+    tw_out0[(0, 2)] = t3; // dqdot1/dalpha
+    tw_out0[(1, 2)] = t4; // dqdot2/dalpha
     tw_out0
 }
-/// Number of states x = [q, q̇r].
-pub const NX: usize = NQ + NK;
 /// Number of parameter-only quantities in [`Coefficients`].
 pub const NC: usize = 28;
-/// The parameter-only subexpressions of m, f, SE and Sᵀ, computed once per
-/// parameter set by [`Coefficients::new`] and read by [`dynamics`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Coefficients {
-    k: [f64; NC],
-}
 impl Coefficients {
-    /// Evaluates the parameter-only subexpressions at `p`.
+    /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
     #[inline]
     pub fn new(p: &Params) -> Self {
         let _ = p;
@@ -1382,23 +1375,6 @@ impl Coefficients {
             ],
         }
     }
-}
-impl From<&Params> for Coefficients {
-    fn from(p: &Params) -> Self {
-        Coefficients::new(p)
-    }
-}
-/// m(q) (26), f(q, q̇r) (28), SE(q) (30) and Sᵀ(q) (21) from one pass.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dynamics {
-    /// The reduced mass matrix m(q) (26).
-    pub m: SMatrix<f64, NK, NK>,
-    /// The force vector f(q, q̇r) (28).
-    pub f: SVector<f64, NK>,
-    /// The input matrix SE(q) (30).
-    pub se: SMatrix<f64, NK, NU>,
-    /// The velocity map Sᵀ(q) (21).
-    pub s_t: SMatrix<f64, NQ, NK>,
 }
 /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
 /// ones read from `coefficients` (divisions by them as multiplications by hoisted
@@ -1595,43 +1571,36 @@ pub fn dynamics(
         se: SMatrix::zeros(),
         s_t: SMatrix::zeros(),
     };
-    tw_d.m[(0, 0)] = coefficients.k[2];
-    tw_d.m[(2, 0)] = t4;
-    tw_d.m[(3, 0)] = t8;
-    tw_d.m[(1, 1)] = t35;
-    tw_d.m[(0, 2)] = t4;
-    tw_d.m[(2, 2)] = coefficients.k[16];
-    tw_d.m[(3, 2)] = t42;
-    tw_d.m[(0, 3)] = t8;
-    tw_d.m[(2, 3)] = t42;
-    tw_d.m[(3, 3)] = coefficients.k[17];
-    tw_d.f[(0, 0)] = t72;
-    tw_d.f[(1, 0)] = t111;
-    tw_d.f[(2, 0)] = t147;
-    tw_d.f[(3, 0)] = t169;
-    tw_d.se[(0, 0)] = coefficients.k[18];
-    tw_d.se[(1, 0)] = coefficients.k[26];
-    tw_d.se[(2, 0)] = -1.0;
-    tw_d.se[(0, 1)] = coefficients.k[18];
-    tw_d.se[(1, 1)] = coefficients.k[27];
-    tw_d.se[(2, 1)] = -1.0;
-    tw_d.s_t[(0, 0)] = t171;
-    tw_d.s_t[(1, 0)] = t170;
-    tw_d.s_t[(5, 0)] = coefficients.k[18];
-    tw_d.s_t[(6, 0)] = coefficients.k[18];
-    tw_d.s_t[(2, 1)] = 1.0;
-    tw_d.s_t[(5, 1)] = coefficients.k[26];
-    tw_d.s_t[(6, 1)] = coefficients.k[27];
-    tw_d.s_t[(3, 2)] = 1.0;
-    tw_d.s_t[(4, 3)] = 1.0;
+    tw_d.m[(0, 0)] = coefficients.k[2]; // m11
+    tw_d.m[(2, 0)] = t4; // m31
+    tw_d.m[(3, 0)] = t8; // m41
+    tw_d.m[(1, 1)] = t35; // m22
+    tw_d.m[(0, 2)] = t4; // m13
+    tw_d.m[(2, 2)] = coefficients.k[16]; // m33
+    tw_d.m[(3, 2)] = t42; // m43
+    tw_d.m[(0, 3)] = t8; // m14
+    tw_d.m[(2, 3)] = t42; // m34
+    tw_d.m[(3, 3)] = coefficients.k[17]; // m44
+    tw_d.f[(0, 0)] = t72; // f1
+    tw_d.f[(1, 0)] = t111; // f2
+    tw_d.f[(2, 0)] = t147; // f3
+    tw_d.f[(3, 0)] = t169; // f4
+    tw_d.se[(0, 0)] = coefficients.k[18]; // se11
+    tw_d.se[(1, 0)] = coefficients.k[26]; // se21
+    tw_d.se[(2, 0)] = -1.0; // se31
+    tw_d.se[(0, 1)] = coefficients.k[18]; // se12
+    tw_d.se[(1, 1)] = coefficients.k[27]; // se22
+    tw_d.se[(2, 1)] = -1.0; // se32
+    tw_d.s_t[(0, 0)] = t171; // st11
+    tw_d.s_t[(1, 0)] = t170; // st21
+    tw_d.s_t[(5, 0)] = coefficients.k[18]; // st61
+    tw_d.s_t[(6, 0)] = coefficients.k[18]; // st71
+    tw_d.s_t[(2, 1)] = 1.0; // st32
+    tw_d.s_t[(5, 1)] = coefficients.k[26]; // st62
+    tw_d.s_t[(6, 1)] = coefficients.k[27]; // st72
+    tw_d.s_t[(3, 2)] = 1.0; // st43
+    tw_d.s_t[(4, 3)] = 1.0; // st54
     tw_d
-}
-/// The Cholesky factorisation m = L·Lᵀ of the mass matrix, unrolled over m's zero
-/// pattern (and its fill-in).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MassFactor {
-    l: SMatrix<f64, NK, NK>,
-    inv: SVector<f64, NK>,
 }
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
@@ -1694,119 +1663,9 @@ impl MassFactor {
         tw_x
     }
 }
-/// Forward dynamics with precomputed coefficients: q̇ = Sᵀ q̇r (21) and q̈r from
-/// m q̈r = f + SE u (24) through [`dynamics`] and [`MassFactor`]. Allocation-free;
-/// an error only when m(q) is not positive definite.
-#[inline]
-pub fn state_derivative_with(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    coefficients: &Coefficients,
-) -> Result<StateDerivative<NQ, NK>, ModelError> {
-    let tw_d = dynamics(q, qr_dot, coefficients);
-    let qr_ddot = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
-    if !qr_ddot.iter().all(|v| v.is_finite()) {
-        return Err(ModelError::SingularMassMatrix);
-    }
-    Ok(StateDerivative {
-        q_dot: tw_d.s_t * qr_dot,
-        qr_ddot,
-    })
-}
-/// The exact linearization of ẋ = [Sᵀ(q)q̇r, q̈r] at any state x = [q, q̇r] and input
-/// u: `(A, B)` with A = ∂ẋ/∂x = [[∂(Sᵀq̇r)/∂q, Sᵀ], [m⁻¹∂r/∂q, m⁻¹∂r/∂q̇r]] and
-/// B = ∂ẋ/∂u = [[0], [m⁻¹SE]], from [`residual_jacobian`] and
-/// [`velocity_jacobian`] at q̈r = m⁻¹(f + SE u), with one factorisation of m.
-/// Allocation-free; an error only when m(q) is not positive definite.
-pub fn linearize(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    p: &Params,
-) -> Result<(SMatrix<f64, 11, 11>, SMatrix<f64, 11, NU>), ModelError> {
-    let tw_d = dynamics(q, qr_dot, &Coefficients::new(p));
-    let tw_m = MassFactor::new(&tw_d.m)?;
-    let qr_ddot = tw_m.solve(&(tw_d.f + tw_d.se * u));
-    let (tw_dr_dq, tw_dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
-    let mut tw_a = SMatrix::<f64, 11, 11>::zeros();
-    let mut tw_b = SMatrix::<f64, 11, NU>::zeros();
-    tw_a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&velocity_jacobian(q, qr_dot, p));
-    tw_a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&tw_d.s_t);
-    tw_a.fixed_view_mut::<NK, NQ>(NQ, 0).copy_from(&tw_m.solve(&tw_dr_dq));
-    tw_a.fixed_view_mut::<NK, NK>(NQ, NQ).copy_from(&tw_m.solve(&tw_dr_dqr));
-    tw_b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&tw_m.solve(&tw_d.se));
-    if !(tw_a.iter().all(|v| v.is_finite()) && tw_b.iter().all(|v| v.is_finite())) {
-        return Err(ModelError::SingularMassMatrix);
-    }
-    Ok((tw_a, tw_b))
-}
-/// Forward dynamics: q̇ = Sᵀ q̇r (21) and q̈r from m q̈r = f + SE u (24).
-/// Allocation-free; an error only when m(q) is not positive definite.
-pub fn state_derivative(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    p: &Params,
-) -> Result<StateDerivative<NQ, NK>, ModelError> {
-    state_derivative_with(q, qr_dot, u, &Coefficients::new(p))
-}
-/// This model as a [`crate::Model`] (statically sized) and, through
-/// [`crate::Erased`], a [`crate::DynModel`].
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Model;
-impl crate::Model<NQ, NK, NU, NP> for Model {
-    const INFO: &'static ModelInfo = &INFO;
-    fn mass_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NK> {
-        mass_matrix(q, &Params::from_vector(p))
-    }
-    fn forces(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> SVector<f64, NK> {
-        forces(q, qr_dot, &Params::from_vector(p))
-    }
-    fn input_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NU> {
-        input_matrix(q, &Params::from_vector(p))
-    }
-    fn velocity_map(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NQ, NK> {
-        velocity_map(q, &Params::from_vector(p))
-    }
-    fn energy(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> Energy {
-        energy(q, qr_dot, &Params::from_vector(p))
-    }
-    fn residual_jacobian(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        qr_ddot: &SVector<f64, NK>,
-        u: &SVector<f64, NU>,
-        p: &SVector<f64, NP>,
-    ) -> (SMatrix<f64, NK, NQ>, SMatrix<f64, NK, NK>) {
-        residual_jacobian(q, qr_dot, qr_ddot, u, &Params::from_vector(p))
-    }
-    fn velocity_jacobian(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> SMatrix<f64, NQ, NQ> {
-        velocity_jacobian(q, qr_dot, &Params::from_vector(p))
-    }
-    fn state_derivative(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        u: &SVector<f64, NU>,
-        p: &SVector<f64, NP>,
-    ) -> Result<StateDerivative<NQ, NK>, ModelError> {
-        state_derivative(q, qr_dot, u, &Params::from_vector(p))
-    }
-}
-/// The derived entries, simplified, in the paper's notation (LaTeX): `m11`…
-/// (upper triangle of m), `f1`…, and `se1`… (row i of SE·u).
+crate::glue::model_glue!();
+/// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
+/// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[
     (
         "f1",
@@ -1848,7 +1707,7 @@ pub static DERIVED_LATEX: &[(&str, &str)] = &[
     ("se3", "- \\tau_{l} - \\tau_{r}"),
     ("se4", "0"),
 ];
-/// How the model reads the paper, where the paper is ambiguous or misprinted.
+/// How the model reads its source, where the source is ambiguous or misprinted.
 pub static NOTES: &[&str] = &[
     "(1): z is the constant axle height, taken 0 as in (4)-(5) and (10)",
     "(4): printed r_wi with L_bi, read as the left wheel r_wl with L_b1",

@@ -3,14 +3,16 @@
 
  Generated from `crates/twbr-model/ir/segmented_twbr_n2.json` (model source `derive/models/segmented_twbr.py`, SHA-256 `042dc9fd006fbcb5ae47297b9861b30f4e61ee0af89dcef07003472b594b0043`).
 
- Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, phi_l, phi_r], quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot, theta_b3_dot], inputs u = [tau_l, tau_r].*/
+ Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, phi_l, phi_r], quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot, theta_b3_dot], inputs u = [tau_l, tau_r].
+
+ The items every model has in common (`NX`, the structs `Coefficients`, `Dynamics`, `MassFactor` and `Model`, `state_derivative`, `state_derivative_with`, `linearize`) come from `crate::glue::model_glue!`.*/
 #![allow(
     clippy::approx_constant,
     clippy::excessive_precision,
     clippy::unreadable_literal,
     clippy::assign_op_pattern
 )]
-use crate::{math, Energy, ModelError, ModelInfo, StateDerivative};
+use crate::{math, Energy, ModelError, ModelInfo};
 use nalgebra::{SMatrix, SVector};
 /// Number of generalized coordinates q.
 pub const NQ: usize = 8;
@@ -460,7 +462,7 @@ impl Params {
         ])
     }
 }
-/// The reduced mass matrix m(q) = S M Sᵀ (26), symmetric positive definite.
+/// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
 #[inline]
 pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t0 = p.m_b1 + p.m_b2;
@@ -588,26 +590,26 @@ pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t120 = t61 + t119;
     let t121 = 0.25 * t120;
     let mut tw_out0 = <SMatrix<f64, NK, NK>>::zeros();
-    tw_out0[(0, 0)] = t7;
-    tw_out0[(2, 0)] = t16;
-    tw_out0[(3, 0)] = t22;
-    tw_out0[(4, 0)] = t27;
-    tw_out0[(1, 1)] = t92;
-    tw_out0[(0, 2)] = t16;
-    tw_out0[(2, 2)] = t95;
-    tw_out0[(3, 2)] = t101;
-    tw_out0[(4, 2)] = t108;
-    tw_out0[(0, 3)] = t22;
-    tw_out0[(2, 3)] = t101;
-    tw_out0[(3, 3)] = t111;
-    tw_out0[(4, 3)] = t118;
-    tw_out0[(0, 4)] = t27;
-    tw_out0[(2, 4)] = t108;
-    tw_out0[(3, 4)] = t118;
-    tw_out0[(4, 4)] = t121;
+    tw_out0[(0, 0)] = t7; // m11
+    tw_out0[(2, 0)] = t16; // m31
+    tw_out0[(3, 0)] = t22; // m41
+    tw_out0[(4, 0)] = t27; // m51
+    tw_out0[(1, 1)] = t92; // m22
+    tw_out0[(0, 2)] = t16; // m13
+    tw_out0[(2, 2)] = t95; // m33
+    tw_out0[(3, 2)] = t101; // m43
+    tw_out0[(4, 2)] = t108; // m53
+    tw_out0[(0, 3)] = t22; // m14
+    tw_out0[(2, 3)] = t101; // m34
+    tw_out0[(3, 3)] = t111; // m44
+    tw_out0[(4, 3)] = t118; // m54
+    tw_out0[(0, 4)] = t27; // m15
+    tw_out0[(2, 4)] = t108; // m35
+    tw_out0[(3, 4)] = t118; // m45
+    tw_out0[(4, 4)] = t121; // m55
     tw_out0
 }
-/// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)) (28)–(29), with q̇ = Sᵀ q̇r (21).
+/// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
 #[inline]
 pub fn forces(
     q: &SVector<f64, NQ>,
@@ -874,14 +876,14 @@ pub fn forces(
     let t252 = t236 + t251;
     let t253 = 0.25 * t252;
     let mut tw_out0 = <SVector<f64, NK>>::zeros();
-    tw_out0[(0, 0)] = t48;
-    tw_out0[(1, 0)] = t130;
-    tw_out0[(2, 0)] = t166;
-    tw_out0[(3, 0)] = t214;
-    tw_out0[(4, 0)] = t253;
+    tw_out0[(0, 0)] = t48; // f1
+    tw_out0[(1, 0)] = t130; // f2
+    tw_out0[(2, 0)] = t166; // f3
+    tw_out0[(3, 0)] = t214; // f4
+    tw_out0[(4, 0)] = t253; // f5
     tw_out0
 }
-/// The input matrix SE(q) (30): column j is the effect of input u_j on m q̈r.
+/// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
 #[inline]
 pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
     let t0 = 1.0 / p.r_w;
@@ -889,15 +891,15 @@ pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
     let t2 = 0.5 * t1;
     let t3 = -t2;
     let mut tw_out0 = <SMatrix<f64, NK, NU>>::zeros();
-    tw_out0[(0, 0)] = t0;
-    tw_out0[(1, 0)] = t2;
-    tw_out0[(2, 0)] = -1.0;
-    tw_out0[(0, 1)] = t0;
-    tw_out0[(1, 1)] = t3;
-    tw_out0[(2, 1)] = -1.0;
+    tw_out0[(0, 0)] = t0; // se11
+    tw_out0[(1, 0)] = t2; // se21
+    tw_out0[(2, 0)] = -1.0; // se31
+    tw_out0[(0, 1)] = t0; // se12
+    tw_out0[(1, 1)] = t3; // se22
+    tw_out0[(2, 1)] = -1.0; // se32
     tw_out0
 }
-/// The velocity map Sᵀ(q) of (20)–(21): q̇ = Sᵀ(q) q̇r; S spans the null space of A(q) (17).
+/// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix A(q).
 #[inline]
 pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let alpha = q[2];
@@ -907,20 +909,19 @@ pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let t4 = 0.5 * t3;
     let t5 = -t4;
     let mut tw_out0 = <SMatrix<f64, NQ, NK>>::zeros();
-    tw_out0[(0, 0)] = t1;
-    tw_out0[(1, 0)] = t0;
-    tw_out0[(6, 0)] = t2;
-    tw_out0[(7, 0)] = t2;
-    tw_out0[(2, 1)] = 1.0;
-    tw_out0[(6, 1)] = t4;
-    tw_out0[(7, 1)] = t5;
-    tw_out0[(3, 2)] = 1.0;
-    tw_out0[(4, 3)] = 1.0;
-    tw_out0[(5, 4)] = 1.0;
+    tw_out0[(0, 0)] = t1; // st11
+    tw_out0[(1, 0)] = t0; // st21
+    tw_out0[(6, 0)] = t2; // st71
+    tw_out0[(7, 0)] = t2; // st81
+    tw_out0[(2, 1)] = 1.0; // st32
+    tw_out0[(6, 1)] = t4; // st72
+    tw_out0[(7, 1)] = t5; // st82
+    tw_out0[(3, 2)] = 1.0; // st43
+    tw_out0[(4, 3)] = 1.0; // st54
+    tw_out0[(5, 4)] = 1.0; // st65
     tw_out0
 }
-/// Kinetic energy T (8)–(9), potential energy U = U^G + U^E (10)–(11) and the
-/// dissipated power q̇ᵀ ∂D/∂q̇ of (15), at q̇ = Sᵀ q̇r.
+/// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the dissipation function D, at q̇ = Sᵀ q̇r.
 #[inline]
 pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> Energy {
     let t0 = 4.0 * p.m_b2;
@@ -1125,7 +1126,7 @@ pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> En
         dissipation: t188,
     }
 }
-/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r of (24), by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
 #[inline]
 pub fn residual_jacobian(
     q: &SVector<f64, NQ>,
@@ -1854,50 +1855,50 @@ pub fn residual_jacobian(
     let t712 = 0.25 * t711;
     let t713 = -p.c_2;
     let mut tw_out0 = <SMatrix<f64, NK, NQ>>::zeros();
-    tw_out0[(0, 3)] = t17;
-    tw_out0[(1, 3)] = t81;
-    tw_out0[(2, 3)] = t137;
-    tw_out0[(3, 3)] = t153;
-    tw_out0[(4, 3)] = t176;
-    tw_out0[(0, 4)] = t187;
-    tw_out0[(1, 4)] = t238;
-    tw_out0[(2, 4)] = t255;
-    tw_out0[(3, 4)] = t301;
-    tw_out0[(4, 4)] = t326;
-    tw_out0[(0, 5)] = t336;
-    tw_out0[(1, 5)] = t385;
-    tw_out0[(2, 5)] = t404;
-    tw_out0[(3, 5)] = t426;
-    tw_out0[(4, 5)] = t462;
-    tw_out0[(0, 6)] = t477;
-    tw_out0[(1, 6)] = t503;
-    tw_out0[(0, 7)] = t516;
-    tw_out0[(1, 7)] = t541;
+    tw_out0[(0, 3)] = t17; // dr1/dtheta_b1
+    tw_out0[(1, 3)] = t81; // dr2/dtheta_b1
+    tw_out0[(2, 3)] = t137; // dr3/dtheta_b1
+    tw_out0[(3, 3)] = t153; // dr4/dtheta_b1
+    tw_out0[(4, 3)] = t176; // dr5/dtheta_b1
+    tw_out0[(0, 4)] = t187; // dr1/dtheta_b2
+    tw_out0[(1, 4)] = t238; // dr2/dtheta_b2
+    tw_out0[(2, 4)] = t255; // dr3/dtheta_b2
+    tw_out0[(3, 4)] = t301; // dr4/dtheta_b2
+    tw_out0[(4, 4)] = t326; // dr5/dtheta_b2
+    tw_out0[(0, 5)] = t336; // dr1/dtheta_b3
+    tw_out0[(1, 5)] = t385; // dr2/dtheta_b3
+    tw_out0[(2, 5)] = t404; // dr3/dtheta_b3
+    tw_out0[(3, 5)] = t426; // dr4/dtheta_b3
+    tw_out0[(4, 5)] = t462; // dr5/dtheta_b3
+    tw_out0[(0, 6)] = t477; // dr1/dphi_l
+    tw_out0[(1, 6)] = t503; // dr2/dphi_l
+    tw_out0[(0, 7)] = t516; // dr1/dphi_r
+    tw_out0[(1, 7)] = t541; // dr2/dphi_r
     let mut tw_out1 = <SMatrix<f64, NK, NK>>::zeros();
-    tw_out1[(1, 0)] = t551;
-    tw_out1[(0, 1)] = t558;
-    tw_out1[(1, 1)] = t573;
-    tw_out1[(2, 1)] = t589;
-    tw_out1[(3, 1)] = t592;
-    tw_out1[(4, 1)] = t595;
-    tw_out1[(0, 2)] = t596;
-    tw_out1[(1, 2)] = t606;
-    tw_out1[(2, 2)] = t607;
-    tw_out1[(3, 2)] = t616;
-    tw_out1[(4, 2)] = t631;
-    tw_out1[(0, 3)] = t632;
-    tw_out1[(1, 3)] = t643;
-    tw_out1[(2, 3)] = t654;
-    tw_out1[(3, 3)] = t656;
-    tw_out1[(4, 3)] = t672;
-    tw_out1[(0, 4)] = t677;
-    tw_out1[(1, 4)] = t685;
-    tw_out1[(2, 4)] = t699;
-    tw_out1[(3, 4)] = t712;
-    tw_out1[(4, 4)] = t713;
+    tw_out1[(1, 0)] = t551; // dr2/dr0_dot
+    tw_out1[(0, 1)] = t558; // dr1/dalpha_dot
+    tw_out1[(1, 1)] = t573; // dr2/dalpha_dot
+    tw_out1[(2, 1)] = t589; // dr3/dalpha_dot
+    tw_out1[(3, 1)] = t592; // dr4/dalpha_dot
+    tw_out1[(4, 1)] = t595; // dr5/dalpha_dot
+    tw_out1[(0, 2)] = t596; // dr1/dtheta_b1_dot
+    tw_out1[(1, 2)] = t606; // dr2/dtheta_b1_dot
+    tw_out1[(2, 2)] = t607; // dr3/dtheta_b1_dot
+    tw_out1[(3, 2)] = t616; // dr4/dtheta_b1_dot
+    tw_out1[(4, 2)] = t631; // dr5/dtheta_b1_dot
+    tw_out1[(0, 3)] = t632; // dr1/dtheta_b2_dot
+    tw_out1[(1, 3)] = t643; // dr2/dtheta_b2_dot
+    tw_out1[(2, 3)] = t654; // dr3/dtheta_b2_dot
+    tw_out1[(3, 3)] = t656; // dr4/dtheta_b2_dot
+    tw_out1[(4, 3)] = t672; // dr5/dtheta_b2_dot
+    tw_out1[(0, 4)] = t677; // dr1/dtheta_b3_dot
+    tw_out1[(1, 4)] = t685; // dr2/dtheta_b3_dot
+    tw_out1[(2, 4)] = t699; // dr3/dtheta_b3_dot
+    tw_out1[(3, 4)] = t712; // dr4/dtheta_b3_dot
+    tw_out1[(4, 4)] = t713; // dr5/dtheta_b3_dot
     (tw_out0, tw_out1)
 }
-/// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map (21), by automatic differentiation.
+/// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
 #[inline]
 pub fn velocity_jacobian(
     q: &SVector<f64, NQ>,
@@ -1911,22 +1912,14 @@ pub fn velocity_jacobian(
     let t3 = -t2;
     let t4 = r0_dot * t1;
     let mut tw_out0 = <SMatrix<f64, NQ, NQ>>::zeros();
-    tw_out0[(0, 2)] = t3;
-    tw_out0[(1, 2)] = t4;
+    tw_out0[(0, 2)] = t3; // dqdot1/dalpha
+    tw_out0[(1, 2)] = t4; // dqdot2/dalpha
     tw_out0
 }
-/// Number of states x = [q, q̇r].
-pub const NX: usize = NQ + NK;
 /// Number of parameter-only quantities in [`Coefficients`].
 pub const NC: usize = 35;
-/// The parameter-only subexpressions of m, f, SE and Sᵀ, computed once per
-/// parameter set by [`Coefficients::new`] and read by [`dynamics`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Coefficients {
-    k: [f64; NC],
-}
 impl Coefficients {
-    /// Evaluates the parameter-only subexpressions at `p`.
+    /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
     #[inline]
     pub fn new(p: &Params) -> Self {
         let _ = p;
@@ -2043,23 +2036,6 @@ impl Coefficients {
             ],
         }
     }
-}
-impl From<&Params> for Coefficients {
-    fn from(p: &Params) -> Self {
-        Coefficients::new(p)
-    }
-}
-/// m(q) (26), f(q, q̇r) (28), SE(q) (30) and Sᵀ(q) (21) from one pass.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dynamics {
-    /// The reduced mass matrix m(q) (26).
-    pub m: SMatrix<f64, NK, NK>,
-    /// The force vector f(q, q̇r) (28).
-    pub f: SVector<f64, NK>,
-    /// The input matrix SE(q) (30).
-    pub se: SMatrix<f64, NK, NU>,
-    /// The velocity map Sᵀ(q) (21).
-    pub s_t: SMatrix<f64, NQ, NK>,
 }
 /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
 /// ones read from `coefficients` (divisions by them as multiplications by hoisted
@@ -2348,52 +2324,45 @@ pub fn dynamics(
         se: SMatrix::zeros(),
         s_t: SMatrix::zeros(),
     };
-    tw_d.m[(0, 0)] = coefficients.k[1];
-    tw_d.m[(2, 0)] = t3;
-    tw_d.m[(3, 0)] = t7;
-    tw_d.m[(4, 0)] = t11;
-    tw_d.m[(1, 1)] = t42;
-    tw_d.m[(0, 2)] = t3;
-    tw_d.m[(2, 2)] = coefficients.k[16];
-    tw_d.m[(3, 2)] = t48;
-    tw_d.m[(4, 2)] = t55;
-    tw_d.m[(0, 3)] = t7;
-    tw_d.m[(2, 3)] = t48;
-    tw_d.m[(3, 3)] = coefficients.k[17];
-    tw_d.m[(4, 3)] = t62;
-    tw_d.m[(0, 4)] = t11;
-    tw_d.m[(2, 4)] = t55;
-    tw_d.m[(3, 4)] = t62;
-    tw_d.m[(4, 4)] = coefficients.k[18];
-    tw_d.f[(0, 0)] = t90;
-    tw_d.f[(1, 0)] = t148;
-    tw_d.f[(2, 0)] = t183;
-    tw_d.f[(3, 0)] = t222;
-    tw_d.f[(4, 0)] = t260;
-    tw_d.se[(0, 0)] = coefficients.k[32];
-    tw_d.se[(1, 0)] = coefficients.k[33];
-    tw_d.se[(2, 0)] = -1.0;
-    tw_d.se[(0, 1)] = coefficients.k[32];
-    tw_d.se[(1, 1)] = coefficients.k[34];
-    tw_d.se[(2, 1)] = -1.0;
-    tw_d.s_t[(0, 0)] = t262;
-    tw_d.s_t[(1, 0)] = t261;
-    tw_d.s_t[(6, 0)] = coefficients.k[32];
-    tw_d.s_t[(7, 0)] = coefficients.k[32];
-    tw_d.s_t[(2, 1)] = 1.0;
-    tw_d.s_t[(6, 1)] = coefficients.k[33];
-    tw_d.s_t[(7, 1)] = coefficients.k[34];
-    tw_d.s_t[(3, 2)] = 1.0;
-    tw_d.s_t[(4, 3)] = 1.0;
-    tw_d.s_t[(5, 4)] = 1.0;
+    tw_d.m[(0, 0)] = coefficients.k[1]; // m11
+    tw_d.m[(2, 0)] = t3; // m31
+    tw_d.m[(3, 0)] = t7; // m41
+    tw_d.m[(4, 0)] = t11; // m51
+    tw_d.m[(1, 1)] = t42; // m22
+    tw_d.m[(0, 2)] = t3; // m13
+    tw_d.m[(2, 2)] = coefficients.k[16]; // m33
+    tw_d.m[(3, 2)] = t48; // m43
+    tw_d.m[(4, 2)] = t55; // m53
+    tw_d.m[(0, 3)] = t7; // m14
+    tw_d.m[(2, 3)] = t48; // m34
+    tw_d.m[(3, 3)] = coefficients.k[17]; // m44
+    tw_d.m[(4, 3)] = t62; // m54
+    tw_d.m[(0, 4)] = t11; // m15
+    tw_d.m[(2, 4)] = t55; // m35
+    tw_d.m[(3, 4)] = t62; // m45
+    tw_d.m[(4, 4)] = coefficients.k[18]; // m55
+    tw_d.f[(0, 0)] = t90; // f1
+    tw_d.f[(1, 0)] = t148; // f2
+    tw_d.f[(2, 0)] = t183; // f3
+    tw_d.f[(3, 0)] = t222; // f4
+    tw_d.f[(4, 0)] = t260; // f5
+    tw_d.se[(0, 0)] = coefficients.k[32]; // se11
+    tw_d.se[(1, 0)] = coefficients.k[33]; // se21
+    tw_d.se[(2, 0)] = -1.0; // se31
+    tw_d.se[(0, 1)] = coefficients.k[32]; // se12
+    tw_d.se[(1, 1)] = coefficients.k[34]; // se22
+    tw_d.se[(2, 1)] = -1.0; // se32
+    tw_d.s_t[(0, 0)] = t262; // st11
+    tw_d.s_t[(1, 0)] = t261; // st21
+    tw_d.s_t[(6, 0)] = coefficients.k[32]; // st71
+    tw_d.s_t[(7, 0)] = coefficients.k[32]; // st81
+    tw_d.s_t[(2, 1)] = 1.0; // st32
+    tw_d.s_t[(6, 1)] = coefficients.k[33]; // st72
+    tw_d.s_t[(7, 1)] = coefficients.k[34]; // st82
+    tw_d.s_t[(3, 2)] = 1.0; // st43
+    tw_d.s_t[(4, 3)] = 1.0; // st54
+    tw_d.s_t[(5, 4)] = 1.0; // st65
     tw_d
-}
-/// The Cholesky factorisation m = L·Lᵀ of the mass matrix, unrolled over m's zero
-/// pattern (and its fill-in).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MassFactor {
-    l: SMatrix<f64, NK, NK>,
-    inv: SVector<f64, NK>,
 }
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
@@ -2474,119 +2443,9 @@ impl MassFactor {
         tw_x
     }
 }
-/// Forward dynamics with precomputed coefficients: q̇ = Sᵀ q̇r (21) and q̈r from
-/// m q̈r = f + SE u (24) through [`dynamics`] and [`MassFactor`]. Allocation-free;
-/// an error only when m(q) is not positive definite.
-#[inline]
-pub fn state_derivative_with(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    coefficients: &Coefficients,
-) -> Result<StateDerivative<NQ, NK>, ModelError> {
-    let tw_d = dynamics(q, qr_dot, coefficients);
-    let qr_ddot = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
-    if !qr_ddot.iter().all(|v| v.is_finite()) {
-        return Err(ModelError::SingularMassMatrix);
-    }
-    Ok(StateDerivative {
-        q_dot: tw_d.s_t * qr_dot,
-        qr_ddot,
-    })
-}
-/// The exact linearization of ẋ = [Sᵀ(q)q̇r, q̈r] at any state x = [q, q̇r] and input
-/// u: `(A, B)` with A = ∂ẋ/∂x = [[∂(Sᵀq̇r)/∂q, Sᵀ], [m⁻¹∂r/∂q, m⁻¹∂r/∂q̇r]] and
-/// B = ∂ẋ/∂u = [[0], [m⁻¹SE]], from [`residual_jacobian`] and
-/// [`velocity_jacobian`] at q̈r = m⁻¹(f + SE u), with one factorisation of m.
-/// Allocation-free; an error only when m(q) is not positive definite.
-pub fn linearize(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    p: &Params,
-) -> Result<(SMatrix<f64, 13, 13>, SMatrix<f64, 13, NU>), ModelError> {
-    let tw_d = dynamics(q, qr_dot, &Coefficients::new(p));
-    let tw_m = MassFactor::new(&tw_d.m)?;
-    let qr_ddot = tw_m.solve(&(tw_d.f + tw_d.se * u));
-    let (tw_dr_dq, tw_dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
-    let mut tw_a = SMatrix::<f64, 13, 13>::zeros();
-    let mut tw_b = SMatrix::<f64, 13, NU>::zeros();
-    tw_a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&velocity_jacobian(q, qr_dot, p));
-    tw_a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&tw_d.s_t);
-    tw_a.fixed_view_mut::<NK, NQ>(NQ, 0).copy_from(&tw_m.solve(&tw_dr_dq));
-    tw_a.fixed_view_mut::<NK, NK>(NQ, NQ).copy_from(&tw_m.solve(&tw_dr_dqr));
-    tw_b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&tw_m.solve(&tw_d.se));
-    if !(tw_a.iter().all(|v| v.is_finite()) && tw_b.iter().all(|v| v.is_finite())) {
-        return Err(ModelError::SingularMassMatrix);
-    }
-    Ok((tw_a, tw_b))
-}
-/// Forward dynamics: q̇ = Sᵀ q̇r (21) and q̈r from m q̈r = f + SE u (24).
-/// Allocation-free; an error only when m(q) is not positive definite.
-pub fn state_derivative(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    p: &Params,
-) -> Result<StateDerivative<NQ, NK>, ModelError> {
-    state_derivative_with(q, qr_dot, u, &Coefficients::new(p))
-}
-/// This model as a [`crate::Model`] (statically sized) and, through
-/// [`crate::Erased`], a [`crate::DynModel`].
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Model;
-impl crate::Model<NQ, NK, NU, NP> for Model {
-    const INFO: &'static ModelInfo = &INFO;
-    fn mass_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NK> {
-        mass_matrix(q, &Params::from_vector(p))
-    }
-    fn forces(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> SVector<f64, NK> {
-        forces(q, qr_dot, &Params::from_vector(p))
-    }
-    fn input_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NU> {
-        input_matrix(q, &Params::from_vector(p))
-    }
-    fn velocity_map(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NQ, NK> {
-        velocity_map(q, &Params::from_vector(p))
-    }
-    fn energy(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> Energy {
-        energy(q, qr_dot, &Params::from_vector(p))
-    }
-    fn residual_jacobian(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        qr_ddot: &SVector<f64, NK>,
-        u: &SVector<f64, NU>,
-        p: &SVector<f64, NP>,
-    ) -> (SMatrix<f64, NK, NQ>, SMatrix<f64, NK, NK>) {
-        residual_jacobian(q, qr_dot, qr_ddot, u, &Params::from_vector(p))
-    }
-    fn velocity_jacobian(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> SMatrix<f64, NQ, NQ> {
-        velocity_jacobian(q, qr_dot, &Params::from_vector(p))
-    }
-    fn state_derivative(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        u: &SVector<f64, NU>,
-        p: &SVector<f64, NP>,
-    ) -> Result<StateDerivative<NQ, NK>, ModelError> {
-        state_derivative(q, qr_dot, u, &Params::from_vector(p))
-    }
-}
-/// The derived entries, simplified, in the paper's notation (LaTeX): `m11`…
-/// (upper triangle of m), `f1`…, and `se1`… (row i of SE·u).
+crate::glue::model_glue!();
+/// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
+/// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[
     (
         "f1",
@@ -2650,7 +2509,7 @@ pub static DERIVED_LATEX: &[(&str, &str)] = &[
     ("se4", "0"),
     ("se5", "0"),
 ];
-/// How the model reads the paper, where the paper is ambiguous or misprinted.
+/// How the model reads its source, where the source is ambiguous or misprinted.
 pub static NOTES: &[&str] = &[
     "(1): z is the constant axle height, taken 0 as in (4)-(5) and (10)",
     "(4): printed r_wi with L_bi, read as the left wheel r_wl with L_b1",

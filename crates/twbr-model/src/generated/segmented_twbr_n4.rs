@@ -3,14 +3,16 @@
 
  Generated from `crates/twbr-model/ir/segmented_twbr_n4.json` (model source `derive/models/segmented_twbr.py`, SHA-256 `042dc9fd006fbcb5ae47297b9861b30f4e61ee0af89dcef07003472b594b0043`).
 
- Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, theta_b4, theta_b5, phi_l, phi_r], quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot, theta_b3_dot, theta_b4_dot, theta_b5_dot], inputs u = [tau_l, tau_r].*/
+ Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, theta_b4, theta_b5, phi_l, phi_r], quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot, theta_b3_dot, theta_b4_dot, theta_b5_dot], inputs u = [tau_l, tau_r].
+
+ The items every model has in common (`NX`, the structs `Coefficients`, `Dynamics`, `MassFactor` and `Model`, `state_derivative`, `state_derivative_with`, `linearize`) come from `crate::glue::model_glue!`.*/
 #![allow(
     clippy::approx_constant,
     clippy::excessive_precision,
     clippy::unreadable_literal,
     clippy::assign_op_pattern
 )]
-use crate::{math, Energy, ModelError, ModelInfo, StateDerivative};
+use crate::{math, Energy, ModelError, ModelInfo};
 use nalgebra::{SMatrix, SVector};
 /// Number of generalized coordinates q.
 pub const NQ: usize = 10;
@@ -648,7 +650,7 @@ impl Params {
         ])
     }
 }
-/// The reduced mass matrix m(q) = S M Sᵀ (26), symmetric positive definite.
+/// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
 #[inline]
 pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t0 = p.m_b1 + p.m_b2;
@@ -899,46 +901,46 @@ pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t243 = t130 + t242;
     let t244 = 0.25 * t243;
     let mut tw_out0 = <SMatrix<f64, NK, NK>>::zeros();
-    tw_out0[(0, 0)] = t9;
-    tw_out0[(2, 0)] = t22;
-    tw_out0[(3, 0)] = t30;
-    tw_out0[(4, 0)] = t37;
-    tw_out0[(5, 0)] = t43;
-    tw_out0[(6, 0)] = t48;
-    tw_out0[(1, 1)] = t165;
-    tw_out0[(0, 2)] = t22;
-    tw_out0[(2, 2)] = t168;
-    tw_out0[(3, 2)] = t174;
-    tw_out0[(4, 2)] = t180;
-    tw_out0[(5, 2)] = t186;
-    tw_out0[(6, 2)] = t193;
-    tw_out0[(0, 3)] = t30;
-    tw_out0[(2, 3)] = t174;
-    tw_out0[(3, 3)] = t196;
-    tw_out0[(4, 3)] = t202;
-    tw_out0[(5, 3)] = t208;
-    tw_out0[(6, 3)] = t215;
-    tw_out0[(0, 4)] = t37;
-    tw_out0[(2, 4)] = t180;
-    tw_out0[(3, 4)] = t202;
-    tw_out0[(4, 4)] = t218;
-    tw_out0[(5, 4)] = t224;
-    tw_out0[(6, 4)] = t231;
-    tw_out0[(0, 5)] = t43;
-    tw_out0[(2, 5)] = t186;
-    tw_out0[(3, 5)] = t208;
-    tw_out0[(4, 5)] = t224;
-    tw_out0[(5, 5)] = t234;
-    tw_out0[(6, 5)] = t241;
-    tw_out0[(0, 6)] = t48;
-    tw_out0[(2, 6)] = t193;
-    tw_out0[(3, 6)] = t215;
-    tw_out0[(4, 6)] = t231;
-    tw_out0[(5, 6)] = t241;
-    tw_out0[(6, 6)] = t244;
+    tw_out0[(0, 0)] = t9; // m11
+    tw_out0[(2, 0)] = t22; // m31
+    tw_out0[(3, 0)] = t30; // m41
+    tw_out0[(4, 0)] = t37; // m51
+    tw_out0[(5, 0)] = t43; // m61
+    tw_out0[(6, 0)] = t48; // m71
+    tw_out0[(1, 1)] = t165; // m22
+    tw_out0[(0, 2)] = t22; // m13
+    tw_out0[(2, 2)] = t168; // m33
+    tw_out0[(3, 2)] = t174; // m43
+    tw_out0[(4, 2)] = t180; // m53
+    tw_out0[(5, 2)] = t186; // m63
+    tw_out0[(6, 2)] = t193; // m73
+    tw_out0[(0, 3)] = t30; // m14
+    tw_out0[(2, 3)] = t174; // m34
+    tw_out0[(3, 3)] = t196; // m44
+    tw_out0[(4, 3)] = t202; // m54
+    tw_out0[(5, 3)] = t208; // m64
+    tw_out0[(6, 3)] = t215; // m74
+    tw_out0[(0, 4)] = t37; // m15
+    tw_out0[(2, 4)] = t180; // m35
+    tw_out0[(3, 4)] = t202; // m45
+    tw_out0[(4, 4)] = t218; // m55
+    tw_out0[(5, 4)] = t224; // m65
+    tw_out0[(6, 4)] = t231; // m75
+    tw_out0[(0, 5)] = t43; // m16
+    tw_out0[(2, 5)] = t186; // m36
+    tw_out0[(3, 5)] = t208; // m46
+    tw_out0[(4, 5)] = t224; // m56
+    tw_out0[(5, 5)] = t234; // m66
+    tw_out0[(6, 5)] = t241; // m76
+    tw_out0[(0, 6)] = t48; // m17
+    tw_out0[(2, 6)] = t193; // m37
+    tw_out0[(3, 6)] = t215; // m47
+    tw_out0[(4, 6)] = t231; // m57
+    tw_out0[(5, 6)] = t241; // m67
+    tw_out0[(6, 6)] = t244; // m77
     tw_out0
 }
-/// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)) (28)–(29), with q̇ = Sᵀ q̇r (21).
+/// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
 #[inline]
 pub fn forces(
     q: &SVector<f64, NQ>,
@@ -1475,16 +1477,16 @@ pub fn forces(
     let t520 = t500 + t519;
     let t521 = 0.25 * t520;
     let mut tw_out0 = <SVector<f64, NK>>::zeros();
-    tw_out0[(0, 0)] = t73;
-    tw_out0[(1, 0)] = t239;
-    tw_out0[(2, 0)] = t290;
-    tw_out0[(3, 0)] = t347;
-    tw_out0[(4, 0)] = t404;
-    tw_out0[(5, 0)] = t466;
-    tw_out0[(6, 0)] = t521;
+    tw_out0[(0, 0)] = t73; // f1
+    tw_out0[(1, 0)] = t239; // f2
+    tw_out0[(2, 0)] = t290; // f3
+    tw_out0[(3, 0)] = t347; // f4
+    tw_out0[(4, 0)] = t404; // f5
+    tw_out0[(5, 0)] = t466; // f6
+    tw_out0[(6, 0)] = t521; // f7
     tw_out0
 }
-/// The input matrix SE(q) (30): column j is the effect of input u_j on m q̈r.
+/// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
 #[inline]
 pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
     let t0 = 1.0 / p.r_w;
@@ -1492,15 +1494,15 @@ pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
     let t2 = 0.5 * t1;
     let t3 = -t2;
     let mut tw_out0 = <SMatrix<f64, NK, NU>>::zeros();
-    tw_out0[(0, 0)] = t0;
-    tw_out0[(1, 0)] = t2;
-    tw_out0[(2, 0)] = -1.0;
-    tw_out0[(0, 1)] = t0;
-    tw_out0[(1, 1)] = t3;
-    tw_out0[(2, 1)] = -1.0;
+    tw_out0[(0, 0)] = t0; // se11
+    tw_out0[(1, 0)] = t2; // se21
+    tw_out0[(2, 0)] = -1.0; // se31
+    tw_out0[(0, 1)] = t0; // se12
+    tw_out0[(1, 1)] = t3; // se22
+    tw_out0[(2, 1)] = -1.0; // se32
     tw_out0
 }
-/// The velocity map Sᵀ(q) of (20)–(21): q̇ = Sᵀ(q) q̇r; S spans the null space of A(q) (17).
+/// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix A(q).
 #[inline]
 pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let alpha = q[2];
@@ -1510,22 +1512,21 @@ pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let t4 = 0.5 * t3;
     let t5 = -t4;
     let mut tw_out0 = <SMatrix<f64, NQ, NK>>::zeros();
-    tw_out0[(0, 0)] = t1;
-    tw_out0[(1, 0)] = t0;
-    tw_out0[(8, 0)] = t2;
-    tw_out0[(9, 0)] = t2;
-    tw_out0[(2, 1)] = 1.0;
-    tw_out0[(8, 1)] = t4;
-    tw_out0[(9, 1)] = t5;
-    tw_out0[(3, 2)] = 1.0;
-    tw_out0[(4, 3)] = 1.0;
-    tw_out0[(5, 4)] = 1.0;
-    tw_out0[(6, 5)] = 1.0;
-    tw_out0[(7, 6)] = 1.0;
+    tw_out0[(0, 0)] = t1; // st1_1
+    tw_out0[(1, 0)] = t0; // st2_1
+    tw_out0[(8, 0)] = t2; // st9_1
+    tw_out0[(9, 0)] = t2; // st10_1
+    tw_out0[(2, 1)] = 1.0; // st3_2
+    tw_out0[(8, 1)] = t4; // st9_2
+    tw_out0[(9, 1)] = t5; // st10_2
+    tw_out0[(3, 2)] = 1.0; // st4_3
+    tw_out0[(4, 3)] = 1.0; // st5_4
+    tw_out0[(5, 4)] = 1.0; // st6_5
+    tw_out0[(6, 5)] = 1.0; // st7_6
+    tw_out0[(7, 6)] = 1.0; // st8_7
     tw_out0
 }
-/// Kinetic energy T (8)–(9), potential energy U = U^G + U^E (10)–(11) and the
-/// dissipated power q̇ᵀ ∂D/∂q̇ of (15), at q̇ = Sᵀ q̇r.
+/// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the dissipation function D, at q̇ = Sᵀ q̇r.
 #[inline]
 pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> Energy {
     let t0 = 4.0 * p.m_b2;
@@ -1900,7 +1901,7 @@ pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> En
         dissipation: t356,
     }
 }
-/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r of (24), by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
 #[inline]
 pub fn residual_jacobian(
     q: &SVector<f64, NQ>,
@@ -3466,92 +3467,92 @@ pub fn residual_jacobian(
     let t1547 = 0.25 * t1546;
     let t1548 = -p.c_4;
     let mut tw_out0 = <SMatrix<f64, NK, NQ>>::zeros();
-    tw_out0[(0, 3)] = t21;
-    tw_out0[(1, 3)] = t124;
-    tw_out0[(2, 3)] = t199;
-    tw_out0[(3, 3)] = t215;
-    tw_out0[(4, 3)] = t230;
-    tw_out0[(5, 3)] = t245;
-    tw_out0[(6, 3)] = t268;
-    tw_out0[(0, 4)] = t279;
-    tw_out0[(1, 4)] = t355;
-    tw_out0[(2, 4)] = t373;
-    tw_out0[(3, 4)] = t438;
-    tw_out0[(4, 4)] = t455;
-    tw_out0[(5, 4)] = t470;
-    tw_out0[(6, 4)] = t493;
-    tw_out0[(0, 5)] = t504;
-    tw_out0[(1, 5)] = t575;
-    tw_out0[(2, 5)] = t591;
-    tw_out0[(3, 5)] = t606;
-    tw_out0[(4, 5)] = t664;
-    tw_out0[(5, 5)] = t681;
-    tw_out0[(6, 5)] = t704;
-    tw_out0[(0, 6)] = t715;
-    tw_out0[(1, 6)] = t781;
-    tw_out0[(2, 6)] = t797;
-    tw_out0[(3, 6)] = t811;
-    tw_out0[(4, 6)] = t826;
-    tw_out0[(5, 6)] = t882;
-    tw_out0[(6, 6)] = t907;
-    tw_out0[(0, 7)] = t917;
-    tw_out0[(1, 7)] = t990;
-    tw_out0[(2, 7)] = t1012;
-    tw_out0[(3, 7)] = t1031;
-    tw_out0[(4, 7)] = t1050;
-    tw_out0[(5, 7)] = t1072;
-    tw_out0[(6, 7)] = t1120;
-    tw_out0[(0, 8)] = t1135;
-    tw_out0[(1, 8)] = t1161;
-    tw_out0[(0, 9)] = t1174;
-    tw_out0[(1, 9)] = t1199;
+    tw_out0[(0, 3)] = t21; // dr1/dtheta_b1
+    tw_out0[(1, 3)] = t124; // dr2/dtheta_b1
+    tw_out0[(2, 3)] = t199; // dr3/dtheta_b1
+    tw_out0[(3, 3)] = t215; // dr4/dtheta_b1
+    tw_out0[(4, 3)] = t230; // dr5/dtheta_b1
+    tw_out0[(5, 3)] = t245; // dr6/dtheta_b1
+    tw_out0[(6, 3)] = t268; // dr7/dtheta_b1
+    tw_out0[(0, 4)] = t279; // dr1/dtheta_b2
+    tw_out0[(1, 4)] = t355; // dr2/dtheta_b2
+    tw_out0[(2, 4)] = t373; // dr3/dtheta_b2
+    tw_out0[(3, 4)] = t438; // dr4/dtheta_b2
+    tw_out0[(4, 4)] = t455; // dr5/dtheta_b2
+    tw_out0[(5, 4)] = t470; // dr6/dtheta_b2
+    tw_out0[(6, 4)] = t493; // dr7/dtheta_b2
+    tw_out0[(0, 5)] = t504; // dr1/dtheta_b3
+    tw_out0[(1, 5)] = t575; // dr2/dtheta_b3
+    tw_out0[(2, 5)] = t591; // dr3/dtheta_b3
+    tw_out0[(3, 5)] = t606; // dr4/dtheta_b3
+    tw_out0[(4, 5)] = t664; // dr5/dtheta_b3
+    tw_out0[(5, 5)] = t681; // dr6/dtheta_b3
+    tw_out0[(6, 5)] = t704; // dr7/dtheta_b3
+    tw_out0[(0, 6)] = t715; // dr1/dtheta_b4
+    tw_out0[(1, 6)] = t781; // dr2/dtheta_b4
+    tw_out0[(2, 6)] = t797; // dr3/dtheta_b4
+    tw_out0[(3, 6)] = t811; // dr4/dtheta_b4
+    tw_out0[(4, 6)] = t826; // dr5/dtheta_b4
+    tw_out0[(5, 6)] = t882; // dr6/dtheta_b4
+    tw_out0[(6, 6)] = t907; // dr7/dtheta_b4
+    tw_out0[(0, 7)] = t917; // dr1/dtheta_b5
+    tw_out0[(1, 7)] = t990; // dr2/dtheta_b5
+    tw_out0[(2, 7)] = t1012; // dr3/dtheta_b5
+    tw_out0[(3, 7)] = t1031; // dr4/dtheta_b5
+    tw_out0[(4, 7)] = t1050; // dr5/dtheta_b5
+    tw_out0[(5, 7)] = t1072; // dr6/dtheta_b5
+    tw_out0[(6, 7)] = t1120; // dr7/dtheta_b5
+    tw_out0[(0, 8)] = t1135; // dr1/dphi_l
+    tw_out0[(1, 8)] = t1161; // dr2/dphi_l
+    tw_out0[(0, 9)] = t1174; // dr1/dphi_r
+    tw_out0[(1, 9)] = t1199; // dr2/dphi_r
     let mut tw_out1 = <SMatrix<f64, NK, NK>>::zeros();
-    tw_out1[(1, 0)] = t1211;
-    tw_out1[(0, 1)] = t1220;
-    tw_out1[(1, 1)] = t1239;
-    tw_out1[(2, 1)] = t1242;
-    tw_out1[(3, 1)] = t1245;
-    tw_out1[(4, 1)] = t1248;
-    tw_out1[(5, 1)] = t1251;
-    tw_out1[(6, 1)] = t1254;
-    tw_out1[(0, 2)] = t1255;
-    tw_out1[(1, 2)] = t1269;
-    tw_out1[(2, 2)] = t1270;
-    tw_out1[(3, 2)] = t1279;
-    tw_out1[(4, 2)] = t1287;
-    tw_out1[(5, 2)] = t1295;
-    tw_out1[(6, 2)] = t1310;
-    tw_out1[(0, 3)] = t1311;
-    tw_out1[(1, 3)] = t1325;
-    tw_out1[(2, 3)] = t1335;
-    tw_out1[(3, 3)] = t1337;
-    tw_out1[(4, 3)] = t1346;
-    tw_out1[(5, 3)] = t1354;
-    tw_out1[(6, 3)] = t1369;
-    tw_out1[(0, 4)] = t1370;
-    tw_out1[(1, 4)] = t1384;
-    tw_out1[(2, 4)] = t1392;
-    tw_out1[(3, 4)] = t1400;
-    tw_out1[(4, 4)] = t1402;
-    tw_out1[(5, 4)] = t1411;
-    tw_out1[(6, 4)] = t1426;
-    tw_out1[(0, 5)] = t1427;
-    tw_out1[(1, 5)] = t1441;
-    tw_out1[(2, 5)] = t1449;
-    tw_out1[(3, 5)] = t1457;
-    tw_out1[(4, 5)] = t1465;
-    tw_out1[(5, 5)] = t1467;
-    tw_out1[(6, 5)] = t1483;
-    tw_out1[(0, 6)] = t1488;
-    tw_out1[(1, 6)] = t1499;
-    tw_out1[(2, 6)] = t1511;
-    tw_out1[(3, 6)] = t1522;
-    tw_out1[(4, 6)] = t1533;
-    tw_out1[(5, 6)] = t1547;
-    tw_out1[(6, 6)] = t1548;
+    tw_out1[(1, 0)] = t1211; // dr2/dr0_dot
+    tw_out1[(0, 1)] = t1220; // dr1/dalpha_dot
+    tw_out1[(1, 1)] = t1239; // dr2/dalpha_dot
+    tw_out1[(2, 1)] = t1242; // dr3/dalpha_dot
+    tw_out1[(3, 1)] = t1245; // dr4/dalpha_dot
+    tw_out1[(4, 1)] = t1248; // dr5/dalpha_dot
+    tw_out1[(5, 1)] = t1251; // dr6/dalpha_dot
+    tw_out1[(6, 1)] = t1254; // dr7/dalpha_dot
+    tw_out1[(0, 2)] = t1255; // dr1/dtheta_b1_dot
+    tw_out1[(1, 2)] = t1269; // dr2/dtheta_b1_dot
+    tw_out1[(2, 2)] = t1270; // dr3/dtheta_b1_dot
+    tw_out1[(3, 2)] = t1279; // dr4/dtheta_b1_dot
+    tw_out1[(4, 2)] = t1287; // dr5/dtheta_b1_dot
+    tw_out1[(5, 2)] = t1295; // dr6/dtheta_b1_dot
+    tw_out1[(6, 2)] = t1310; // dr7/dtheta_b1_dot
+    tw_out1[(0, 3)] = t1311; // dr1/dtheta_b2_dot
+    tw_out1[(1, 3)] = t1325; // dr2/dtheta_b2_dot
+    tw_out1[(2, 3)] = t1335; // dr3/dtheta_b2_dot
+    tw_out1[(3, 3)] = t1337; // dr4/dtheta_b2_dot
+    tw_out1[(4, 3)] = t1346; // dr5/dtheta_b2_dot
+    tw_out1[(5, 3)] = t1354; // dr6/dtheta_b2_dot
+    tw_out1[(6, 3)] = t1369; // dr7/dtheta_b2_dot
+    tw_out1[(0, 4)] = t1370; // dr1/dtheta_b3_dot
+    tw_out1[(1, 4)] = t1384; // dr2/dtheta_b3_dot
+    tw_out1[(2, 4)] = t1392; // dr3/dtheta_b3_dot
+    tw_out1[(3, 4)] = t1400; // dr4/dtheta_b3_dot
+    tw_out1[(4, 4)] = t1402; // dr5/dtheta_b3_dot
+    tw_out1[(5, 4)] = t1411; // dr6/dtheta_b3_dot
+    tw_out1[(6, 4)] = t1426; // dr7/dtheta_b3_dot
+    tw_out1[(0, 5)] = t1427; // dr1/dtheta_b4_dot
+    tw_out1[(1, 5)] = t1441; // dr2/dtheta_b4_dot
+    tw_out1[(2, 5)] = t1449; // dr3/dtheta_b4_dot
+    tw_out1[(3, 5)] = t1457; // dr4/dtheta_b4_dot
+    tw_out1[(4, 5)] = t1465; // dr5/dtheta_b4_dot
+    tw_out1[(5, 5)] = t1467; // dr6/dtheta_b4_dot
+    tw_out1[(6, 5)] = t1483; // dr7/dtheta_b4_dot
+    tw_out1[(0, 6)] = t1488; // dr1/dtheta_b5_dot
+    tw_out1[(1, 6)] = t1499; // dr2/dtheta_b5_dot
+    tw_out1[(2, 6)] = t1511; // dr3/dtheta_b5_dot
+    tw_out1[(3, 6)] = t1522; // dr4/dtheta_b5_dot
+    tw_out1[(4, 6)] = t1533; // dr5/dtheta_b5_dot
+    tw_out1[(5, 6)] = t1547; // dr6/dtheta_b5_dot
+    tw_out1[(6, 6)] = t1548; // dr7/dtheta_b5_dot
     (tw_out0, tw_out1)
 }
-/// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map (21), by automatic differentiation.
+/// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
 #[inline]
 pub fn velocity_jacobian(
     q: &SVector<f64, NQ>,
@@ -3565,22 +3566,14 @@ pub fn velocity_jacobian(
     let t3 = -t2;
     let t4 = r0_dot * t1;
     let mut tw_out0 = <SMatrix<f64, NQ, NQ>>::zeros();
-    tw_out0[(0, 2)] = t3;
-    tw_out0[(1, 2)] = t4;
+    tw_out0[(0, 2)] = t3; // dqdot1/dalpha
+    tw_out0[(1, 2)] = t4; // dqdot2/dalpha
     tw_out0
 }
-/// Number of states x = [q, q̇r].
-pub const NX: usize = NQ + NK;
 /// Number of parameter-only quantities in [`Coefficients`].
 pub const NC: usize = 60;
-/// The parameter-only subexpressions of m, f, SE and Sᵀ, computed once per
-/// parameter set by [`Coefficients::new`] and read by [`dynamics`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Coefficients {
-    k: [f64; NC],
-}
 impl Coefficients {
-    /// Evaluates the parameter-only subexpressions at `p`.
+    /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
     #[inline]
     pub fn new(p: &Params) -> Self {
         let _ = p;
@@ -3777,23 +3770,6 @@ impl Coefficients {
             ],
         }
     }
-}
-impl From<&Params> for Coefficients {
-    fn from(p: &Params) -> Self {
-        Coefficients::new(p)
-    }
-}
-/// m(q) (26), f(q, q̇r) (28), SE(q) (30) and Sᵀ(q) (21) from one pass.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dynamics {
-    /// The reduced mass matrix m(q) (26).
-    pub m: SMatrix<f64, NK, NK>,
-    /// The force vector f(q, q̇r) (28).
-    pub f: SVector<f64, NK>,
-    /// The input matrix SE(q) (30).
-    pub se: SMatrix<f64, NK, NU>,
-    /// The velocity map Sᵀ(q) (21).
-    pub s_t: SMatrix<f64, NQ, NK>,
 }
 /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
 /// ones read from `coefficients` (divisions by them as multiplications by hoisted
@@ -4347,76 +4323,69 @@ pub fn dynamics(
         se: SMatrix::zeros(),
         s_t: SMatrix::zeros(),
     };
-    tw_d.m[(0, 0)] = coefficients.k[1];
-    tw_d.m[(2, 0)] = t3;
-    tw_d.m[(3, 0)] = t7;
-    tw_d.m[(4, 0)] = t11;
-    tw_d.m[(5, 0)] = t15;
-    tw_d.m[(6, 0)] = t19;
-    tw_d.m[(1, 1)] = t72;
-    tw_d.m[(0, 2)] = t3;
-    tw_d.m[(2, 2)] = coefficients.k[29];
-    tw_d.m[(3, 2)] = t78;
-    tw_d.m[(4, 2)] = t84;
-    tw_d.m[(5, 2)] = t90;
-    tw_d.m[(6, 2)] = t97;
-    tw_d.m[(0, 3)] = t7;
-    tw_d.m[(2, 3)] = t78;
-    tw_d.m[(3, 3)] = coefficients.k[30];
-    tw_d.m[(4, 3)] = t103;
-    tw_d.m[(5, 3)] = t109;
-    tw_d.m[(6, 3)] = t116;
-    tw_d.m[(0, 4)] = t11;
-    tw_d.m[(2, 4)] = t84;
-    tw_d.m[(3, 4)] = t103;
-    tw_d.m[(4, 4)] = coefficients.k[31];
-    tw_d.m[(5, 4)] = t122;
-    tw_d.m[(6, 4)] = t129;
-    tw_d.m[(0, 5)] = t15;
-    tw_d.m[(2, 5)] = t90;
-    tw_d.m[(3, 5)] = t109;
-    tw_d.m[(4, 5)] = t122;
-    tw_d.m[(5, 5)] = coefficients.k[32];
-    tw_d.m[(6, 5)] = t136;
-    tw_d.m[(0, 6)] = t19;
-    tw_d.m[(2, 6)] = t97;
-    tw_d.m[(3, 6)] = t116;
-    tw_d.m[(4, 6)] = t129;
-    tw_d.m[(5, 6)] = t136;
-    tw_d.m[(6, 6)] = coefficients.k[33];
-    tw_d.f[(0, 0)] = t174;
-    tw_d.f[(1, 0)] = t287;
-    tw_d.f[(2, 0)] = t327;
-    tw_d.f[(3, 0)] = t372;
-    tw_d.f[(4, 0)] = t418;
-    tw_d.f[(5, 0)] = t469;
-    tw_d.f[(6, 0)] = t523;
-    tw_d.se[(0, 0)] = coefficients.k[57];
-    tw_d.se[(1, 0)] = coefficients.k[58];
-    tw_d.se[(2, 0)] = -1.0;
-    tw_d.se[(0, 1)] = coefficients.k[57];
-    tw_d.se[(1, 1)] = coefficients.k[59];
-    tw_d.se[(2, 1)] = -1.0;
-    tw_d.s_t[(0, 0)] = t525;
-    tw_d.s_t[(1, 0)] = t524;
-    tw_d.s_t[(8, 0)] = coefficients.k[57];
-    tw_d.s_t[(9, 0)] = coefficients.k[57];
-    tw_d.s_t[(2, 1)] = 1.0;
-    tw_d.s_t[(8, 1)] = coefficients.k[58];
-    tw_d.s_t[(9, 1)] = coefficients.k[59];
-    tw_d.s_t[(3, 2)] = 1.0;
-    tw_d.s_t[(4, 3)] = 1.0;
-    tw_d.s_t[(5, 4)] = 1.0;
-    tw_d.s_t[(6, 5)] = 1.0;
-    tw_d.s_t[(7, 6)] = 1.0;
+    tw_d.m[(0, 0)] = coefficients.k[1]; // m11
+    tw_d.m[(2, 0)] = t3; // m31
+    tw_d.m[(3, 0)] = t7; // m41
+    tw_d.m[(4, 0)] = t11; // m51
+    tw_d.m[(5, 0)] = t15; // m61
+    tw_d.m[(6, 0)] = t19; // m71
+    tw_d.m[(1, 1)] = t72; // m22
+    tw_d.m[(0, 2)] = t3; // m13
+    tw_d.m[(2, 2)] = coefficients.k[29]; // m33
+    tw_d.m[(3, 2)] = t78; // m43
+    tw_d.m[(4, 2)] = t84; // m53
+    tw_d.m[(5, 2)] = t90; // m63
+    tw_d.m[(6, 2)] = t97; // m73
+    tw_d.m[(0, 3)] = t7; // m14
+    tw_d.m[(2, 3)] = t78; // m34
+    tw_d.m[(3, 3)] = coefficients.k[30]; // m44
+    tw_d.m[(4, 3)] = t103; // m54
+    tw_d.m[(5, 3)] = t109; // m64
+    tw_d.m[(6, 3)] = t116; // m74
+    tw_d.m[(0, 4)] = t11; // m15
+    tw_d.m[(2, 4)] = t84; // m35
+    tw_d.m[(3, 4)] = t103; // m45
+    tw_d.m[(4, 4)] = coefficients.k[31]; // m55
+    tw_d.m[(5, 4)] = t122; // m65
+    tw_d.m[(6, 4)] = t129; // m75
+    tw_d.m[(0, 5)] = t15; // m16
+    tw_d.m[(2, 5)] = t90; // m36
+    tw_d.m[(3, 5)] = t109; // m46
+    tw_d.m[(4, 5)] = t122; // m56
+    tw_d.m[(5, 5)] = coefficients.k[32]; // m66
+    tw_d.m[(6, 5)] = t136; // m76
+    tw_d.m[(0, 6)] = t19; // m17
+    tw_d.m[(2, 6)] = t97; // m37
+    tw_d.m[(3, 6)] = t116; // m47
+    tw_d.m[(4, 6)] = t129; // m57
+    tw_d.m[(5, 6)] = t136; // m67
+    tw_d.m[(6, 6)] = coefficients.k[33]; // m77
+    tw_d.f[(0, 0)] = t174; // f1
+    tw_d.f[(1, 0)] = t287; // f2
+    tw_d.f[(2, 0)] = t327; // f3
+    tw_d.f[(3, 0)] = t372; // f4
+    tw_d.f[(4, 0)] = t418; // f5
+    tw_d.f[(5, 0)] = t469; // f6
+    tw_d.f[(6, 0)] = t523; // f7
+    tw_d.se[(0, 0)] = coefficients.k[57]; // se11
+    tw_d.se[(1, 0)] = coefficients.k[58]; // se21
+    tw_d.se[(2, 0)] = -1.0; // se31
+    tw_d.se[(0, 1)] = coefficients.k[57]; // se12
+    tw_d.se[(1, 1)] = coefficients.k[59]; // se22
+    tw_d.se[(2, 1)] = -1.0; // se32
+    tw_d.s_t[(0, 0)] = t525; // st1_1
+    tw_d.s_t[(1, 0)] = t524; // st2_1
+    tw_d.s_t[(8, 0)] = coefficients.k[57]; // st9_1
+    tw_d.s_t[(9, 0)] = coefficients.k[57]; // st10_1
+    tw_d.s_t[(2, 1)] = 1.0; // st3_2
+    tw_d.s_t[(8, 1)] = coefficients.k[58]; // st9_2
+    tw_d.s_t[(9, 1)] = coefficients.k[59]; // st10_2
+    tw_d.s_t[(3, 2)] = 1.0; // st4_3
+    tw_d.s_t[(4, 3)] = 1.0; // st5_4
+    tw_d.s_t[(5, 4)] = 1.0; // st6_5
+    tw_d.s_t[(6, 5)] = 1.0; // st7_6
+    tw_d.s_t[(7, 6)] = 1.0; // st8_7
     tw_d
-}
-/// The Cholesky factorisation m = L·Lᵀ of the mass matrix, unrolled over m's zero
-/// pattern (and its fill-in).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MassFactor {
-    l: SMatrix<f64, NK, NK>,
-    inv: SVector<f64, NK>,
 }
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
@@ -4544,119 +4513,9 @@ impl MassFactor {
         tw_x
     }
 }
-/// Forward dynamics with precomputed coefficients: q̇ = Sᵀ q̇r (21) and q̈r from
-/// m q̈r = f + SE u (24) through [`dynamics`] and [`MassFactor`]. Allocation-free;
-/// an error only when m(q) is not positive definite.
-#[inline]
-pub fn state_derivative_with(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    coefficients: &Coefficients,
-) -> Result<StateDerivative<NQ, NK>, ModelError> {
-    let tw_d = dynamics(q, qr_dot, coefficients);
-    let qr_ddot = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
-    if !qr_ddot.iter().all(|v| v.is_finite()) {
-        return Err(ModelError::SingularMassMatrix);
-    }
-    Ok(StateDerivative {
-        q_dot: tw_d.s_t * qr_dot,
-        qr_ddot,
-    })
-}
-/// The exact linearization of ẋ = [Sᵀ(q)q̇r, q̈r] at any state x = [q, q̇r] and input
-/// u: `(A, B)` with A = ∂ẋ/∂x = [[∂(Sᵀq̇r)/∂q, Sᵀ], [m⁻¹∂r/∂q, m⁻¹∂r/∂q̇r]] and
-/// B = ∂ẋ/∂u = [[0], [m⁻¹SE]], from [`residual_jacobian`] and
-/// [`velocity_jacobian`] at q̈r = m⁻¹(f + SE u), with one factorisation of m.
-/// Allocation-free; an error only when m(q) is not positive definite.
-pub fn linearize(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    p: &Params,
-) -> Result<(SMatrix<f64, 17, 17>, SMatrix<f64, 17, NU>), ModelError> {
-    let tw_d = dynamics(q, qr_dot, &Coefficients::new(p));
-    let tw_m = MassFactor::new(&tw_d.m)?;
-    let qr_ddot = tw_m.solve(&(tw_d.f + tw_d.se * u));
-    let (tw_dr_dq, tw_dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
-    let mut tw_a = SMatrix::<f64, 17, 17>::zeros();
-    let mut tw_b = SMatrix::<f64, 17, NU>::zeros();
-    tw_a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&velocity_jacobian(q, qr_dot, p));
-    tw_a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&tw_d.s_t);
-    tw_a.fixed_view_mut::<NK, NQ>(NQ, 0).copy_from(&tw_m.solve(&tw_dr_dq));
-    tw_a.fixed_view_mut::<NK, NK>(NQ, NQ).copy_from(&tw_m.solve(&tw_dr_dqr));
-    tw_b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&tw_m.solve(&tw_d.se));
-    if !(tw_a.iter().all(|v| v.is_finite()) && tw_b.iter().all(|v| v.is_finite())) {
-        return Err(ModelError::SingularMassMatrix);
-    }
-    Ok((tw_a, tw_b))
-}
-/// Forward dynamics: q̇ = Sᵀ q̇r (21) and q̈r from m q̈r = f + SE u (24).
-/// Allocation-free; an error only when m(q) is not positive definite.
-pub fn state_derivative(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    p: &Params,
-) -> Result<StateDerivative<NQ, NK>, ModelError> {
-    state_derivative_with(q, qr_dot, u, &Coefficients::new(p))
-}
-/// This model as a [`crate::Model`] (statically sized) and, through
-/// [`crate::Erased`], a [`crate::DynModel`].
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Model;
-impl crate::Model<NQ, NK, NU, NP> for Model {
-    const INFO: &'static ModelInfo = &INFO;
-    fn mass_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NK> {
-        mass_matrix(q, &Params::from_vector(p))
-    }
-    fn forces(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> SVector<f64, NK> {
-        forces(q, qr_dot, &Params::from_vector(p))
-    }
-    fn input_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NU> {
-        input_matrix(q, &Params::from_vector(p))
-    }
-    fn velocity_map(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NQ, NK> {
-        velocity_map(q, &Params::from_vector(p))
-    }
-    fn energy(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> Energy {
-        energy(q, qr_dot, &Params::from_vector(p))
-    }
-    fn residual_jacobian(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        qr_ddot: &SVector<f64, NK>,
-        u: &SVector<f64, NU>,
-        p: &SVector<f64, NP>,
-    ) -> (SMatrix<f64, NK, NQ>, SMatrix<f64, NK, NK>) {
-        residual_jacobian(q, qr_dot, qr_ddot, u, &Params::from_vector(p))
-    }
-    fn velocity_jacobian(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> SMatrix<f64, NQ, NQ> {
-        velocity_jacobian(q, qr_dot, &Params::from_vector(p))
-    }
-    fn state_derivative(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        u: &SVector<f64, NU>,
-        p: &SVector<f64, NP>,
-    ) -> Result<StateDerivative<NQ, NK>, ModelError> {
-        state_derivative(q, qr_dot, u, &Params::from_vector(p))
-    }
-}
-/// The derived entries, simplified, in the paper's notation (LaTeX): `m11`…
-/// (upper triangle of m), `f1`…, and `se1`… (row i of SE·u).
+crate::glue::model_glue!();
+/// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
+/// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[
     (
         "f1",
@@ -4779,7 +4638,7 @@ pub static DERIVED_LATEX: &[(&str, &str)] = &[
     ("se6", "0"),
     ("se7", "0"),
 ];
-/// How the model reads the paper, where the paper is ambiguous or misprinted.
+/// How the model reads its source, where the source is ambiguous or misprinted.
 pub static NOTES: &[&str] = &[
     "(1): z is the constant axle height, taken 0 as in (4)-(5) and (10)",
     "(4): printed r_wi with L_bi, read as the left wheel r_wl with L_b1",

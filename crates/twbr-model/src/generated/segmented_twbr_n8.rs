@@ -3,14 +3,16 @@
 
  Generated from `crates/twbr-model/ir/segmented_twbr_n8.json` (model source `derive/models/segmented_twbr.py`, SHA-256 `042dc9fd006fbcb5ae47297b9861b30f4e61ee0af89dcef07003472b594b0043`).
 
- Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, theta_b4, theta_b5, theta_b6, theta_b7, theta_b8, theta_b9, phi_l, phi_r], quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot, theta_b3_dot, theta_b4_dot, theta_b5_dot, theta_b6_dot, theta_b7_dot, theta_b8_dot, theta_b9_dot], inputs u = [tau_l, tau_r].*/
+ Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, theta_b4, theta_b5, theta_b6, theta_b7, theta_b8, theta_b9, phi_l, phi_r], quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot, theta_b3_dot, theta_b4_dot, theta_b5_dot, theta_b6_dot, theta_b7_dot, theta_b8_dot, theta_b9_dot], inputs u = [tau_l, tau_r].
+
+ The items every model has in common (`NX`, the structs `Coefficients`, `Dynamics`, `MassFactor` and `Model`, `state_derivative`, `state_derivative_with`, `linearize`) come from `crate::glue::model_glue!`.*/
 #![allow(
     clippy::approx_constant,
     clippy::excessive_precision,
     clippy::unreadable_literal,
     clippy::assign_op_pattern
 )]
-use crate::{math, Energy, ModelError, ModelInfo, StateDerivative};
+use crate::{math, Energy, ModelError, ModelInfo};
 use nalgebra::{SMatrix, SVector};
 /// Number of generalized coordinates q.
 pub const NQ: usize = 14;
@@ -1024,7 +1026,7 @@ impl Params {
         ])
     }
 }
-/// The reduced mass matrix m(q) = S M Sᵀ (26), symmetric positive definite.
+/// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
 #[inline]
 pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t0 = p.m_b1 + p.m_b2;
@@ -1653,110 +1655,110 @@ pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t621 = t328 + t620;
     let t622 = 0.25 * t621;
     let mut tw_out0 = <SMatrix<f64, NK, NK>>::zeros();
-    tw_out0[(0, 0)] = t13;
-    tw_out0[(2, 0)] = t34;
-    tw_out0[(3, 0)] = t46;
-    tw_out0[(4, 0)] = t57;
-    tw_out0[(5, 0)] = t67;
-    tw_out0[(6, 0)] = t76;
-    tw_out0[(7, 0)] = t84;
-    tw_out0[(8, 0)] = t91;
-    tw_out0[(9, 0)] = t97;
-    tw_out0[(10, 0)] = t102;
-    tw_out0[(1, 1)] = t371;
-    tw_out0[(0, 2)] = t34;
-    tw_out0[(2, 2)] = t374;
-    tw_out0[(3, 2)] = t380;
-    tw_out0[(4, 2)] = t386;
-    tw_out0[(5, 2)] = t392;
-    tw_out0[(6, 2)] = t398;
-    tw_out0[(7, 2)] = t404;
-    tw_out0[(8, 2)] = t410;
-    tw_out0[(9, 2)] = t416;
-    tw_out0[(10, 2)] = t423;
-    tw_out0[(0, 3)] = t46;
-    tw_out0[(2, 3)] = t380;
-    tw_out0[(3, 3)] = t426;
-    tw_out0[(4, 3)] = t432;
-    tw_out0[(5, 3)] = t438;
-    tw_out0[(6, 3)] = t444;
-    tw_out0[(7, 3)] = t450;
-    tw_out0[(8, 3)] = t456;
-    tw_out0[(9, 3)] = t462;
-    tw_out0[(10, 3)] = t469;
-    tw_out0[(0, 4)] = t57;
-    tw_out0[(2, 4)] = t386;
-    tw_out0[(3, 4)] = t432;
-    tw_out0[(4, 4)] = t472;
-    tw_out0[(5, 4)] = t478;
-    tw_out0[(6, 4)] = t484;
-    tw_out0[(7, 4)] = t490;
-    tw_out0[(8, 4)] = t496;
-    tw_out0[(9, 4)] = t502;
-    tw_out0[(10, 4)] = t509;
-    tw_out0[(0, 5)] = t67;
-    tw_out0[(2, 5)] = t392;
-    tw_out0[(3, 5)] = t438;
-    tw_out0[(4, 5)] = t478;
-    tw_out0[(5, 5)] = t512;
-    tw_out0[(6, 5)] = t518;
-    tw_out0[(7, 5)] = t524;
-    tw_out0[(8, 5)] = t530;
-    tw_out0[(9, 5)] = t536;
-    tw_out0[(10, 5)] = t543;
-    tw_out0[(0, 6)] = t76;
-    tw_out0[(2, 6)] = t398;
-    tw_out0[(3, 6)] = t444;
-    tw_out0[(4, 6)] = t484;
-    tw_out0[(5, 6)] = t518;
-    tw_out0[(6, 6)] = t546;
-    tw_out0[(7, 6)] = t552;
-    tw_out0[(8, 6)] = t558;
-    tw_out0[(9, 6)] = t564;
-    tw_out0[(10, 6)] = t571;
-    tw_out0[(0, 7)] = t84;
-    tw_out0[(2, 7)] = t404;
-    tw_out0[(3, 7)] = t450;
-    tw_out0[(4, 7)] = t490;
-    tw_out0[(5, 7)] = t524;
-    tw_out0[(6, 7)] = t552;
-    tw_out0[(7, 7)] = t574;
-    tw_out0[(8, 7)] = t580;
-    tw_out0[(9, 7)] = t586;
-    tw_out0[(10, 7)] = t593;
-    tw_out0[(0, 8)] = t91;
-    tw_out0[(2, 8)] = t410;
-    tw_out0[(3, 8)] = t456;
-    tw_out0[(4, 8)] = t496;
-    tw_out0[(5, 8)] = t530;
-    tw_out0[(6, 8)] = t558;
-    tw_out0[(7, 8)] = t580;
-    tw_out0[(8, 8)] = t596;
-    tw_out0[(9, 8)] = t602;
-    tw_out0[(10, 8)] = t609;
-    tw_out0[(0, 9)] = t97;
-    tw_out0[(2, 9)] = t416;
-    tw_out0[(3, 9)] = t462;
-    tw_out0[(4, 9)] = t502;
-    tw_out0[(5, 9)] = t536;
-    tw_out0[(6, 9)] = t564;
-    tw_out0[(7, 9)] = t586;
-    tw_out0[(8, 9)] = t602;
-    tw_out0[(9, 9)] = t612;
-    tw_out0[(10, 9)] = t619;
-    tw_out0[(0, 10)] = t102;
-    tw_out0[(2, 10)] = t423;
-    tw_out0[(3, 10)] = t469;
-    tw_out0[(4, 10)] = t509;
-    tw_out0[(5, 10)] = t543;
-    tw_out0[(6, 10)] = t571;
-    tw_out0[(7, 10)] = t593;
-    tw_out0[(8, 10)] = t609;
-    tw_out0[(9, 10)] = t619;
-    tw_out0[(10, 10)] = t622;
+    tw_out0[(0, 0)] = t13; // m1_1
+    tw_out0[(2, 0)] = t34; // m3_1
+    tw_out0[(3, 0)] = t46; // m4_1
+    tw_out0[(4, 0)] = t57; // m5_1
+    tw_out0[(5, 0)] = t67; // m6_1
+    tw_out0[(6, 0)] = t76; // m7_1
+    tw_out0[(7, 0)] = t84; // m8_1
+    tw_out0[(8, 0)] = t91; // m9_1
+    tw_out0[(9, 0)] = t97; // m10_1
+    tw_out0[(10, 0)] = t102; // m11_1
+    tw_out0[(1, 1)] = t371; // m2_2
+    tw_out0[(0, 2)] = t34; // m1_3
+    tw_out0[(2, 2)] = t374; // m3_3
+    tw_out0[(3, 2)] = t380; // m4_3
+    tw_out0[(4, 2)] = t386; // m5_3
+    tw_out0[(5, 2)] = t392; // m6_3
+    tw_out0[(6, 2)] = t398; // m7_3
+    tw_out0[(7, 2)] = t404; // m8_3
+    tw_out0[(8, 2)] = t410; // m9_3
+    tw_out0[(9, 2)] = t416; // m10_3
+    tw_out0[(10, 2)] = t423; // m11_3
+    tw_out0[(0, 3)] = t46; // m1_4
+    tw_out0[(2, 3)] = t380; // m3_4
+    tw_out0[(3, 3)] = t426; // m4_4
+    tw_out0[(4, 3)] = t432; // m5_4
+    tw_out0[(5, 3)] = t438; // m6_4
+    tw_out0[(6, 3)] = t444; // m7_4
+    tw_out0[(7, 3)] = t450; // m8_4
+    tw_out0[(8, 3)] = t456; // m9_4
+    tw_out0[(9, 3)] = t462; // m10_4
+    tw_out0[(10, 3)] = t469; // m11_4
+    tw_out0[(0, 4)] = t57; // m1_5
+    tw_out0[(2, 4)] = t386; // m3_5
+    tw_out0[(3, 4)] = t432; // m4_5
+    tw_out0[(4, 4)] = t472; // m5_5
+    tw_out0[(5, 4)] = t478; // m6_5
+    tw_out0[(6, 4)] = t484; // m7_5
+    tw_out0[(7, 4)] = t490; // m8_5
+    tw_out0[(8, 4)] = t496; // m9_5
+    tw_out0[(9, 4)] = t502; // m10_5
+    tw_out0[(10, 4)] = t509; // m11_5
+    tw_out0[(0, 5)] = t67; // m1_6
+    tw_out0[(2, 5)] = t392; // m3_6
+    tw_out0[(3, 5)] = t438; // m4_6
+    tw_out0[(4, 5)] = t478; // m5_6
+    tw_out0[(5, 5)] = t512; // m6_6
+    tw_out0[(6, 5)] = t518; // m7_6
+    tw_out0[(7, 5)] = t524; // m8_6
+    tw_out0[(8, 5)] = t530; // m9_6
+    tw_out0[(9, 5)] = t536; // m10_6
+    tw_out0[(10, 5)] = t543; // m11_6
+    tw_out0[(0, 6)] = t76; // m1_7
+    tw_out0[(2, 6)] = t398; // m3_7
+    tw_out0[(3, 6)] = t444; // m4_7
+    tw_out0[(4, 6)] = t484; // m5_7
+    tw_out0[(5, 6)] = t518; // m6_7
+    tw_out0[(6, 6)] = t546; // m7_7
+    tw_out0[(7, 6)] = t552; // m8_7
+    tw_out0[(8, 6)] = t558; // m9_7
+    tw_out0[(9, 6)] = t564; // m10_7
+    tw_out0[(10, 6)] = t571; // m11_7
+    tw_out0[(0, 7)] = t84; // m1_8
+    tw_out0[(2, 7)] = t404; // m3_8
+    tw_out0[(3, 7)] = t450; // m4_8
+    tw_out0[(4, 7)] = t490; // m5_8
+    tw_out0[(5, 7)] = t524; // m6_8
+    tw_out0[(6, 7)] = t552; // m7_8
+    tw_out0[(7, 7)] = t574; // m8_8
+    tw_out0[(8, 7)] = t580; // m9_8
+    tw_out0[(9, 7)] = t586; // m10_8
+    tw_out0[(10, 7)] = t593; // m11_8
+    tw_out0[(0, 8)] = t91; // m1_9
+    tw_out0[(2, 8)] = t410; // m3_9
+    tw_out0[(3, 8)] = t456; // m4_9
+    tw_out0[(4, 8)] = t496; // m5_9
+    tw_out0[(5, 8)] = t530; // m6_9
+    tw_out0[(6, 8)] = t558; // m7_9
+    tw_out0[(7, 8)] = t580; // m8_9
+    tw_out0[(8, 8)] = t596; // m9_9
+    tw_out0[(9, 8)] = t602; // m10_9
+    tw_out0[(10, 8)] = t609; // m11_9
+    tw_out0[(0, 9)] = t97; // m1_10
+    tw_out0[(2, 9)] = t416; // m3_10
+    tw_out0[(3, 9)] = t462; // m4_10
+    tw_out0[(4, 9)] = t502; // m5_10
+    tw_out0[(5, 9)] = t536; // m6_10
+    tw_out0[(6, 9)] = t564; // m7_10
+    tw_out0[(7, 9)] = t586; // m8_10
+    tw_out0[(8, 9)] = t602; // m9_10
+    tw_out0[(9, 9)] = t612; // m10_10
+    tw_out0[(10, 9)] = t619; // m11_10
+    tw_out0[(0, 10)] = t102; // m1_11
+    tw_out0[(2, 10)] = t423; // m3_11
+    tw_out0[(3, 10)] = t469; // m4_11
+    tw_out0[(4, 10)] = t509; // m5_11
+    tw_out0[(5, 10)] = t543; // m6_11
+    tw_out0[(6, 10)] = t571; // m7_11
+    tw_out0[(7, 10)] = t593; // m8_11
+    tw_out0[(8, 10)] = t609; // m9_11
+    tw_out0[(9, 10)] = t619; // m10_11
+    tw_out0[(10, 10)] = t622; // m11_11
     tw_out0
 }
-/// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)) (28)–(29), with q̇ = Sᵀ q̇r (21).
+/// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
 #[inline]
 pub fn forces(
     q: &SVector<f64, NQ>,
@@ -3107,20 +3109,20 @@ pub fn forces(
     let t1330 = t1302 + t1329;
     let t1331 = 0.25 * t1330;
     let mut tw_out0 = <SVector<f64, NK>>::zeros();
-    tw_out0[(0, 0)] = t135;
-    tw_out0[(1, 0)] = t565;
-    tw_out0[(2, 0)] = t644;
-    tw_out0[(3, 0)] = t729;
-    tw_out0[(4, 0)] = t814;
-    tw_out0[(5, 0)] = t899;
-    tw_out0[(6, 0)] = t984;
-    tw_out0[(7, 0)] = t1069;
-    tw_out0[(8, 0)] = t1154;
-    tw_out0[(9, 0)] = t1244;
-    tw_out0[(10, 0)] = t1331;
+    tw_out0[(0, 0)] = t135; // f1
+    tw_out0[(1, 0)] = t565; // f2
+    tw_out0[(2, 0)] = t644; // f3
+    tw_out0[(3, 0)] = t729; // f4
+    tw_out0[(4, 0)] = t814; // f5
+    tw_out0[(5, 0)] = t899; // f6
+    tw_out0[(6, 0)] = t984; // f7
+    tw_out0[(7, 0)] = t1069; // f8
+    tw_out0[(8, 0)] = t1154; // f9
+    tw_out0[(9, 0)] = t1244; // f10
+    tw_out0[(10, 0)] = t1331; // f11
     tw_out0
 }
-/// The input matrix SE(q) (30): column j is the effect of input u_j on m q̈r.
+/// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
 #[inline]
 pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
     let t0 = 1.0 / p.r_w;
@@ -3128,15 +3130,15 @@ pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
     let t2 = 0.5 * t1;
     let t3 = -t2;
     let mut tw_out0 = <SMatrix<f64, NK, NU>>::zeros();
-    tw_out0[(0, 0)] = t0;
-    tw_out0[(1, 0)] = t2;
-    tw_out0[(2, 0)] = -1.0;
-    tw_out0[(0, 1)] = t0;
-    tw_out0[(1, 1)] = t3;
-    tw_out0[(2, 1)] = -1.0;
+    tw_out0[(0, 0)] = t0; // se1_1
+    tw_out0[(1, 0)] = t2; // se2_1
+    tw_out0[(2, 0)] = -1.0; // se3_1
+    tw_out0[(0, 1)] = t0; // se1_2
+    tw_out0[(1, 1)] = t3; // se2_2
+    tw_out0[(2, 1)] = -1.0; // se3_2
     tw_out0
 }
-/// The velocity map Sᵀ(q) of (20)–(21): q̇ = Sᵀ(q) q̇r; S spans the null space of A(q) (17).
+/// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix A(q).
 #[inline]
 pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let alpha = q[2];
@@ -3146,26 +3148,25 @@ pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let t4 = 0.5 * t3;
     let t5 = -t4;
     let mut tw_out0 = <SMatrix<f64, NQ, NK>>::zeros();
-    tw_out0[(0, 0)] = t1;
-    tw_out0[(1, 0)] = t0;
-    tw_out0[(12, 0)] = t2;
-    tw_out0[(13, 0)] = t2;
-    tw_out0[(2, 1)] = 1.0;
-    tw_out0[(12, 1)] = t4;
-    tw_out0[(13, 1)] = t5;
-    tw_out0[(3, 2)] = 1.0;
-    tw_out0[(4, 3)] = 1.0;
-    tw_out0[(5, 4)] = 1.0;
-    tw_out0[(6, 5)] = 1.0;
-    tw_out0[(7, 6)] = 1.0;
-    tw_out0[(8, 7)] = 1.0;
-    tw_out0[(9, 8)] = 1.0;
-    tw_out0[(10, 9)] = 1.0;
-    tw_out0[(11, 10)] = 1.0;
+    tw_out0[(0, 0)] = t1; // st1_1
+    tw_out0[(1, 0)] = t0; // st2_1
+    tw_out0[(12, 0)] = t2; // st13_1
+    tw_out0[(13, 0)] = t2; // st14_1
+    tw_out0[(2, 1)] = 1.0; // st3_2
+    tw_out0[(12, 1)] = t4; // st13_2
+    tw_out0[(13, 1)] = t5; // st14_2
+    tw_out0[(3, 2)] = 1.0; // st4_3
+    tw_out0[(4, 3)] = 1.0; // st5_4
+    tw_out0[(5, 4)] = 1.0; // st6_5
+    tw_out0[(6, 5)] = 1.0; // st7_6
+    tw_out0[(7, 6)] = 1.0; // st8_7
+    tw_out0[(8, 7)] = 1.0; // st9_8
+    tw_out0[(9, 8)] = 1.0; // st10_9
+    tw_out0[(10, 9)] = 1.0; // st11_10
+    tw_out0[(11, 10)] = 1.0; // st12_11
     tw_out0
 }
-/// Kinetic energy T (8)–(9), potential energy U = U^G + U^E (10)–(11) and the
-/// dissipated power q̇ᵀ ∂D/∂q̇ of (15), at q̇ = Sᵀ q̇r.
+/// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the dissipation function D, at q̇ = Sᵀ q̇r.
 #[inline]
 pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> Energy {
     let t0 = 4.0 * p.m_b2;
@@ -4001,7 +4002,7 @@ pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> En
         dissipation: t813,
     }
 }
-/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r of (24), by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
 #[inline]
 pub fn residual_jacobian(
     q: &SVector<f64, NQ>,
@@ -8335,224 +8336,224 @@ pub fn residual_jacobian(
     let t4311 = 0.25 * t4310;
     let t4312 = -p.c_8;
     let mut tw_out0 = <SMatrix<f64, NK, NQ>>::zeros();
-    tw_out0[(0, 3)] = t29;
-    tw_out0[(1, 3)] = t222;
-    tw_out0[(2, 3)] = t345;
-    tw_out0[(3, 3)] = t361;
-    tw_out0[(4, 3)] = t376;
-    tw_out0[(5, 3)] = t391;
-    tw_out0[(6, 3)] = t406;
-    tw_out0[(7, 3)] = t421;
-    tw_out0[(8, 3)] = t436;
-    tw_out0[(9, 3)] = t451;
-    tw_out0[(10, 3)] = t474;
-    tw_out0[(0, 4)] = t485;
-    tw_out0[(1, 4)] = t613;
-    tw_out0[(2, 4)] = t631;
-    tw_out0[(3, 4)] = t744;
-    tw_out0[(4, 4)] = t761;
-    tw_out0[(5, 4)] = t776;
-    tw_out0[(6, 4)] = t791;
-    tw_out0[(7, 4)] = t806;
-    tw_out0[(8, 4)] = t821;
-    tw_out0[(9, 4)] = t836;
-    tw_out0[(10, 4)] = t859;
-    tw_out0[(0, 5)] = t870;
-    tw_out0[(1, 5)] = t993;
-    tw_out0[(2, 5)] = t1009;
-    tw_out0[(3, 5)] = t1024;
-    tw_out0[(4, 5)] = t1130;
-    tw_out0[(5, 5)] = t1147;
-    tw_out0[(6, 5)] = t1162;
-    tw_out0[(7, 5)] = t1177;
-    tw_out0[(8, 5)] = t1192;
-    tw_out0[(9, 5)] = t1207;
-    tw_out0[(10, 5)] = t1230;
-    tw_out0[(0, 6)] = t1241;
-    tw_out0[(1, 6)] = t1359;
-    tw_out0[(2, 6)] = t1375;
-    tw_out0[(3, 6)] = t1389;
-    tw_out0[(4, 6)] = t1404;
-    tw_out0[(5, 6)] = t1503;
-    tw_out0[(6, 6)] = t1520;
-    tw_out0[(7, 6)] = t1535;
-    tw_out0[(8, 6)] = t1550;
-    tw_out0[(9, 6)] = t1565;
-    tw_out0[(10, 6)] = t1588;
-    tw_out0[(0, 7)] = t1599;
-    tw_out0[(1, 7)] = t1712;
-    tw_out0[(2, 7)] = t1728;
-    tw_out0[(3, 7)] = t1742;
-    tw_out0[(4, 7)] = t1756;
-    tw_out0[(5, 7)] = t1771;
-    tw_out0[(6, 7)] = t1863;
-    tw_out0[(7, 7)] = t1880;
-    tw_out0[(8, 7)] = t1895;
-    tw_out0[(9, 7)] = t1910;
-    tw_out0[(10, 7)] = t1933;
-    tw_out0[(0, 8)] = t1944;
-    tw_out0[(1, 8)] = t2052;
-    tw_out0[(2, 8)] = t2068;
-    tw_out0[(3, 8)] = t2082;
-    tw_out0[(4, 8)] = t2096;
-    tw_out0[(5, 8)] = t2110;
-    tw_out0[(6, 8)] = t2125;
-    tw_out0[(7, 8)] = t2210;
-    tw_out0[(8, 8)] = t2227;
-    tw_out0[(9, 8)] = t2242;
-    tw_out0[(10, 8)] = t2265;
-    tw_out0[(0, 9)] = t2276;
-    tw_out0[(1, 9)] = t2379;
-    tw_out0[(2, 9)] = t2395;
-    tw_out0[(3, 9)] = t2409;
-    tw_out0[(4, 9)] = t2423;
-    tw_out0[(5, 9)] = t2437;
-    tw_out0[(6, 9)] = t2451;
-    tw_out0[(7, 9)] = t2466;
-    tw_out0[(8, 9)] = t2544;
-    tw_out0[(9, 9)] = t2561;
-    tw_out0[(10, 9)] = t2584;
-    tw_out0[(0, 10)] = t2595;
-    tw_out0[(1, 10)] = t2693;
-    tw_out0[(2, 10)] = t2709;
-    tw_out0[(3, 10)] = t2723;
-    tw_out0[(4, 10)] = t2737;
-    tw_out0[(5, 10)] = t2751;
-    tw_out0[(6, 10)] = t2765;
-    tw_out0[(7, 10)] = t2779;
-    tw_out0[(8, 10)] = t2794;
-    tw_out0[(9, 10)] = t2870;
-    tw_out0[(10, 10)] = t2895;
-    tw_out0[(0, 11)] = t2905;
-    tw_out0[(1, 11)] = t3026;
-    tw_out0[(2, 11)] = t3048;
-    tw_out0[(3, 11)] = t3067;
-    tw_out0[(4, 11)] = t3086;
-    tw_out0[(5, 11)] = t3105;
-    tw_out0[(6, 11)] = t3124;
-    tw_out0[(7, 11)] = t3143;
-    tw_out0[(8, 11)] = t3162;
-    tw_out0[(9, 11)] = t3184;
-    tw_out0[(10, 11)] = t3256;
-    tw_out0[(0, 12)] = t3271;
-    tw_out0[(1, 12)] = t3297;
-    tw_out0[(0, 13)] = t3310;
-    tw_out0[(1, 13)] = t3335;
+    tw_out0[(0, 3)] = t29; // dr1/dtheta_b1
+    tw_out0[(1, 3)] = t222; // dr2/dtheta_b1
+    tw_out0[(2, 3)] = t345; // dr3/dtheta_b1
+    tw_out0[(3, 3)] = t361; // dr4/dtheta_b1
+    tw_out0[(4, 3)] = t376; // dr5/dtheta_b1
+    tw_out0[(5, 3)] = t391; // dr6/dtheta_b1
+    tw_out0[(6, 3)] = t406; // dr7/dtheta_b1
+    tw_out0[(7, 3)] = t421; // dr8/dtheta_b1
+    tw_out0[(8, 3)] = t436; // dr9/dtheta_b1
+    tw_out0[(9, 3)] = t451; // dr10/dtheta_b1
+    tw_out0[(10, 3)] = t474; // dr11/dtheta_b1
+    tw_out0[(0, 4)] = t485; // dr1/dtheta_b2
+    tw_out0[(1, 4)] = t613; // dr2/dtheta_b2
+    tw_out0[(2, 4)] = t631; // dr3/dtheta_b2
+    tw_out0[(3, 4)] = t744; // dr4/dtheta_b2
+    tw_out0[(4, 4)] = t761; // dr5/dtheta_b2
+    tw_out0[(5, 4)] = t776; // dr6/dtheta_b2
+    tw_out0[(6, 4)] = t791; // dr7/dtheta_b2
+    tw_out0[(7, 4)] = t806; // dr8/dtheta_b2
+    tw_out0[(8, 4)] = t821; // dr9/dtheta_b2
+    tw_out0[(9, 4)] = t836; // dr10/dtheta_b2
+    tw_out0[(10, 4)] = t859; // dr11/dtheta_b2
+    tw_out0[(0, 5)] = t870; // dr1/dtheta_b3
+    tw_out0[(1, 5)] = t993; // dr2/dtheta_b3
+    tw_out0[(2, 5)] = t1009; // dr3/dtheta_b3
+    tw_out0[(3, 5)] = t1024; // dr4/dtheta_b3
+    tw_out0[(4, 5)] = t1130; // dr5/dtheta_b3
+    tw_out0[(5, 5)] = t1147; // dr6/dtheta_b3
+    tw_out0[(6, 5)] = t1162; // dr7/dtheta_b3
+    tw_out0[(7, 5)] = t1177; // dr8/dtheta_b3
+    tw_out0[(8, 5)] = t1192; // dr9/dtheta_b3
+    tw_out0[(9, 5)] = t1207; // dr10/dtheta_b3
+    tw_out0[(10, 5)] = t1230; // dr11/dtheta_b3
+    tw_out0[(0, 6)] = t1241; // dr1/dtheta_b4
+    tw_out0[(1, 6)] = t1359; // dr2/dtheta_b4
+    tw_out0[(2, 6)] = t1375; // dr3/dtheta_b4
+    tw_out0[(3, 6)] = t1389; // dr4/dtheta_b4
+    tw_out0[(4, 6)] = t1404; // dr5/dtheta_b4
+    tw_out0[(5, 6)] = t1503; // dr6/dtheta_b4
+    tw_out0[(6, 6)] = t1520; // dr7/dtheta_b4
+    tw_out0[(7, 6)] = t1535; // dr8/dtheta_b4
+    tw_out0[(8, 6)] = t1550; // dr9/dtheta_b4
+    tw_out0[(9, 6)] = t1565; // dr10/dtheta_b4
+    tw_out0[(10, 6)] = t1588; // dr11/dtheta_b4
+    tw_out0[(0, 7)] = t1599; // dr1/dtheta_b5
+    tw_out0[(1, 7)] = t1712; // dr2/dtheta_b5
+    tw_out0[(2, 7)] = t1728; // dr3/dtheta_b5
+    tw_out0[(3, 7)] = t1742; // dr4/dtheta_b5
+    tw_out0[(4, 7)] = t1756; // dr5/dtheta_b5
+    tw_out0[(5, 7)] = t1771; // dr6/dtheta_b5
+    tw_out0[(6, 7)] = t1863; // dr7/dtheta_b5
+    tw_out0[(7, 7)] = t1880; // dr8/dtheta_b5
+    tw_out0[(8, 7)] = t1895; // dr9/dtheta_b5
+    tw_out0[(9, 7)] = t1910; // dr10/dtheta_b5
+    tw_out0[(10, 7)] = t1933; // dr11/dtheta_b5
+    tw_out0[(0, 8)] = t1944; // dr1/dtheta_b6
+    tw_out0[(1, 8)] = t2052; // dr2/dtheta_b6
+    tw_out0[(2, 8)] = t2068; // dr3/dtheta_b6
+    tw_out0[(3, 8)] = t2082; // dr4/dtheta_b6
+    tw_out0[(4, 8)] = t2096; // dr5/dtheta_b6
+    tw_out0[(5, 8)] = t2110; // dr6/dtheta_b6
+    tw_out0[(6, 8)] = t2125; // dr7/dtheta_b6
+    tw_out0[(7, 8)] = t2210; // dr8/dtheta_b6
+    tw_out0[(8, 8)] = t2227; // dr9/dtheta_b6
+    tw_out0[(9, 8)] = t2242; // dr10/dtheta_b6
+    tw_out0[(10, 8)] = t2265; // dr11/dtheta_b6
+    tw_out0[(0, 9)] = t2276; // dr1/dtheta_b7
+    tw_out0[(1, 9)] = t2379; // dr2/dtheta_b7
+    tw_out0[(2, 9)] = t2395; // dr3/dtheta_b7
+    tw_out0[(3, 9)] = t2409; // dr4/dtheta_b7
+    tw_out0[(4, 9)] = t2423; // dr5/dtheta_b7
+    tw_out0[(5, 9)] = t2437; // dr6/dtheta_b7
+    tw_out0[(6, 9)] = t2451; // dr7/dtheta_b7
+    tw_out0[(7, 9)] = t2466; // dr8/dtheta_b7
+    tw_out0[(8, 9)] = t2544; // dr9/dtheta_b7
+    tw_out0[(9, 9)] = t2561; // dr10/dtheta_b7
+    tw_out0[(10, 9)] = t2584; // dr11/dtheta_b7
+    tw_out0[(0, 10)] = t2595; // dr1/dtheta_b8
+    tw_out0[(1, 10)] = t2693; // dr2/dtheta_b8
+    tw_out0[(2, 10)] = t2709; // dr3/dtheta_b8
+    tw_out0[(3, 10)] = t2723; // dr4/dtheta_b8
+    tw_out0[(4, 10)] = t2737; // dr5/dtheta_b8
+    tw_out0[(5, 10)] = t2751; // dr6/dtheta_b8
+    tw_out0[(6, 10)] = t2765; // dr7/dtheta_b8
+    tw_out0[(7, 10)] = t2779; // dr8/dtheta_b8
+    tw_out0[(8, 10)] = t2794; // dr9/dtheta_b8
+    tw_out0[(9, 10)] = t2870; // dr10/dtheta_b8
+    tw_out0[(10, 10)] = t2895; // dr11/dtheta_b8
+    tw_out0[(0, 11)] = t2905; // dr1/dtheta_b9
+    tw_out0[(1, 11)] = t3026; // dr2/dtheta_b9
+    tw_out0[(2, 11)] = t3048; // dr3/dtheta_b9
+    tw_out0[(3, 11)] = t3067; // dr4/dtheta_b9
+    tw_out0[(4, 11)] = t3086; // dr5/dtheta_b9
+    tw_out0[(5, 11)] = t3105; // dr6/dtheta_b9
+    tw_out0[(6, 11)] = t3124; // dr7/dtheta_b9
+    tw_out0[(7, 11)] = t3143; // dr8/dtheta_b9
+    tw_out0[(8, 11)] = t3162; // dr9/dtheta_b9
+    tw_out0[(9, 11)] = t3184; // dr10/dtheta_b9
+    tw_out0[(10, 11)] = t3256; // dr11/dtheta_b9
+    tw_out0[(0, 12)] = t3271; // dr1/dphi_l
+    tw_out0[(1, 12)] = t3297; // dr2/dphi_l
+    tw_out0[(0, 13)] = t3310; // dr1/dphi_r
+    tw_out0[(1, 13)] = t3335; // dr2/dphi_r
     let mut tw_out1 = <SMatrix<f64, NK, NK>>::zeros();
-    tw_out1[(1, 0)] = t3351;
-    tw_out1[(0, 1)] = t3364;
-    tw_out1[(1, 1)] = t3391;
-    tw_out1[(2, 1)] = t3394;
-    tw_out1[(3, 1)] = t3397;
-    tw_out1[(4, 1)] = t3400;
-    tw_out1[(5, 1)] = t3403;
-    tw_out1[(6, 1)] = t3406;
-    tw_out1[(7, 1)] = t3409;
-    tw_out1[(8, 1)] = t3412;
-    tw_out1[(9, 1)] = t3415;
-    tw_out1[(10, 1)] = t3418;
-    tw_out1[(0, 2)] = t3419;
-    tw_out1[(1, 2)] = t3441;
-    tw_out1[(2, 2)] = t3442;
-    tw_out1[(3, 2)] = t3451;
-    tw_out1[(4, 2)] = t3459;
-    tw_out1[(5, 2)] = t3467;
-    tw_out1[(6, 2)] = t3475;
-    tw_out1[(7, 2)] = t3483;
-    tw_out1[(8, 2)] = t3491;
-    tw_out1[(9, 2)] = t3499;
-    tw_out1[(10, 2)] = t3514;
-    tw_out1[(0, 3)] = t3515;
-    tw_out1[(1, 3)] = t3537;
-    tw_out1[(2, 3)] = t3547;
-    tw_out1[(3, 3)] = t3549;
-    tw_out1[(4, 3)] = t3558;
-    tw_out1[(5, 3)] = t3566;
-    tw_out1[(6, 3)] = t3574;
-    tw_out1[(7, 3)] = t3582;
-    tw_out1[(8, 3)] = t3590;
-    tw_out1[(9, 3)] = t3598;
-    tw_out1[(10, 3)] = t3613;
-    tw_out1[(0, 4)] = t3614;
-    tw_out1[(1, 4)] = t3636;
-    tw_out1[(2, 4)] = t3644;
-    tw_out1[(3, 4)] = t3652;
-    tw_out1[(4, 4)] = t3654;
-    tw_out1[(5, 4)] = t3663;
-    tw_out1[(6, 4)] = t3671;
-    tw_out1[(7, 4)] = t3679;
-    tw_out1[(8, 4)] = t3687;
-    tw_out1[(9, 4)] = t3695;
-    tw_out1[(10, 4)] = t3710;
-    tw_out1[(0, 5)] = t3711;
-    tw_out1[(1, 5)] = t3733;
-    tw_out1[(2, 5)] = t3741;
-    tw_out1[(3, 5)] = t3749;
-    tw_out1[(4, 5)] = t3757;
-    tw_out1[(5, 5)] = t3759;
-    tw_out1[(6, 5)] = t3768;
-    tw_out1[(7, 5)] = t3776;
-    tw_out1[(8, 5)] = t3784;
-    tw_out1[(9, 5)] = t3792;
-    tw_out1[(10, 5)] = t3807;
-    tw_out1[(0, 6)] = t3808;
-    tw_out1[(1, 6)] = t3830;
-    tw_out1[(2, 6)] = t3838;
-    tw_out1[(3, 6)] = t3846;
-    tw_out1[(4, 6)] = t3854;
-    tw_out1[(5, 6)] = t3862;
-    tw_out1[(6, 6)] = t3864;
-    tw_out1[(7, 6)] = t3873;
-    tw_out1[(8, 6)] = t3881;
-    tw_out1[(9, 6)] = t3889;
-    tw_out1[(10, 6)] = t3904;
-    tw_out1[(0, 7)] = t3905;
-    tw_out1[(1, 7)] = t3927;
-    tw_out1[(2, 7)] = t3935;
-    tw_out1[(3, 7)] = t3943;
-    tw_out1[(4, 7)] = t3951;
-    tw_out1[(5, 7)] = t3959;
-    tw_out1[(6, 7)] = t3967;
-    tw_out1[(7, 7)] = t3969;
-    tw_out1[(8, 7)] = t3978;
-    tw_out1[(9, 7)] = t3986;
-    tw_out1[(10, 7)] = t4001;
-    tw_out1[(0, 8)] = t4002;
-    tw_out1[(1, 8)] = t4024;
-    tw_out1[(2, 8)] = t4032;
-    tw_out1[(3, 8)] = t4040;
-    tw_out1[(4, 8)] = t4048;
-    tw_out1[(5, 8)] = t4056;
-    tw_out1[(6, 8)] = t4064;
-    tw_out1[(7, 8)] = t4072;
-    tw_out1[(8, 8)] = t4074;
-    tw_out1[(9, 8)] = t4083;
-    tw_out1[(10, 8)] = t4098;
-    tw_out1[(0, 9)] = t4099;
-    tw_out1[(1, 9)] = t4121;
-    tw_out1[(2, 9)] = t4129;
-    tw_out1[(3, 9)] = t4137;
-    tw_out1[(4, 9)] = t4145;
-    tw_out1[(5, 9)] = t4153;
-    tw_out1[(6, 9)] = t4161;
-    tw_out1[(7, 9)] = t4169;
-    tw_out1[(8, 9)] = t4177;
-    tw_out1[(9, 9)] = t4179;
-    tw_out1[(10, 9)] = t4195;
-    tw_out1[(0, 10)] = t4200;
-    tw_out1[(1, 10)] = t4219;
-    tw_out1[(2, 10)] = t4231;
-    tw_out1[(3, 10)] = t4242;
-    tw_out1[(4, 10)] = t4253;
-    tw_out1[(5, 10)] = t4264;
-    tw_out1[(6, 10)] = t4275;
-    tw_out1[(7, 10)] = t4286;
-    tw_out1[(8, 10)] = t4297;
-    tw_out1[(9, 10)] = t4311;
-    tw_out1[(10, 10)] = t4312;
+    tw_out1[(1, 0)] = t3351; // dr2/dr0_dot
+    tw_out1[(0, 1)] = t3364; // dr1/dalpha_dot
+    tw_out1[(1, 1)] = t3391; // dr2/dalpha_dot
+    tw_out1[(2, 1)] = t3394; // dr3/dalpha_dot
+    tw_out1[(3, 1)] = t3397; // dr4/dalpha_dot
+    tw_out1[(4, 1)] = t3400; // dr5/dalpha_dot
+    tw_out1[(5, 1)] = t3403; // dr6/dalpha_dot
+    tw_out1[(6, 1)] = t3406; // dr7/dalpha_dot
+    tw_out1[(7, 1)] = t3409; // dr8/dalpha_dot
+    tw_out1[(8, 1)] = t3412; // dr9/dalpha_dot
+    tw_out1[(9, 1)] = t3415; // dr10/dalpha_dot
+    tw_out1[(10, 1)] = t3418; // dr11/dalpha_dot
+    tw_out1[(0, 2)] = t3419; // dr1/dtheta_b1_dot
+    tw_out1[(1, 2)] = t3441; // dr2/dtheta_b1_dot
+    tw_out1[(2, 2)] = t3442; // dr3/dtheta_b1_dot
+    tw_out1[(3, 2)] = t3451; // dr4/dtheta_b1_dot
+    tw_out1[(4, 2)] = t3459; // dr5/dtheta_b1_dot
+    tw_out1[(5, 2)] = t3467; // dr6/dtheta_b1_dot
+    tw_out1[(6, 2)] = t3475; // dr7/dtheta_b1_dot
+    tw_out1[(7, 2)] = t3483; // dr8/dtheta_b1_dot
+    tw_out1[(8, 2)] = t3491; // dr9/dtheta_b1_dot
+    tw_out1[(9, 2)] = t3499; // dr10/dtheta_b1_dot
+    tw_out1[(10, 2)] = t3514; // dr11/dtheta_b1_dot
+    tw_out1[(0, 3)] = t3515; // dr1/dtheta_b2_dot
+    tw_out1[(1, 3)] = t3537; // dr2/dtheta_b2_dot
+    tw_out1[(2, 3)] = t3547; // dr3/dtheta_b2_dot
+    tw_out1[(3, 3)] = t3549; // dr4/dtheta_b2_dot
+    tw_out1[(4, 3)] = t3558; // dr5/dtheta_b2_dot
+    tw_out1[(5, 3)] = t3566; // dr6/dtheta_b2_dot
+    tw_out1[(6, 3)] = t3574; // dr7/dtheta_b2_dot
+    tw_out1[(7, 3)] = t3582; // dr8/dtheta_b2_dot
+    tw_out1[(8, 3)] = t3590; // dr9/dtheta_b2_dot
+    tw_out1[(9, 3)] = t3598; // dr10/dtheta_b2_dot
+    tw_out1[(10, 3)] = t3613; // dr11/dtheta_b2_dot
+    tw_out1[(0, 4)] = t3614; // dr1/dtheta_b3_dot
+    tw_out1[(1, 4)] = t3636; // dr2/dtheta_b3_dot
+    tw_out1[(2, 4)] = t3644; // dr3/dtheta_b3_dot
+    tw_out1[(3, 4)] = t3652; // dr4/dtheta_b3_dot
+    tw_out1[(4, 4)] = t3654; // dr5/dtheta_b3_dot
+    tw_out1[(5, 4)] = t3663; // dr6/dtheta_b3_dot
+    tw_out1[(6, 4)] = t3671; // dr7/dtheta_b3_dot
+    tw_out1[(7, 4)] = t3679; // dr8/dtheta_b3_dot
+    tw_out1[(8, 4)] = t3687; // dr9/dtheta_b3_dot
+    tw_out1[(9, 4)] = t3695; // dr10/dtheta_b3_dot
+    tw_out1[(10, 4)] = t3710; // dr11/dtheta_b3_dot
+    tw_out1[(0, 5)] = t3711; // dr1/dtheta_b4_dot
+    tw_out1[(1, 5)] = t3733; // dr2/dtheta_b4_dot
+    tw_out1[(2, 5)] = t3741; // dr3/dtheta_b4_dot
+    tw_out1[(3, 5)] = t3749; // dr4/dtheta_b4_dot
+    tw_out1[(4, 5)] = t3757; // dr5/dtheta_b4_dot
+    tw_out1[(5, 5)] = t3759; // dr6/dtheta_b4_dot
+    tw_out1[(6, 5)] = t3768; // dr7/dtheta_b4_dot
+    tw_out1[(7, 5)] = t3776; // dr8/dtheta_b4_dot
+    tw_out1[(8, 5)] = t3784; // dr9/dtheta_b4_dot
+    tw_out1[(9, 5)] = t3792; // dr10/dtheta_b4_dot
+    tw_out1[(10, 5)] = t3807; // dr11/dtheta_b4_dot
+    tw_out1[(0, 6)] = t3808; // dr1/dtheta_b5_dot
+    tw_out1[(1, 6)] = t3830; // dr2/dtheta_b5_dot
+    tw_out1[(2, 6)] = t3838; // dr3/dtheta_b5_dot
+    tw_out1[(3, 6)] = t3846; // dr4/dtheta_b5_dot
+    tw_out1[(4, 6)] = t3854; // dr5/dtheta_b5_dot
+    tw_out1[(5, 6)] = t3862; // dr6/dtheta_b5_dot
+    tw_out1[(6, 6)] = t3864; // dr7/dtheta_b5_dot
+    tw_out1[(7, 6)] = t3873; // dr8/dtheta_b5_dot
+    tw_out1[(8, 6)] = t3881; // dr9/dtheta_b5_dot
+    tw_out1[(9, 6)] = t3889; // dr10/dtheta_b5_dot
+    tw_out1[(10, 6)] = t3904; // dr11/dtheta_b5_dot
+    tw_out1[(0, 7)] = t3905; // dr1/dtheta_b6_dot
+    tw_out1[(1, 7)] = t3927; // dr2/dtheta_b6_dot
+    tw_out1[(2, 7)] = t3935; // dr3/dtheta_b6_dot
+    tw_out1[(3, 7)] = t3943; // dr4/dtheta_b6_dot
+    tw_out1[(4, 7)] = t3951; // dr5/dtheta_b6_dot
+    tw_out1[(5, 7)] = t3959; // dr6/dtheta_b6_dot
+    tw_out1[(6, 7)] = t3967; // dr7/dtheta_b6_dot
+    tw_out1[(7, 7)] = t3969; // dr8/dtheta_b6_dot
+    tw_out1[(8, 7)] = t3978; // dr9/dtheta_b6_dot
+    tw_out1[(9, 7)] = t3986; // dr10/dtheta_b6_dot
+    tw_out1[(10, 7)] = t4001; // dr11/dtheta_b6_dot
+    tw_out1[(0, 8)] = t4002; // dr1/dtheta_b7_dot
+    tw_out1[(1, 8)] = t4024; // dr2/dtheta_b7_dot
+    tw_out1[(2, 8)] = t4032; // dr3/dtheta_b7_dot
+    tw_out1[(3, 8)] = t4040; // dr4/dtheta_b7_dot
+    tw_out1[(4, 8)] = t4048; // dr5/dtheta_b7_dot
+    tw_out1[(5, 8)] = t4056; // dr6/dtheta_b7_dot
+    tw_out1[(6, 8)] = t4064; // dr7/dtheta_b7_dot
+    tw_out1[(7, 8)] = t4072; // dr8/dtheta_b7_dot
+    tw_out1[(8, 8)] = t4074; // dr9/dtheta_b7_dot
+    tw_out1[(9, 8)] = t4083; // dr10/dtheta_b7_dot
+    tw_out1[(10, 8)] = t4098; // dr11/dtheta_b7_dot
+    tw_out1[(0, 9)] = t4099; // dr1/dtheta_b8_dot
+    tw_out1[(1, 9)] = t4121; // dr2/dtheta_b8_dot
+    tw_out1[(2, 9)] = t4129; // dr3/dtheta_b8_dot
+    tw_out1[(3, 9)] = t4137; // dr4/dtheta_b8_dot
+    tw_out1[(4, 9)] = t4145; // dr5/dtheta_b8_dot
+    tw_out1[(5, 9)] = t4153; // dr6/dtheta_b8_dot
+    tw_out1[(6, 9)] = t4161; // dr7/dtheta_b8_dot
+    tw_out1[(7, 9)] = t4169; // dr8/dtheta_b8_dot
+    tw_out1[(8, 9)] = t4177; // dr9/dtheta_b8_dot
+    tw_out1[(9, 9)] = t4179; // dr10/dtheta_b8_dot
+    tw_out1[(10, 9)] = t4195; // dr11/dtheta_b8_dot
+    tw_out1[(0, 10)] = t4200; // dr1/dtheta_b9_dot
+    tw_out1[(1, 10)] = t4219; // dr2/dtheta_b9_dot
+    tw_out1[(2, 10)] = t4231; // dr3/dtheta_b9_dot
+    tw_out1[(3, 10)] = t4242; // dr4/dtheta_b9_dot
+    tw_out1[(4, 10)] = t4253; // dr5/dtheta_b9_dot
+    tw_out1[(5, 10)] = t4264; // dr6/dtheta_b9_dot
+    tw_out1[(6, 10)] = t4275; // dr7/dtheta_b9_dot
+    tw_out1[(7, 10)] = t4286; // dr8/dtheta_b9_dot
+    tw_out1[(8, 10)] = t4297; // dr9/dtheta_b9_dot
+    tw_out1[(9, 10)] = t4311; // dr10/dtheta_b9_dot
+    tw_out1[(10, 10)] = t4312; // dr11/dtheta_b9_dot
     (tw_out0, tw_out1)
 }
-/// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map (21), by automatic differentiation.
+/// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
 #[inline]
 pub fn velocity_jacobian(
     q: &SVector<f64, NQ>,
@@ -8566,22 +8567,14 @@ pub fn velocity_jacobian(
     let t3 = -t2;
     let t4 = r0_dot * t1;
     let mut tw_out0 = <SMatrix<f64, NQ, NQ>>::zeros();
-    tw_out0[(0, 2)] = t3;
-    tw_out0[(1, 2)] = t4;
+    tw_out0[(0, 2)] = t3; // dqdot1/dalpha
+    tw_out0[(1, 2)] = t4; // dqdot2/dalpha
     tw_out0
 }
-/// Number of states x = [q, q̇r].
-pub const NX: usize = NQ + NK;
 /// Number of parameter-only quantities in [`Coefficients`].
 pub const NC: usize = 122;
-/// The parameter-only subexpressions of m, f, SE and Sᵀ, computed once per
-/// parameter set by [`Coefficients::new`] and read by [`dynamics`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Coefficients {
-    k: [f64; NC],
-}
 impl Coefficients {
-    /// Evaluates the parameter-only subexpressions at `p`.
+    /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
     #[inline]
     pub fn new(p: &Params) -> Self {
         let _ = p;
@@ -8986,23 +8979,6 @@ impl Coefficients {
             ],
         }
     }
-}
-impl From<&Params> for Coefficients {
-    fn from(p: &Params) -> Self {
-        Coefficients::new(p)
-    }
-}
-/// m(q) (26), f(q, q̇r) (28), SE(q) (30) and Sᵀ(q) (21) from one pass.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dynamics {
-    /// The reduced mass matrix m(q) (26).
-    pub m: SMatrix<f64, NK, NK>,
-    /// The force vector f(q, q̇r) (28).
-    pub f: SVector<f64, NK>,
-    /// The input matrix SE(q) (30).
-    pub se: SMatrix<f64, NK, NU>,
-    /// The velocity map Sᵀ(q) (21).
-    pub s_t: SMatrix<f64, NQ, NK>,
 }
 /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
 /// ones read from `coefficients` (divisions by them as multiplications by hoisted
@@ -10384,148 +10360,141 @@ pub fn dynamics(
         se: SMatrix::zeros(),
         s_t: SMatrix::zeros(),
     };
-    tw_d.m[(0, 0)] = coefficients.k[1];
-    tw_d.m[(2, 0)] = t3;
-    tw_d.m[(3, 0)] = t7;
-    tw_d.m[(4, 0)] = t11;
-    tw_d.m[(5, 0)] = t15;
-    tw_d.m[(6, 0)] = t19;
-    tw_d.m[(7, 0)] = t23;
-    tw_d.m[(8, 0)] = t27;
-    tw_d.m[(9, 0)] = t31;
-    tw_d.m[(10, 0)] = t35;
-    tw_d.m[(1, 1)] = t156;
-    tw_d.m[(0, 2)] = t3;
-    tw_d.m[(2, 2)] = coefficients.k[67];
-    tw_d.m[(3, 2)] = t162;
-    tw_d.m[(4, 2)] = t168;
-    tw_d.m[(5, 2)] = t174;
-    tw_d.m[(6, 2)] = t180;
-    tw_d.m[(7, 2)] = t186;
-    tw_d.m[(8, 2)] = t192;
-    tw_d.m[(9, 2)] = t198;
-    tw_d.m[(10, 2)] = t205;
-    tw_d.m[(0, 3)] = t7;
-    tw_d.m[(2, 3)] = t162;
-    tw_d.m[(3, 3)] = coefficients.k[68];
-    tw_d.m[(4, 3)] = t211;
-    tw_d.m[(5, 3)] = t217;
-    tw_d.m[(6, 3)] = t223;
-    tw_d.m[(7, 3)] = t229;
-    tw_d.m[(8, 3)] = t235;
-    tw_d.m[(9, 3)] = t241;
-    tw_d.m[(10, 3)] = t248;
-    tw_d.m[(0, 4)] = t11;
-    tw_d.m[(2, 4)] = t168;
-    tw_d.m[(3, 4)] = t211;
-    tw_d.m[(4, 4)] = coefficients.k[69];
-    tw_d.m[(5, 4)] = t254;
-    tw_d.m[(6, 4)] = t260;
-    tw_d.m[(7, 4)] = t266;
-    tw_d.m[(8, 4)] = t272;
-    tw_d.m[(9, 4)] = t278;
-    tw_d.m[(10, 4)] = t285;
-    tw_d.m[(0, 5)] = t15;
-    tw_d.m[(2, 5)] = t174;
-    tw_d.m[(3, 5)] = t217;
-    tw_d.m[(4, 5)] = t254;
-    tw_d.m[(5, 5)] = coefficients.k[70];
-    tw_d.m[(6, 5)] = t291;
-    tw_d.m[(7, 5)] = t297;
-    tw_d.m[(8, 5)] = t303;
-    tw_d.m[(9, 5)] = t309;
-    tw_d.m[(10, 5)] = t316;
-    tw_d.m[(0, 6)] = t19;
-    tw_d.m[(2, 6)] = t180;
-    tw_d.m[(3, 6)] = t223;
-    tw_d.m[(4, 6)] = t260;
-    tw_d.m[(5, 6)] = t291;
-    tw_d.m[(6, 6)] = coefficients.k[71];
-    tw_d.m[(7, 6)] = t322;
-    tw_d.m[(8, 6)] = t328;
-    tw_d.m[(9, 6)] = t334;
-    tw_d.m[(10, 6)] = t341;
-    tw_d.m[(0, 7)] = t23;
-    tw_d.m[(2, 7)] = t186;
-    tw_d.m[(3, 7)] = t229;
-    tw_d.m[(4, 7)] = t266;
-    tw_d.m[(5, 7)] = t297;
-    tw_d.m[(6, 7)] = t322;
-    tw_d.m[(7, 7)] = coefficients.k[72];
-    tw_d.m[(8, 7)] = t347;
-    tw_d.m[(9, 7)] = t353;
-    tw_d.m[(10, 7)] = t360;
-    tw_d.m[(0, 8)] = t27;
-    tw_d.m[(2, 8)] = t192;
-    tw_d.m[(3, 8)] = t235;
-    tw_d.m[(4, 8)] = t272;
-    tw_d.m[(5, 8)] = t303;
-    tw_d.m[(6, 8)] = t328;
-    tw_d.m[(7, 8)] = t347;
-    tw_d.m[(8, 8)] = coefficients.k[73];
-    tw_d.m[(9, 8)] = t366;
-    tw_d.m[(10, 8)] = t373;
-    tw_d.m[(0, 9)] = t31;
-    tw_d.m[(2, 9)] = t198;
-    tw_d.m[(3, 9)] = t241;
-    tw_d.m[(4, 9)] = t278;
-    tw_d.m[(5, 9)] = t309;
-    tw_d.m[(6, 9)] = t334;
-    tw_d.m[(7, 9)] = t353;
-    tw_d.m[(8, 9)] = t366;
-    tw_d.m[(9, 9)] = coefficients.k[74];
-    tw_d.m[(10, 9)] = t380;
-    tw_d.m[(0, 10)] = t35;
-    tw_d.m[(2, 10)] = t205;
-    tw_d.m[(3, 10)] = t248;
-    tw_d.m[(4, 10)] = t285;
-    tw_d.m[(5, 10)] = t316;
-    tw_d.m[(6, 10)] = t341;
-    tw_d.m[(7, 10)] = t360;
-    tw_d.m[(8, 10)] = t373;
-    tw_d.m[(9, 10)] = t380;
-    tw_d.m[(10, 10)] = coefficients.k[75];
-    tw_d.f[(0, 0)] = t438;
-    tw_d.f[(1, 0)] = t721;
-    tw_d.f[(2, 0)] = t781;
-    tw_d.f[(3, 0)] = t846;
-    tw_d.f[(4, 0)] = t912;
-    tw_d.f[(5, 0)] = t979;
-    tw_d.f[(6, 0)] = t1047;
-    tw_d.f[(7, 0)] = t1116;
-    tw_d.f[(8, 0)] = t1186;
-    tw_d.f[(9, 0)] = t1261;
-    tw_d.f[(10, 0)] = t1347;
-    tw_d.se[(0, 0)] = coefficients.k[119];
-    tw_d.se[(1, 0)] = coefficients.k[120];
-    tw_d.se[(2, 0)] = -1.0;
-    tw_d.se[(0, 1)] = coefficients.k[119];
-    tw_d.se[(1, 1)] = coefficients.k[121];
-    tw_d.se[(2, 1)] = -1.0;
-    tw_d.s_t[(0, 0)] = t1349;
-    tw_d.s_t[(1, 0)] = t1348;
-    tw_d.s_t[(12, 0)] = coefficients.k[119];
-    tw_d.s_t[(13, 0)] = coefficients.k[119];
-    tw_d.s_t[(2, 1)] = 1.0;
-    tw_d.s_t[(12, 1)] = coefficients.k[120];
-    tw_d.s_t[(13, 1)] = coefficients.k[121];
-    tw_d.s_t[(3, 2)] = 1.0;
-    tw_d.s_t[(4, 3)] = 1.0;
-    tw_d.s_t[(5, 4)] = 1.0;
-    tw_d.s_t[(6, 5)] = 1.0;
-    tw_d.s_t[(7, 6)] = 1.0;
-    tw_d.s_t[(8, 7)] = 1.0;
-    tw_d.s_t[(9, 8)] = 1.0;
-    tw_d.s_t[(10, 9)] = 1.0;
-    tw_d.s_t[(11, 10)] = 1.0;
+    tw_d.m[(0, 0)] = coefficients.k[1]; // m1_1
+    tw_d.m[(2, 0)] = t3; // m3_1
+    tw_d.m[(3, 0)] = t7; // m4_1
+    tw_d.m[(4, 0)] = t11; // m5_1
+    tw_d.m[(5, 0)] = t15; // m6_1
+    tw_d.m[(6, 0)] = t19; // m7_1
+    tw_d.m[(7, 0)] = t23; // m8_1
+    tw_d.m[(8, 0)] = t27; // m9_1
+    tw_d.m[(9, 0)] = t31; // m10_1
+    tw_d.m[(10, 0)] = t35; // m11_1
+    tw_d.m[(1, 1)] = t156; // m2_2
+    tw_d.m[(0, 2)] = t3; // m1_3
+    tw_d.m[(2, 2)] = coefficients.k[67]; // m3_3
+    tw_d.m[(3, 2)] = t162; // m4_3
+    tw_d.m[(4, 2)] = t168; // m5_3
+    tw_d.m[(5, 2)] = t174; // m6_3
+    tw_d.m[(6, 2)] = t180; // m7_3
+    tw_d.m[(7, 2)] = t186; // m8_3
+    tw_d.m[(8, 2)] = t192; // m9_3
+    tw_d.m[(9, 2)] = t198; // m10_3
+    tw_d.m[(10, 2)] = t205; // m11_3
+    tw_d.m[(0, 3)] = t7; // m1_4
+    tw_d.m[(2, 3)] = t162; // m3_4
+    tw_d.m[(3, 3)] = coefficients.k[68]; // m4_4
+    tw_d.m[(4, 3)] = t211; // m5_4
+    tw_d.m[(5, 3)] = t217; // m6_4
+    tw_d.m[(6, 3)] = t223; // m7_4
+    tw_d.m[(7, 3)] = t229; // m8_4
+    tw_d.m[(8, 3)] = t235; // m9_4
+    tw_d.m[(9, 3)] = t241; // m10_4
+    tw_d.m[(10, 3)] = t248; // m11_4
+    tw_d.m[(0, 4)] = t11; // m1_5
+    tw_d.m[(2, 4)] = t168; // m3_5
+    tw_d.m[(3, 4)] = t211; // m4_5
+    tw_d.m[(4, 4)] = coefficients.k[69]; // m5_5
+    tw_d.m[(5, 4)] = t254; // m6_5
+    tw_d.m[(6, 4)] = t260; // m7_5
+    tw_d.m[(7, 4)] = t266; // m8_5
+    tw_d.m[(8, 4)] = t272; // m9_5
+    tw_d.m[(9, 4)] = t278; // m10_5
+    tw_d.m[(10, 4)] = t285; // m11_5
+    tw_d.m[(0, 5)] = t15; // m1_6
+    tw_d.m[(2, 5)] = t174; // m3_6
+    tw_d.m[(3, 5)] = t217; // m4_6
+    tw_d.m[(4, 5)] = t254; // m5_6
+    tw_d.m[(5, 5)] = coefficients.k[70]; // m6_6
+    tw_d.m[(6, 5)] = t291; // m7_6
+    tw_d.m[(7, 5)] = t297; // m8_6
+    tw_d.m[(8, 5)] = t303; // m9_6
+    tw_d.m[(9, 5)] = t309; // m10_6
+    tw_d.m[(10, 5)] = t316; // m11_6
+    tw_d.m[(0, 6)] = t19; // m1_7
+    tw_d.m[(2, 6)] = t180; // m3_7
+    tw_d.m[(3, 6)] = t223; // m4_7
+    tw_d.m[(4, 6)] = t260; // m5_7
+    tw_d.m[(5, 6)] = t291; // m6_7
+    tw_d.m[(6, 6)] = coefficients.k[71]; // m7_7
+    tw_d.m[(7, 6)] = t322; // m8_7
+    tw_d.m[(8, 6)] = t328; // m9_7
+    tw_d.m[(9, 6)] = t334; // m10_7
+    tw_d.m[(10, 6)] = t341; // m11_7
+    tw_d.m[(0, 7)] = t23; // m1_8
+    tw_d.m[(2, 7)] = t186; // m3_8
+    tw_d.m[(3, 7)] = t229; // m4_8
+    tw_d.m[(4, 7)] = t266; // m5_8
+    tw_d.m[(5, 7)] = t297; // m6_8
+    tw_d.m[(6, 7)] = t322; // m7_8
+    tw_d.m[(7, 7)] = coefficients.k[72]; // m8_8
+    tw_d.m[(8, 7)] = t347; // m9_8
+    tw_d.m[(9, 7)] = t353; // m10_8
+    tw_d.m[(10, 7)] = t360; // m11_8
+    tw_d.m[(0, 8)] = t27; // m1_9
+    tw_d.m[(2, 8)] = t192; // m3_9
+    tw_d.m[(3, 8)] = t235; // m4_9
+    tw_d.m[(4, 8)] = t272; // m5_9
+    tw_d.m[(5, 8)] = t303; // m6_9
+    tw_d.m[(6, 8)] = t328; // m7_9
+    tw_d.m[(7, 8)] = t347; // m8_9
+    tw_d.m[(8, 8)] = coefficients.k[73]; // m9_9
+    tw_d.m[(9, 8)] = t366; // m10_9
+    tw_d.m[(10, 8)] = t373; // m11_9
+    tw_d.m[(0, 9)] = t31; // m1_10
+    tw_d.m[(2, 9)] = t198; // m3_10
+    tw_d.m[(3, 9)] = t241; // m4_10
+    tw_d.m[(4, 9)] = t278; // m5_10
+    tw_d.m[(5, 9)] = t309; // m6_10
+    tw_d.m[(6, 9)] = t334; // m7_10
+    tw_d.m[(7, 9)] = t353; // m8_10
+    tw_d.m[(8, 9)] = t366; // m9_10
+    tw_d.m[(9, 9)] = coefficients.k[74]; // m10_10
+    tw_d.m[(10, 9)] = t380; // m11_10
+    tw_d.m[(0, 10)] = t35; // m1_11
+    tw_d.m[(2, 10)] = t205; // m3_11
+    tw_d.m[(3, 10)] = t248; // m4_11
+    tw_d.m[(4, 10)] = t285; // m5_11
+    tw_d.m[(5, 10)] = t316; // m6_11
+    tw_d.m[(6, 10)] = t341; // m7_11
+    tw_d.m[(7, 10)] = t360; // m8_11
+    tw_d.m[(8, 10)] = t373; // m9_11
+    tw_d.m[(9, 10)] = t380; // m10_11
+    tw_d.m[(10, 10)] = coefficients.k[75]; // m11_11
+    tw_d.f[(0, 0)] = t438; // f1
+    tw_d.f[(1, 0)] = t721; // f2
+    tw_d.f[(2, 0)] = t781; // f3
+    tw_d.f[(3, 0)] = t846; // f4
+    tw_d.f[(4, 0)] = t912; // f5
+    tw_d.f[(5, 0)] = t979; // f6
+    tw_d.f[(6, 0)] = t1047; // f7
+    tw_d.f[(7, 0)] = t1116; // f8
+    tw_d.f[(8, 0)] = t1186; // f9
+    tw_d.f[(9, 0)] = t1261; // f10
+    tw_d.f[(10, 0)] = t1347; // f11
+    tw_d.se[(0, 0)] = coefficients.k[119]; // se1_1
+    tw_d.se[(1, 0)] = coefficients.k[120]; // se2_1
+    tw_d.se[(2, 0)] = -1.0; // se3_1
+    tw_d.se[(0, 1)] = coefficients.k[119]; // se1_2
+    tw_d.se[(1, 1)] = coefficients.k[121]; // se2_2
+    tw_d.se[(2, 1)] = -1.0; // se3_2
+    tw_d.s_t[(0, 0)] = t1349; // st1_1
+    tw_d.s_t[(1, 0)] = t1348; // st2_1
+    tw_d.s_t[(12, 0)] = coefficients.k[119]; // st13_1
+    tw_d.s_t[(13, 0)] = coefficients.k[119]; // st14_1
+    tw_d.s_t[(2, 1)] = 1.0; // st3_2
+    tw_d.s_t[(12, 1)] = coefficients.k[120]; // st13_2
+    tw_d.s_t[(13, 1)] = coefficients.k[121]; // st14_2
+    tw_d.s_t[(3, 2)] = 1.0; // st4_3
+    tw_d.s_t[(4, 3)] = 1.0; // st5_4
+    tw_d.s_t[(5, 4)] = 1.0; // st6_5
+    tw_d.s_t[(6, 5)] = 1.0; // st7_6
+    tw_d.s_t[(7, 6)] = 1.0; // st8_7
+    tw_d.s_t[(8, 7)] = 1.0; // st9_8
+    tw_d.s_t[(9, 8)] = 1.0; // st10_9
+    tw_d.s_t[(10, 9)] = 1.0; // st11_10
+    tw_d.s_t[(11, 10)] = 1.0; // st12_11
     tw_d
-}
-/// The Cholesky factorisation m = L·Lᵀ of the mass matrix, unrolled over m's zero
-/// pattern (and its fill-in).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MassFactor {
-    l: SMatrix<f64, NK, NK>,
-    inv: SVector<f64, NK>,
 }
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
@@ -10808,119 +10777,9 @@ impl MassFactor {
         tw_x
     }
 }
-/// Forward dynamics with precomputed coefficients: q̇ = Sᵀ q̇r (21) and q̈r from
-/// m q̈r = f + SE u (24) through [`dynamics`] and [`MassFactor`]. Allocation-free;
-/// an error only when m(q) is not positive definite.
-#[inline]
-pub fn state_derivative_with(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    coefficients: &Coefficients,
-) -> Result<StateDerivative<NQ, NK>, ModelError> {
-    let tw_d = dynamics(q, qr_dot, coefficients);
-    let qr_ddot = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
-    if !qr_ddot.iter().all(|v| v.is_finite()) {
-        return Err(ModelError::SingularMassMatrix);
-    }
-    Ok(StateDerivative {
-        q_dot: tw_d.s_t * qr_dot,
-        qr_ddot,
-    })
-}
-/// The exact linearization of ẋ = [Sᵀ(q)q̇r, q̈r] at any state x = [q, q̇r] and input
-/// u: `(A, B)` with A = ∂ẋ/∂x = [[∂(Sᵀq̇r)/∂q, Sᵀ], [m⁻¹∂r/∂q, m⁻¹∂r/∂q̇r]] and
-/// B = ∂ẋ/∂u = [[0], [m⁻¹SE]], from [`residual_jacobian`] and
-/// [`velocity_jacobian`] at q̈r = m⁻¹(f + SE u), with one factorisation of m.
-/// Allocation-free; an error only when m(q) is not positive definite.
-pub fn linearize(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    p: &Params,
-) -> Result<(SMatrix<f64, 25, 25>, SMatrix<f64, 25, NU>), ModelError> {
-    let tw_d = dynamics(q, qr_dot, &Coefficients::new(p));
-    let tw_m = MassFactor::new(&tw_d.m)?;
-    let qr_ddot = tw_m.solve(&(tw_d.f + tw_d.se * u));
-    let (tw_dr_dq, tw_dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
-    let mut tw_a = SMatrix::<f64, 25, 25>::zeros();
-    let mut tw_b = SMatrix::<f64, 25, NU>::zeros();
-    tw_a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&velocity_jacobian(q, qr_dot, p));
-    tw_a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&tw_d.s_t);
-    tw_a.fixed_view_mut::<NK, NQ>(NQ, 0).copy_from(&tw_m.solve(&tw_dr_dq));
-    tw_a.fixed_view_mut::<NK, NK>(NQ, NQ).copy_from(&tw_m.solve(&tw_dr_dqr));
-    tw_b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&tw_m.solve(&tw_d.se));
-    if !(tw_a.iter().all(|v| v.is_finite()) && tw_b.iter().all(|v| v.is_finite())) {
-        return Err(ModelError::SingularMassMatrix);
-    }
-    Ok((tw_a, tw_b))
-}
-/// Forward dynamics: q̇ = Sᵀ q̇r (21) and q̈r from m q̈r = f + SE u (24).
-/// Allocation-free; an error only when m(q) is not positive definite.
-pub fn state_derivative(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    p: &Params,
-) -> Result<StateDerivative<NQ, NK>, ModelError> {
-    state_derivative_with(q, qr_dot, u, &Coefficients::new(p))
-}
-/// This model as a [`crate::Model`] (statically sized) and, through
-/// [`crate::Erased`], a [`crate::DynModel`].
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Model;
-impl crate::Model<NQ, NK, NU, NP> for Model {
-    const INFO: &'static ModelInfo = &INFO;
-    fn mass_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NK> {
-        mass_matrix(q, &Params::from_vector(p))
-    }
-    fn forces(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> SVector<f64, NK> {
-        forces(q, qr_dot, &Params::from_vector(p))
-    }
-    fn input_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NU> {
-        input_matrix(q, &Params::from_vector(p))
-    }
-    fn velocity_map(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NQ, NK> {
-        velocity_map(q, &Params::from_vector(p))
-    }
-    fn energy(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> Energy {
-        energy(q, qr_dot, &Params::from_vector(p))
-    }
-    fn residual_jacobian(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        qr_ddot: &SVector<f64, NK>,
-        u: &SVector<f64, NU>,
-        p: &SVector<f64, NP>,
-    ) -> (SMatrix<f64, NK, NQ>, SMatrix<f64, NK, NK>) {
-        residual_jacobian(q, qr_dot, qr_ddot, u, &Params::from_vector(p))
-    }
-    fn velocity_jacobian(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        p: &SVector<f64, NP>,
-    ) -> SMatrix<f64, NQ, NQ> {
-        velocity_jacobian(q, qr_dot, &Params::from_vector(p))
-    }
-    fn state_derivative(
-        q: &SVector<f64, NQ>,
-        qr_dot: &SVector<f64, NK>,
-        u: &SVector<f64, NU>,
-        p: &SVector<f64, NP>,
-    ) -> Result<StateDerivative<NQ, NK>, ModelError> {
-        state_derivative(q, qr_dot, u, &Params::from_vector(p))
-    }
-}
-/// The derived entries, simplified, in the paper's notation (LaTeX): `m11`…
-/// (upper triangle of m), `f1`…, and `se1`… (row i of SE·u).
+crate::glue::model_glue!();
+/// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
+/// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[
     (
         "f1",
@@ -11203,7 +11062,7 @@ pub static DERIVED_LATEX: &[(&str, &str)] = &[
     ("se8", "0"),
     ("se9", "0"),
 ];
-/// How the model reads the paper, where the paper is ambiguous or misprinted.
+/// How the model reads its source, where the source is ambiguous or misprinted.
 pub static NOTES: &[&str] = &[
     "(1): z is the constant axle height, taken 0 as in (4)-(5) and (10)",
     "(4): printed r_wi with L_bi, read as the left wheel r_wl with L_b1",

@@ -1,0 +1,164 @@
+//! The separate functions, one per tape of the IR: `mass_matrix`, `forces`,
+//! `input_matrix`, `velocity_map`, `energy`, `residual_jacobian`, `velocity_jacobian`.
+//! Each is bit-identical to the IR interpreter.
+
+use super::code::{body, Args};
+use super::{ident, labels, usize_lit, Labels};
+use crate::ir::{Function, Instr, Ir};
+use proc_macro2::TokenStream;
+use quote::quote;
+
+/// Each matrix function's doc, neutral (the model's own equation numbers are appended by
+/// [`doc`] where the IR gives them), and its outputs' Rust types.
+const MATRIX_FUNCTIONS: [(&str, &str, &[&str]); 6] = [
+    (
+        "mass_matrix",
+        " The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.",
+        &["SMatrix<f64, NK, NK>"],
+    ),
+    (
+        "forces",
+        " The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.",
+        &["SVector<f64, NK>"],
+    ),
+    (
+        "input_matrix",
+        " The input matrix SE(q): column j is the effect of input u_j on m q̈r.",
+        &["SMatrix<f64, NK, NU>"],
+    ),
+    (
+        "velocity_map",
+        " The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint \
+         matrix A(q).",
+        &["SMatrix<f64, NQ, NK>"],
+    ),
+    (
+        "residual_jacobian",
+        " Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − \
+         m(q)·q̈r, by automatic differentiation of the derived expressions. At \
+         q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.",
+        &["SMatrix<f64, NK, NQ>", "SMatrix<f64, NK, NK>"],
+    ),
+    (
+        "velocity_jacobian",
+        " Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.",
+        &["SMatrix<f64, NQ, NQ>"],
+    ),
+];
+
+const ENERGY_DOC: &str = " Kinetic energy T, potential energy U and the dissipated power \
+    q̇ᵀ ∂D/∂q̇ of the dissipation function D, at q̇ = Sᵀ q̇r.";
+
+/// A function's doc: `base`, then the equation numbers the model file gives, if any.
+pub fn doc(ir: &Ir, function: &str, base: &str) -> String {
+    match ir.model.equations.get(function) {
+        Some(numbers) => {
+            let word = if numbers.contains(['–', '-', ',']) {
+                "Equations"
+            } else {
+                "Equation"
+            };
+            format!("{base}\n\n {word} {numbers} of the model's source.")
+        }
+        None => base.to_string(),
+    }
+}
+
+fn uses_arg(f: &Function, arg: &str) -> bool {
+    f.tape
+        .iter()
+        .any(|i| matches!(i, Instr::Input { arg: a, .. } if a == arg))
+}
+
+/// `name: &Type, …`; an argument the tape does not read is `_name`.
+pub fn arg_list(f: &Function) -> TokenStream {
+    let args = f.arguments.iter().map(|a| {
+        let name = if uses_arg(f, a) {
+            ident(a)
+        } else {
+            ident(&format!("_{a}"))
+        };
+        let ty = match a.as_str() {
+            "q" => quote!(&SVector<f64, NQ>),
+            "qr_dot" | "qr_ddot" => quote!(&SVector<f64, NK>),
+            "u" => quote!(&SVector<f64, NU>),
+            _ => quote!(&Params),
+        };
+        quote!(#name: #ty)
+    });
+    quote!(#(#args),*)
+}
+
+/// One matrix function of the IR; `tys` gives each output's Rust type.
+fn matrix_fn(
+    ir: &Ir,
+    args: &Args,
+    (fname, base, tys): (&str, &str, &[&str]),
+    labels: &mut Labels,
+) -> TokenStream {
+    let f = ir.function(fname).expect("checked by Ir::parse");
+    let tys: Vec<TokenStream> = tys.iter().map(|t| t.parse().expect("a type")).collect();
+    let (lets, outs) = body(f, args);
+    let mut decls = TokenStream::new();
+    let mut results = Vec::new();
+    for (o, ty) in tys.iter().enumerate() {
+        // An output with no nonzeros (e.g. SE of a model without inputs, NU = 0) is the
+        // zero matrix itself: no binding to return (clippy::let_and_return).
+        if outs[o].is_empty() {
+            results.push(quote!(<#ty>::zeros()));
+            continue;
+        }
+        let var = ident(&format!("tw_out{o}"));
+        let sets = outs[o].iter().map(|(r, c, v)| {
+            labels.push(labels::entry(ir, fname, o, *r, *c));
+            let (r, c) = (usize_lit(*r), usize_lit(*c));
+            quote!(#var[(#r, #c)] = #v;)
+        });
+        let sets: Vec<TokenStream> = sets.collect();
+        decls.extend(quote!(let mut #var = <#ty>::zeros(); #(#sets)*));
+        results.push(quote!(#var));
+    }
+    let (arg_list, fid, doc) = (arg_list(f), ident(fname), doc(ir, fname, base));
+    let (ty, result) = match (tys.as_slice(), results.as_slice()) {
+        ([ty], [result]) => (ty.clone(), result.clone()),
+        _ => (quote!((#(#tys),*)), quote!((#(#results),*))),
+    };
+    quote! {
+        #[doc = #doc]
+        #[inline]
+        pub fn #fid(#arg_list) -> #ty {
+            #lets
+            #decls
+            #result
+        }
+    }
+}
+
+/// `energy`: T, U and the dissipated power as an `Energy`.
+fn energy_fn(ir: &Ir, args: &Args) -> TokenStream {
+    let f = ir.function("energy").expect("checked by Ir::parse");
+    let (lets, outs) = body(f, args);
+    let pick = |o: usize| {
+        outs[o]
+            .first()
+            .map(|(_, _, v)| v.clone())
+            .unwrap_or(quote!(0.0))
+    };
+    let (t, u, d) = (pick(0), pick(1), pick(2));
+    let (arg_list, doc) = (arg_list(f), doc(ir, "energy", ENERGY_DOC));
+    quote! {
+        #[doc = #doc]
+        #[inline]
+        pub fn energy(#arg_list) -> Energy {
+            #lets
+            Energy { kinetic: #t, potential: #u, dissipation: #d }
+        }
+    }
+}
+
+/// All seven functions, in the order of the IR's required functions.
+pub fn functions(ir: &Ir, args: &Args, labels: &mut Labels) -> TokenStream {
+    let [m, f, se, st, dr, dv] = MATRIX_FUNCTIONS.map(|spec| matrix_fn(ir, args, spec, labels));
+    let energy = energy_fn(ir, args);
+    quote!(#m #f #se #st #energy #dr #dv)
+}
