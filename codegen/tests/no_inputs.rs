@@ -36,6 +36,12 @@ fn a_model_without_inputs_generates() {
         .find(|(p, _)| p.ends_with("rigid_twbr.rs"))
         .unwrap();
     assert!(code.contains("pub const NU: usize = 0;"));
-    assert!(code.contains("pub fn linearize("));
-    assert!(code.contains("SMatrix<f64, 9, NU>"), "B is NX×NU");
+    assert!(
+        code.contains("crate::glue::model_glue!();"),
+        "linearize, B NX×NU"
+    );
+    assert!(
+        code.contains("<SMatrix<f64, NK, NU>>::zeros()"),
+        "SE is NK×0"
+    );
 }

@@ -74,8 +74,9 @@ fn solve_column(lnz: &[Vec<bool>]) -> TokenStream {
         quote!(tw_x[(#il, tw_c)] = (tw_x[(#il, tw_c)] #(#terms)*) * self.inv[#il];)
     };
     let forward = (0..n).map(|i| step(i, (0..i).filter(|k| lnz[i][*k]).collect(), false));
-    let backward =
-        (0..n).rev().map(|i| step(i, (i + 1..n).filter(|k| lnz[*k][i]).collect(), true));
+    let backward = (0..n)
+        .rev()
+        .map(|i| step(i, (i + 1..n).filter(|k| lnz[*k][i]).collect(), true));
     quote!(#(#forward)* #(#backward)*)
 }
 

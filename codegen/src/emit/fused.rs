@@ -122,7 +122,13 @@ fn sets(ir: &Ir, outs: &[Entries], o: usize, labels: &mut Labels) -> TokenStream
 }
 
 /// `dynamics`: the state side, reading the hoisted values from `coefficients`.
-fn dynamics(ir: &Ir, prog: &Program, args: &Args, split: &Split, labels: &mut Labels) -> TokenStream {
+fn dynamics(
+    ir: &Ir,
+    prog: &Program,
+    args: &Args,
+    split: &Split,
+    labels: &mut Labels,
+) -> TokenStream {
     let hoisted: Vec<Option<TokenStream>> = split
         .slot
         .iter()

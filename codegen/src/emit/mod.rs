@@ -57,6 +57,24 @@ fn usize_lit(v: usize) -> Literal {
     Literal::usize_unsuffixed(v)
 }
 
+/// `#[doc]` attributes rendered as `///` lines: `text`'s lines (paragraphs), each wrapped
+/// at 88 characters.
+fn doc_lines(text: &str) -> TokenStream {
+    let mut lines = Vec::new();
+    for paragraph in text.split('\n') {
+        let mut line = String::new();
+        for word in paragraph.split_whitespace() {
+            if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > 88 {
+                lines.push(std::mem::take(&mut line));
+            }
+            line.push(' ');
+            line.push_str(word);
+        }
+        lines.push(line);
+    }
+    quote!(#(#[doc = #lines])*)
+}
+
 /// The whole module of one model.
 pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
     let args = code::Args::new(ir);

@@ -3,7 +3,7 @@
 //! Each is bit-identical to the IR interpreter.
 
 use super::code::{body, Args};
-use super::{ident, labels, usize_lit, Labels};
+use super::{doc_lines, ident, labels, usize_lit, Labels};
 use crate::ir::{Function, Instr, Ir};
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -58,7 +58,7 @@ pub fn doc(ir: &Ir, function: &str, base: &str) -> String {
             } else {
                 "Equation"
             };
-            format!("{base}\n\n {word} {numbers} of the model's source.")
+            format!("{base}\n\n{word} {numbers} of the model's source.")
         }
         None => base.to_string(),
     }
@@ -123,8 +123,9 @@ fn matrix_fn(
         ([ty], [result]) => (ty.clone(), result.clone()),
         _ => (quote!((#(#tys),*)), quote!((#(#results),*))),
     };
+    let doc = doc_lines(&doc);
     quote! {
-        #[doc = #doc]
+        #doc
         #[inline]
         pub fn #fid(#arg_list) -> #ty {
             #lets
@@ -146,8 +147,9 @@ fn energy_fn(ir: &Ir, args: &Args) -> TokenStream {
     };
     let (t, u, d) = (pick(0), pick(1), pick(2));
     let (arg_list, doc) = (arg_list(f), doc(ir, "energy", ENERGY_DOC));
+    let doc = doc_lines(&doc);
     quote! {
-        #[doc = #doc]
+        #doc
         #[inline]
         pub fn energy(#arg_list) -> Energy {
             #lets

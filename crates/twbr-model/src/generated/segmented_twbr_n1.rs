@@ -644,7 +644,8 @@ pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
     tw_out0[(2, 1)] = -1.0; // se32
     tw_out0
 }
-/// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix A(q).
+/// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix
+/// A(q).
 #[inline]
 pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let alpha = q[2];
@@ -665,7 +666,8 @@ pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     tw_out0[(4, 3)] = 1.0; // st54
     tw_out0
 }
-/// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the dissipation function D, at q̇ = Sᵀ q̇r.
+/// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the
+/// dissipation function D, at q̇ = Sᵀ q̇r.
 #[inline]
 pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> Energy {
     let t0 = 4.0 * p.m_b2;
@@ -798,7 +800,9 @@ pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> En
         dissipation: t117,
     }
 }
-/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f + SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+/// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u −
+/// m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f +
+/// SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
 #[inline]
 pub fn residual_jacobian(
     q: &SVector<f64, NQ>,
