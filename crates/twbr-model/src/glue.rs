@@ -107,8 +107,10 @@ macro_rules! model_glue {
             a.fixed_view_mut::<NQ, NQ>(0, 0)
                 .copy_from(&velocity_jacobian(q, qr_dot, p));
             a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&d.s_t);
-            a.fixed_view_mut::<NK, NQ>(NQ, 0).copy_from(&m.solve(&dr_dq));
-            a.fixed_view_mut::<NK, NK>(NQ, NQ).copy_from(&m.solve(&dr_dqr));
+            a.fixed_view_mut::<NK, NQ>(NQ, 0)
+                .copy_from(&m.solve(&dr_dq));
+            a.fixed_view_mut::<NK, NK>(NQ, NQ)
+                .copy_from(&m.solve(&dr_dqr));
             b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&m.solve(&d.se));
             if !(a.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite())) {
                 return Err($crate::ModelError::SingularMassMatrix);
@@ -161,7 +163,10 @@ macro_rules! model_glue {
                 qr_ddot: &nalgebra::SVector<f64, NK>,
                 u: &nalgebra::SVector<f64, NU>,
                 p: &nalgebra::SVector<f64, NP>,
-            ) -> (nalgebra::SMatrix<f64, NK, NQ>, nalgebra::SMatrix<f64, NK, NK>) {
+            ) -> (
+                nalgebra::SMatrix<f64, NK, NQ>,
+                nalgebra::SMatrix<f64, NK, NK>,
+            ) {
                 residual_jacobian(q, qr_dot, qr_ddot, u, &Params::from_vector(p))
             }
             fn velocity_jacobian(
