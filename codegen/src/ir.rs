@@ -334,6 +334,170 @@ fn parse_instr(loc: &str, raw: &[serde_json::Value], len: usize) -> Result<Instr
     }
 }
 
+/// `model.equations` names functions of the IR, each with one line of numbers.
+fn check_equations(file: &str, model: &ModelMeta) -> Result<(), IrError> {
+    for (function, numbers) in &model.equations {
+        let loc = || format!("{file}: model.equations.{function}");
+        if !FUNCTIONS.iter().any(|(name, _)| name == function) {
+            let names: Vec<&str> = FUNCTIONS.iter().map(|(name, _)| *name).collect();
+            return Err(err(
+                loc(),
+                format!("not a function of the IR (one of {})", names.join(", ")),
+            ));
+        }
+        if numbers.trim().is_empty() || numbers.contains(['\n', '\r']) {
+            return Err(err(loc(), "must be one line of equation numbers"));
+        }
+    }
+    Ok(())
+}
+
+/// The model's and the quantities' names are identifiers, the lists have their sizes, and
+/// every parameter has a finite default.
+fn check_quantities(file: &str, raw: &RawIr) -> Result<(), IrError> {
+    let (sizes, here) = (raw.sizes, |what: &str| format!("{file}: {what}"));
+    if !is_ident(&raw.model.name) {
+        return Err(err(
+            here("model.name"),
+            "must be a lower_snake_case identifier",
+        ));
+    }
+    for (what, list, n) in [
+        ("coordinates", &raw.coordinates, sizes.q),
+        ("quasi_velocities", &raw.quasi_velocities, sizes.qr_dot),
+        ("inputs", &raw.inputs, sizes.u),
+        ("parameters", &raw.parameters, sizes.p),
+    ] {
+        if list.len() != n {
+            return Err(err(
+                here(what),
+                format!("{} listed but sizes say {n}", list.len()),
+            ));
+        }
+        for (i, q) in list.iter().enumerate() {
+            if !is_ident(&q.name) {
+                return Err(err(
+                    here(&format!("{what}[{i}].name")),
+                    format!("'{}' is not a lower_snake_case identifier", q.name),
+                ));
+            }
+        }
+    }
+    for (i, p) in raw.parameters.iter().enumerate() {
+        if !p.default.is_some_and(f64::is_finite) {
+            return Err(err(
+                here(&format!("parameters[{i}] ({})", p.name)),
+                "needs a finite default",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// One function: its tape's instructions and inputs, its outputs' entries in range.
+fn parse_function(
+    file: &str,
+    fi: usize,
+    rf: RawFunction,
+    sizes: Sizes,
+) -> Result<Function, IrError> {
+    let arg_size = |a: &str| match a {
+        "q" => Some(sizes.q),
+        "qr_dot" | "qr_ddot" => Some(sizes.qr_dot),
+        "u" => Some(sizes.u),
+        "p" => Some(sizes.p),
+        _ => None,
+    };
+    let floc = format!("{file}: functions[{fi}] ({})", rf.name);
+    let mut tape = Vec::with_capacity(rf.tape.len());
+    for (k, ins) in rf.tape.iter().enumerate() {
+        let loc = format!("{floc}.tape[{k}]");
+        let ins = parse_instr(&loc, ins, k)?;
+        if let Instr::Input { arg, index } = &ins {
+            if !rf.arguments.contains(arg) {
+                return Err(err(loc, format!("input from '{arg}', not an argument")));
+            }
+            let n = arg_size(arg).ok_or_else(|| err(&loc, format!("unknown argument '{arg}'")))?;
+            if *index >= n {
+                return Err(err(
+                    loc,
+                    format!("{arg}[{index}] is out of range ({arg} has {n} entries)"),
+                ));
+            }
+        }
+        tape.push(ins);
+    }
+    for (oi, o) in rf.outputs.iter().enumerate() {
+        for (ei, [r, c, refi]) in o.entries.iter().enumerate() {
+            let loc = format!("{floc}.outputs[{oi}] ({}).entries[{ei}]", o.name);
+            if r >= &o.rows || c >= &o.cols {
+                return Err(err(
+                    loc,
+                    format!("({r}, {c}) is outside {}×{}", o.rows, o.cols),
+                ));
+            }
+            if refi >= &tape.len() {
+                return Err(err(loc, format!("refers to tape[{refi}], beyond the tape")));
+            }
+        }
+    }
+    Ok(Function {
+        name: rf.name,
+        arguments: rf.arguments,
+        tape,
+        outputs: rf.outputs,
+    })
+}
+
+/// The seven required functions are there, once each, with their arguments and outputs.
+fn check_required(file: &str, functions: &[Function], sizes: Sizes) -> Result<(), IrError> {
+    let here = |what: &str| format!("{file}: {what}");
+    let (nq, nk, nu) = (sizes.q, sizes.qr_dot, sizes.u);
+    for (name, args) in FUNCTIONS {
+        let f = functions
+            .iter()
+            .find(|f| f.name == name)
+            .ok_or_else(|| err(here("functions"), format!("function '{name}' is missing")))?;
+        if f.arguments != args {
+            return Err(err(
+                here(&format!("function {name}")),
+                format!("arguments must be {args:?}, got {:?}", f.arguments),
+            ));
+        }
+        let want: &[(&str, usize, usize)] = match name {
+            "mass_matrix" => &[("m", nk, nk)],
+            "forces" => &[("f", nk, 1)],
+            "input_matrix" => &[("se", nk, nu)],
+            "velocity_map" => &[("s_t", nq, nk)],
+            "residual_jacobian" => &[("dr_dq", nk, nq), ("dr_dqr", nk, nk)],
+            "velocity_jacobian" => &[("dqdot_dq", nq, nq)],
+            _ => &[
+                ("kinetic", 1, 1),
+                ("potential", 1, 1),
+                ("dissipation", 1, 1),
+            ],
+        };
+        let got: Vec<(&str, usize, usize)> = f
+            .outputs
+            .iter()
+            .map(|o| (o.name.as_str(), o.rows, o.cols))
+            .collect();
+        if got != want {
+            return Err(err(
+                here(&format!("function {name}")),
+                format!("outputs must be {want:?} (name, rows, cols), got {got:?}"),
+            ));
+        }
+    }
+    if functions.len() != FUNCTIONS.len() {
+        return Err(err(
+            here("functions"),
+            format!("expected exactly {} functions", FUNCTIONS.len()),
+        ));
+    }
+    Ok(())
+}
+
 impl Ir {
     /// Parses and checks an IR document; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<Ir, IrError> {
@@ -351,164 +515,27 @@ impl Ir {
         }
         let raw: RawIr = serde_json::from_value(version)
             .map_err(|e| err(file, format!("does not match IR version {IR_VERSION}: {e}")))?;
-        let _ = (raw.ir_version, raw.generator);
-        let sizes = raw.sizes;
-        let here = |what: &str| format!("{file}: {what}");
-        if !is_ident(&raw.model.name) {
-            return Err(err(
-                here("model.name"),
-                "must be a lower_snake_case identifier",
-            ));
-        }
-        for (function, numbers) in &raw.model.equations {
-            let loc = || here(&format!("model.equations.{function}"));
-            if !FUNCTIONS.iter().any(|(name, _)| name == function) {
-                let names: Vec<&str> = FUNCTIONS.iter().map(|(name, _)| *name).collect();
-                return Err(err(
-                    loc(),
-                    format!("not a function of the IR (one of {})", names.join(", ")),
-                ));
-            }
-            if numbers.trim().is_empty() || numbers.contains(['\n', '\r']) {
-                return Err(err(loc(), "must be one line of equation numbers"));
-            }
-        }
-        for (what, list, n) in [
-            ("coordinates", &raw.coordinates, sizes.q),
-            ("quasi_velocities", &raw.quasi_velocities, sizes.qr_dot),
-            ("inputs", &raw.inputs, sizes.u),
-            ("parameters", &raw.parameters, sizes.p),
-        ] {
-            if list.len() != n {
-                return Err(err(
-                    here(what),
-                    format!("{} listed but sizes say {n}", list.len()),
-                ));
-            }
-            for (i, q) in list.iter().enumerate() {
-                if !is_ident(&q.name) {
-                    return Err(err(
-                        here(&format!("{what}[{i}].name")),
-                        format!("'{}' is not a lower_snake_case identifier", q.name),
-                    ));
-                }
-            }
-        }
-        for (i, p) in raw.parameters.iter().enumerate() {
-            match p.default {
-                Some(d) if d.is_finite() => {}
-                _ => {
-                    return Err(err(
-                        here(&format!("parameters[{i}] ({})", p.name)),
-                        "needs a finite default",
-                    ))
-                }
-            }
-        }
-        let arg_size = |a: &str| match a {
-            "q" => Some(sizes.q),
-            "qr_dot" | "qr_ddot" => Some(sizes.qr_dot),
-            "u" => Some(sizes.u),
-            "p" => Some(sizes.p),
-            _ => None,
-        };
-        let mut functions = Vec::new();
-        for (fi, rf) in raw.functions.into_iter().enumerate() {
-            let floc = format!("{file}: functions[{fi}] ({})", rf.name);
-            let mut tape = Vec::with_capacity(rf.tape.len());
-            for (k, ins) in rf.tape.iter().enumerate() {
-                let loc = format!("{floc}.tape[{k}]");
-                let ins = parse_instr(&loc, ins, k)?;
-                if let Instr::Input { arg, index } = &ins {
-                    if !rf.arguments.contains(arg) {
-                        return Err(err(loc, format!("input from '{arg}', not an argument")));
-                    }
-                    let n = arg_size(arg)
-                        .ok_or_else(|| err(&loc, format!("unknown argument '{arg}'")))?;
-                    if *index >= n {
-                        return Err(err(
-                            loc,
-                            format!("{arg}[{index}] is out of range ({arg} has {n} entries)"),
-                        ));
-                    }
-                }
-                tape.push(ins);
-            }
-            for (oi, o) in rf.outputs.iter().enumerate() {
-                for (ei, [r, c, refi]) in o.entries.iter().enumerate() {
-                    let loc = format!("{floc}.outputs[{oi}] ({}).entries[{ei}]", o.name);
-                    if r >= &o.rows || c >= &o.cols {
-                        return Err(err(
-                            loc,
-                            format!("({r}, {c}) is outside {}×{}", o.rows, o.cols),
-                        ));
-                    }
-                    if refi >= &tape.len() {
-                        return Err(err(loc, format!("refers to tape[{refi}], beyond the tape")));
-                    }
-                }
-            }
-            functions.push(Function {
-                name: rf.name,
-                arguments: rf.arguments,
-                tape,
-                outputs: rf.outputs,
-            });
-        }
-        let (nq, nk, nu) = (sizes.q, sizes.qr_dot, sizes.u);
-        for (name, args) in FUNCTIONS {
-            let f = functions
-                .iter()
-                .find(|f| f.name == name)
-                .ok_or_else(|| err(here("functions"), format!("function '{name}' is missing")))?;
-            if f.arguments != args {
-                return Err(err(
-                    here(&format!("function {name}")),
-                    format!("arguments must be {args:?}, got {:?}", f.arguments),
-                ));
-            }
-            let want: &[(&str, usize, usize)] = match name {
-                "mass_matrix" => &[("m", nk, nk)],
-                "forces" => &[("f", nk, 1)],
-                "input_matrix" => &[("se", nk, nu)],
-                "velocity_map" => &[("s_t", nq, nk)],
-                "residual_jacobian" => &[("dr_dq", nk, nq), ("dr_dqr", nk, nk)],
-                "velocity_jacobian" => &[("dqdot_dq", nq, nq)],
-                _ => &[
-                    ("kinetic", 1, 1),
-                    ("potential", 1, 1),
-                    ("dissipation", 1, 1),
-                ],
-            };
-            let got: Vec<(&str, usize, usize)> = f
-                .outputs
-                .iter()
-                .map(|o| (o.name.as_str(), o.rows, o.cols))
-                .collect();
-            if got != want {
-                return Err(err(
-                    here(&format!("function {name}")),
-                    format!("outputs must be {want:?} (name, rows, cols), got {got:?}"),
-                ));
-            }
-        }
-        if functions.len() != FUNCTIONS.len() {
-            return Err(err(
-                here("functions"),
-                format!("expected exactly {} functions", FUNCTIONS.len()),
-            ));
-        }
+        let _ = (raw.ir_version, &raw.generator);
+        check_quantities(file, &raw)?;
+        check_equations(file, &raw.model)?;
+        let functions = raw
+            .functions
+            .into_iter()
+            .enumerate()
+            .map(|(fi, rf)| parse_function(file, fi, rf, raw.sizes))
+            .collect::<Result<Vec<_>, _>>()?;
+        check_required(file, &functions, raw.sizes)?;
         let latex = raw
             .latex
             .into_iter()
             .map(|(k, v)| match v {
                 serde_json::Value::String(s) => Ok((k, s)),
-                _ => Err(err(here(&format!("latex.{k}")), "must be a string")),
+                _ => Err(err(format!("{file}: latex.{k}"), "must be a string")),
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Ir {
             model: raw.model,
-            sizes,
+            sizes: raw.sizes,
             coordinates: raw.coordinates,
             quasi_velocities: raw.quasi_velocities,
             inputs: raw.inputs,
