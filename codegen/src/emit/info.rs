@@ -1,7 +1,7 @@
 //! A model's self-description: the module doc and imports, the sizes, `INFO`, `Params`,
 //! `DERIVED_LATEX` and `NOTES`.
 
-use super::{float_plain, ident, usize_lit};
+use super::{float_plain, ident, usize_lit, wrap};
 use crate::ir::{Ir, Quantity};
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -17,8 +17,8 @@ fn names(list: &[Quantity]) -> String {
 pub fn header(ir: &Ir, ir_path: &str) -> TokenStream {
     let m = &ir.model;
     let doc = format!(
-        " {}.\n\n Generated from `{ir_path}` (model source `{}`, SHA-256 `{}`).\n\n \
-         Coordinates q = [{}], quasi-velocities q̇r = [{}], inputs u = [{}].\n\n \
+        "{}.\n\nGenerated from `{ir_path}` (model source `{}`, SHA-256 `{}`).\n\n\
+         Coordinates q = [{}], quasi-velocities q̇r = [{}], inputs u = [{}].\n\n\
          The items every model has in common (`NX`, the structs `Coefficients`, \
          `Dynamics`, `MassFactor` and `Model`, `state_derivative`, \
          `state_derivative_with`, `linearize`) come from `crate::glue::model_glue!`.",
@@ -29,8 +29,9 @@ pub fn header(ir: &Ir, ir_path: &str) -> TokenStream {
         names(&ir.quasi_velocities),
         names(&ir.inputs),
     );
+    let doc = wrap(&doc);
     quote! {
-        #![doc = #doc]
+        #(#![doc = #doc])*
         #![allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::assign_op_pattern)]
 
         use crate::{math, Energy, ModelError, ModelInfo};

@@ -1,20 +1,18 @@
 //! Entry names for the output assignments of generated code.
 //!
-//! Every assignment to an output entry ends with a comment naming the entry, 1-based:
+//! The scheme: every assignment to an output entry ends with a comment naming the entry,
+//! indices 1-based, row first (`tw_out0[(2, 0)] = t10; // m31`):
 //!
-//! | output                      | entry (i, j)  | label            |
-//! |-----------------------------|---------------|------------------|
-//! | m (`mass_matrix`, `Dynamics::m`)    | m[i][j]  | `m<i><j>`     |
-//! | f (`forces`, `Dynamics::f`)         | f[i]     | `f<i>`        |
-//! | SE (`input_matrix`, `Dynamics::se`) | SE[i][j] | `se<i><j>`    |
-//! | Sᵀ (`velocity_map`, `Dynamics::s_t`)| Sᵀ[i][j] | `st<i><j>`    |
-//! | ∂r/∂q (`residual_jacobian`, 1st)    | row i, coordinate j       | `dr<i>/d<q_j>`   |
-//! | ∂r/∂q̇r (`residual_jacobian`, 2nd)   | row i, quasi-velocity j   | `dr<i>/d<q̇r_j>`  |
-//! | ∂(Sᵀq̇r)/∂q (`velocity_jacobian`)    | row i, coordinate j       | `dqdot<i>/d<q_j>` |
+//! - m (`mass_matrix`, `Dynamics::m`): `m<i><j>`;
+//! - f (`forces`, `Dynamics::f`): `f<i>`;
+//! - SE (`input_matrix`, `Dynamics::se`): `se<i><j>`;
+//! - Sᵀ (`velocity_map`, `Dynamics::s_t`): `st<i><j>`;
+//! - ∂r/∂q and ∂r/∂q̇r (`residual_jacobian`): `dr<i>/d<name>`, the name of coordinate or
+//!   quasi-velocity j (`dr2/dtheta_b1`, `dr2/dalpha_dot`);
+//! - ∂(Sᵀq̇r)/∂q (`velocity_jacobian`): `dqdot<i>/d<name>` (`dqdot1/dalpha`).
 //!
-//! where `<q_j>` and `<q̇r_j>` are the names of coordinate j and quasi-velocity j (e.g.
-//! `dr2/dtheta_b1`, `dr2/dalpha_dot`). As in the IR's LaTeX keys, the two indices of a
-//! matrix with more than 9 rows or columns are separated by `_` (`m10_11`).
+//! As in the IR's LaTeX keys (`m1_10`), the two indices of a matrix with more than 9 rows
+//! or columns are separated by `_`.
 
 use crate::ir::Ir;
 

@@ -57,9 +57,8 @@ fn usize_lit(v: usize) -> Literal {
     Literal::usize_unsuffixed(v)
 }
 
-/// `#[doc]` attributes rendered as `///` lines: `text`'s lines (paragraphs), each wrapped
-/// at 88 characters.
-fn doc_lines(text: &str) -> TokenStream {
+/// `text`'s lines (paragraphs), each wrapped at 88 characters, as doc-comment lines.
+fn wrap(text: &str) -> Vec<String> {
     let mut lines = Vec::new();
     for paragraph in text.split('\n') {
         let mut line = String::new();
@@ -72,6 +71,12 @@ fn doc_lines(text: &str) -> TokenStream {
         }
         lines.push(line);
     }
+    lines
+}
+
+/// `#[doc]` attributes of `text`, rendered as `///` lines (see [`wrap`]).
+fn doc_lines(text: &str) -> TokenStream {
+    let lines = wrap(text);
     quote!(#(#[doc = #lines])*)
 }
 
