@@ -1,0 +1,37 @@
+//! Entry names for the output assignments of generated code.
+//!
+//! The scheme: every assignment to an output entry ends with a comment naming the entry,
+//! indices 1-based, row first (`tw_out0[(2, 0)] = t10; // m31`):
+//!
+//! - m (`mass_matrix`, `Dynamics::m`): `m<i><j>`;
+//! - f (`forces`, `Dynamics::f`): `f<i>`;
+//! - SE (`input_matrix`, `Dynamics::se`): `se<i><j>`;
+//! - Sᵀ (`velocity_map`, `Dynamics::s_t`): `st<i><j>`;
+//! - ∂r/∂q and ∂r/∂q̇r (`residual_jacobian`): `dr<i>/d<name>`, the name of coordinate or
+//!   quasi-velocity j (`dr2/dtheta_b1`, `dr2/dalpha_dot`);
+//! - ∂(Sᵀq̇r)/∂q (`velocity_jacobian`): `dqdot<i>/d<name>` (`dqdot1/dalpha`).
+//!
+//! As in the IR's LaTeX keys (`m1_10`), the two indices of a matrix with more than 9 rows
+//! or columns are separated by `_`.
+
+use crate::ir::Ir;
+
+/// The label of entry (`r`, `c`) (0-based) of output `output` of function `function`.
+pub fn entry(ir: &Ir, function: &str, output: usize, r: usize, c: usize) -> String {
+    let (i, j) = (r + 1, c + 1);
+    let s = ir.sizes;
+    let pair = |head: &str, rows: usize, cols: usize| {
+        let sep = if rows.max(cols) > 9 { "_" } else { "" };
+        format!("{head}{i}{sep}{j}")
+    };
+    match (function, output) {
+        ("mass_matrix", _) => pair("m", s.qr_dot, s.qr_dot),
+        ("forces", _) => format!("f{i}"),
+        ("input_matrix", _) => pair("se", s.qr_dot, s.u),
+        ("velocity_map", _) => pair("st", s.q, s.qr_dot),
+        ("residual_jacobian", 0) => format!("dr{i}/d{}", ir.coordinates[c].name),
+        ("residual_jacobian", _) => format!("dr{i}/d{}", ir.quasi_velocities[c].name),
+        ("velocity_jacobian", _) => format!("dqdot{i}/d{}", ir.coordinates[c].name),
+        _ => format!("{function}.{output}[{i}, {j}]"),
+    }
+}
