@@ -3,7 +3,7 @@
 //!
 //! Generated from `crates/twbr-model/ir/flexible_twbr.json` (model source
 //! `derive/models/flexible_twbr.py`, SHA-256
-//! `5dbcafb447f4b3f52d2986417a1a87671a26fb7b1184f3706e1d03f346715c15`).
+//! `0c5f7bf712c5b9d54721a7e66c0f2036e54fb908b311166ac5fb71722f0ec9b0`).
 //!
 //! Coordinates q = [x, y, alpha, theta_b1, theta_b2, phi_l, phi_r], quasi-velocities q̇r =
 //! [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot], inputs u = [tau_l, tau_r].
@@ -32,7 +32,7 @@ pub static INFO: ModelInfo = ModelInfo {
     name: "flexible_twbr",
     title: "Hominid 1: two-wheeled balancing robot with an elastic waist joint",
     source: "derive/models/flexible_twbr.py",
-    source_sha256: "5dbcafb447f4b3f52d2986417a1a87671a26fb7b1184f3706e1d03f346715c15",
+    source_sha256: "0c5f7bf712c5b9d54721a7e66c0f2036e54fb908b311166ac5fb71722f0ec9b0",
     ir_version: 1u32,
     coordinates: &[
         crate::Symbol {
@@ -374,6 +374,8 @@ impl Params {
     }
 }
 /// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
+///
+/// Equations (26)–(27) of the model's source.
 #[inline]
 pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     let t0 = p.m_b1 + p.m_b2;
@@ -468,6 +470,8 @@ pub fn mass_matrix(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NK> {
     tw_out0
 }
 /// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
+///
+/// Equations (28)–(29) of the model's source.
 #[inline]
 pub fn forces(
     q: &SVector<f64, NQ>,
@@ -634,6 +638,8 @@ pub fn forces(
     tw_out0
 }
 /// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
+///
+/// Equation (30) of the model's source.
 #[inline]
 pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
     let t0 = 1.0 / p.r_w;
@@ -651,6 +657,8 @@ pub fn input_matrix(_q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NK, NU> {
 }
 /// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix
 /// A(q).
+///
+/// Equations (20)–(21) of the model's source.
 #[inline]
 pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
     let alpha = q[2];
@@ -673,6 +681,8 @@ pub fn velocity_map(q: &SVector<f64, NQ>, p: &Params) -> SMatrix<f64, NQ, NK> {
 }
 /// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the
 /// dissipation function D, at q̇ = Sᵀ q̇r.
+///
+/// Equations (8)–(11), (15) of the model's source.
 #[inline]
 pub fn energy(q: &SVector<f64, NQ>, qr_dot: &SVector<f64, NK>, p: &Params) -> Energy {
     let t0 = 4.0 * p.m_b2;
