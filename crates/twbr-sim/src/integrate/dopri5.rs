@@ -16,7 +16,10 @@
 //! that step's solution itself; the last step is shortened to end exactly at
 //! the grid's last time.
 
-use super::{emit_row, eval, initial_step, Grid, IntegrationError, OdeSystem, Stats, StopCause};
+use super::{
+    check_adaptive, check_step, clip_to_end, emit_row, emit_rows, error_norm, eval, initial_step,
+    max_step, AfterRejection, Grid, IntegrationError, OdeSystem, Stats, StopCause,
+};
 
 pub use super::Tolerances;
 
@@ -79,178 +82,241 @@ where
     S: OdeSystem,
     O: FnMut(usize, f64, &[f64]) -> Result<(), S::Error>,
 {
-    let n = sys.dim();
-    assert_eq!(y0.len(), n, "dopri5: y0 has the wrong dimension");
-    assert!(
-        tol.rtol > 0.0 && tol.atol > 0.0,
-        "dopri5: tolerances must be positive"
-    );
+    check_adaptive("dopri5", sys.dim(), y0, tol);
     let mut stats = Stats::default();
-
-    let t_end = grid.end();
     emit_row(&mut observe, 0, grid.t0, y0)?;
     if grid.n == 0 {
         return Ok(stats);
     }
-    let h_max = tol.h_max.unwrap_or(f64::INFINITY).min(t_end - grid.t0);
+    let mut run = Run::start(sys, y0, grid, tol, &mut stats)?;
+    while run.next_row <= grid.n {
+        run.step(sys, &mut observe, &mut stats)?;
+    }
+    Ok(stats)
+}
 
-    let mut t = grid.t0;
-    let mut y = y0.to_vec();
-    let mut k = vec![vec![0.0; n]; 7];
-    let mut y_stage = vec![0.0; n];
-    let mut y_new = vec![0.0; n];
-    let mut dense = vec![vec![0.0; n]; 5];
-    let mut out = vec![0.0; n];
+/// One run between steps: where it is, the next step size and the buffers.
+struct Run {
+    grid: Grid,
+    tol: Tolerances,
+    h_max: f64,
+    /// The time and state reached.
+    t: f64,
+    y: Vec<f64>,
+    /// The size of the next step.
+    h: f64,
+    /// The first grid row not yet handed to the observer.
+    next_row: usize,
+    /// err of the last accepted step, for the PI controller.
+    fac_old: f64,
+    after_rejection: AfterRejection,
+    /// Stages k_1…k_7 of the step (k_1 = g(t, y), FSAL).
+    k: Vec<Vec<f64>>,
+    y_stage: Vec<f64>,
+    /// The 5th-order solution at the step's end.
+    y_new: Vec<f64>,
+    /// The local error estimate y_new − ŷ_new.
+    err: Vec<f64>,
+    dense: Dense,
+    /// A row sampled by the dense output.
+    out: Vec<f64>,
+}
 
-    eval(sys, t, &y, &mut k[0], &mut stats)?;
-    let mut h = initial_step(sys, t, &y, &k[0], h_max, tol, 5, &mut stats)?;
-    let mut next_row = 1;
-    let mut fac_old: f64 = 1e-4;
-    let mut last_rejected = false;
+impl Run {
+    /// The run at (t0, y0): k_1 and the initial step size.
+    fn start<S: OdeSystem>(
+        sys: &mut S,
+        y0: &[f64],
+        grid: Grid,
+        tol: Tolerances,
+        stats: &mut Stats,
+    ) -> Result<Run, IntegrationError<S::Error>> {
+        let n = y0.len();
+        let h_max = max_step(tol, grid);
+        let mut k = vec![vec![0.0; n]; 7];
+        eval(sys, grid.t0, y0, &mut k[0], stats)?;
+        let h = initial_step(sys, grid.t0, y0, &k[0], h_max, tol, 5, stats)?;
+        Ok(Run {
+            grid,
+            tol,
+            h_max,
+            t: grid.t0,
+            y: y0.to_vec(),
+            h,
+            next_row: 1,
+            fac_old: 1e-4,
+            after_rejection: AfterRejection::default(),
+            k,
+            y_stage: vec![0.0; n],
+            y_new: vec![0.0; n],
+            err: vec![0.0; n],
+            dense: Dense::new(n),
+            out: vec![0.0; n],
+        })
+    }
 
-    while next_row <= grid.n {
-        if stats.accepted + stats.rejected >= tol.max_steps {
-            return Err(IntegrationError {
-                t,
-                state: y,
-                cause: StopCause::TooManySteps {
-                    limit: tol.max_steps,
-                },
-            });
-        }
-        if h.abs() <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
-            return Err(IntegrationError {
-                t,
-                state: y,
-                cause: StopCause::StepSizeTooSmall { h },
-            });
-        }
-        // Shorten the step to land exactly on the end (within round-off, by
-        // stretching the last step a little rather than leaving a sliver).
-        let last = t + 1.01 * h >= t_end;
-        if last {
-            h = t_end - t;
-        }
-
-        // Stages 2–7 (k[0] is g(t, y), FSAL from the previous step).
-        let stage = |coeffs: &[(usize, f64)], y: &[f64], k: &[Vec<f64>], out: &mut [f64]| {
-            for i in 0..n {
-                let mut s = 0.0;
-                for &(j, a) in coeffs {
-                    s += a * k[j][i];
-                }
-                out[i] = y[i] + h * s;
-            }
+    /// One step attempt from (t, y): stages, error estimate, then the rows
+    /// and the move to the step's end if it is accepted; the next h.
+    fn step<S, O>(
+        &mut self,
+        sys: &mut S,
+        observe: &mut O,
+        stats: &mut Stats,
+    ) -> Result<(), IntegrationError<S::Error>>
+    where
+        S: OdeSystem,
+        O: FnMut(usize, f64, &[f64]) -> Result<(), S::Error>,
+    {
+        check_step(stats, self.tol, self.t, &self.y, self.h)?;
+        let (h, t_new) = clip_to_end(self.t, self.h, self.grid.end());
+        self.h = h;
+        self.stages(sys, t_new, stats)?;
+        let err = self.error_estimate(t_new)?;
+        // PI step-size controller with Lund stabilisation.
+        let fac11 = err.powf(0.2 - BETA * 0.75);
+        let fac = (fac11 / self.fac_old.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+        let h_new = if err <= 1.0 {
+            self.fac_old = err.max(1e-4);
+            stats.accepted += 1;
+            self.accept(t_new, observe)?;
+            self.after_rejection.accepted(h, h / fac)
+        } else {
+            self.after_rejection.rejected();
+            stats.rejected += 1;
+            h / (fac11 / SAFE).min(1.0 / FAC_MIN)
         };
-        stage(&[(0, A21)], &y, &k, &mut y_stage);
-        eval(sys, t + C2 * h, &y_stage, &mut k[1], &mut stats)?;
-        stage(&[(0, A31), (1, A32)], &y, &k, &mut y_stage);
-        eval(sys, t + C3 * h, &y_stage, &mut k[2], &mut stats)?;
-        stage(&[(0, A41), (1, A42), (2, A43)], &y, &k, &mut y_stage);
-        eval(sys, t + C4 * h, &y_stage, &mut k[3], &mut stats)?;
-        stage(
-            &[(0, A51), (1, A52), (2, A53), (3, A54)],
-            &y,
-            &k,
-            &mut y_stage,
-        );
-        eval(sys, t + C5 * h, &y_stage, &mut k[4], &mut stats)?;
-        stage(
-            &[(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)],
-            &y,
-            &k,
-            &mut y_stage,
-        );
-        let t_new = if last { t_end } else { t + h };
-        eval(sys, t_new, &y_stage, &mut k[5], &mut stats)?;
-        stage(
-            &[(0, A71), (2, A73), (3, A74), (4, A75), (5, A76)],
-            &y,
-            &k,
-            &mut y_new,
-        );
-        eval(sys, t_new, &y_new, &mut k[6], &mut stats)?;
+        self.h = h_new.min(self.h_max);
+        Ok(())
+    }
 
-        // Error estimate (embedded 4th-order solution).
-        let mut err = 0.0;
-        for i in 0..n {
-            let e = h
+    /// Stages 2–7 of the step of size h to `t_new` (k_1 is g(t, y), FSAL
+    /// from the previous step); y_new is the 5th-order solution.
+    fn stages<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t_new: f64,
+        stats: &mut Stats,
+    ) -> Result<(), IntegrationError<S::Error>> {
+        let (t, h) = (self.t, self.h);
+        let rows: [(&[(usize, f64)], f64); 5] = [
+            (&[(0, A21)], t + C2 * h),
+            (&[(0, A31), (1, A32)], t + C3 * h),
+            (&[(0, A41), (1, A42), (2, A43)], t + C4 * h),
+            (&[(0, A51), (1, A52), (2, A53), (3, A54)], t + C5 * h),
+            (&[(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)], t_new),
+        ];
+        for (i, (coeffs, ti)) in rows.into_iter().enumerate() {
+            stage_state(&self.y, h, &self.k, coeffs, &mut self.y_stage);
+            eval(sys, ti, &self.y_stage, &mut self.k[i + 1], stats)?;
+        }
+        let last: &[(usize, f64)] = &[(0, A71), (2, A73), (3, A74), (4, A75), (5, A76)];
+        stage_state(&self.y, h, &self.k, last, &mut self.y_new);
+        eval(sys, t_new, &self.y_new, &mut self.k[6], stats)
+    }
+
+    /// The error norm of the step (embedded 4th-order solution); a
+    /// non-finite one is the fault at (t_new, y_new).
+    fn error_estimate<E>(&mut self, t_new: f64) -> Result<f64, IntegrationError<E>> {
+        let (h, k) = (self.h, &self.k);
+        for (i, e) in self.err.iter_mut().enumerate() {
+            *e = h
                 * (E1 * k[0][i]
                     + E3 * k[2][i]
                     + E4 * k[3][i]
                     + E5 * k[4][i]
                     + E6 * k[5][i]
                     + E7 * k[6][i]);
-            let sk = tol.atol + tol.rtol * y[i].abs().max(y_new[i].abs());
-            err += (e / sk) * (e / sk);
         }
-        let err = (err / n as f64).sqrt();
+        let err = error_norm(&self.err, &self.y, &self.y_new, self.tol);
         if !err.is_finite() {
             return Err(IntegrationError {
                 t: t_new,
-                state: y_new,
+                state: self.y_new.clone(),
                 cause: StopCause::NonFiniteState,
             });
         }
-
-        // PI step-size controller with Lund stabilisation.
-        let fac11 = err.powf(0.2 - BETA * 0.75);
-        let fac = (fac11 / fac_old.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-        let mut h_new = h / fac;
-
-        if err <= 1.0 {
-            fac_old = err.max(1e-4);
-            stats.accepted += 1;
-            // Dense output coefficients on [t, t_new].
-            for i in 0..n {
-                let ydiff = y_new[i] - y[i];
-                let bspl = h * k[0][i] - ydiff;
-                dense[0][i] = y[i];
-                dense[1][i] = ydiff;
-                dense[2][i] = bspl;
-                dense[3][i] = ydiff - h * k[6][i] - bspl;
-                dense[4][i] = h
-                    * (D1 * k[0][i]
-                        + D3 * k[2][i]
-                        + D4 * k[3][i]
-                        + D5 * k[4][i]
-                        + D6 * k[5][i]
-                        + D7 * k[6][i]);
-            }
-            while next_row <= grid.n && grid.time(next_row) <= t_new {
-                let tk = grid.time(next_row);
-                if tk == t_new {
-                    emit_row(&mut observe, next_row, tk, &y_new)?;
-                } else {
-                    let theta = (tk - t) / h;
-                    let theta1 = 1.0 - theta;
-                    for i in 0..n {
-                        out[i] = dense[0][i]
-                            + theta
-                                * (dense[1][i]
-                                    + theta1
-                                        * (dense[2][i]
-                                            + theta * (dense[3][i] + theta1 * dense[4][i])));
-                    }
-                    emit_row(&mut observe, next_row, tk, &out)?;
-                }
-                next_row += 1;
-            }
-            k.swap(0, 6); // FSAL
-            std::mem::swap(&mut y, &mut y_new);
-            t = t_new;
-            if last_rejected {
-                h_new = h_new.min(h);
-            }
-            last_rejected = false;
-        } else {
-            h_new = h / (fac11 / SAFE).min(1.0 / FAC_MIN);
-            last_rejected = true;
-            stats.rejected += 1;
-        }
-        h = h_new.min(h_max);
+        Ok(err)
     }
-    Ok(stats)
+
+    /// An accepted step to `t_new`: the grid rows inside it from the dense
+    /// output, then (t, y) ← (t_new, y_new) and k_1 ← k_7 (FSAL).
+    fn accept<E, O>(&mut self, t_new: f64, observe: &mut O) -> Result<(), IntegrationError<E>>
+    where
+        O: FnMut(usize, f64, &[f64]) -> Result<(), E>,
+    {
+        let (t, h) = (self.t, self.h);
+        self.dense.fit(&self.y, &self.y_new, &self.k, h);
+        let dense = &self.dense;
+        emit_rows(
+            self.grid,
+            &mut self.next_row,
+            t_new,
+            &self.y_new,
+            &mut self.out,
+            observe,
+            |tk, out| dense.at((tk - t) / h, out),
+        )?;
+        self.k.swap(0, 6); // FSAL
+        std::mem::swap(&mut self.y, &mut self.y_new);
+        self.t = t_new;
+        Ok(())
+    }
+}
+
+/// out = y + h·Σ a_j·k_j over the stage's (j, a_j).
+fn stage_state(y: &[f64], h: f64, k: &[Vec<f64>], coeffs: &[(usize, f64)], out: &mut [f64]) {
+    for i in 0..y.len() {
+        let mut s = 0.0;
+        for &(j, a) in coeffs {
+            s += a * k[j][i];
+        }
+        out[i] = y[i] + h * s;
+    }
+}
+
+/// The continuous extension of order 4 on an accepted step [t, t + h]
+/// (Shampine 1986, as in DOPRI5's CONTD5).
+struct Dense {
+    /// r_1…r_5 of CONTD5.
+    coeffs: Vec<Vec<f64>>,
+}
+
+impl Dense {
+    fn new(n: usize) -> Dense {
+        Dense {
+            coeffs: vec![vec![0.0; n]; 5],
+        }
+    }
+
+    /// The coefficients for the step of size h from y to y_new with stages k.
+    fn fit(&mut self, y: &[f64], y_new: &[f64], k: &[Vec<f64>], h: f64) {
+        let d = &mut self.coeffs;
+        for i in 0..y.len() {
+            let ydiff = y_new[i] - y[i];
+            let bspl = h * k[0][i] - ydiff;
+            d[0][i] = y[i];
+            d[1][i] = ydiff;
+            d[2][i] = bspl;
+            d[3][i] = ydiff - h * k[6][i] - bspl;
+            d[4][i] = h
+                * (D1 * k[0][i]
+                    + D3 * k[2][i]
+                    + D4 * k[3][i]
+                    + D5 * k[4][i]
+                    + D6 * k[5][i]
+                    + D7 * k[6][i]);
+        }
+    }
+
+    /// The solution at t + θ·h, θ ∈ [0, 1].
+    fn at(&self, theta: f64, out: &mut [f64]) {
+        let d = &self.coeffs;
+        let theta1 = 1.0 - theta;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = d[0][i]
+                + theta * (d[1][i] + theta1 * (d[2][i] + theta * (d[3][i] + theta1 * d[4][i])));
+        }
+    }
 }
 
 #[cfg(test)]

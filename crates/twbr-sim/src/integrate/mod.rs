@@ -318,15 +318,7 @@ pub(crate) fn initial_step<S: OdeSystem>(
 ) -> Result<f64, IntegrationError<S::Error>> {
     let n = y.len();
     let sk: Vec<f64> = y.iter().map(|v| tol.atol + tol.rtol * v.abs()).collect();
-    let norm = |v: &[f64]| {
-        (v.iter()
-            .zip(&sk)
-            .map(|(a, s)| (a / s) * (a / s))
-            .sum::<f64>()
-            / n as f64)
-            .sqrt()
-    };
-    let (dnf, dny) = (norm(f0), norm(y));
+    let (dnf, dny) = (rms_norm(f0, &sk), rms_norm(y, &sk));
     let mut h = if dnf <= 1e-5 || dny <= 1e-5 {
         1e-6
     } else {
@@ -337,7 +329,7 @@ pub(crate) fn initial_step<S: OdeSystem>(
     let mut f1 = vec![0.0; n];
     eval(sys, t + h, &y1, &mut f1, stats)?;
     let diff: Vec<f64> = f1.iter().zip(f0).map(|(a, b)| a - b).collect();
-    let der2 = norm(&diff) / h;
+    let der2 = rms_norm(&diff, &sk) / h;
     let der12 = der2.abs().max(dnf);
     let h1 = if der12 <= 1e-15 {
         (h * 1e-3).max(1e-6)
@@ -345,6 +337,133 @@ pub(crate) fn initial_step<S: OdeSystem>(
         (0.01 / der12).powf(1.0 / f64::from(order + 1))
     };
     Ok((100.0 * h).min(h1).min(h_max))
+}
+
+/// Scaled RMS norm sqrt(1/n·Σ(v_i/sk_i)²).
+pub(crate) fn rms_norm(v: &[f64], sk: &[f64]) -> f64 {
+    let s: f64 = v.iter().zip(sk).map(|(a, s)| (a / s) * (a / s)).sum();
+    (s / v.len() as f64).sqrt()
+}
+
+/// The error norm of the adaptive methods (HW I §II.4, (4.10)–(4.11)):
+/// sqrt(1/n·Σ(err_i/sk_i)²), sk_i = atol + rtol·max(|y_i|, |y_new,i|).
+pub(crate) fn error_norm(err: &[f64], y: &[f64], y_new: &[f64], tol: Tolerances) -> f64 {
+    let mut s = 0.0;
+    for ((e, a), b) in err.iter().zip(y).zip(y_new) {
+        let sk = tol.atol + tol.rtol * a.abs().max(b.abs());
+        s += (e / sk) * (e / sk);
+    }
+    (s / err.len() as f64).sqrt()
+}
+
+/// Checks the arguments of an adaptive method (`name` is dopri5 or sdirk4).
+pub(crate) fn check_adaptive(name: &str, dim: usize, y0: &[f64], tol: Tolerances) {
+    assert_eq!(y0.len(), dim, "{name}: y0 has the wrong dimension");
+    assert!(
+        tol.rtol > 0.0 && tol.atol > 0.0,
+        "{name}: tolerances must be positive"
+    );
+}
+
+/// The largest step of an adaptive run: `tol.h_max`, at most the whole span.
+pub(crate) fn max_step(tol: Tolerances, grid: Grid) -> f64 {
+    tol.h_max.unwrap_or(f64::INFINITY).min(grid.end() - grid.t0)
+}
+
+/// The smallest step size f64 resolves at time t.
+pub(crate) fn min_step(t: f64) -> f64 {
+    16.0 * f64::EPSILON * t.abs().max(1.0)
+}
+
+/// Before a step of size h from (t, y): the step budget is not used up and h
+/// is above [`min_step`]; otherwise the fault, with the last good state.
+pub(crate) fn check_step<E>(
+    stats: &Stats,
+    tol: Tolerances,
+    t: f64,
+    y: &[f64],
+    h: f64,
+) -> Result<(), IntegrationError<E>> {
+    let cause = if stats.accepted + stats.rejected >= tol.max_steps {
+        StopCause::TooManySteps {
+            limit: tol.max_steps,
+        }
+    } else if h.abs() <= min_step(t) {
+        StopCause::StepSizeTooSmall { h }
+    } else {
+        return Ok(());
+    };
+    Err(IntegrationError {
+        t,
+        state: y.to_vec(),
+        cause,
+    })
+}
+
+/// The step from t of size h, shortened to land exactly on `t_end` (within
+/// round-off, by stretching the last step a little rather than leaving a
+/// sliver): (h, t + h), or (t_end − t, t_end) for the last step.
+pub(crate) fn clip_to_end(t: f64, h: f64, t_end: f64) -> (f64, f64) {
+    if t + 1.01 * h >= t_end {
+        (t_end - t, t_end)
+    } else {
+        (h, t + h)
+    }
+}
+
+/// The next step size after an accepted step: `h_new`, but no larger than
+/// h right after a rejection (HW I §II.4); remembers rejections for that.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct AfterRejection {
+    last_rejected: bool,
+}
+
+impl AfterRejection {
+    /// The step of size h was accepted; h_new is the controller's proposal.
+    pub(crate) fn accepted(&mut self, h: f64, h_new: f64) -> f64 {
+        let h_new = if self.last_rejected {
+            h_new.min(h)
+        } else {
+            h_new
+        };
+        self.last_rejected = false;
+        h_new
+    }
+
+    /// The step was rejected.
+    pub(crate) fn rejected(&mut self) {
+        self.last_rejected = true;
+    }
+}
+
+/// Hands every grid row k ≥ `next_row` with t_k ≤ `t_new` to the observer at
+/// the end of an accepted step to `t_new` (solution `y_new`): a row at
+/// `t_new` itself gets `y_new`, the others `interpolate(t_k, out)`.
+/// Advances `next_row` past the rows handed out.
+pub(crate) fn emit_rows<E, O, I>(
+    grid: Grid,
+    next_row: &mut usize,
+    t_new: f64,
+    y_new: &[f64],
+    out: &mut [f64],
+    observe: &mut O,
+    mut interpolate: I,
+) -> Result<(), IntegrationError<E>>
+where
+    O: FnMut(usize, f64, &[f64]) -> Result<(), E>,
+    I: FnMut(f64, &mut [f64]),
+{
+    while *next_row <= grid.n && grid.time(*next_row) <= t_new {
+        let tk = grid.time(*next_row);
+        if tk == t_new {
+            emit_row(observe, *next_row, tk, y_new)?;
+        } else {
+            interpolate(tk, out);
+            emit_row(observe, *next_row, tk, out)?;
+        }
+        *next_row += 1;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -389,6 +508,68 @@ mod tests {
         assert_eq!(g.time(0), 0.0);
         assert_eq!(g.time(1234), 1234.0 * 1e-3);
         assert_eq!(g.end(), 10_000.0 * 1e-3);
+    }
+
+    #[test]
+    fn last_step_is_stretched_or_shortened_to_the_end() {
+        assert_eq!(clip_to_end(0.0, 0.5, 2.0), (0.5, 0.5));
+        // Within 1 % of the end: stretched rather than leaving a sliver.
+        assert_eq!(clip_to_end(1.0, 0.995, 2.0), (1.0, 2.0));
+        assert_eq!(clip_to_end(1.5, 3.0, 2.0), (0.5, 2.0));
+    }
+
+    #[test]
+    fn step_guards_name_the_cause_and_keep_the_state() {
+        let tol = Tolerances {
+            max_steps: 3,
+            ..Tolerances::default()
+        };
+        let ok = Stats::default();
+        assert!(check_step::<()>(&ok, tol, 1.0, &[2.0], 1e-3).is_ok());
+        let tiny = check_step::<()>(&ok, tol, 1.0, &[2.0], 1e-16).unwrap_err();
+        assert_eq!(tiny.cause, StopCause::StepSizeTooSmall { h: 1e-16 });
+        assert_eq!((tiny.t, tiny.state), (1.0, vec![2.0]));
+        let spent = Stats {
+            accepted: 2,
+            rejected: 1,
+            ..Stats::default()
+        };
+        let err = check_step::<()>(&spent, tol, 1.0, &[2.0], 1e-16).unwrap_err();
+        assert_eq!(err.cause, StopCause::TooManySteps { limit: 3 });
+    }
+
+    #[test]
+    fn no_step_grows_right_after_a_rejection() {
+        let mut memory = AfterRejection::default();
+        assert_eq!(memory.accepted(1.0, 2.0), 2.0);
+        memory.rejected();
+        assert_eq!(memory.accepted(1.0, 2.0), 1.0);
+        assert_eq!(memory.accepted(1.0, 2.0), 2.0);
+    }
+
+    #[test]
+    fn rows_inside_a_step_are_interpolated_and_its_end_is_exact() {
+        let grid = Grid::until(0.0, 0.25, 1.0);
+        let mut next_row = 1;
+        let mut rows = Vec::new();
+        let mut observe = |k: usize, t: f64, y: &[f64]| {
+            rows.push((k, t, y[0]));
+            Ok::<(), ()>(())
+        };
+        let mut out = [0.0];
+        let interpolate = |t: f64, out: &mut [f64]| out[0] = -t;
+        emit_rows(
+            grid,
+            &mut next_row,
+            0.5,
+            &[9.0],
+            &mut out,
+            &mut observe,
+            interpolate,
+        )
+        .unwrap();
+        assert_eq!(next_row, 3);
+        assert_eq!(rows, [(1, 0.25, -0.25), (2, 0.5, 9.0)]);
     }
 
     #[test]

@@ -42,10 +42,14 @@
 //! stage state stops the run there (as in dopri5, whose stages are trial states
 //! too); a non-finite Newton iterate counts as a failed iteration (smaller h).
 
-use super::StopCause;
+mod stages;
+
 pub use super::Tolerances;
-use super::{all_finite, emit_row, eval, initial_step, Grid, IntegrationError, OdeSystem, Stats};
-use nalgebra::{DMatrix, DVector};
+use super::{
+    check_adaptive, check_step, clip_to_end, emit_row, emit_rows, eval, initial_step, max_step,
+    min_step, AfterRejection, Grid, IntegrationError, OdeSystem, Stats, StopCause,
+};
+use stages::{Attempt, Contraction, NewtonMatrix, NewtonStep, Stages};
 
 /// Number of stages.
 const STAGES: usize = 5;
@@ -77,20 +81,6 @@ const SAFE: f64 = 0.9;
 const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 5.0;
 
-/// Why a step attempt could not finish its stages.
-enum Attempt<E> {
-    /// Newton did not converge (or the Newton matrix was singular): retry.
-    Diverged,
-    /// A fault that ends the run.
-    Fault(IntegrationError<E>),
-}
-
-/// Scaled RMS norm sqrt(1/n·Σ(v_i/sk_i)²).
-fn norm(v: &[f64], sk: &[f64]) -> f64 {
-    let s: f64 = v.iter().zip(sk).map(|(a, s)| (a / s) * (a / s)).sum();
-    (s / v.len() as f64).sqrt()
-}
-
 /// Integrates from `y0` at `grid.t0` to `grid.end()`, calling
 /// `observe(k, t_k, y(t_k))` at every grid row k = 0..=n (row 0 is `y0`).
 pub fn integrate<S, O>(
@@ -104,281 +94,226 @@ where
     S: OdeSystem,
     O: FnMut(usize, f64, &[f64]) -> Result<(), S::Error>,
 {
-    let n = sys.dim();
-    assert_eq!(y0.len(), n, "sdirk4: y0 has the wrong dimension");
-    assert!(
-        tol.rtol > 0.0 && tol.atol > 0.0,
-        "sdirk4: tolerances must be positive"
-    );
+    check_adaptive("sdirk4", sys.dim(), y0, tol);
     let mut stats = Stats::default();
-    let t_end = grid.end();
     emit_row(&mut observe, 0, grid.t0, y0)?;
     if grid.n == 0 {
         return Ok(stats);
     }
-    let h_max = tol.h_max.unwrap_or(f64::INFINITY).min(t_end - grid.t0);
-    // Newton is asked for κ of the tolerance, but never for less than what
-    // round-off in y allows.
-    let kappa = KAPPA.max(10.0 * f64::EPSILON / tol.rtol);
+    let mut run = Run::start(sys, y0, grid, tol, &mut stats)?;
+    while run.next_row <= grid.n {
+        run.step(sys, &mut observe, &mut stats)?;
+    }
+    Ok(stats)
+}
 
-    let mut t = grid.t0;
-    let mut y = y0.to_vec();
-    let mut g0 = vec![0.0; n]; // g(t, y) at the start of the step
-    eval(sys, t, &y, &mut g0, &mut stats)?;
-    let mut h = initial_step(sys, t, &y, &g0, h_max, tol, 4, &mut stats)?;
+/// One run between steps: where it is, the next step size, the Newton
+/// matrix and the buffers.
+struct Run {
+    grid: Grid,
+    tol: Tolerances,
+    h_max: f64,
+    /// Newton is asked for κ of the tolerance, but never for less than what
+    /// round-off in y allows.
+    kappa: f64,
+    /// The time and state reached, and g(t, y) there.
+    t: f64,
+    y: Vec<f64>,
+    g0: Vec<f64>,
+    /// The size of the next step.
+    h: f64,
+    /// The first grid row not yet handed to the observer.
+    next_row: usize,
+    after_rejection: AfterRejection,
+    newton: NewtonMatrix,
+    stages: Stages,
+    /// The solution at the step's end.
+    y_new: Vec<f64>,
+    /// A row sampled by the interpolant.
+    out: Vec<f64>,
+}
 
-    let mut jac = DMatrix::zeros(n, n);
-    let mut need_jac = true;
-    let mut jac_fresh = false; // J was evaluated at the current (t, y)
-    let mut lu: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>> = None;
-    let mut h_lu = f64::NAN;
+impl Run {
+    /// The run at (t0, y0): g(t0, y0) and the initial step size.
+    fn start<S: OdeSystem>(
+        sys: &mut S,
+        y0: &[f64],
+        grid: Grid,
+        tol: Tolerances,
+        stats: &mut Stats,
+    ) -> Result<Run, IntegrationError<S::Error>> {
+        let n = y0.len();
+        let h_max = max_step(tol, grid);
+        let mut g0 = vec![0.0; n];
+        eval(sys, grid.t0, y0, &mut g0, stats)?;
+        let h = initial_step(sys, grid.t0, y0, &g0, h_max, tol, 4, stats)?;
+        Ok(Run {
+            grid,
+            tol,
+            h_max,
+            kappa: KAPPA.max(10.0 * f64::EPSILON / tol.rtol),
+            t: grid.t0,
+            y: y0.to_vec(),
+            g0,
+            h,
+            next_row: 1,
+            after_rejection: AfterRejection::default(),
+            newton: NewtonMatrix::new(n),
+            stages: Stages::new(n),
+            y_new: vec![0.0; n],
+            out: vec![0.0; n],
+        })
+    }
 
-    let mut k = vec![vec![0.0; n]; STAGES];
-    let mut z = vec![0.0; n];
-    let mut y_stage = vec![0.0; n];
-    let mut g_stage = vec![0.0; n];
-    let mut explicit = vec![0.0; n];
-    let mut dz = DVector::zeros(n);
-    let mut out = vec![0.0; n];
-    let mut y_new = vec![0.0; n];
-    let mut eta_carry: f64 = 1.0;
-    let mut next_row = 1;
-    let mut last_rejected = false;
-
-    while next_row <= grid.n {
-        if stats.accepted + stats.rejected >= tol.max_steps {
-            return Err(IntegrationError {
-                t,
-                state: y,
-                cause: StopCause::TooManySteps {
-                    limit: tol.max_steps,
-                },
-            });
-        }
-        let h_min = 16.0 * f64::EPSILON * t.abs().max(1.0);
-        if h.abs() <= h_min {
-            return Err(IntegrationError {
-                t,
-                state: y,
-                cause: StopCause::StepSizeTooSmall { h },
-            });
-        }
-        let last = t + 1.01 * h >= t_end;
-        if last {
-            h = t_end - t;
-        }
-        let t_new = if last { t_end } else { t + h };
-
-        if need_jac {
-            // The exact g(t, y), not the Newton-derived k_5: a finite-difference
-            // Jacobian differences against it.
-            eval(sys, t, &y, &mut g0, &mut stats)?;
-            sys.jacobian(t, &y, &g0, &mut jac)
-                .map_err(|e| IntegrationError {
-                    t,
-                    state: y.clone(),
-                    cause: StopCause::Rhs(e),
-                })?;
-            stats.jacobians += 1;
-            if !jac.iter().all(|v| v.is_finite()) {
-                return Err(IntegrationError {
-                    t,
-                    state: y,
-                    cause: StopCause::NonFiniteDerivative,
-                });
-            }
-            need_jac = false;
-            jac_fresh = true;
-            lu = None;
-        }
-        if lu.is_none() || h != h_lu {
-            let newton = DMatrix::identity(n, n) - (h * GAMMA) * &jac;
-            let f = newton.lu();
-            stats.factorizations += 1;
-            lu = f.is_invertible().then_some(f);
-            h_lu = h;
-        }
-
-        let sk: Vec<f64> = y.iter().map(|v| tol.atol + tol.rtol * v.abs()).collect();
-        let mut theta_max: f64 = 0.0;
-        let mut iters_max = 0;
-        let attempt = (|| -> Result<(), Attempt<S::Error>> {
-            let lu = lu.as_ref().ok_or(Attempt::Diverged)?;
-            for i in 0..STAGES {
-                // h·Σ_{j<i} a_ij·k_j, and the predictor Z_i⁰ = that + h·γ·k_{i−1}.
-                for m in 0..n {
-                    let mut s = 0.0;
-                    for (j, kj) in k.iter().enumerate().take(i) {
-                        s += A[i][j] * kj[m];
-                    }
-                    explicit[m] = h * s;
-                    let prev = if i == 0 { g0[m] } else { k[i - 1][m] };
-                    z[m] = explicit[m] + h * GAMMA * prev;
-                }
-                let ti = t + C[i] * h;
-                let mut eta = eta_carry.max(f64::EPSILON).powf(0.8);
-                let mut norm_old = f64::NAN;
-                let mut converged = false;
-                for it in 0..NEWTON_MAX {
-                    for m in 0..n {
-                        y_stage[m] = y[m] + z[m];
-                    }
-                    if !all_finite(&y_stage) {
-                        return Err(Attempt::Diverged);
-                    }
-                    match eval(sys, ti, &y_stage, &mut g_stage, &mut stats) {
-                        Ok(()) => {}
-                        Err(e) if matches!(e.cause, StopCause::Rhs(_)) => {
-                            return Err(Attempt::Fault(e))
-                        }
-                        // A non-finite derivative at a Newton iterate: diverged.
-                        Err(_) => return Err(Attempt::Diverged),
-                    }
-                    for m in 0..n {
-                        dz[m] = explicit[m] + h * GAMMA * g_stage[m] - z[m];
-                    }
-                    if !lu.solve_mut(&mut dz) {
-                        return Err(Attempt::Diverged);
-                    }
-                    let dnorm = norm(dz.as_slice(), &sk);
-                    if !dnorm.is_finite() {
-                        return Err(Attempt::Diverged);
-                    }
-                    if it > 0 {
-                        let theta = dnorm / norm_old;
-                        theta_max = theta_max.max(theta);
-                        if theta >= 0.99 {
-                            return Err(Attempt::Diverged);
-                        }
-                        // Would the remaining iterations reach κ? (HW II (8.11))
-                        let left = (NEWTON_MAX - 1 - it) as i32;
-                        if theta.powi(left) / (1.0 - theta) * dnorm > kappa {
-                            return Err(Attempt::Diverged);
-                        }
-                        eta = theta / (1.0 - theta);
-                    }
-                    for m in 0..n {
-                        z[m] += dz[m];
-                    }
-                    iters_max = iters_max.max(it + 1);
-                    if eta * dnorm <= kappa || dnorm == 0.0 {
-                        converged = true;
-                        break;
-                    }
-                    norm_old = dnorm;
-                }
-                if !converged {
-                    return Err(Attempt::Diverged);
-                }
-                eta_carry = eta;
-                // k_i from the converged Z_i (no extra evaluation; exact for
-                // the stiff components, HW II §IV.8).
-                for m in 0..n {
-                    k[i][m] = (z[m] - explicit[m]) / (h * GAMMA);
-                }
-            }
-            Ok(())
-        })();
-
-        match attempt {
-            Err(Attempt::Fault(e)) => return Err(e),
-            Err(Attempt::Diverged) => {
-                stats.rejected += 1;
-                last_rejected = true;
-                eta_carry = 1.0;
-                if !jac_fresh {
-                    need_jac = true;
-                } else {
-                    let h_half = 0.5 * h;
-                    if h_half <= h_min {
-                        return Err(IntegrationError {
-                            t,
-                            state: y,
-                            cause: StopCause::NewtonFailed { h },
-                        });
-                    }
-                    h = h_half;
-                }
-                continue;
-            }
-            Ok(()) => {}
-        }
-
-        // y_{n+1} = y_n + Z_5 (stiffly accurate); error estimate through the
-        // Newton matrix.
-        for m in 0..n {
-            y_new[m] = y[m] + z[m];
-        }
-        let mut e = DVector::from_fn(n, |m, _| {
-            h * (0..STAGES)
-                .map(|j| (B[j] - B_HAT[j]) * k[j][m])
-                .sum::<f64>()
-        });
-        let filtered = lu.as_ref().is_some_and(|lu| lu.solve_mut(&mut e));
-        let sk_err: Vec<f64> = y
-            .iter()
-            .zip(&y_new)
-            .map(|(a, b)| tol.atol + tol.rtol * a.abs().max(b.abs()))
-            .collect();
-        let err = if filtered {
-            norm(e.as_slice(), &sk_err)
-        } else {
-            f64::NAN
+    /// One step attempt from (t, y): the Newton matrix, the five stages,
+    /// then the error estimate and step control, or a retry if Newton failed.
+    fn step<S, O>(
+        &mut self,
+        sys: &mut S,
+        observe: &mut O,
+        stats: &mut Stats,
+    ) -> Result<(), IntegrationError<S::Error>>
+    where
+        S: OdeSystem,
+        O: FnMut(usize, f64, &[f64]) -> Result<(), S::Error>,
+    {
+        check_step(stats, self.tol, self.t, &self.y, self.h)?;
+        let (h, t_new) = clip_to_end(self.t, self.h, self.grid.end());
+        self.h = h;
+        self.newton
+            .prepare(sys, self.t, &self.y, &mut self.g0, self.h, stats)?;
+        let Some(lu) = self.newton.lu() else {
+            // The Newton matrix is singular: as if Newton had diverged.
+            return self.diverged(stats);
         };
+        let step = NewtonStep {
+            lu,
+            t: self.t,
+            h: self.h,
+            kappa: self.kappa,
+        };
+        match self
+            .stages
+            .solve(sys, &step, &self.y, &self.g0, self.tol, stats)
+        {
+            Ok(contraction) => self.finish(contraction, t_new, observe, stats),
+            Err(Attempt::Fault(e)) => Err(e),
+            Err(Attempt::Diverged) => self.diverged(stats),
+        }
+    }
+
+    /// Newton did not converge: retry with a fresh J, or with h/2 when J was
+    /// fresh already; at the smallest h the fault [`StopCause::NewtonFailed`].
+    fn diverged<E>(&mut self, stats: &mut Stats) -> Result<(), IntegrationError<E>> {
+        stats.rejected += 1;
+        self.after_rejection.rejected();
+        self.stages.forget_contraction();
+        if self.newton.renew_after_failure() {
+            return Ok(());
+        }
+        let h_half = 0.5 * self.h;
+        if h_half <= min_step(self.t) {
+            return Err(IntegrationError {
+                t: self.t,
+                state: self.y.clone(),
+                cause: StopCause::NewtonFailed { h: self.h },
+            });
+        }
+        self.h = h_half;
+        Ok(())
+    }
+
+    /// The stages converged: y_{n+1} = y_n + Z_5 (stiffly accurate), the
+    /// error estimate, and the step accepted or rejected with the next h.
+    fn finish<E, O>(
+        &mut self,
+        contraction: Contraction,
+        t_new: f64,
+        observe: &mut O,
+        stats: &mut Stats,
+    ) -> Result<(), IntegrationError<E>>
+    where
+        O: FnMut(usize, f64, &[f64]) -> Result<(), E>,
+    {
+        let z = self.stages.increment();
+        for ((yn, y), z) in self.y_new.iter_mut().zip(&self.y).zip(z) {
+            *yn = y + z;
+        }
+        let err = self
+            .stages
+            .error_norm(self.newton.lu(), self.h, &self.y, &self.y_new, self.tol);
         if !err.is_finite() {
             return Err(IntegrationError {
                 t: t_new,
-                state: y_new,
+                state: self.y_new.clone(),
                 cause: StopCause::NonFiniteState,
             });
         }
-        let fac = SAFE * (2 * NEWTON_MAX + 1) as f64 / (2 * NEWTON_MAX + iters_max) as f64;
-        let quot = (fac * err.max(1e-10).powf(-0.25)).clamp(FAC_MIN, FAC_MAX);
-
+        let quot = step_factor(err, contraction.iters_max);
+        let h = self.h;
         if err <= 1.0 {
             stats.accepted += 1;
-            let g_new = &k[STAGES - 1];
-            while next_row <= grid.n && grid.time(next_row) <= t_new {
-                let tk = grid.time(next_row);
-                if tk == t_new {
-                    emit_row(&mut observe, next_row, tk, &y_new)?;
-                } else {
-                    // Cubic Hermite, HW I (6.7).
-                    let th = (tk - t) / h;
-                    for m in 0..n {
-                        out[m] = (1.0 - th) * y[m]
-                            + th * y_new[m]
-                            + th * (th - 1.0)
-                                * ((1.0 - 2.0 * th) * (y_new[m] - y[m])
-                                    + (th - 1.0) * h * g0[m]
-                                    + th * h * g_new[m]);
-                    }
-                    emit_row(&mut observe, next_row, tk, &out)?;
-                }
-                next_row += 1;
-            }
-            g0.copy_from_slice(g_new);
-            std::mem::swap(&mut y, &mut y_new);
-            t = t_new;
-            jac_fresh = false;
-            need_jac = theta_max > THETA_REUSE;
-            let mut h_new = if (1.0..=1.2).contains(&quot) {
+            self.accept(t_new, observe)?;
+            self.newton.moved_on(contraction.theta_max);
+            // h is kept when the factor is near 1, to spare a factorisation.
+            let h_new = if (1.0..=1.2).contains(&quot) {
                 h
             } else {
                 h * quot
             };
-            if last_rejected {
-                h_new = h_new.min(h);
-            }
-            last_rejected = false;
-            h = h_new.min(h_max);
+            self.h = self.after_rejection.accepted(h, h_new).min(self.h_max);
         } else {
             stats.rejected += 1;
-            last_rejected = true;
-            h = (h * quot.min(1.0)).min(h_max);
+            self.after_rejection.rejected();
+            self.h = (h * quot.min(1.0)).min(self.h_max);
         }
+        Ok(())
     }
-    Ok(stats)
+
+    /// An accepted step to `t_new`: the grid rows inside it from the cubic
+    /// Hermite interpolant, then (t, y, g) ← (t_new, y_new, k_5).
+    fn accept<E, O>(&mut self, t_new: f64, observe: &mut O) -> Result<(), IntegrationError<E>>
+    where
+        O: FnMut(usize, f64, &[f64]) -> Result<(), E>,
+    {
+        let (t, h) = (self.t, self.h);
+        let g_new = self.stages.last_derivative();
+        let (y, y_new, g0) = (&self.y, &self.y_new, &self.g0);
+        emit_rows(
+            self.grid,
+            &mut self.next_row,
+            t_new,
+            y_new,
+            &mut self.out,
+            observe,
+            |tk, out| hermite((tk - t) / h, h, (y, g0), (y_new, g_new), out),
+        )?;
+        self.g0.copy_from_slice(g_new);
+        std::mem::swap(&mut self.y, &mut self.y_new);
+        self.t = t_new;
+        Ok(())
+    }
+}
+
+/// The step-size factor h_new/h = clamp(fac·err^(−1/4), 0.2, 5), fac =
+/// 0.9·(2·7 + 1)/(2·7 + Newton iterations) (SDIRK4; order 3 of the estimate).
+fn step_factor(err: f64, iters_max: usize) -> f64 {
+    let fac = SAFE * (2 * NEWTON_MAX + 1) as f64 / (2 * NEWTON_MAX + iters_max) as f64;
+    (fac * err.max(1e-10).powf(-0.25)).clamp(FAC_MIN, FAC_MAX)
+}
+
+/// The cubic Hermite interpolant (HW I (6.7)) of (y_0, g_0) and (y_1, g_1)
+/// on a step of size h, at θ ∈ [0, 1].
+fn hermite(th: f64, h: f64, start: (&[f64], &[f64]), end: (&[f64], &[f64]), out: &mut [f64]) {
+    let ((y, g0), (y_new, g_new)) = (start, end);
+    for m in 0..out.len() {
+        out[m] = (1.0 - th) * y[m]
+            + th * y_new[m]
+            + th * (th - 1.0)
+                * ((1.0 - 2.0 * th) * (y_new[m] - y[m])
+                    + (th - 1.0) * h * g0[m]
+                    + th * h * g_new[m]);
+    }
 }
 
 #[cfg(test)]
