@@ -1,14 +1,101 @@
 //! Auditing one entry: comparison, dimensions, fits, conditions, the
 //! missing term and when the printed entry is right (see the module docs of
-//! [`crate::diagnosis`] for the steps).
+//! [`crate::diagnosis`] for the steps; steps (4) and (5) are in
+//! [`super::residual`]).
 
 use super::finding::{cond_list, Cond, Finding};
 use super::fit::{coefficient_text, is_one, simple_fraction};
 use super::fitting::{agree_rel, fit_with_repairs, Configured, Loaded, Mult, Setting};
 use super::probe::{self, Eval, UnitReading};
+use super::residual;
 use super::{Config, EntryReport, EntrySpec, Part, PartReport, Verdict};
 use crate::sampling::{Condition, Sampler, Space};
-use std::sync::Arc;
+use std::cmp::Reverse;
+
+/// How many of the first samples the dimensions are read on.
+const UNIT_PROBE: usize = 12;
+
+/// Audits one entry.
+pub fn audit_entry(space: &Space, spec: &EntrySpec, cfg: &Config) -> EntryReport {
+    let mut rng = Sampler::for_label(cfg.seed, &spec.name);
+    let samples = rng.samples(space, cfg.samples, &[]);
+    let mut report = blank_report(spec, samples.len());
+    match (&spec.derived, &spec.printed) {
+        (None, printed) => extra_entry(
+            space,
+            &mut report,
+            printed.as_deref().unwrap_or(&[]),
+            &samples,
+        ),
+        (Some(d), None) => missing_entry(space, spec, cfg, &mut report, d, &samples),
+        (Some(d), Some(p)) => {
+            let loaded = Loaded {
+                derived: d.clone(),
+                parts: p.clone(),
+                floor: spec.floor.clone(),
+            };
+            compare_entry(space, cfg, &mut rng, &mut report, loaded, samples);
+        }
+    }
+    report
+}
+
+/// The report of an entry before any step: no verdict yet, no findings.
+fn blank_report(spec: &EntrySpec, samples: usize) -> EntryReport {
+    EntryReport {
+        name: spec.name.clone(),
+        verdict: Verdict::Agrees,
+        summary: String::new(),
+        samples,
+        max_relative_deviation: None,
+        unit: UnitReading::Zero,
+        parts: Vec::new(),
+        diagnosis: Vec::new(),
+    }
+}
+
+/// The samples the dimensions are read on (the first few).
+pub(super) fn unit_probe(samples: &[Vec<f64>]) -> &[Vec<f64>] {
+    &samples[..samples.len().min(UNIT_PROBE)]
+}
+
+/// Each printed term with its dimension, before any fit.
+fn part_reports(space: &Space, parts: &[Part], probe: &[Vec<f64>]) -> Vec<PartReport> {
+    parts
+        .iter()
+        .map(|p| PartReport {
+            label: p.label.clone(),
+            latex: p.latex.clone(),
+            unit: probe::unit_of(space, &p.eval, probe),
+            coefficient: None,
+            repair: None,
+        })
+        .collect()
+}
+
+/// A printed entry the derivation does not have.
+fn extra_entry(space: &Space, report: &mut EntryReport, printed: &[Part], samples: &[Vec<f64>]) {
+    report.verdict = Verdict::Extra;
+    report.parts = part_reports(space, printed, unit_probe(samples));
+    report.diagnosis.push(Finding::NotDerived);
+    report.summary = Finding::NotDerived.text();
+}
+
+/// A derived entry that is not printed.
+fn missing_entry(
+    space: &Space,
+    spec: &EntrySpec,
+    cfg: &Config,
+    report: &mut EntryReport,
+    derived: &Eval,
+    samples: &[Vec<f64>],
+) {
+    report.verdict = Verdict::Missing;
+    report.unit = probe::unit_of(space, derived, unit_probe(samples));
+    let f = not_printed(space, spec, derived, samples, report.unit, cfg.tol);
+    report.summary = f.text();
+    report.diagnosis.push(f);
+}
 
 /// A derived entry with no printed counterpart: is it zero, and if not,
 /// what does it depend on?
@@ -44,102 +131,19 @@ fn not_printed(
     }
 }
 
-/// Step (1): a finding for every printed term whose dimension is not the
-/// entry's, and the repair candidates for each such term.
-fn unit_step(
+/// An entry both printed and derived: agrees, or differs and is diagnosed.
+fn compare_entry(
     space: &Space,
-    report: &EntryReport,
-    findings: &mut Vec<Finding>,
-    summary: &mut Vec<String>,
-) -> Vec<(usize, Vec<Mult>)> {
-    let mut repairable = Vec::new();
-    for (k, p) in report.parts.iter().enumerate() {
-        match (p.unit, report.unit) {
-            (UnitReading::Dim(pu), UnitReading::Dim(eu)) if pu != eu => {
-                findings.push(Finding::UnitMismatch {
-                    part: p.label.clone(),
-                    part_unit: pu,
-                    entry_unit: eu,
-                });
-                summary.push(format!(
-                    "unit error in term {} ({} for {})",
-                    p.label,
-                    pu.name(),
-                    eu.name()
-                ));
-                repairable.push((k, Mult::candidates(space, eu.per(pu))));
-            }
-            (UnitReading::NotHomogeneous, _) => {
-                findings.push(Finding::NotHomogeneous {
-                    part: p.label.clone(),
-                });
-                summary.push(format!("term {} mixes dimensions", p.label));
-            }
-            _ => {}
-        }
-    }
-    repairable
-}
-
-/// Audits one entry.
-pub fn audit_entry(space: &Space, spec: &EntrySpec, cfg: &Config) -> EntryReport {
-    let mut rng = Sampler::for_label(cfg.seed, &spec.name);
-    let samples = rng.samples(space, cfg.samples, &[]);
-    let unit_probe_owned: Vec<Vec<f64>> = samples.iter().take(12).cloned().collect();
-    let unit_probe = &unit_probe_owned[..];
-    let mut report = EntryReport {
-        name: spec.name.clone(),
-        verdict: Verdict::Agrees,
-        summary: String::new(),
-        samples: samples.len(),
-        max_relative_deviation: None,
-        unit: UnitReading::Zero,
-        parts: Vec::new(),
-        diagnosis: Vec::new(),
-    };
-    let parts_report = |parts: &[Part]| -> Vec<PartReport> {
-        parts
-            .iter()
-            .map(|p| PartReport {
-                label: p.label.clone(),
-                latex: p.latex.clone(),
-                unit: probe::unit_of(space, &p.eval, unit_probe),
-                coefficient: None,
-                repair: None,
-            })
-            .collect()
-    };
-    let (derived, parts) = match (&spec.derived, &spec.printed) {
-        (None, printed) => {
-            report.verdict = Verdict::Extra;
-            report.parts = parts_report(printed.as_deref().unwrap_or(&[]));
-            report.diagnosis.push(Finding::NotDerived);
-            report.summary = Finding::NotDerived.text();
-            return report;
-        }
-        (Some(d), None) => {
-            report.verdict = Verdict::Missing;
-            report.unit = probe::unit_of(space, d, unit_probe);
-            let f = not_printed(space, spec, d, &samples, report.unit, cfg.tol);
-            report.summary = f.text();
-            report.diagnosis.push(f);
-            return report;
-        }
-        (Some(d), Some(p)) => (d.clone(), p.clone()),
-    };
-    let loaded = Loaded {
-        derived: derived.clone(),
-        parts: parts.clone(),
-        floor: spec.floor.clone(),
-    };
-    report.parts = parts_report(&parts);
-    report.unit = probe::unit_of(space, &derived, unit_probe);
+    cfg: &Config,
+    rng: &mut Sampler,
+    report: &mut EntryReport,
+    loaded: Loaded,
+    samples: Vec<Vec<f64>>,
+) {
+    report.parts = part_reports(space, &loaded.parts, unit_probe(&samples));
+    report.unit = probe::unit_of(space, &loaded.derived, unit_probe(&samples));
     let generic = Setting::new(&loaded, None, samples, 0.0);
-    // A hundred-thousandth of the entry's typical size counts as zero.
-    let floor_abs = 1e-5 * generic.scale.iter().cloned().fold(0.0, f64::max);
-    let printed_sum: Vec<f64> = (0..generic.samples.len())
-        .map(|s| generic.columns.iter().map(|c| c[s]).sum())
-        .collect();
+    let printed_sum = generic.printed_sum();
     let dev = agree_rel(&generic.derived, &printed_sum, &generic.scale);
     report.max_relative_deviation = Some(dev);
     if dev <= cfg.tol {
@@ -148,25 +152,214 @@ pub fn audit_entry(space: &Space, spec: &EntrySpec, cfg: &Config) -> EntryReport
             "agrees at {} random states and parameter sets",
             generic.samples.len()
         );
-        return report;
+        return;
     }
     report.verdict = Verdict::Differs;
-    let mut findings = Vec::new();
-    let mut summary: Vec<String> = Vec::new();
+    let differing = Differing {
+        space,
+        cfg,
+        // A hundred-thousandth of the entry's typical size counts as zero.
+        floor_abs: 1e-5 * generic.scale.iter().cloned().fold(0.0, f64::max),
+        conditions: space.conditions(),
+        loaded,
+        generic,
+    };
+    differing.diagnose(rng, report, &printed_sum);
+}
 
-    // (1) Dimensions, term by term.
-    let repairable = unit_step(space, &report, &mut findings, &mut summary);
+/// What the steps of diagnosing a differing entry share.
+pub(super) struct Differing<'a> {
+    pub(super) space: &'a Space,
+    pub(super) cfg: &'a Config,
+    /// The derived entry and its printed terms.
+    pub(super) loaded: Loaded,
+    /// The entry at the generic samples.
+    pub(super) generic: Setting,
+    /// An absolute size below which values count as zero.
+    pub(super) floor_abs: f64,
+    /// The single conditions tried.
+    pub(super) conditions: Vec<Condition>,
+}
 
-    // (2) Whole-entry factor.
+/// The findings and the summary's phrases, in the order they are reported.
+#[derive(Default)]
+pub(super) struct Notes {
+    pub(super) findings: Vec<Finding>,
+    pub(super) summary: Vec<String>,
+}
+
+/// The unconditioned fit, and the fits that are exact under a single
+/// condition (tried only when the unconditioned one is not exact).
+struct Fits {
+    plain: Configured,
+    exact_under: Vec<Configured>,
+}
+
+impl Differing<'_> {
+    /// Steps (1)–(5) on an entry that differs; fills in its summary and
+    /// findings.
+    fn diagnose(&self, rng: &mut Sampler, report: &mut EntryReport, printed_sum: &[f64]) {
+        let mut notes = Notes::default();
+        // (1) Dimensions, term by term.
+        let repairable = unit_step(self.space, report, &mut notes);
+        // (2) Whole-entry factor.
+        let whole = whole_factor(&self.generic, printed_sum);
+        // (3) Fits: unconditioned, then under each single condition if needed.
+        let fits = self.fits(rng, &repairable);
+        let chosen = fits.chosen();
+        if let Some(f) = whole {
+            note_whole_factor(f, &mut notes);
+        }
+        self.note_fit(report, chosen, &mut notes);
+        if whole.is_none() && chosen.fit.exact {
+            note_term_faults(report, chosen, &mut notes.summary);
+        }
+        if !fits.plain.fit.exact && !fits.exact_under.is_empty() {
+            self.note_exact_under(&fits.exact_under, &mut notes);
+        }
+        // (4) The missing term, (5) when the printed entry is right.
+        residual::missing_and_right_when(self, rng, chosen, whole.is_some(), &mut notes);
+        report.summary = notes.summary.join("; ");
+        report.diagnosis = notes.findings;
+    }
+
+    /// Step (3): the unconditioned fit, then the fits under each single
+    /// condition that are exact and explain something.
+    fn fits(&self, rng: &mut Sampler, repairable: &[(usize, Vec<Mult>)]) -> Fits {
+        let plain = fit_with_repairs(&self.generic, repairable, self.cfg.tol);
+        let mut exact_under: Vec<Configured> = Vec::new();
+        if !plain.fit.exact {
+            for c in &self.conditions {
+                let s = rng.samples(self.space, self.cfg.condition_samples, &[*c]);
+                let st = Setting::new(&self.loaded, Some(*c), s, self.floor_abs);
+                let f = fit_with_repairs(&st, repairable, self.cfg.tol);
+                // A condition under which every printed term vanishes explains nothing.
+                if f.fit.exact && f.fit.coefficients.iter().any(|c| c.is_some()) {
+                    exact_under.push(f);
+                }
+            }
+        }
+        Fits { plain, exact_under }
+    }
+
+    /// The chosen fit as a finding, its coefficients and unit repairs on the
+    /// terms, and a phrase for each repair.
+    fn note_fit(&self, report: &mut EntryReport, chosen: &Configured, notes: &mut Notes) {
+        let under = chosen.cond.map(|c| Cond::of(&c, self.space));
+        notes.findings.push(Finding::Coefficients {
+            under: under.clone(),
+            coefficients: report
+                .parts
+                .iter()
+                .zip(&chosen.fit.coefficients)
+                .map(|(p, c)| (p.label.clone(), *c))
+                .collect(),
+            exact: chosen.fit.exact,
+            separable: chosen.fit.separable,
+            relative_residual: chosen.fit.relative_residual,
+        });
+        for (k, c) in chosen.fit.coefficients.iter().enumerate() {
+            report.parts[k].coefficient = *c;
+        }
+        for (k, m) in &chosen.repairs {
+            let coefficient = chosen.fit.coefficients[*k].unwrap_or(f64::NAN);
+            report.parts[*k].repair = Some(m.text(self.space));
+            notes.findings.push(Finding::Repair {
+                under: under.clone(),
+                part: report.parts[*k].label.clone(),
+                multiplier: m.text(self.space),
+                multiplier_latex: m.latex(self.space),
+                coefficient,
+            });
+            notes.summary.push(repair_phrase(
+                &report.parts[*k].label,
+                coefficient,
+                &m.text(self.space),
+            ));
+        }
+    }
+
+    /// The conditions under which the fit is exact, when it is not in general.
+    fn note_exact_under(&self, exact_under: &[Configured], notes: &mut Notes) {
+        let conds: Vec<Cond> = exact_under
+            .iter()
+            .filter_map(|c| c.cond.map(|c| Cond::of(&c, self.space)))
+            .collect();
+        notes.summary.push(format!(
+            "(coefficients exact only when {})",
+            cond_list(&conds[..conds.len().min(3)])
+        ));
+        notes
+            .findings
+            .push(Finding::ExactUnder { conditions: conds });
+    }
+}
+
+impl Fits {
+    /// The fit the diagnosis reports: the unconditioned one when it is
+    /// exact, else the exact one under a condition that keeps the most
+    /// terms with the fewest repairs (the first such), else the
+    /// unconditioned one.
+    fn chosen(&self) -> &Configured {
+        if self.plain.fit.exact {
+            return &self.plain;
+        }
+        let live = |c: &Configured| c.fit.coefficients.iter().filter(|x| x.is_some()).count();
+        self.exact_under
+            .iter()
+            .enumerate()
+            .max_by_key(|(i, c)| (live(c), Reverse(c.repairs.len()), Reverse(*i)))
+            .map(|(_, c)| c)
+            .unwrap_or(&self.plain)
+    }
+}
+
+/// Step (1): a finding for every printed term whose dimension is not the
+/// entry's, and the repair candidates for each such term.
+fn unit_step(space: &Space, report: &EntryReport, notes: &mut Notes) -> Vec<(usize, Vec<Mult>)> {
+    let mut repairable = Vec::new();
+    for (k, p) in report.parts.iter().enumerate() {
+        match (p.unit, report.unit) {
+            (UnitReading::Dim(pu), UnitReading::Dim(eu)) if pu != eu => {
+                notes.findings.push(Finding::UnitMismatch {
+                    part: p.label.clone(),
+                    part_unit: pu,
+                    entry_unit: eu,
+                });
+                notes.summary.push(format!(
+                    "unit error in term {} ({} for {})",
+                    p.label,
+                    pu.name(),
+                    eu.name()
+                ));
+                repairable.push((k, Mult::candidates(space, eu.per(pu))));
+            }
+            (UnitReading::NotHomogeneous, _) => {
+                notes.findings.push(Finding::NotHomogeneous {
+                    part: p.label.clone(),
+                });
+                notes
+                    .summary
+                    .push(format!("term {} mixes dimensions", p.label));
+            }
+            _ => {}
+        }
+    }
+    repairable
+}
+
+/// Step (2): the constant ratio derived / printed, when it is the same at
+/// (at least half of) the samples where the printed entry is not negligible.
+fn whole_factor(generic: &Setting, printed_sum: &[f64]) -> Option<f64> {
     let ratios: Vec<f64> = generic
         .derived
         .iter()
-        .zip(&printed_sum)
+        .zip(printed_sum)
         .zip(&generic.scale)
         .filter(|((_, p), s)| p.abs() > 1e-6 * **s)
         .map(|((d, p), _)| d / p)
         .collect();
-    let whole = if ratios.len() * 2 >= generic.samples.len()
+    if ratios.len() * 2 >= generic.samples.len()
         && ratios
             .iter()
             .all(|r| (r - ratios[0]).abs() <= 1e-9 * ratios[0].abs().max(1e-300))
@@ -174,258 +367,51 @@ pub fn audit_entry(space: &Space, spec: &EntrySpec, cfg: &Config) -> EntryReport
         Some(ratios[0])
     } else {
         None
-    };
+    }
+}
 
-    // (3) Fits: unconditioned, then under each single condition if needed.
-    let plain = fit_with_repairs(&generic, &repairable, cfg.tol);
-    let conditions = space.conditions();
-    let mut exact_conds: Vec<Configured> = Vec::new();
-    if !plain.fit.exact {
-        for c in &conditions {
-            let s = rng.samples(space, cfg.condition_samples, &[*c]);
-            let st = Setting::new(&loaded, Some(*c), s, floor_abs);
-            let f = fit_with_repairs(&st, &repairable, cfg.tol);
-            // A condition under which every printed term vanishes explains nothing.
-            if f.fit.exact && f.fit.coefficients.iter().any(|c| c.is_some()) {
-                exact_conds.push(f);
-            }
-        }
-    }
-    let live = |c: &Configured| c.fit.coefficients.iter().filter(|x| x.is_some()).count();
-    let chosen: &Configured = if plain.fit.exact {
-        &plain
-    } else {
-        exact_conds
-            .iter()
-            .enumerate()
-            .max_by_key(|(i, c)| {
-                (
-                    live(c),
-                    std::cmp::Reverse(c.repairs.len()),
-                    std::cmp::Reverse(*i),
-                )
-            })
-            .map(|(_, c)| c)
-            .unwrap_or(&plain)
+/// The whole-entry factor, first among the findings and the phrases.
+fn note_whole_factor(factor: f64, notes: &mut Notes) {
+    notes.findings.insert(0, Finding::WholeFactor { factor });
+    notes.summary.insert(
+        0,
+        format!(
+            "whole entry off by a factor {} (derived = {} × printed)",
+            coefficient_text(factor),
+            coefficient_text(factor)
+        ),
+    );
+}
+
+/// "term 3 should be multiplied by r_w" (with the fitted factor unless 1).
+fn repair_phrase(label: &str, coefficient: f64, multiplier: &str) -> String {
+    let factor = match simple_fraction(coefficient) {
+        Some((1, 1)) => String::new(),
+        _ => format!("{}·", coefficient_text(coefficient)),
     };
-    let under = chosen.cond.map(|c| Cond::of(&c, space));
-    if let Some(f) = whole {
-        findings.insert(0, Finding::WholeFactor { factor: f });
-        summary.insert(
-            0,
-            format!(
-                "whole entry off by a factor {} (derived = {} × printed)",
-                coefficient_text(f),
-                coefficient_text(f)
-            ),
-        );
-    }
-    findings.push(Finding::Coefficients {
-        under: under.clone(),
-        coefficients: report
-            .parts
-            .iter()
-            .zip(&chosen.fit.coefficients)
-            .map(|(p, c)| (p.label.clone(), *c))
-            .collect(),
-        exact: chosen.fit.exact,
-        separable: chosen.fit.separable,
-        relative_residual: chosen.fit.relative_residual,
-    });
+    format!("term {label} should be multiplied by {factor}{multiplier}")
+}
+
+/// A phrase for each unrepaired term whose exact coefficient is not 1: it
+/// should not be there, has the wrong sign, or is off by a factor.
+fn note_term_faults(report: &EntryReport, chosen: &Configured, summary: &mut Vec<String>) {
     for (k, c) in chosen.fit.coefficients.iter().enumerate() {
-        report.parts[k].coefficient = *c;
-    }
-    for (k, m) in &chosen.repairs {
-        let coefficient = chosen.fit.coefficients[*k].unwrap_or(f64::NAN);
-        report.parts[*k].repair = Some(m.text(space));
-        findings.push(Finding::Repair {
-            under: under.clone(),
-            part: report.parts[*k].label.clone(),
-            multiplier: m.text(space),
-            multiplier_latex: m.latex(space),
-            coefficient,
-        });
-        let factor = match simple_fraction(coefficient) {
-            Some((1, 1)) => String::new(),
-            _ => format!("{}·", coefficient_text(coefficient)),
-        };
-        summary.push(format!(
-            "term {} should be multiplied by {factor}{}",
-            report.parts[*k].label,
-            m.text(space)
-        ));
-    }
-    if whole.is_none() && chosen.fit.exact {
-        for (k, c) in chosen.fit.coefficients.iter().enumerate() {
-            if chosen.repairs.iter().any(|(r, _)| *r == k) {
-                continue;
-            }
-            if let Some(c) = c {
-                if !is_one(*c) {
-                    summary.push(match simple_fraction(*c) {
-                        Some((0, _)) => {
-                            format!("term {} should not be there", report.parts[k].label)
-                        }
-                        Some((-1, 1)) => {
-                            format!("term {} has the wrong sign", report.parts[k].label)
-                        }
-                        _ => format!("term {} ×{}", report.parts[k].label, coefficient_text(*c)),
-                    });
-                }
+        if chosen.repairs.iter().any(|(r, _)| *r == k) {
+            continue;
+        }
+        if let Some(c) = c {
+            if !is_one(*c) {
+                summary.push(term_fault(&report.parts[k].label, *c));
             }
         }
     }
-    if !plain.fit.exact && !exact_conds.is_empty() {
-        let conds: Vec<Cond> = exact_conds
-            .iter()
-            .filter_map(|c| c.cond.map(|c| Cond::of(&c, space)))
-            .collect();
-        summary.push(format!(
-            "(coefficients exact only when {})",
-            cond_list(&conds[..conds.len().min(3)])
-        ));
-        findings.push(Finding::ExactUnder { conditions: conds });
-    }
+}
 
-    // (4) The residual no printed term explains, at generic samples, with the
-    // chosen coefficients (read as simple fractions where they are one).
-    let coeffs: Vec<f64> = chosen
-        .fit
-        .coefficients
-        .iter()
-        .map(|c| match c {
-            Some(c) => match simple_fraction(*c) {
-                Some((p, q)) => p as f64 / q as f64,
-                None => *c,
-            },
-            None => 1.0,
-        })
-        .collect();
-    let repairs = chosen.repairs.clone();
-    let fitted: Eval = {
-        let parts = parts.clone();
-        let coeffs = coeffs.clone();
-        Arc::new(move |v: &[f64]| {
-            parts
-                .iter()
-                .enumerate()
-                .map(|(k, p)| {
-                    let m = repairs
-                        .iter()
-                        .find(|(r, _)| *r == k)
-                        .map(|(_, m)| m.eval(v))
-                        .unwrap_or(1.0);
-                    coeffs[k] * m * (p.eval)(v)
-                })
-                .sum()
-        })
-    };
-    let residual: Eval = {
-        let (d, f) = (derived.clone(), fitted.clone());
-        Arc::new(move |v: &[f64]| d(v) - f(v))
-    };
-    let cond_samples: Vec<(Condition, Vec<Vec<f64>>)> = conditions
-        .iter()
-        .map(|c| (*c, rng.samples(space, cfg.condition_samples, &[*c])))
-        .collect();
-    let scale_of = |v: &[f64]| -> f64 {
-        let sum: f64 = parts.iter().map(|p| (p.eval)(v).abs()).sum();
-        let floor = spec.floor.as_ref().map(|f| f(v).abs()).unwrap_or(0.0);
-        derived(v).abs().max(sum).max(floor).max(floor_abs)
-    };
-    let vanishing = |f: &Eval| -> Vec<Condition> {
-        cond_samples
-            .iter()
-            .filter(|(_, s)| {
-                let sc: Vec<f64> = s.iter().map(|v| scale_of(v)).collect();
-                probe::vanishes(f, s, &sc, 1e-8)
-            })
-            .map(|(c, _)| *c)
-            .collect()
-    };
-    let generic_res_rel = generic
-        .samples
-        .iter()
-        .zip(&generic.scale)
-        .map(|(v, s)| residual(v).abs() / s.max(1e-300))
-        .fold(0.0, f64::max);
-    let mut components: Vec<(String, Eval)> = Vec::new();
-    if generic_res_rel > 1e-8 {
-        let van = vanishing(&residual);
-        let deps = probe::dependence(space, &residual, &generic.samples, &generic.scale);
-        let unit = probe::unit_of(space, &residual, unit_probe);
-        let names: Vec<String> = deps.iter().map(|d| d.name.clone()).collect();
-        summary.push(format!(
-            "a term the appendix lacks{}",
-            if names.is_empty() {
-                String::new()
-            } else {
-                format!(" (depends on {})", names.join(", "))
-            }
-        ));
-        findings.push(Finding::MissingTerm {
-            relative_size: generic_res_rel,
-            depends_on: deps,
-            unit,
-            vanishes_when: van.iter().map(|c| Cond::of(c, space)).collect(),
-        });
-        components.push(("the missing term".into(), residual.clone()));
+/// How a term with the exact coefficient `c` ≠ 1 is wrong.
+fn term_fault(label: &str, c: f64) -> String {
+    match simple_fraction(c) {
+        Some((0, _)) => format!("term {label} should not be there"),
+        Some((-1, 1)) => format!("term {label} has the wrong sign"),
+        _ => format!("term {label} ×{}", coefficient_text(c)),
     }
-
-    // (5) When the printed entry is right as printed.
-    if whole.is_some() {
-        let p: Eval = {
-            let parts = parts.clone();
-            Arc::new(move |v: &[f64]| parts.iter().map(|p| (p.eval)(v)).sum())
-        };
-        components.insert(0, ("the whole entry".into(), p));
-    } else {
-        for (k, p) in parts.iter().enumerate() {
-            let c = coeffs[k];
-            let m = chosen
-                .repairs
-                .iter()
-                .find(|(r, _)| *r == k)
-                .map(|(_, m)| *m);
-            if m.is_none() && is_one(c) {
-                continue;
-            }
-            let e = p.eval.clone();
-            let comp: Eval = Arc::new(move |v: &[f64]| {
-                let mult = m.map(|m| m.eval(v)).unwrap_or(1.0);
-                (c * mult - 1.0) * e(v)
-            });
-            components.push((format!("term {}", p.label), comp));
-        }
-    }
-    if !components.is_empty() {
-        let found: Vec<(String, Vec<Condition>)> = components
-            .iter()
-            .map(|(what, f)| (what.clone(), vanishing(f)))
-            .collect();
-        let verified = if found.iter().all(|(_, cs)| !cs.is_empty()) {
-            let mut pick: Vec<Condition> = found.iter().map(|(_, cs)| cs[0]).collect();
-            pick.sort();
-            pick.dedup();
-            let s = rng.samples(space, cfg.condition_samples, &pick);
-            let st = Setting::new(&loaded, None, s, floor_abs);
-            let sum: Vec<f64> = (0..st.samples.len())
-                .map(|s| st.columns.iter().map(|c| c[s]).sum())
-                .collect();
-            let ok = agree_rel(&st.derived, &sum, &st.scale) <= cfg.tol * 10.0;
-            Some((pick.iter().map(|c| Cond::of(c, space)).collect(), ok))
-        } else {
-            None
-        };
-        findings.push(Finding::RightWhen {
-            components: found
-                .into_iter()
-                .map(|(w, cs)| (w, cs.iter().map(|c| Cond::of(c, space)).collect()))
-                .collect(),
-            verified,
-        });
-    }
-    report.summary = summary.join("; ");
-    report.diagnosis = findings;
-    report
 }

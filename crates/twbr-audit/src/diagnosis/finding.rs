@@ -15,6 +15,7 @@ pub struct Cond {
 }
 
 impl Cond {
+    /// The condition `c` on quantities of `s`, written out.
     pub(crate) fn of(c: &Condition, s: &Space) -> Cond {
         Cond {
             text: c.text(s),
@@ -23,6 +24,7 @@ impl Cond {
     }
 }
 
+/// Conditions joined by "or" (each alone suffices).
 pub(crate) fn cond_list(cs: &[Cond]) -> String {
     cs.iter()
         .map(|c| c.text.as_str())
@@ -146,51 +148,20 @@ impl Finding {
                 exact,
                 separable,
                 relative_residual,
-            } => {
-                let cs: Vec<String> = coefficients
-                    .iter()
-                    .map(|(l, c)| match c {
-                        Some(c) => format!("term {l}: {}", coefficient_text(*c)),
-                        None => format!("term {l}: vanishes"),
-                    })
-                    .collect();
-                let under = under
-                    .as_ref()
-                    .map(|c| format!(" under {}", c.text))
-                    .unwrap_or_default();
-                let quality = if *exact {
-                    "exact".to_string()
-                } else {
-                    format!("not exact, residual {relative_residual:.1e} of the entry")
-                };
-                let sep = if *separable {
-                    ""
-                } else {
-                    "; some terms are not separable on the samples"
-                };
-                let cs = if cs.is_empty() {
-                    "no printed terms".to_string()
-                } else {
-                    cs.join(", ")
-                };
-                format!("fit derived = Σ cₖ·termₖ{under} ({quality}{sep}): {cs}")
-            }
+            } => fit_text(
+                under.as_ref(),
+                coefficients,
+                *exact,
+                *separable,
+                *relative_residual,
+            ),
             Finding::Repair {
                 under,
                 part,
                 multiplier,
                 coefficient,
                 ..
-            } => {
-                let under = under
-                    .as_ref()
-                    .map(|c| format!(" (under {})", c.text))
-                    .unwrap_or_default();
-                format!(
-                    "term {part} has the wrong dimension; {} × {multiplier} × term {part} fits exactly{under}",
-                    coefficient_text(*coefficient)
-                )
-            }
+            } => repair_text(under.as_ref(), part, multiplier, *coefficient),
             Finding::ExactUnder { conditions } => format!(
                 "the printed terms fit the derived entry exactly only when {}",
                 cond_list(conditions)
@@ -200,19 +171,7 @@ impl Finding {
                 depends_on,
                 unit,
                 vanishes_when,
-            } => {
-                let deps: Vec<String> = depends_on.iter().map(|d| d.text()).collect();
-                let van = if vanishes_when.is_empty() {
-                    String::new()
-                } else {
-                    format!("; it vanishes when {}", cond_list(vanishes_when))
-                };
-                format!(
-                    "a term no printed term explains (up to {relative_size:.2} of the entry, unit {}), depending on {}{van}",
-                    unit.text(),
-                    if deps.is_empty() { "nothing sampled".to_string() } else { deps.join(", ") }
-                )
-            }
+            } => missing_term_text(*relative_size, depends_on, unit, vanishes_when),
             Finding::UnitMismatch {
                 part,
                 part_unit,
@@ -229,56 +188,130 @@ impl Finding {
             Finding::RightWhen {
                 components,
                 verified,
-            } => {
-                let parts: Vec<String> = components
-                    .iter()
-                    .map(|(what, cs)| {
-                        if cs.is_empty() {
-                            format!("{what}: never")
-                        } else {
-                            format!("{what}: when {}", cond_list(cs))
-                        }
-                    })
-                    .collect();
-                let ver = match verified {
-                    Some((cs, true)) => format!(
-                        "; verified: printed = derived when {}",
-                        cs.iter()
-                            .map(|c| c.text.as_str())
-                            .collect::<Vec<_>>()
-                            .join(" and ")
-                    ),
-                    Some((cs, false)) => format!(
-                        "; but printed ≠ derived even when {}",
-                        cs.iter()
-                            .map(|c| c.text.as_str())
-                            .collect::<Vec<_>>()
-                            .join(" and ")
-                    ),
-                    None => "; no single conditions make the printed entry right".to_string(),
-                };
-                format!(
-                    "the printed entry is right only where each fault vanishes — {}{ver}",
-                    parts.join("; ")
-                )
-            }
+            } => right_when_text(components, verified.as_ref()),
             Finding::NotPrinted {
                 derived_zero,
                 depends_on,
                 unit,
-            } => {
-                if *derived_zero {
-                    "not printed; the derived entry is identically zero".to_string()
-                } else {
-                    let deps: Vec<String> = depends_on.iter().map(|d| d.text()).collect();
-                    format!(
-                        "not printed; the derived entry (unit {}) depends on {}",
-                        unit.text(),
-                        deps.join(", ")
-                    )
-                }
-            }
+            } => not_printed_text(*derived_zero, depends_on, unit),
             Finding::NotDerived => "printed, but the derivation has no such entry".to_string(),
         }
+    }
+}
+
+/// The fit's sentence: the condition, whether it is exact, each term's
+/// coefficient.
+fn fit_text(
+    under: Option<&Cond>,
+    coefficients: &[(String, Option<f64>)],
+    exact: bool,
+    separable: bool,
+    relative_residual: f64,
+) -> String {
+    let cs: Vec<String> = coefficients
+        .iter()
+        .map(|(l, c)| match c {
+            Some(c) => format!("term {l}: {}", coefficient_text(*c)),
+            None => format!("term {l}: vanishes"),
+        })
+        .collect();
+    let under = under
+        .map(|c| format!(" under {}", c.text))
+        .unwrap_or_default();
+    let quality = if exact {
+        "exact".to_string()
+    } else {
+        format!("not exact, residual {relative_residual:.1e} of the entry")
+    };
+    let sep = if separable {
+        ""
+    } else {
+        "; some terms are not separable on the samples"
+    };
+    let cs = if cs.is_empty() {
+        "no printed terms".to_string()
+    } else {
+        cs.join(", ")
+    };
+    format!("fit derived = Σ cₖ·termₖ{under} ({quality}{sep}): {cs}")
+}
+
+/// The unit repair's sentence: the multiplier that makes the fit exact.
+fn repair_text(under: Option<&Cond>, part: &str, multiplier: &str, coefficient: f64) -> String {
+    let under = under
+        .map(|c| format!(" (under {})", c.text))
+        .unwrap_or_default();
+    format!(
+        "term {part} has the wrong dimension; {} × {multiplier} × term {part} fits exactly{under}",
+        coefficient_text(coefficient)
+    )
+}
+
+/// The missing term's sentence: its size, unit, dependences and when it
+/// vanishes.
+fn missing_term_text(
+    relative_size: f64,
+    depends_on: &[Dependence],
+    unit: &UnitReading,
+    vanishes_when: &[Cond],
+) -> String {
+    let deps: Vec<String> = depends_on.iter().map(|d| d.text()).collect();
+    let van = if vanishes_when.is_empty() {
+        String::new()
+    } else {
+        format!("; it vanishes when {}", cond_list(vanishes_when))
+    };
+    format!(
+        "a term no printed term explains (up to {relative_size:.2} of the entry, unit {}), depending on {}{van}",
+        unit.text(),
+        if deps.is_empty() { "nothing sampled".to_string() } else { deps.join(", ") }
+    )
+}
+
+/// The sentence on when the printed entry is right: when each fault
+/// vanishes, and what sampling under one condition per fault showed.
+fn right_when_text(
+    components: &[(String, Vec<Cond>)],
+    verified: Option<&(Vec<Cond>, bool)>,
+) -> String {
+    let parts: Vec<String> = components
+        .iter()
+        .map(|(what, cs)| {
+            if cs.is_empty() {
+                format!("{what}: never")
+            } else {
+                format!("{what}: when {}", cond_list(cs))
+            }
+        })
+        .collect();
+    let all = |cs: &[Cond]| {
+        cs.iter()
+            .map(|c| c.text.as_str())
+            .collect::<Vec<_>>()
+            .join(" and ")
+    };
+    let ver = match verified {
+        Some((cs, true)) => format!("; verified: printed = derived when {}", all(cs)),
+        Some((cs, false)) => format!("; but printed ≠ derived even when {}", all(cs)),
+        None => "; no single conditions make the printed entry right".to_string(),
+    };
+    format!(
+        "the printed entry is right only where each fault vanishes — {}{ver}",
+        parts.join("; ")
+    )
+}
+
+/// The sentence on an entry that is not printed: zero, or what the derived
+/// entry depends on.
+fn not_printed_text(derived_zero: bool, depends_on: &[Dependence], unit: &UnitReading) -> String {
+    if derived_zero {
+        "not printed; the derived entry is identically zero".to_string()
+    } else {
+        let deps: Vec<String> = depends_on.iter().map(|d| d.text()).collect();
+        format!(
+            "not printed; the derived entry (unit {}) depends on {}",
+            unit.text(),
+            deps.join(", ")
+        )
     }
 }

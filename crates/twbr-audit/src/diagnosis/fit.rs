@@ -25,18 +25,7 @@ pub struct Fit {
 pub fn fit(columns: &[Vec<f64>], target: &[f64], scale: &[f64], tol: f64) -> Fit {
     let n = target.len();
     let scale_max = scale.iter().cloned().fold(0.0, f64::max);
-    // A column is used when it is not identically zero on the samples.
-    let live: Vec<usize> = (0..columns.len())
-        .filter(|&k| {
-            columns[k]
-                .iter()
-                .zip(scale)
-                .any(|(x, s)| x.abs() > 1e-13 * s.max(1e-300))
-        })
-        .collect();
-    let mut coefficients = vec![None; columns.len()];
-    let mut separable = true;
-    let mut residual = target.to_vec();
+    let live = live_columns(columns, scale);
     let finite = target.iter().all(|x| x.is_finite())
         && live
             .iter()
@@ -44,44 +33,98 @@ pub fn fit(columns: &[Vec<f64>], target: &[f64], scale: &[f64], tol: f64) -> Fit
     if !finite {
         // A term that is undefined at some sample (e.g. a ratio with a zero
         // denominator) cannot be fitted there.
-        return Fit {
-            coefficients,
-            separable: false,
-            relative_residual: f64::INFINITY,
-            exact: false,
-            residual: vec![f64::NAN; n],
-        };
+        return no_fit(columns.len(), vec![f64::NAN; n]);
     }
+    let mut coefficients = vec![None; columns.len()];
+    let mut separable = true;
+    let mut residual = target.to_vec();
     if !live.is_empty() && n > 0 {
-        // Columns are normalised to unit max-norm before the SVD.
-        let norms: Vec<f64> = live
-            .iter()
-            .map(|&k| columns[k].iter().fold(0.0f64, |m, x| m.max(x.abs())))
-            .collect();
-        let a = DMatrix::from_fn(n, live.len(), |s, j| columns[live[j]][s] / norms[j]);
-        let b = DVector::from_column_slice(target);
-        let Some(svd) = a.clone().try_svd(true, true, 1e-15, 10_000) else {
-            return Fit {
-                coefficients,
-                separable: false,
-                relative_residual: f64::INFINITY,
-                exact: false,
-                residual,
-            };
+        let Some(solved) = least_squares(columns, &live, target) else {
+            return no_fit(columns.len(), residual);
         };
-        let smax = svd.singular_values.max();
-        let eps = 1e-10 * smax;
-        let rank = svd.singular_values.iter().filter(|&&x| x > eps).count();
-        separable = rank == live.len();
-        if let Ok(x) = svd.solve(&b, eps) {
+        separable = solved.separable;
+        if let Some((x, r)) = solved.solution {
             for (j, &k) in live.iter().enumerate() {
-                coefficients[k] = Some(x[j] / norms[j]);
+                coefficients[k] = Some(x[j]);
             }
-            let r = b - a * x;
-            residual = r.iter().cloned().collect();
+            residual = r;
         }
     }
-    let relative_residual = residual
+    let relative_residual = relative_residual(&residual, scale);
+    let exact =
+        relative_residual <= tol || (scale_max == 0.0 && residual.iter().all(|r| *r == 0.0));
+    Fit {
+        coefficients,
+        separable,
+        relative_residual,
+        exact,
+        residual,
+    }
+}
+
+/// The columns that are not identically zero on the samples (relative to
+/// `scale`): the terms the fit uses.
+fn live_columns(columns: &[Vec<f64>], scale: &[f64]) -> Vec<usize> {
+    (0..columns.len())
+        .filter(|&k| {
+            columns[k]
+                .iter()
+                .zip(scale)
+                .any(|(x, s)| x.abs() > 1e-13 * s.max(1e-300))
+        })
+        .collect()
+}
+
+/// The result when no fit can be made: no coefficients, not separable, an
+/// infinite residual.
+fn no_fit(columns: usize, residual: Vec<f64>) -> Fit {
+    Fit {
+        coefficients: vec![None; columns],
+        separable: false,
+        relative_residual: f64::INFINITY,
+        exact: false,
+        residual,
+    }
+}
+
+/// A least-squares solution over the live columns.
+struct Solved {
+    /// Whether the live columns are linearly independent on the samples.
+    separable: bool,
+    /// The coefficient of each live column and the residual at each sample,
+    /// when the SVD solves.
+    solution: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+/// Solves `target ≈ Σ cⱼ·columns[live[j]]` by SVD, the columns normalised
+/// to unit max-norm; `None` when the SVD does not converge.
+fn least_squares(columns: &[Vec<f64>], live: &[usize], target: &[f64]) -> Option<Solved> {
+    let n = target.len();
+    let norms: Vec<f64> = live
+        .iter()
+        .map(|&k| columns[k].iter().fold(0.0f64, |m, x| m.max(x.abs())))
+        .collect();
+    let a = DMatrix::from_fn(n, live.len(), |s, j| columns[live[j]][s] / norms[j]);
+    let b = DVector::from_column_slice(target);
+    let svd = a.clone().try_svd(true, true, 1e-15, 10_000)?;
+    let smax = svd.singular_values.max();
+    let eps = 1e-10 * smax;
+    let rank = svd.singular_values.iter().filter(|&&x| x > eps).count();
+    let solution = svd.solve(&b, eps).ok().map(|x| {
+        let c: Vec<f64> = (0..live.len()).map(|j| x[j] / norms[j]).collect();
+        let r = b - a * x;
+        (c, r.iter().cloned().collect())
+    });
+    Some(Solved {
+        separable: rank == live.len(),
+        solution,
+    })
+}
+
+/// The largest |residual| relative to `scale` (infinite for a non-zero
+/// residual at zero scale).
+fn relative_residual(residual: &[f64], scale: &[f64]) -> f64 {
+    residual
         .iter()
         .zip(scale)
         .map(|(r, s)| {
@@ -93,16 +136,7 @@ pub fn fit(columns: &[Vec<f64>], target: &[f64], scale: &[f64], tol: f64) -> Fit
                 0.0
             }
         })
-        .fold(0.0, f64::max);
-    let exact =
-        relative_residual <= tol || (scale_max == 0.0 && residual.iter().all(|r| *r == 0.0));
-    Fit {
-        coefficients,
-        separable,
-        relative_residual,
-        exact,
-        residual,
-    }
+        .fold(0.0, f64::max)
 }
 
 /// Reads `x` as a simple fraction p/q (q ≤ 16, |p/q| ≤ 64) when it is one to
@@ -125,6 +159,7 @@ pub fn simple_fraction(x: f64) -> Option<(i64, i64)> {
     None
 }
 
+/// The greatest common divisor (Euclid).
 fn gcd(a: u64, b: u64) -> u64 {
     if b == 0 {
         a

@@ -17,6 +17,7 @@ pub(crate) enum Mult {
 }
 
 impl Mult {
+    /// Its value at a sample.
     pub(crate) fn eval(&self, v: &[f64]) -> f64 {
         match *self {
             Mult::One(i) => v[i],
@@ -24,6 +25,7 @@ impl Mult {
             Mult::Product(i, j) => v[i] * v[j],
         }
     }
+    /// Plain text with the quantities' names, e.g. `r0_dot/alpha_dot`.
     pub(crate) fn text(&self, s: &Space) -> String {
         let n = |i: usize| s.quantities[i].name.clone();
         match *self {
@@ -32,6 +34,7 @@ impl Mult {
             Mult::Product(i, j) => format!("{}·{}", n(i), n(j)),
         }
     }
+    /// LaTeX with the quantities' symbols.
     pub(crate) fn latex(&self, s: &Space) -> String {
         let n = |i: usize| s.quantities[i].latex.clone();
         match *self {
@@ -110,6 +113,13 @@ impl Setting {
             scale,
         }
     }
+
+    /// The printed entry (the sum of its terms) at each sample.
+    pub(crate) fn printed_sum(&self) -> Vec<f64> {
+        (0..self.samples.len())
+            .map(|s| self.columns.iter().map(|c| c[s]).sum())
+            .collect()
+    }
 }
 
 /// A fit in one setting, with the unit repairs it used.
@@ -144,46 +154,75 @@ pub(crate) fn fit_with_repairs(
     if plain.fit.exact || repairable.is_empty() {
         return plain;
     }
-    let times = |k: usize, m: &Mult| -> Vec<f64> {
-        st.columns[k]
-            .iter()
-            .zip(&st.samples)
-            .map(|(t, v)| t * m.eval(v))
-            .collect()
-    };
-    // One multiplier shared by every part with the same candidates.
+    if let Some(shared) = shared_repair(st, repairable, tol) {
+        return shared;
+    }
+    match greedy_repairs(st, repairable, plain.fit.relative_residual, tol) {
+        Some((f, repairs)) if f.exact => Configured {
+            cond: st.cond,
+            fit: f,
+            repairs,
+        },
+        _ => plain,
+    }
+}
+
+/// Column `k` of the setting multiplied by the repair `m`.
+fn repaired_column(st: &Setting, k: usize, m: &Mult) -> Vec<f64> {
+    st.columns[k]
+        .iter()
+        .zip(&st.samples)
+        .map(|(t, v)| t * m.eval(v))
+        .collect()
+}
+
+/// One multiplier shared by every part with the same candidates as the
+/// first mismatched part (when there are several): the first that makes the
+/// fit exact.
+fn shared_repair(st: &Setting, repairable: &[(usize, Vec<Mult>)], tol: f64) -> Option<Configured> {
     let c0 = &repairable[0].1;
     let shared: Vec<usize> = repairable
         .iter()
         .filter(|(_, c)| c == c0)
         .map(|(k, _)| *k)
         .collect();
-    if shared.len() > 1 {
-        for m in c0 {
-            let mut cols = st.columns.clone();
-            for &k in &shared {
-                cols[k] = times(k, m);
-            }
-            let f = fit::fit(&cols, &st.derived, &st.scale, tol);
-            if f.exact {
-                return Configured {
-                    cond: st.cond,
-                    fit: f,
-                    repairs: shared.iter().map(|&k| (k, *m)).collect(),
-                };
-            }
+    if shared.len() <= 1 {
+        return None;
+    }
+    for m in c0 {
+        let mut cols = st.columns.clone();
+        for &k in &shared {
+            cols[k] = repaired_column(st, k, m);
+        }
+        let f = fit::fit(&cols, &st.derived, &st.scale, tol);
+        if f.exact {
+            return Some(Configured {
+                cond: st.cond,
+                fit: f,
+                repairs: shared.iter().map(|&k| (k, *m)).collect(),
+            });
         }
     }
-    // Part by part: keep the candidate that lowers the residual most.
+    None
+}
+
+/// Part by part, the candidate that lowers the residual (from `current`)
+/// most, keeping earlier choices: the last improved fit and the repairs, or
+/// `None` when no candidate improves it.
+fn greedy_repairs(
+    st: &Setting,
+    repairable: &[(usize, Vec<Mult>)],
+    mut current: f64,
+    tol: f64,
+) -> Option<(fit::Fit, Vec<(usize, Mult)>)> {
     let mut columns = st.columns.clone();
-    let mut current = plain.fit.relative_residual;
     let mut repairs = Vec::new();
     let mut last = None;
     for (k, cands) in repairable {
         let mut choice: Option<(Mult, fit::Fit)> = None;
         for m in cands {
             let mut cols = columns.clone();
-            cols[*k] = times(*k, m);
+            cols[*k] = repaired_column(st, *k, m);
             let f = fit::fit(&cols, &st.derived, &st.scale, tol);
             let best = choice
                 .as_ref()
@@ -194,22 +233,17 @@ pub(crate) fn fit_with_repairs(
             }
         }
         if let Some((m, f)) = choice {
-            columns[*k] = times(*k, &m);
+            columns[*k] = repaired_column(st, *k, &m);
             current = f.relative_residual;
             repairs.push((*k, m));
             last = Some(f);
         }
     }
-    match last {
-        Some(f) if f.exact => Configured {
-            cond: st.cond,
-            fit: f,
-            repairs,
-        },
-        _ => plain,
-    }
+    last.map(|f| (f, repairs))
 }
 
+/// The largest |derived − printed| relative to `scale` (0 where they are
+/// equal, infinite where they differ at zero scale).
 pub(crate) fn agree_rel(derived: &[f64], printed: &[f64], scale: &[f64]) -> f64 {
     derived
         .iter()

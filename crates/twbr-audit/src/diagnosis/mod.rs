@@ -23,6 +23,7 @@ pub mod finding;
 pub mod fit;
 mod fitting;
 pub mod probe;
+mod residual;
 
 use crate::sampling::Space;
 pub use entry::audit_entry;

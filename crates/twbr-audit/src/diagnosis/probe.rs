@@ -129,46 +129,8 @@ pub fn dependence(space: &Space, f: &Eval, samples: &[Vec<f64>], scale: &[f64]) 
         if !depends {
             continue;
         }
-        // Homogeneous degree: f(2·vᵢ) / f(v) = 2ⁿ at every probe sample.
-        let mut degree: Option<i32> = None;
-        let mut homogeneous = true;
-        for (v, s) in &probe {
-            let f0 = f(v);
-            if f0.abs() <= 1e-9 * s {
-                continue;
-            }
-            let mut w = v.to_vec();
-            w[i] *= 2.0;
-            let ratio = f(&w) / f0;
-            let e = if ratio > 0.0 { ratio.log2() } else { f64::NAN };
-            if !e.is_finite() || (e - e.round()).abs() > 1e-6 {
-                homogeneous = false;
-                break;
-            }
-            match degree {
-                None => degree = Some(e.round() as i32),
-                Some(d) if d != e.round() as i32 => {
-                    homogeneous = false;
-                    break;
-                }
-                _ => {}
-            }
-        }
-        let degree = if homogeneous { degree } else { None };
-        let affine = degree.is_none()
-            && probe.iter().all(|(v, s)| {
-                let (a, b) = (perturbed(space, v, i, 0.3), perturbed(space, v, i, -0.3));
-                // Symmetric perturbation only for shifted quantities.
-                if space.quantities[i].positive {
-                    let (fa, fb, f0) = (f(&a), f(&b), f(v));
-                    // Scaled by 1.3 and 0.7: affine iff the chord is straight.
-                    let lhs = (fa - f0) / 0.3;
-                    let rhs = (f0 - fb) / 0.3;
-                    (lhs - rhs).abs() <= 1e-8 * s
-                } else {
-                    (f(&a) - 2.0 * f(v) + f(&b)).abs() <= 1e-8 * s
-                }
-            });
+        let degree = homogeneous_degree(f, &probe, i);
+        let affine = degree.is_none() && is_affine(space, f, &probe, i);
         out.push(Dependence {
             name: space.quantities[i].name.clone(),
             degree,
@@ -176,6 +138,49 @@ pub fn dependence(space: &Space, f: &Eval, samples: &[Vec<f64>], scale: &[f64]) 
         });
     }
     out
+}
+
+/// The homogeneous degree n of `f` in quantity `i`: f(2·vᵢ) / f(v) = 2ⁿ at
+/// every probe sample where `f` is not negligible; `None` when there is none.
+fn homogeneous_degree(f: &Eval, probe: &[(&Vec<f64>, f64)], i: usize) -> Option<i32> {
+    let mut degree: Option<i32> = None;
+    for (v, s) in probe {
+        let f0 = f(v);
+        if f0.abs() <= 1e-9 * s {
+            continue;
+        }
+        let mut w = v.to_vec();
+        w[i] *= 2.0;
+        let ratio = f(&w) / f0;
+        let e = if ratio > 0.0 { ratio.log2() } else { f64::NAN };
+        if !e.is_finite() || (e - e.round()).abs() > 1e-6 {
+            return None;
+        }
+        match degree {
+            None => degree = Some(e.round() as i32),
+            Some(d) if d != e.round() as i32 => return None,
+            _ => {}
+        }
+    }
+    degree
+}
+
+/// Whether `f` is affine in quantity `i` at every probe sample (a straight
+/// chord for a scaled quantity, a zero second difference for a shifted one).
+fn is_affine(space: &Space, f: &Eval, probe: &[(&Vec<f64>, f64)], i: usize) -> bool {
+    probe.iter().all(|(v, s)| {
+        let (a, b) = (perturbed(space, v, i, 0.3), perturbed(space, v, i, -0.3));
+        // Symmetric perturbation only for shifted quantities.
+        if space.quantities[i].positive {
+            let (fa, fb, f0) = (f(&a), f(&b), f(v));
+            // Scaled by 1.3 and 0.7: affine iff the chord is straight.
+            let lhs = (fa - f0) / 0.3;
+            let rhs = (f0 - fb) / 0.3;
+            (lhs - rhs).abs() <= 1e-8 * s
+        } else {
+            (f(&a) - 2.0 * f(v) + f(&b)).abs() <= 1e-8 * s
+        }
+    })
 }
 
 #[cfg(test)]

@@ -6,10 +6,12 @@ use crate::diagnosis::{Cond, Finding, UnitReading};
 use crate::Audit;
 use serde_json::{json, Map, Value};
 
+/// Conditions as an array of their texts.
 fn conds(cs: &[Cond]) -> Value {
     Value::Array(cs.iter().map(|c| Value::String(c.text.clone())).collect())
 }
 
+/// A dimension as its text.
 fn unit(u: &UnitReading) -> Value {
     Value::String(u.text())
 }

@@ -5,7 +5,7 @@
 
 use super::{equation_of, printed_latex, tally_line};
 use crate::claims::{entry_name, EntryKind};
-use crate::diagnosis::Verdict;
+use crate::diagnosis::{EntryReport, PartReport, Verdict};
 use crate::Audit;
 use std::fmt::Write;
 
@@ -144,6 +144,7 @@ pub fn broken(math: &str, width: usize) -> Vec<String> {
     lines
 }
 
+/// `lhs = rhs` as an `equation*`, or a `multline*` when `rhs` is long.
 fn equation(out: &mut String, lhs: &str, rhs: &str) {
     let lines = broken(rhs, 80);
     if lines.len() <= 1 {
@@ -160,6 +161,7 @@ fn equation(out: &mut String, lhs: &str, rhs: &str) {
     }
 }
 
+/// The math symbol of an entry name: `m13` → `m_{13}`, `se2` → `(SE\,u)_{2}`.
 fn symbol(name: &str) -> String {
     let (head, digits) = name.split_at(
         name.find(|c: char| c.is_ascii_digit())
@@ -174,6 +176,26 @@ fn symbol(name: &str) -> String {
 /// The standalone document.
 pub fn render(audit: &Audit) -> String {
     let mut out = String::new();
+    front_matter(audit, &mut out);
+    verdicts_section(audit, &mut out);
+    corrected_appendix(audit, &mut out);
+    out.push_str("\\section*{Differences from the printed appendix}\n");
+    for e in audit
+        .entries
+        .iter()
+        .filter(|e| e.verdict != Verdict::Agrees)
+    {
+        difference(audit, e, &mut out);
+    }
+    checks_section(audit, &mut out);
+    readings_section(audit, &mut out);
+    out.push_str("\\end{document}\n");
+    out
+}
+
+/// The preamble, the title and the introduction (from the claims file's
+/// `[report]` wording when it gives one).
+fn front_matter(audit: &Audit, out: &mut String) {
     out.push_str(
         "\\documentclass[10pt,a4paper]{article}\n\\usepackage{amsmath,amssymb}\n\
          \\usepackage[margin=2cm]{geometry}\n\\usepackage{array}\n\\allowdisplaybreaks\n\\setlength{\\parindent}{0pt}\n\
@@ -201,7 +223,10 @@ pub fn render(audit: &Audit) -> String {
             .replace("{model}", &text(audit.model()))
             .replace("{verdicts}", &text(&tally_line(&audit.entries)))
     );
+}
 
+/// The verdict table: entry, verdict, summary.
+fn verdicts_section(audit: &Audit, out: &mut String) {
     out.push_str("\\section*{Verdicts}\n\\begin{tabular}{l l p{12cm}}\n\\textbf{entry} & \\textbf{verdict} & \\textbf{summary}\\\\\n\\hline\n");
     for e in &audit.entries {
         let _ = writeln!(
@@ -213,17 +238,13 @@ pub fn render(audit: &Audit) -> String {
         );
     }
     out.push_str("\\end{tabular}\n\n");
+}
 
+/// The corrected appendix: m, f and SE·u as the derivation gives them, each
+/// family's definition followed by its derived entries.
+fn corrected_appendix(audit: &Audit, out: &mut String) {
     out.push_str("\\section*{Corrected appendix}\n");
-    let nk = claims.model.info().quasi_velocities.len();
-    let tag = |family: &str| {
-        claims
-            .report
-            .tags
-            .get(family)
-            .map(|t| format!(" \\tag{{{t}}}"))
-            .unwrap_or_default()
-    };
+    let nk = audit.claims.model.info().quasi_velocities.len();
     let rows: Vec<String> = (0..nk)
         .map(|i| {
             (0..nk)
@@ -236,104 +257,108 @@ pub fn render(audit: &Audit) -> String {
         out,
         "\\begin{{equation*}}\\mathbf{{m}}(\\mathbf{{q}}) = \\mathbf{{S}}\\mathbf{{M}}(\\mathbf{{q}})\\mathbf{{S}}^{{\\mathrm{{T}}}} = \\begin{{pmatrix}} {} \\end{{pmatrix}}{}\\end{{equation*}}",
         rows.join(" \\\\ "),
-        tag("m")
+        tag(audit, "m")
     );
-    for (name, latex) in audit
-        .derived_latex
-        .iter()
-        .filter(|(n, _)| n.starts_with('m'))
-    {
-        equation(&mut out, &symbol(name), latex);
-    }
+    derived_entries(audit, "m", out);
     let list = |f: &dyn Fn(usize) -> String| (1..=nk).map(f).collect::<Vec<_>>().join("\\ ");
     let _ = writeln!(
         out,
         "\\begin{{equation*}}\\mathbf{{f}}(\\mathbf{{q}}, \\dot{{\\mathbf{{q}}}}_r) = -\\mathbf{{S}}[\\mathbf{{M}}(\\mathbf{{q}})\\dot{{\\mathbf{{S}}}}^T\\dot{{\\mathbf{{q}}}}_r + \\mathbf{{V}}(\\mathbf{{q}}, \\dot{{\\mathbf{{q}}}})] = ({})^T{}\\end{{equation*}}",
         list(&|i| format!("f_{i}")),
-        tag("f")
+        tag(audit, "f")
     );
-    for (name, latex) in audit
-        .derived_latex
-        .iter()
-        .filter(|(n, _)| n.starts_with('f'))
-    {
-        equation(&mut out, &symbol(name), latex);
-    }
+    derived_entries(audit, "f", out);
     let _ = writeln!(
         out,
         "\\begin{{equation*}}SE(\\mathbf{{q}})\\mathbf{{u}} = ({})^T{}\\end{{equation*}}",
         list(&|i| format!("(SE\\,u)_{i}")),
-        tag("se")
+        tag(audit, "se")
     );
+    derived_entries(audit, "se", out);
+}
+
+/// ` \tag{(26)}` for a family the claims file labels, or "".
+fn tag(audit: &Audit, family: &str) -> String {
+    audit
+        .claims
+        .report
+        .tags
+        .get(family)
+        .map(|t| format!(" \\tag{{{t}}}"))
+        .unwrap_or_default()
+}
+
+/// One equation per derived entry whose name starts with `family`.
+fn derived_entries(audit: &Audit, family: &str, out: &mut String) {
     for (name, latex) in audit
         .derived_latex
         .iter()
-        .filter(|(n, _)| n.starts_with("se"))
+        .filter(|(n, _)| n.starts_with(family))
     {
-        equation(&mut out, &symbol(name), latex);
+        equation(out, &symbol(name), latex);
     }
+}
 
-    out.push_str("\\section*{Differences from the printed appendix}\n");
-    for e in audit
-        .entries
-        .iter()
-        .filter(|e| e.verdict != Verdict::Agrees)
-    {
-        let _ = writeln!(
-            out,
-            "\\subsection*{{${}$ --- {}}}",
-            symbol(&e.name),
-            e.verdict.as_str()
-        );
-        let _ = writeln!(out, "{}\n", text(&e.summary));
-        match printed_latex(audit, &e.name) {
-            Some(p) => {
-                let eq = equation_of(audit, &e.name);
-                let sep = if eq.is_empty() { "" } else { " " };
-                let _ = writeln!(out, "Printed{sep}{eq}:");
-                equation(&mut out, &symbol(&e.name), p);
-            }
-            None => out.push_str("Not printed.\n\n"),
+/// One differing entry: its summary, printed and derived, the printed terms
+/// with their units and fitted coefficients, and the diagnosis.
+fn difference(audit: &Audit, e: &EntryReport, out: &mut String) {
+    let _ = writeln!(
+        out,
+        "\\subsection*{{${}$ --- {}}}",
+        symbol(&e.name),
+        e.verdict.as_str()
+    );
+    let _ = writeln!(out, "{}\n", text(&e.summary));
+    match printed_latex(audit, &e.name) {
+        Some(p) => {
+            let eq = equation_of(audit, &e.name);
+            let sep = if eq.is_empty() { "" } else { " " };
+            let _ = writeln!(out, "Printed{sep}{eq}:");
+            equation(out, &symbol(&e.name), p);
         }
-        if let Some(d) = audit.derived_latex(&e.name) {
-            out.push_str("Derived:\n");
-            equation(&mut out, &symbol(&e.name), d);
-        }
-        if !e.parts.is_empty() {
-            out.push_str("Printed terms: ");
-            let terms: Vec<String> = e
-                .parts
-                .iter()
-                .map(|p| {
-                    let c = super::coefficient_cell(p.coefficient);
-                    let r = p
-                        .repair
-                        .as_ref()
-                        .map(|m| format!(" $\\times$ {}", text(m)))
-                        .unwrap_or_default();
-                    format!(
-                        "{}: ${}$ [{}], fitted {}{}",
-                        p.label,
-                        p.latex,
-                        text(&p.unit.text()),
-                        text(&c),
-                        r
-                    )
-                })
-                .collect();
-            out.push_str(&terms.join("; "));
-            out.push_str(".\n\n");
-        }
-        out.push_str("\\begin{itemize}\n");
-        for f in &e.diagnosis {
-            let _ = writeln!(out, "\\item {}", text(&f.text()));
-        }
-        out.push_str("\\end{itemize}\n\n");
+        None => out.push_str("Not printed.\n\n"),
     }
+    if let Some(d) = audit.derived_latex(&e.name) {
+        out.push_str("Derived:\n");
+        equation(out, &symbol(&e.name), d);
+    }
+    if !e.parts.is_empty() {
+        out.push_str("Printed terms: ");
+        let terms: Vec<String> = e.parts.iter().map(printed_term).collect();
+        out.push_str(&terms.join("; "));
+        out.push_str(".\n\n");
+    }
+    out.push_str("\\begin{itemize}\n");
+    for f in &e.diagnosis {
+        let _ = writeln!(out, "\\item {}", text(&f.text()));
+    }
+    out.push_str("\\end{itemize}\n\n");
+}
 
-    if !audit.checks.is_empty() {
-        out.push_str("\\section*{Equation-level checks}\n\\begin{itemize}\n");
+/// A printed term: label, LaTeX, unit, fitted coefficient and unit repair.
+fn printed_term(p: &PartReport) -> String {
+    let c = super::coefficient_cell(p.coefficient);
+    let r = p
+        .repair
+        .as_ref()
+        .map(|m| format!(" $\\times$ {}", text(m)))
+        .unwrap_or_default();
+    format!(
+        "{}: ${}$ [{}], fitted {}{}",
+        p.label,
+        p.latex,
+        text(&p.unit.text()),
+        text(&c),
+        r
+    )
+}
+
+/// The equation-level checks, when there are any.
+fn checks_section(audit: &Audit, out: &mut String) {
+    if audit.checks.is_empty() {
+        return;
     }
+    out.push_str("\\section*{Equation-level checks}\n\\begin{itemize}\n");
     for c in &audit.checks {
         let _ = writeln!(
             out,
@@ -343,13 +368,17 @@ pub fn render(audit: &Audit) -> String {
             text(&c.summary)
         );
     }
-    if !audit.checks.is_empty() {
-        out.push_str("\\end{itemize}\n\n");
+    out.push_str("\\end{itemize}\n\n");
+}
+
+/// How each misprint was read, when the claims file lists any.
+fn readings_section(audit: &Audit, out: &mut String) {
+    let readings = &audit.claims.readings;
+    if readings.is_empty() {
+        return;
     }
-    if !claims.readings.is_empty() {
-        out.push_str("\\section*{Readings of misprints}\n\\begin{itemize}\n");
-    }
-    for r in &claims.readings {
+    out.push_str("\\section*{Readings of misprints}\n\\begin{itemize}\n");
+    for r in readings {
         let _ = writeln!(
             out,
             "\\item {}: printed {}; read as {}. {}",
@@ -359,11 +388,7 @@ pub fn render(audit: &Audit) -> String {
             text(&r.why)
         );
     }
-    if !claims.readings.is_empty() {
-        out.push_str("\\end{itemize}\n");
-    }
-    out.push_str("\\end{document}\n");
-    out
+    out.push_str("\\end{itemize}\n");
 }
 
 #[cfg(test)]

@@ -43,6 +43,8 @@ pub fn checks_table(audit: &Audit) -> String {
     out
 }
 
+/// One differing entry: summary, printed and derived side by side, the
+/// printed terms with units and fitted coefficients, the diagnosis.
 fn entry_section(audit: &Audit, e: &EntryReport, out: &mut String) {
     let _ = writeln!(out, "### {} — {}\n", e.name, e.verdict.as_str());
     let _ = writeln!(out, "{}\n", e.summary);
