@@ -556,149 +556,88 @@ fn recovery_table(a: &SimulateArgs, s: &Setup) -> CliResult {
 /// The balance figure: pitch angles (with their trimmed values) above, inputs below.
 mod plot {
     use super::BalanceRun;
-    use plotters::prelude::*;
+    use twbr_plot::{Axis, Figure, Item, Layout, Line, Panel, PanelStyle, Rgb, Stroke, PALETTE};
 
-    const FONT: &str = "sans-serif";
-    const COLOURS: [RGBColor; 4] = [
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-        RGBColor(148, 103, 189),
-    ];
     const MAX_POINTS: usize = 2000;
 
     fn thin(t: &[f64], v: impl Fn(usize) -> f64) -> Vec<(f64, f64)> {
-        let n = t.len();
-        let stride = n.div_ceil(MAX_POINTS).max(1);
-        let mut pts: Vec<(f64, f64)> = (0..n).step_by(stride).map(|i| (t[i], v(i))).collect();
-        if n > 0 && (n - 1) / stride * stride != n - 1 {
-            pts.push((t[n - 1], v(n - 1)));
-        }
-        pts
-    }
-
-    fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-        if !lo.is_finite() || !hi.is_finite() {
-            return (-1.0, 1.0);
-        }
-        let pad = if hi > lo { 0.08 * (hi - lo) } else { 1.0 };
-        (lo - pad, hi + pad)
+        twbr_plot::thin(t.len(), MAX_POINTS)
+            .into_iter()
+            .map(|i| (t[i], v(i)))
+            .collect()
     }
 
     type Series = Vec<(String, Vec<(f64, f64)>)>;
 
     /// One panel: curves against t, dashed horizontal references, the push time.
-    struct Panel<'a> {
+    struct PanelSpec<'a> {
         caption: Option<&'a str>,
         y_label: &'a str,
-        series: &'a Series,
-        references: &'a [(f64, String)],
+        series: Series,
+        references: Vec<(f64, String)>,
         /// Draw the second and later curves dashed (equal curves stay visible).
         dash_later: bool,
     }
 
-    fn panel<DB: DrawingBackend>(
-        area: &DrawingArea<DB, plotters::coord::Shift>,
-        spec: Panel<'_>,
-        t_end: f64,
-        push: Option<f64>,
-    ) -> Result<(), String>
-    where
-        DB::ErrorType: 'static,
-    {
-        let Panel {
+    fn panel(spec: PanelSpec<'_>, t_end: f64, push: Option<f64>) -> Panel {
+        let PanelSpec {
             caption,
             y_label,
             series,
             references,
             dash_later,
         } = spec;
-        let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
-        let (y0, y1) = range(
+        let (y0, y1) = twbr_plot::padded_range(
             series
                 .iter()
                 .flat_map(|(_, p)| p.iter().map(|q| q.1))
                 .chain(references.iter().map(|r| r.0)),
+            0.08,
         );
-        let mut b = ChartBuilder::on(area);
-        if let Some(c) = caption {
-            b.caption(c, (FONT, 18));
-        }
-        let mut chart = b
-            .margin(15)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..t_end.max(1e-9), y0..y1)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc("t (s)")
-            .y_desc(y_label)
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 16))
-            .light_line_style(RGBColor(240, 240, 240))
-            .max_light_lines(2)
-            .draw()
-            .map_err(e)?;
-        for (k, (label, pts)) in series.iter().enumerate() {
-            let colour = COLOURS[k % COLOURS.len()];
+        let mut items = Vec::new();
+        for (k, (label, pts)) in series.into_iter().enumerate() {
+            let colour = PALETTE[k % 4];
             // Later series dashed, so that equal curves (τl = τr) stay visible.
-            let dashed = dash_later && k > 0;
-            let style = colour.stroke_width(2);
-            let anno = if dashed {
-                chart.draw_series(DashedLineSeries::new(pts.iter().copied(), 9, 6, style))
+            let line = if dash_later && k > 0 {
+                Line::new(pts, Stroke::dashed(colour, 2, 9, 6)).named(label, 10)
             } else {
-                chart.draw_series(LineSeries::new(pts.iter().copied(), style))
-            }
-            .map_err(e)?;
-            anno.label(label).legend(move |(x, y)| {
-                let end = if dashed { x + 10 } else { x + 24 };
-                PathElement::new(vec![(x, y), (end, y)], colour.stroke_width(2))
-            });
+                Line::new(pts, Stroke::solid(colour, 2)).named(label, 24)
+            };
+            items.push(Item::Line(line));
         }
         if let Some(tp) = push {
-            let grey = RGBColor(60, 60, 60);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(tp, y0), (tp, y1)],
-                    2,
-                    3,
-                    grey.stroke_width(1),
-                ))
-                .map_err(e)?
-                .label("push")
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 6, y)], grey.stroke_width(1))
-                });
+            let grey = Rgb(60, 60, 60);
+            let line = Line::new(vec![(tp, y0), (tp, y1)], Stroke::dashed(grey, 1, 2, 3));
+            items.push(Item::Line(line.named("push", 6)));
         }
         for (value, label) in references {
-            let grey = RGBColor(110, 110, 110);
-            let anno = chart
-                .draw_series(DashedLineSeries::new(
-                    [(0.0, *value), (t_end, *value)],
-                    4,
-                    4,
-                    grey.stroke_width(1),
-                ))
-                .map_err(e)?;
-            if !label.is_empty() {
-                anno.label(label).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 10, y)], grey.stroke_width(1))
-                });
-            }
+            let grey = Rgb(110, 110, 110);
+            let line = Line::new(
+                vec![(0.0, value), (t_end, value)],
+                Stroke::dashed(grey, 1, 4, 4),
+            );
+            let line = if label.is_empty() {
+                line
+            } else {
+                line.named(label, 10)
+            };
+            items.push(Item::Line(line));
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(e)?;
-        Ok(())
+        Panel {
+            title: caption.map(str::to_string),
+            x: Axis::linear("t (s)", (0.0, t_end.max(1e-9))),
+            y: Axis::linear(y_label, (y0, y1)),
+            items,
+            style: PanelStyle {
+                title_size: 18,
+                margin: 15,
+                x_label_area: 40,
+                tick_size: 15,
+                axis_label_size: 16,
+                legend_size: 14,
+                ..PanelStyle::default()
+            },
+        }
     }
 
     /// The figure as SVG text.
@@ -746,29 +685,28 @@ mod plot {
         let torque_refs: Vec<(f64, String)> = limit
             .map(|l| vec![(l, format!("±{l} N·m limit")), (-l, String::new())])
             .unwrap_or_default();
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, (1000, 800)).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| e.to_string())?;
-            let (top, bottom) = root.split_vertically(440);
-            let top_panel = Panel {
-                caption: Some(title),
-                y_label: "pitch angle (rad)",
-                series: &angles,
-                references: &angle_refs,
-                dash_later: false,
-            };
-            panel(&top, top_panel, t_end, run.push_time)?;
-            let bottom_panel = Panel {
-                caption: None,
-                y_label: "input (N·m)",
-                series: &torques,
-                references: &torque_refs,
-                dash_later: true,
-            };
-            panel(&bottom, bottom_panel, t_end, run.push_time)?;
-            root.present().map_err(|e| e.to_string())?;
-        }
-        Ok(svg)
+        let top = PanelSpec {
+            caption: Some(title),
+            y_label: "pitch angle (rad)",
+            series: angles,
+            references: angle_refs,
+            dash_later: false,
+        };
+        let bottom = PanelSpec {
+            caption: None,
+            y_label: "input (N·m)",
+            series: torques,
+            references: torque_refs,
+            dash_later: true,
+        };
+        let figure = Figure {
+            size: (1000, 800),
+            layout: Layout::Rows(vec![440]),
+            panels: vec![
+                panel(top, t_end, run.push_time),
+                panel(bottom, t_end, run.push_time),
+            ],
+        };
+        figure.render_svg().map_err(|e| e.to_string())
     }
 }
