@@ -106,6 +106,40 @@ fn codegen_cmd(check: bool) -> Result<()> {
     report(&changes, check)
 }
 
+/// The scale report, drawn by this build (feature `scale-report`).
+#[cfg(feature = "scale-report")]
+fn scale_report_cmd(opts: &scale::Options) -> Result<()> {
+    let root = repo_root();
+    let py = venv::interpreter(&root)?;
+    scale::run(&root, &py, opts)
+}
+
+/// The scale report, by the build with the feature `scale-report` (which has the plotting
+/// stack that regen, codegen and test do without): the same arguments, its exit status.
+#[cfg(not(feature = "scale-report"))]
+fn scale_report_cmd(_: &scale::Options) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let args = [
+        "run",
+        "--quiet",
+        "-p",
+        "xtask",
+        "--features",
+        "scale-report",
+        "--",
+    ];
+    let status = Command::new(cargo)
+        .args(args)
+        .args(std::env::args_os().skip(1))
+        .current_dir(repo_root())
+        .status()
+        .map_err(|e| anyhow::anyhow!("running cargo {}: {e}", args.join(" ")))?;
+    if !status.success() {
+        std::process::exit(status.code().unwrap_or(1));
+    }
+    Ok(())
+}
+
 /// One step of `cargo xtask test`: its name, the program, its arguments, extra environment.
 type Step<'a> = (&'a str, &'a str, &'a [&'a str], &'a [(&'a str, &'a str)]);
 
@@ -179,10 +213,13 @@ fn test_cmd() -> Result<()> {
         "derive/models",
         "derive/tests",
     ];
+    // The scale report's figure is built only with its feature: lint and test it too.
     let clippy = [
         "clippy",
         "--workspace",
         "--all-targets",
+        "--features",
+        "xtask/scale-report",
         "--",
         "-D",
         "warnings",
@@ -223,7 +260,7 @@ fn test_cmd() -> Result<()> {
         (
             "rust tests, snapshots, fuzz run (cargo test)",
             &cargo,
-            &["test", "--workspace"],
+            &["test", "--workspace", "--features", "xtask/scale-report"],
             &test_env,
         ),
     ];
@@ -260,16 +297,13 @@ fn main() {
             timeout,
             out,
         } => {
-            let root = repo_root();
-            venv::interpreter(&root).and_then(|py| {
-                let opts = scale::Options {
-                    bench,
-                    shortening: shortening == "on",
-                    timeout,
-                    out: root.join(out),
-                };
-                scale::run(&root, &py, &opts)
-            })
+            let opts = scale::Options {
+                bench,
+                shortening: shortening == "on",
+                timeout,
+                out: repo_root().join(out),
+            };
+            scale_report_cmd(&opts)
         }
         Cmd::Venv => {
             venv::ensure(&repo_root()).map(|p| println!("xtask: venv ready: {}", p.display()))

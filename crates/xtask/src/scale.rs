@@ -3,24 +3,22 @@
 //! member `segmented_twbr_n{N}` with the pipeline) and evaluation time of the generated
 //! `state_derivative` (criterion, `cargo bench -p twbr-model --bench segments`) — as a
 //! Markdown table on stdout and a figure `docs/figures/scale.svg` / `.png`.
+//!
+//! The figure (module `figure`, crate twbr-plot) and [`run`] are built only with the
+//! feature `scale-report`; the measurements and the table always are.
+
+#[cfg(feature = "scale-report")]
+mod figure;
+#[cfg(feature = "scale-report")]
+pub use figure::render_svg;
 
 use anyhow::{bail, Context, Result};
-use plotters::coord::combinators::BindKeyPoints;
-use plotters::coord::Shift;
-use plotters::prelude::*;
-use resvg::{tiny_skia, usvg};
 use std::path::{Path, PathBuf};
+#[cfg(feature = "scale-report")]
 use std::process::Command;
-use std::sync::Arc;
 
 /// The members of the family (`SEGMENT_COUNTS` of derive/models/segmented_twbr.py).
 pub const SEGMENTS: [u32; 4] = [1, 2, 4, 8];
-
-/// The figure's size in pixels.
-const SIZE: (u32, u32) = (1500, 520);
-const FONT: &str = "sans-serif";
-const BLUE: RGBColor = RGBColor(31, 119, 180);
-const GREY: RGBColor = RGBColor(120, 120, 120);
 
 /// What was measured for one member.
 #[derive(Debug, Clone, PartialEq)]
@@ -187,182 +185,8 @@ pub fn table(rows: &[Row], timeout: f64) -> String {
     s
 }
 
-/// 1-2-5 steps of each decade within [lo, hi]: the labelled values of a log axis.
-fn key_points(lo: f64, hi: f64) -> Vec<f64> {
-    let mut out = Vec::new();
-    let mut decade = 10f64.powf(lo.log10().floor());
-    while decade <= hi {
-        for m in [1.0, 2.0, 5.0] {
-            let v = m * decade;
-            if (lo..=hi).contains(&v) {
-                out.push(v);
-            }
-        }
-        decade *= 10.0;
-    }
-    out
-}
-
-/// A number for an axis label, without trailing zeros.
-fn label(v: f64) -> String {
-    let s = format!("{v:.3}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    s.to_string()
-}
-
-/// One panel: y against N on log–log axes, with an optional N² reference line.
-fn panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    y_desc: &str,
-    points: &[(f64, f64)],
-    square_reference: bool,
-) -> Result<(), String>
-where
-    DB::ErrorType: 'static,
-{
-    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
-    let mut ys: Vec<f64> = points.iter().map(|p| p.1).collect();
-    let reference: Vec<(f64, f64)> = match (square_reference, points.first()) {
-        (true, Some(&(x0, y0))) => [1.0, 2.0, 4.0, 8.0]
-            .iter()
-            .map(|&x| (x, y0 * (x / x0).powi(2)))
-            .collect(),
-        _ => Vec::new(),
-    };
-    ys.extend(reference.iter().map(|p| p.1));
-    let (lo, hi) = ys
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| {
-            (a.min(y), b.max(y))
-        });
-    let (lo, hi) = if lo.is_finite() && hi > lo {
-        (lo / 1.5, hi * 1.5)
-    } else if lo.is_finite() {
-        (lo / 2.0, lo * 2.0)
-    } else {
-        (0.1, 10.0)
-    };
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, (FONT, 20))
-        .margin(18)
-        .x_label_area_size(45)
-        .y_label_area_size(75)
-        .build_cartesian_2d(
-            (0.8f64..10.0f64)
-                .log_scale()
-                .with_key_points(SEGMENTS.iter().map(|&n| f64::from(n)).collect()),
-            (lo..hi).log_scale().with_key_points(key_points(lo, hi)),
-        )
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc("N (trunk segments)")
-        .y_desc(y_desc)
-        .x_label_formatter(&|x| format!("{x:.0}"))
-        .y_label_formatter(&|y| label(*y))
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
-        .light_line_style(WHITE)
-        .bold_line_style(RGBColor(225, 225, 225))
-        .draw()
-        .map_err(e)?;
-    if !reference.is_empty() {
-        chart
-            .draw_series(DashedLineSeries::new(reference, 6, 5, GREY.stroke_width(1)))
-            .map_err(e)?
-            .label("∝ N²")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREY.stroke_width(1)));
-    }
-    chart
-        .draw_series(LineSeries::new(
-            points.iter().copied(),
-            BLUE.stroke_width(2),
-        ))
-        .map_err(e)?
-        .label("measured")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
-    chart
-        .draw_series(points.iter().map(|&p| Circle::new(p, 4, BLUE.filled())))
-        .map_err(e)?;
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(e)?;
-    Ok(())
-}
-
-/// The figure as SVG text: three log–log panels against N.
-pub fn render_svg(rows: &[Row], derivation_label: &str) -> Result<String> {
-    let pick = |f: &dyn Fn(&Row) -> Option<f64>| -> Vec<(f64, f64)> {
-        rows.iter()
-            .filter_map(|r| f(r).map(|y| (f64::from(r.n), y)))
-            .collect()
-    };
-    let derive = pick(&|r| r.derive_seconds);
-    let ops = pick(&|r| r.operations.map(|o| o as f64));
-    let eval = pick(&|r| r.eval_ns.map(|t| t / 1e3));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let panels = root.split_evenly((1, 3));
-        let draw = || -> Result<(), String> {
-            panel(
-                &panels[0],
-                derivation_label,
-                "wall time (s)",
-                &derive,
-                false,
-            )?;
-            panel(
-                &panels[1],
-                "operations of m, f, SE (IR)",
-                "operations",
-                &ops,
-                true,
-            )?;
-            panel(
-                &panels[2],
-                "state_derivative (criterion)",
-                "time per call (µs)",
-                &eval,
-                true,
-            )?;
-            root.present().map_err(|e| e.to_string())
-        };
-        draw().map_err(|e| anyhow::anyhow!("drawing the scale figure: {e}"))?;
-    }
-    Ok(svg)
-}
-
-/// Rasterises the SVG with DejaVu Sans (embedded) as its only font.
-pub fn svg_to_png(svg: &str) -> Result<Vec<u8>> {
-    let mut db = usvg::fontdb::Database::new();
-    db.load_font_data(dejavu::sans::regular().to_vec());
-    db.set_sans_serif_family("DejaVu Sans");
-    let options = usvg::Options {
-        font_family: "DejaVu Sans".into(),
-        fontdb: Arc::new(db),
-        ..usvg::Options::default()
-    };
-    let tree = usvg::Tree::from_str(svg, &options).context("parsing the SVG for the PNG")?;
-    let size = tree.size().to_int_size();
-    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).context("empty image")?;
-    pixmap.fill(tiny_skia::Color::WHITE);
-    resvg::render(
-        &tree,
-        tiny_skia::Transform::identity(),
-        &mut pixmap.as_mut(),
-    );
-    pixmap.encode_png().context("encoding the PNG")
-}
-
 /// Writes a file through a temporary file in the same folder and a rename.
+#[cfg(feature = "scale-report")]
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().context("a file without folder")?;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -383,6 +207,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// Runs the report: derivations, (benchmark), table, figure.
+#[cfg(feature = "scale-report")]
 pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
     if !(opts.timeout.is_finite() && opts.timeout > 0.0) {
         bail!(
@@ -461,7 +286,7 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
         "derivation (sympy shortening bypassed)".to_string()
     };
     let svg = render_svg(&rows, &label)?;
-    let png = svg_to_png(&svg)?;
+    let png = twbr_plot::svg_to_png(&svg)?;
     let (svg_path, png_path) = (opts.out.join("scale.svg"), opts.out.join("scale.png"));
     write_atomic(&svg_path, svg.as_bytes())?;
     write_atomic(&png_path, &png)?;
@@ -499,7 +324,7 @@ mod tests {
     }
 
     #[test]
-    fn table_and_figure_from_rows() {
+    fn table_from_rows() {
         let rows: Vec<Row> = SEGMENTS
             .iter()
             .map(|&n| Row {
@@ -516,10 +341,6 @@ mod tests {
             "{t}"
         );
         assert!(t.contains("operations 2.00 (2.00)"), "{t}");
-        let svg = render_svg(&rows, "derivation").unwrap();
-        assert!(svg.starts_with("<svg") && svg.contains("∝ N²"));
-        let png = svg_to_png(&svg).unwrap();
-        assert_eq!(&png[1..4], b"PNG");
     }
 
     #[test]

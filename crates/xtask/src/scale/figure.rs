@@ -1,0 +1,163 @@
+//! The scale figure: three log–log panels against N, side by side (twbr-plot).
+
+use super::{Row, SEGMENTS};
+use anyhow::Result;
+use twbr_plot::{
+    Axis, Corner, Figure, Grid, Item, Layout, Line, Panel, PanelStyle, Rgb, Scale, Stroke,
+};
+
+/// The figure's size in pixels.
+const SIZE: (u32, u32) = (1500, 520);
+const BLUE: Rgb = Rgb(31, 119, 180);
+const GREY: Rgb = Rgb(120, 120, 120);
+
+/// 1-2-5 steps of each decade within [lo, hi]: the labelled values of a log axis.
+fn key_points(lo: f64, hi: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut decade = 10f64.powf(lo.log10().floor());
+    while decade <= hi {
+        for m in [1.0, 2.0, 5.0] {
+            let v = m * decade;
+            if (lo..=hi).contains(&v) {
+                out.push(v);
+            }
+        }
+        decade *= 10.0;
+    }
+    out
+}
+
+/// A number for an axis label, without trailing zeros.
+fn label(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
+/// N as an axis label.
+fn whole(v: f64) -> String {
+    format!("{v:.0}")
+}
+
+/// One panel: y against N on log–log axes, with an optional N² reference line.
+fn panel(title: &str, y_desc: &str, points: &[(f64, f64)], square_reference: bool) -> Panel {
+    let mut ys: Vec<f64> = points.iter().map(|p| p.1).collect();
+    let reference: Vec<(f64, f64)> = match (square_reference, points.first()) {
+        (true, Some(&(x0, y0))) => [1.0, 2.0, 4.0, 8.0]
+            .iter()
+            .map(|&x| (x, y0 * (x / x0).powi(2)))
+            .collect(),
+        _ => Vec::new(),
+    };
+    ys.extend(reference.iter().map(|p| p.1));
+    let (lo, hi) = ys
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| {
+            (a.min(y), b.max(y))
+        });
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        (lo / 1.5, hi * 1.5)
+    } else if lo.is_finite() {
+        (lo / 2.0, lo * 2.0)
+    } else {
+        (0.1, 10.0)
+    };
+    let mut items = Vec::new();
+    if !reference.is_empty() {
+        let line = Line::new(reference, Stroke::dashed(GREY, 1, 6, 5));
+        items.push(Item::Line(line.named("∝ N²", 20)));
+    }
+    let mut measured = Line::new(points.to_vec(), Stroke::solid(BLUE, 2)).named("measured", 20);
+    measured.markers = Some(4);
+    items.push(Item::Line(measured));
+    Panel {
+        title: Some(title.to_string()),
+        x: Axis {
+            label: "N (trunk segments)".into(),
+            range: (0.8, 10.0),
+            scale: Scale::Log {
+                ticks: SEGMENTS.iter().map(|&n| f64::from(n)).collect(),
+            },
+            tick_format: Some(whole),
+        },
+        y: Axis {
+            label: y_desc.into(),
+            range: (lo, hi),
+            scale: Scale::Log {
+                ticks: key_points(lo, hi),
+            },
+            tick_format: Some(label),
+        },
+        items,
+        style: PanelStyle {
+            title_size: 20,
+            margin: 18,
+            x_label_area: 45,
+            y_label_area: 75,
+            tick_size: 14,
+            axis_label_size: 16,
+            legend_size: 14,
+            legend_at: Corner::UpperLeft,
+            grid: Grid {
+                fine: Rgb::WHITE,
+                coarse: Some(Rgb(225, 225, 225)),
+                max_fine: None,
+            },
+        },
+    }
+}
+
+/// The figure as SVG text: three log–log panels against N.
+pub fn render_svg(rows: &[Row], derivation_label: &str) -> Result<String> {
+    let pick = |f: &dyn Fn(&Row) -> Option<f64>| -> Vec<(f64, f64)> {
+        rows.iter()
+            .filter_map(|r| f(r).map(|y| (f64::from(r.n), y)))
+            .collect()
+    };
+    let derive = pick(&|r| r.derive_seconds);
+    let ops = pick(&|r| r.operations.map(|o| o as f64));
+    let eval = pick(&|r| r.eval_ns.map(|t| t / 1e3));
+    let figure = Figure {
+        size: SIZE,
+        layout: Layout::Columns,
+        panels: vec![
+            panel(derivation_label, "wall time (s)", &derive, false),
+            panel("operations of m, f, SE (IR)", "operations", &ops, true),
+            panel(
+                "state_derivative (criterion)",
+                "time per call (µs)",
+                &eval,
+                true,
+            ),
+        ],
+    };
+    Ok(figure.render_svg()?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figure_from_rows() {
+        let rows: Vec<Row> = SEGMENTS
+            .iter()
+            .map(|&n| Row {
+                n,
+                derive_seconds: (n < 8).then_some(f64::from(n)),
+                operations: Some(100 * u64::from(n * n)),
+                eval_ns: Some(50.0 * f64::from(n)),
+                codegen_seconds: Some(0.25),
+            })
+            .collect();
+        let svg = render_svg(&rows, "derivation").unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("∝ N²"));
+        let png = twbr_plot::svg_to_png(&svg).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        assert_eq!(
+            key_points(0.3, 60.0),
+            [0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0]
+        );
+        assert_eq!(label(0.25), "0.25");
+    }
+}
