@@ -5,7 +5,7 @@
 pub fn thin(n: usize, max: usize) -> Vec<usize> {
     let stride = n.div_ceil(max.max(1)).max(1);
     let mut rows: Vec<usize> = (0..n).step_by(stride).collect();
-    if n > 0 && (n - 1) % stride != 0 {
+    if n > 0 && (n - 1) / stride * stride != n - 1 {
         rows.push(n - 1);
     }
     rows
