@@ -19,7 +19,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("twbr-plot", &[]),
     ("twbr-audit", &["twbr-model"]),
     ("twbr-sim", &["twbr-model", "twbr-plot"]),
-    ("twbr-control", &["twbr-model", "twbr-sim"]),
+    ("twbr-control", &["twbr-model", "twbr-sim", "twbr-plot"]),
     (
         "twbr-cli",
         &[

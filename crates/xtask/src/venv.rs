@@ -85,11 +85,20 @@ pub fn ensure_for(root: &Path, req: Requirements) -> Result<PathBuf> {
         )?;
     }
     let mut pip = Command::new(&py);
-    pip.args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"]);
+    pip.args([
+        "-m",
+        "pip",
+        "install",
+        "--quiet",
+        "--disable-pip-version-check",
+    ]);
     for f in req.files() {
         pip.arg("-r").arg(root.join(f));
     }
-    run(&mut pip, &format!("pip install -r {}", req.files().join(" -r ")))?;
+    run(
+        &mut pip,
+        &format!("pip install -r {}", req.files().join(" -r ")),
+    )?;
     for (s, t) in &texts {
         std::fs::write(s, t)?;
     }

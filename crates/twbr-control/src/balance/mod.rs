@@ -10,6 +10,8 @@
 //!   [`default_push_along`], the top body's pitch rate), see [`crate::closed_loop`].
 //! - Recovered: see [`Criteria`].
 
+pub mod figure;
+
 use crate::closed_loop::{self, BalanceRun, Criteria, Pitch, Push, Verdict};
 use crate::error::{ControlError, Result};
 use crate::law::{LqrLaw, PdLaw};
