@@ -1,40 +1,52 @@
 //! `docs/models.md`, the model author's guide, is executed here so that it cannot go stale:
 //!
-//! - every command line of its ```` ```sh ```` blocks is run: `twbr …` against the built
+//! - every command line of its ```` ```sh ```` blocks up to "## The paper's model" (the
+//!   worked example; the reference part after it runs long tests) is run: `twbr …` against the built
 //!   binary (in a scratch directory, so `--out` lands there), the derivation line
 //!   (`… python -m twbr_derive …`) with the repository's Python; a line
 //!   `# exit N: MESSAGE` after a command says it must exit with N and print exactly
 //!   MESSAGE on stderr (otherwise it must succeed); a ```` ```json ```` block right after
 //!   a ```` ```sh ```` block of one command is that command's exact output;
 //! - the worked example shown in its ```` ```python ```` block is, byte for byte,
-//!   `docs/examples/double_pendulum.py`, and that is the file generated as a model of the
-//!   repository (`derive/models/double_pendulum.py`);
+//!   `derive/models/double_pendulum.py`, the model file of the repository;
 //! - every mistake of its table gives, when made in the example, exactly the message the
 //!   table shows.
 //!
-//! Commands of subcommands that are not merged yet are skipped (printing that they were)
-//! only while the binary does not have them: see [`NOT_YET_MERGED`].
+//! It needs Python (the derivation), so it lives in this crate rather than in twbr-cli.
+//! The guide's own model folder, `my-models/`, is a scratch folder holding a copy of the
+//! example.
+
+mod binary;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// Subcommands the guide documents that another branch adds (`twbr linearize`, from the
-/// `control` work). A command of one of these is skipped, with a message, only while the
-/// binary does not know it. Empty this list once they are merged.
-const NOT_YET_MERGED: &[&str] = &[];
+const EXAMPLE: &str = "derive/models/double_pendulum.py";
 
-const EXAMPLE: &str = "docs/examples/double_pendulum.py";
+/// The folder the guide tells the reader to write the example into.
+const MY_MODELS: &str = "my-models";
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .nth(2)
+        .parent()
         .unwrap()
         .to_path_buf()
 }
 
 fn guide() -> String {
     std::fs::read_to_string(root().join("docs/models.md")).expect("docs/models.md")
+}
+
+/// The heading after which docs/models.md describes the repository's models (commands that
+/// run long tests or other tools), no longer the worked example.
+const REFERENCE_PART: &str = "\n## The paper's model";
+
+/// The guide up to its reference part: the commands this test runs.
+fn worked_part(text: &str) -> &str {
+    let end = text
+        .find(REFERENCE_PART)
+        .expect("docs/models.md has a heading \"## The paper's model\"");
+    &text[..end]
 }
 
 fn python() -> PathBuf {
@@ -157,34 +169,20 @@ fn steps(text: &str) -> Vec<Step> {
     out
 }
 
-/// A scratch directory with the repository's `derive` linked in and a copy of
-/// `docs/examples` (the derivation names model files relative to its root, so they must
+/// A scratch directory with the repository's `derive` linked in and the example copied
+/// to `my-models/` (the derivation names model files relative to its root, so they must
 /// really be under it), so the guide's relative paths work and its outputs stay out of
 /// the repository.
 fn scratch() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     std::os::unix::fs::symlink(root().join("derive"), dir.path().join("derive")).unwrap();
-    let examples = dir.path().join("docs/examples");
-    std::fs::create_dir_all(&examples).unwrap();
-    for e in std::fs::read_dir(root().join("docs/examples")).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "py") {
-            std::fs::copy(&p, examples.join(p.file_name().unwrap())).unwrap();
-        }
-    }
+    let mine = dir.path().join(MY_MODELS);
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::copy(root().join(EXAMPLE), mine.join("double_pendulum.py")).unwrap();
     dir
 }
 
-fn has_subcommand(name: &str) -> bool {
-    Command::new(env!("CARGO_BIN_EXE_twbr"))
-        .args([name, "--help"])
-        .output()
-        .unwrap()
-        .status
-        .success()
-}
-
-fn run(step: &Step, cwd: &Path) -> Option<Output> {
+fn run(step: &Step, cwd: &Path) -> Output {
     let mut w = words(&step.line);
     let mut env = Vec::new();
     while let Some((k, v)) = w.first().and_then(|x| x.split_once('=')) {
@@ -192,15 +190,7 @@ fn run(step: &Step, cwd: &Path) -> Option<Output> {
         w.remove(0);
     }
     let mut cmd = match w[0].as_str() {
-        "twbr" => {
-            if let Some(sub) = w.get(1).filter(|s| NOT_YET_MERGED.contains(&s.as_str())) {
-                if !has_subcommand(sub) {
-                    println!("skipped (twbr {sub} is not merged yet): {}", step.line);
-                    return None;
-                }
-            }
-            Command::new(env!("CARGO_BIN_EXE_twbr"))
-        }
+        "twbr" => Command::new(binary::twbr()),
         "derive/.venv/bin/python" => Command::new(python()),
         other => panic!("docs/models.md runs {other:?}, which this test cannot run"),
     };
@@ -208,13 +198,13 @@ fn run(step: &Step, cwd: &Path) -> Option<Output> {
     for (k, v) in env {
         cmd.env(k, v);
     }
-    Some(cmd.output().unwrap())
+    cmd.output().unwrap()
 }
 
 #[test]
 fn every_command_of_the_guide_runs_as_documented() {
     let text = guide();
-    let steps = steps(&text);
+    let steps = steps(worked_part(&text));
     assert!(
         steps.len() >= 8,
         "only {} commands in docs/models.md",
@@ -222,9 +212,7 @@ fn every_command_of_the_guide_runs_as_documented() {
     );
     let dir = scratch();
     for step in &steps {
-        let Some(o) = run(step, dir.path()) else {
-            continue;
-        };
+        let o = run(step, dir.path());
         let (out, err) = (
             String::from_utf8_lossy(&o.stdout),
             String::from_utf8_lossy(&o.stderr),
@@ -256,13 +244,6 @@ fn the_guide_shows_the_example_that_is_generated() {
     assert!(
         shown == example,
         "the guide's example differs from {EXAMPLE}"
-    );
-    // The model the guide's commands use is this file.
-    let generated = std::fs::read_to_string(root().join("derive/models/double_pendulum.py"))
-        .expect("derive/models/double_pendulum.py (a copy of the guide's example)");
-    assert!(
-        generated == example,
-        "derive/models/double_pendulum.py differs from {EXAMPLE}"
     );
 }
 
@@ -365,11 +346,7 @@ fn the_linearised_pendulum_has_the_normal_modes_the_guide_gives() {
             "docs/models.md does not give the mode ±{w:.6} i"
         );
     }
-    if !has_subcommand("linearize") {
-        println!("skipped (twbr linearize is not merged yet): the eigenvalues of A");
-        return;
-    }
-    let o = Command::new(env!("CARGO_BIN_EXE_twbr"))
+    let o = Command::new(binary::twbr())
         .args([
             "linearize",
             "--model",

@@ -1,14 +1,16 @@
 //! `cargo xtask regen` on a scratch copy of the repository: `--check` names stale files
 //! when a model, the derive package or a generated file (IR or Rust) changed without
 //! regen, an unchanged model is not derived again, and a broken model changes no file.
+//! It needs Python (the derivation), so it lives in this crate rather than in xtask.
+
+mod binary;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn real_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .nth(2)
+        .parent()
         .unwrap()
         .to_path_buf()
 }
@@ -59,7 +61,7 @@ fn scratch() -> tempfile::TempDir {
 }
 
 fn xtask(root: &Path, args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_xtask"))
+    let out = Command::new(binary::xtask())
         .args(args)
         .env("TWBR_REPO_ROOT", root)
         .env("TWBR_PYTHON", python())

@@ -1,32 +1,12 @@
 //! Generated code against a plain hand-written transcription of the appendix (26)–(30)
 //! (`common/appendix.rs`), in one run so the ratios are comparable:
 //! (a) m, f, SE; (b) the state derivative; (c) 10 s at 1 kHz with RK4.
-//! Run: `cargo bench -p twbr-model --bench vs_handwritten`
+//! Run: `cargo bench -p twbr-model --bench vs_handwritten` (or `cargo xtask benchmarks`).
+//! Compare with an earlier version of the generated code through criterion baselines:
+//! `-- --save-baseline NAME` on that version, `-- --baseline NAME` on this one.
 
 #[path = "common/appendix.rs"]
 mod appendix;
-#[path = "common/flexible_twbr_before.rs"]
-#[allow(dead_code, unused_imports, clippy::wrong_self_convention)]
-#[rustfmt::skip]
-mod before;
-
-// What the baseline copy of the old generated module names through `crate::`.
-#[allow(unused_imports)]
-use twbr_model::{Energy, ModelError, ModelInfo, Parameter, StateDerivative, Symbol};
-
-/// The old state derivative: separate m, f, SE, Sᵀ calls + nalgebra Cholesky (as the
-/// generic `twbr_model::state_derivative` did before the fused code).
-fn before_state_derivative(
-    q: &SVector<f64, 7>,
-    qr: &SVector<f64, 4>,
-    u: &SVector<f64, 2>,
-    p: &before::Params,
-) -> Option<(SVector<f64, 7>, SVector<f64, 4>)> {
-    let m = before::mass_matrix(q, p);
-    let rhs = before::forces(q, qr, p) + before::input_matrix(q, p) * u;
-    let qr_ddot = m.cholesky()?.solve(&rhs);
-    Some((before::velocity_map(q, p) * qr, qr_ddot))
-}
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::SVector;
@@ -53,17 +33,6 @@ fn m_f_se(c: &mut Criterion) {
     let mut g = c.benchmark_group("a_m_f_se");
     g.bench_function("handwritten", |b| {
         b.iter(|| appendix::m_f_se(black_box(&q), black_box(&qr), black_box(&p)))
-    });
-    let pb = before::Params::default();
-    g.bench_function("generated_before", |b| {
-        b.iter(|| {
-            let (q, qr, p) = (black_box(&q), black_box(&qr), black_box(&pb));
-            (
-                before::mass_matrix(q, p),
-                before::forces(q, qr, p),
-                before::input_matrix(q, p),
-            )
-        })
     });
     g.bench_function("generated_separate", |b| {
         b.iter(|| {
@@ -97,12 +66,6 @@ fn state_derivative(c: &mut Criterion) {
     g.bench_function("handwritten_cholesky", |b| {
         b.iter(|| {
             appendix::state_derivative(black_box(&q), black_box(&qr), black_box(&u), black_box(&p))
-        })
-    });
-    let pb = before::Params::default();
-    g.bench_function("generated_before", |b| {
-        b.iter(|| {
-            before_state_derivative(black_box(&q), black_box(&qr), black_box(&u), black_box(&pb))
         })
     });
     g.bench_function("generated_from_params", |b| {

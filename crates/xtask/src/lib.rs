@@ -1,5 +1,6 @@
 //! The machinery behind `cargo xtask`: the Python venv, regeneration and freshness checks.
 
+pub mod benchmarks;
 pub mod regen;
 pub mod scale;
 pub mod venv;

@@ -3,7 +3,7 @@
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 use std::process::Command;
-use xtask::{regen, repo_root, scale, venv};
+use xtask::{benchmarks, regen, repo_root, scale, venv};
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "twbr project automation")]
@@ -51,6 +51,26 @@ enum Cmd {
         /// Folder of the figure.
         #[arg(long, default_value = "docs/figures")]
         out: std::path::PathBuf,
+    },
+    /// Run the criterion benches that matter and write docs/benchmarks.md: one line naming
+    /// the machine, then medians with ratios against the alternative of the same run.
+    Benchmarks {
+        /// Only read the last results in target/criterion and rewrite the page.
+        #[arg(long)]
+        no_run: bool,
+        /// Run only this bench (repeatable): vs_handwritten, linearize, segments, stiff, simulate.
+        #[arg(long = "bench", value_name = "NAME")]
+        only: Vec<String>,
+        /// Short measurements that check the plumbing; the page says its figures are not
+        /// measurements.
+        #[arg(long)]
+        quick: bool,
+        /// The page to write.
+        #[arg(long, default_value = "docs/benchmarks.md")]
+        out: std::path::PathBuf,
+        /// Further criterion flags after `--`, e.g. `-- --save-baseline NAME`.
+        #[arg(last = true)]
+        criterion_args: Vec<String>,
     },
 }
 
@@ -270,6 +290,23 @@ fn main() {
                 };
                 scale::run(&root, &py, &opts)
             })
+        }
+        Cmd::Benchmarks {
+            no_run,
+            only,
+            quick,
+            out,
+            criterion_args,
+        } => {
+            let root = repo_root();
+            let opts = benchmarks::Options {
+                run: !no_run,
+                only,
+                quick,
+                criterion_args,
+                out: root.join(out),
+            };
+            benchmarks::run(&root, &opts)
         }
         Cmd::Venv => {
             venv::ensure(&repo_root()).map(|p| println!("xtask: venv ready: {}", p.display()))
