@@ -109,7 +109,7 @@ fn link_targets(line: &str) -> Vec<String> {
         let mut words = t[close + 3..].split_whitespace();
         if let Some(target) = words.next() {
             let title = words.next();
-            if title.map_or(true, |w| w.starts_with(['"', '\'', '('])) {
+            if title.is_none_or(|w| w.starts_with(['"', '\'', '('])) {
                 out.push(target.to_string());
             }
         }
@@ -241,7 +241,7 @@ fn has_time_of_day(line: &str) -> bool {
             && b[i + 3].is_ascii_digit()
             && b[i + 4].is_ascii_digit()
             && (i == 0 || !b[i - 1].is_ascii_digit() && b[i - 1] != b':')
-            && b.get(i + 5).map_or(true, |c| !c.is_ascii_digit())
+            && b.get(i + 5).is_none_or(|c| !c.is_ascii_digit())
     })
 }
 
