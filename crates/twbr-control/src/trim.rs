@@ -20,7 +20,7 @@
 use crate::design::{kept_coordinates, linearize, OperatingPoint};
 use crate::error::{ControlError, Result};
 use nalgebra::{DMatrix, DVector};
-use twbr_model::DynModel;
+use twbr_model::{DynModel, Linearization};
 
 /// Largest change of a coordinate in one Newton step, in the coordinate's unit (rad).
 pub const MAX_ANGLE_STEP: f64 = 0.5;
@@ -164,42 +164,19 @@ fn max_abs(v: &DVector<f64>) -> f64 {
 
 /// Solves for the free variables of `spec` so that q̈r = 0 (see the module documentation).
 pub fn trim(model: &dyn DynModel, p: &[f64], spec: &TrimSpec, opts: TrimOptions) -> Result<Trim> {
-    let (nq, nk, nu, _) = model.info().sizes();
-    let n = nq + nk + nu;
-    if spec.values.len() != n || spec.free.len() != n {
-        return Err(ControlError::Invalid(format!(
-            "a trim of model {} has {n} variables, got {}",
-            model.info().name,
-            spec.values.len()
-        )));
-    }
-    if let Some(v) = spec.values.iter().find(|v| !v.is_finite()) {
-        return Err(ControlError::Invalid(format!(
-            "trim value {v} is not finite"
-        )));
-    }
+    let (nq, nk, _, _) = model.info().sizes();
+    check_spec(model, spec)?;
     let names = variable_names(model);
-    let free: Vec<usize> = (0..n).filter(|&i| spec.free[i]).collect();
+    let free: Vec<usize> = (0..spec.free.len()).filter(|&i| spec.free[i]).collect();
     let free_names: Vec<&'static str> = free.iter().map(|&i| names[i]).collect();
     let mut z = spec.values.clone();
-    let op0 = split(nq, nk, &z);
-    let mut r = accel(model, p, &op0).ok_or_else(|| {
+    let mut r = accel(model, p, &split(nq, nk, &z)).ok_or_else(|| {
         ControlError::Invalid(
             "the model cannot be evaluated at the initial point (is m(q) positive definite?)"
                 .into(),
         )
     })?;
-    let no_point = |res: f64, why: &str| {
-        ControlError::Invalid(format!(
-            "no operating point with these fixed values: {why}; the smallest max |q̈r| \
-             reached is {res:.3e} (free: {}); free more variables or change the fixed values",
-            if free_names.is_empty() {
-                "none".to_string()
-            } else {
-                free_names.join(", ")
-            }
-        ))
-    };
+    let no_point = |res: f64, why: &str| no_operating_point(res, why, &free_names);
     // The largest Jacobian norm met: the scale of a stationary gradient (at a minimum
     // of ‖q̈r‖ with q̈r ≠ 0 the Jacobian itself may vanish, as at a fold).
     let mut j_scale: f64 = 0.0;
@@ -225,75 +202,35 @@ pub fn trim(model: &dyn DynModel, p: &[f64], spec: &TrimSpec, opts: TrimOptions)
         if free.is_empty() {
             return Err(no_point(res, "nothing is free and q̈r ≠ 0"));
         }
-        let op = split(nq, nk, &z);
-        let lin = linearize(model, p, &op)?;
-        // J = ∂q̈r/∂z on the free columns: rows nq.. of [A, B].
-        let mut j = DMatrix::zeros(nk, free.len());
-        for (c, &i) in free.iter().enumerate() {
-            let col = if i < nq + nk {
-                lin.a.view((nq, i), (nk, 1)).clone_owned()
-            } else {
-                lin.b.view((nq, i - nq - nk), (nk, 1)).clone_owned()
-            };
-            j.set_column(c, &col.column(0));
-        }
+        let lin = linearize(model, p, &split(nq, nk, &z))?;
+        let j = free_jacobian(&lin, &free, nq, nk);
         let grad = j.transpose() * &r;
         j_scale = j_scale.max(j.norm());
         // A least-squares minimum with r ≠ 0: the equations have no solution here.
         if grad.norm() <= 1e-8 * j_scale * r.norm() && !round_off(res) {
             return Err(no_point(res, "the least-squares residual is stationary"));
         }
-        let svd = j.clone().svd(true, true);
-        let smax = svd.singular_values.max();
-        let mut step = svd
-            .solve(&(-&r), 1e-12 * smax)
-            .map_err(|e| ControlError::Numerical(format!("trim step: {e}")))?;
-        let coord_step = free
-            .iter()
-            .zip(step.iter())
-            .filter(|(&i, _)| i < nq)
-            .map(|(_, s)| s.abs())
-            .fold(0.0, f64::max);
-        if coord_step > MAX_ANGLE_STEP {
-            step *= MAX_ANGLE_STEP / coord_step;
-        }
-        let r2 = r.norm_squared();
-        let slope = 2.0 * grad.dot(&step); // d/dα ‖r(z + α·step)‖² at α = 0
-        let mut alpha = 1.0;
-        let mut accepted = None;
-        while alpha >= 1e-8 {
-            let mut trial = z.clone();
-            for (&i, s) in free.iter().zip(step.iter()) {
-                trial[i] += alpha * s;
-            }
-            if let Some(rt) = accel(model, p, &split(nq, nk, &trial)) {
-                if rt.norm_squared() <= r2 + 1e-4 * alpha * slope.min(0.0) {
-                    accepted = Some((trial, rt));
-                    break;
-                }
-            }
-            alpha *= 0.5;
-        }
-        match accepted {
+        let step = gauss_newton_step(j, &r, &free, nq)?;
+        match line_search(model, p, &z, &r, &free, &step, &grad) {
             Some((zt, rt)) => {
                 z = zt;
                 r = rt;
             }
+            None if round_off(res) => {
+                return Err(ControlError::Numerical(format!(
+                    "trim cannot reach the tolerance {:.1e}: max |q̈r| = {res:.3e} is at the \
+                     round-off floor of the model's evaluation (use a larger --tol)",
+                    opts.tol
+                )))
+            }
+            None if grad.norm() <= 1e-6 * j_scale * r.norm() => {
+                return Err(no_point(res, "the least-squares residual is stationary"))
+            }
             None => {
-                if round_off(res) {
-                    return Err(ControlError::Numerical(format!(
-                        "trim cannot reach the tolerance {:.1e}: max |q̈r| = {res:.3e} is at the \
-                         round-off floor of the model's evaluation (use a larger --tol)",
-                        opts.tol
-                    )));
-                }
-                if grad.norm() <= 1e-6 * j_scale * r.norm() {
-                    return Err(no_point(res, "the least-squares residual is stationary"));
-                }
                 return Err(ControlError::Numerical(format!(
                     "trim did not converge: the line search found no decrease after {it} \
                      iterations (max |q̈r| = {res:.3e}); try another initial guess (--free NAME=GUESS)"
-                )));
+                )))
             }
         }
     }
@@ -308,4 +245,105 @@ pub fn trim(model: &dyn DynModel, p: &[f64], spec: &TrimSpec, opts: TrimOptions)
         max_abs(&r),
         opts.tol
     )))
+}
+
+/// Refuses a spec of the wrong size or with a value that is not finite.
+fn check_spec(model: &dyn DynModel, spec: &TrimSpec) -> Result<()> {
+    let (nq, nk, nu, _) = model.info().sizes();
+    let n = nq + nk + nu;
+    if spec.values.len() != n || spec.free.len() != n {
+        return Err(ControlError::Invalid(format!(
+            "a trim of model {} has {n} variables, got {}",
+            model.info().name,
+            spec.values.len()
+        )));
+    }
+    if let Some(v) = spec.values.iter().find(|v| !v.is_finite()) {
+        return Err(ControlError::Invalid(format!(
+            "trim value {v} is not finite"
+        )));
+    }
+    Ok(())
+}
+
+/// "No operating point" (the user's fixed values admit none), with the residual reached.
+fn no_operating_point(res: f64, why: &str, free_names: &[&str]) -> ControlError {
+    ControlError::Invalid(format!(
+        "no operating point with these fixed values: {why}; the smallest max |q̈r| \
+         reached is {res:.3e} (free: {}); free more variables or change the fixed values",
+        if free_names.is_empty() {
+            "none".to_string()
+        } else {
+            free_names.join(", ")
+        }
+    ))
+}
+
+/// J = ∂q̈r/∂z on the free columns: rows nq.. of [A, B].
+fn free_jacobian(lin: &Linearization, free: &[usize], nq: usize, nk: usize) -> DMatrix<f64> {
+    let mut j = DMatrix::zeros(nk, free.len());
+    for (c, &i) in free.iter().enumerate() {
+        let col = if i < nq + nk {
+            lin.a.view((nq, i), (nk, 1)).clone_owned()
+        } else {
+            lin.b.view((nq, i - nq - nk), (nk, 1)).clone_owned()
+        };
+        j.set_column(c, &col.column(0));
+    }
+    j
+}
+
+/// The minimum-norm Gauss–Newton step J⁺(−r) (SVD), its coordinate part capped at
+/// [`MAX_ANGLE_STEP`].
+fn gauss_newton_step(
+    j: DMatrix<f64>,
+    r: &DVector<f64>,
+    free: &[usize],
+    nq: usize,
+) -> Result<DVector<f64>> {
+    let svd = j.svd(true, true);
+    let smax = svd.singular_values.max();
+    let mut step = svd
+        .solve(&(-r), 1e-12 * smax)
+        .map_err(|e| ControlError::Numerical(format!("trim step: {e}")))?;
+    let coord_step = free
+        .iter()
+        .zip(step.iter())
+        .filter(|(&i, _)| i < nq)
+        .map(|(_, s)| s.abs())
+        .fold(0.0, f64::max);
+    if coord_step > MAX_ANGLE_STEP {
+        step *= MAX_ANGLE_STEP / coord_step;
+    }
+    Ok(step)
+}
+
+/// Armijo backtracking along `step` from z: the first α = 1, ½, ¼, … ≥ 1e-8 whose
+/// residual decreases ‖r‖² enough, with the point and its residual; `None` if none does.
+fn line_search(
+    model: &dyn DynModel,
+    p: &[f64],
+    z: &[f64],
+    r: &DVector<f64>,
+    free: &[usize],
+    step: &DVector<f64>,
+    grad: &DVector<f64>,
+) -> Option<(Vec<f64>, DVector<f64>)> {
+    let (nq, nk, _, _) = model.info().sizes();
+    let r2 = r.norm_squared();
+    let slope = 2.0 * grad.dot(step); // d/dα ‖r(z + α·step)‖² at α = 0
+    let mut alpha = 1.0;
+    while alpha >= 1e-8 {
+        let mut trial = z.to_vec();
+        for (&i, s) in free.iter().zip(step.iter()) {
+            trial[i] += alpha * s;
+        }
+        if let Some(rt) = accel(model, p, &split(nq, nk, &trial)) {
+            if rt.norm_squared() <= r2 + 1e-4 * alpha * slope.min(0.0) {
+                return Some((trial, rt));
+            }
+        }
+        alpha *= 0.5;
+    }
+    None
 }

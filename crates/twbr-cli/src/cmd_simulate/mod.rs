@@ -246,6 +246,54 @@ fn printed_equations(
     Ok(Some(printed))
 }
 
+/// Runs each source (the derived model, printed equations, or both for `--compare`) on
+/// the scenario. The first run must finish; a later one that stops at a fault is kept up
+/// to the fault (a finding, drawn in the plot) and its stale CSV removed, with a warning.
+fn run_sources(
+    a: &SimulateArgs,
+    sources: &[&dyn DynModel],
+    params: &[f64],
+    scenario: &Scenario,
+    settings: &Settings,
+) -> CliResult<(Vec<Trajectory>, Vec<String>)> {
+    let show_progress = !a.quiet && std::io::stdout().is_terminal();
+    let input = ConstantTorque(scenario.torque.clone());
+    let mut trajs: Vec<Trajectory> = Vec::new();
+    let mut warnings = Vec::new();
+    for (i, source) in sources.iter().enumerate() {
+        let mut progress = Progress::new(
+            show_progress,
+            format!("{} ({})", scenario.name(), source.label()),
+        );
+        let outcome = simulate_partial(*source, params, scenario, &input, settings, &mut |k, n| {
+            progress.update(k, n)
+        });
+        progress.finish();
+        let outcome = outcome.map_err(sim_error)?;
+        if let Some(fault) = outcome.fault {
+            if i == 0 {
+                return Err(sim_error(fault));
+            }
+            let stale = a.out.join(twbr_sim::csv_name(scenario, i, &outcome.traj));
+            if stale.exists() {
+                std::fs::remove_file(&stale).map_err(|e| {
+                    CliError::failure(format!(
+                        "{}: cannot remove stale file: {e}",
+                        display(&stale)
+                    ))
+                })?;
+            }
+            warnings.push(format!(
+                "warning: {fault}; {} not written, the plot shows the {} run up to the fault",
+                display(&stale),
+                source.label()
+            ));
+        }
+        trajs.push(outcome.traj);
+    }
+    Ok((trajs, warnings))
+}
+
 /// Runs `twbr simulate`.
 pub fn run(a: SimulateArgs) -> CliResult {
     if a.scenario.as_deref() == Some(balance::SCENARIO) {
@@ -272,48 +320,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
         (Some(p), false) => vec![p],
         (None, _) => vec![model],
     };
-    let show_progress = !a.quiet && std::io::stdout().is_terminal();
-    let input = ConstantTorque(scenario.torque.clone());
-    let mut trajs: Vec<Trajectory> = Vec::new();
-    let mut warnings = Vec::new();
-    for (i, source) in sources.iter().enumerate() {
-        let mut progress = Progress::new(
-            show_progress,
-            format!("{} ({})", scenario.name(), source.label()),
-        );
-        let outcome = simulate_partial(
-            *source,
-            params.values(),
-            &scenario,
-            &input,
-            &settings,
-            &mut |k, n| progress.update(k, n),
-        );
-        progress.finish();
-        let outcome = outcome.map_err(sim_error)?;
-        if let Some(fault) = outcome.fault {
-            // The first (or only) run must finish. In --compare, the paper's
-            // equations may blow up: that is a finding, drawn up to the fault.
-            if i == 0 {
-                return Err(sim_error(fault));
-            }
-            let stale = a.out.join(twbr_sim::csv_name(&scenario, i, &outcome.traj));
-            if stale.exists() {
-                std::fs::remove_file(&stale).map_err(|e| {
-                    CliError::failure(format!(
-                        "{}: cannot remove stale file: {e}",
-                        display(&stale)
-                    ))
-                })?;
-            }
-            warnings.push(format!(
-                "warning: {fault}; {} not written, the plot shows the {} run up to the fault",
-                display(&stale),
-                source.label()
-            ));
-        }
-        trajs.push(outcome.traj);
-    }
+    let (trajs, warnings) = run_sources(&a, &sources, params.values(), &scenario, &settings)?;
     let refs: Vec<&Trajectory> = trajs.iter().collect();
     let files = twbr_sim::render_outputs(&a.out, &scenario, &refs).map_err(sim_error)?;
     twbr_sim::output::write_files(&files).map_err(sim_error)?;
