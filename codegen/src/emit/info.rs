@@ -41,13 +41,7 @@ pub fn header(ir: &Ir, ir_path: &str) -> TokenStream {
 
 /// `NQ NK NU NP`.
 pub fn sizes(ir: &Ir) -> TokenStream {
-    let s = ir.sizes;
-    let (nq, nk, nu, np) = (
-        usize_lit(s.q),
-        usize_lit(s.qr_dot),
-        usize_lit(s.u),
-        usize_lit(s.p),
-    );
+    let (nq, nk, nu, np) = super::size_lits(ir);
     quote! {
         /// Number of generalized coordinates q.
         pub const NQ: usize = #nq;

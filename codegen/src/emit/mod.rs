@@ -53,6 +53,17 @@ fn float_plain(v: f64) -> TokenStream {
     }
 }
 
+/// The literals of `NQ NK NU NP` (q, q̇r, u and p sizes).
+pub fn size_lits(ir: &Ir) -> (Literal, Literal, Literal, Literal) {
+    let s = ir.sizes;
+    (
+        usize_lit(s.q),
+        usize_lit(s.qr_dot),
+        usize_lit(s.u),
+        usize_lit(s.p),
+    )
+}
+
 fn usize_lit(v: usize) -> Literal {
     Literal::usize_unsuffixed(v)
 }
@@ -116,13 +127,7 @@ pub fn mod_file(irs: &[Ir]) -> TokenStream {
     });
     let entries = irs.iter().map(|ir| {
         let m = ident(&ir.model.name);
-        let s = ir.sizes;
-        let (nq, nk, nu, np) = (
-            usize_lit(s.q),
-            usize_lit(s.qr_dot),
-            usize_lit(s.u),
-            usize_lit(s.p),
-        );
+        let (nq, nk, nu, np) = size_lits(ir);
         quote!(&crate::Erased::<#m::Model, #nq, #nk, #nu, #np>::NEW)
     });
     quote! {

@@ -3,6 +3,7 @@
 //! one line naming the machine, then one table per comparison, each row's median with
 //! its ratio to the alternative measured in the same run.
 
+use crate::write_atomic;
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
@@ -548,26 +549,6 @@ With `--save-baseline NAME` the page is written from that baseline's results. Ba
 live in `target/criterion/` and are not committed. `cargo xtask scale-report --bench` \
 adds the derivation side of the N-segment family (derivation time, operation counts, \
 growth exponents; see [models.md](models.md#a-trunk-of-n-elastic-segments)).\n";
-
-/// Writes a file through a temporary file in the same folder and a rename.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().context("a file without folder")?;
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".benchmarks-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
-    std::io::Write::write_all(&mut tmp, bytes)?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))?;
-    }
-    tmp.persist(path)
-        .with_context(|| format!("replacing {}", path.display()))?;
-    Ok(())
-}
 
 #[cfg(test)]
 mod tests {

@@ -19,3 +19,31 @@ pub fn repo_root() -> PathBuf {
         .expect("crates/xtask is two levels below the root")
         .to_path_buf()
 }
+
+/// Prepares `bytes` for `path` in a temporary file in the same folder (created if needed),
+/// readable like a committed file (0644, not tempfile's private 0600); `persist` it to
+/// replace `path` atomically. Nothing is replaced until then.
+pub fn stage_file(path: &Path, bytes: &[u8]) -> anyhow::Result<tempfile::NamedTempFile> {
+    use anyhow::Context;
+    let dir = path.parent().context("a file without folder")?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".xtask-").suffix(".tmp");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    let mut tmp = builder.tempfile_in(dir)?;
+    std::io::Write::write_all(&mut tmp, bytes)?;
+    Ok(tmp)
+}
+
+/// Writes a file through a temporary file in the same folder and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    use anyhow::Context;
+    stage_file(path, bytes)?
+        .persist(path)
+        .with_context(|| format!("replacing {}", path.display()))?;
+    Ok(())
+}

@@ -155,18 +155,7 @@ pub fn apply(root: &Path, wanted: &Tree, changes: &Changes) -> Result<()> {
     let mut staged = Vec::new();
     for path in &changes.stale {
         let target = root.join(path);
-        let dir = target.parent().context("file without folder")?;
-        std::fs::create_dir_all(dir)?;
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(".regen-").suffix(".tmp");
-        // Temporary files are private (0600) by default; committed files are not.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o644));
-        }
-        let mut tmp = builder.tempfile_in(dir)?;
-        std::io::Write::write_all(&mut tmp, wanted[path].as_bytes())?;
+        let tmp = crate::stage_file(&target, wanted[path].as_bytes())?;
         staged.push((tmp, target));
     }
     for (tmp, target) in staged {

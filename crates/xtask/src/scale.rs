@@ -12,6 +12,8 @@ mod figure;
 #[cfg(feature = "scale-report")]
 pub use figure::render_svg;
 
+#[cfg(feature = "scale-report")]
+use crate::write_atomic;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 #[cfg(feature = "scale-report")]
@@ -183,27 +185,6 @@ pub fn table(rows: &[Row], timeout: f64) -> String {
         last_two(&ev)
     );
     s
-}
-
-/// Writes a file through a temporary file in the same folder and a rename.
-#[cfg(feature = "scale-report")]
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().context("a file without folder")?;
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".scale-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
-    std::io::Write::write_all(&mut tmp, bytes)?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))?;
-    }
-    tmp.persist(path)
-        .with_context(|| format!("replacing {}", path.display()))?;
-    Ok(())
 }
 
 /// Runs the report: derivations, (benchmark), table, figure.
