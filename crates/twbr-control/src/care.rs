@@ -51,7 +51,7 @@ fn fro(m: &DMatrix<f64>) -> f64 {
     m.norm()
 }
 
-fn check_finite(name: &str, m: &DMatrix<f64>) -> Result<()> {
+pub(crate) fn check_finite(name: &str, m: &DMatrix<f64>) -> Result<()> {
     if m.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
@@ -61,7 +61,7 @@ fn check_finite(name: &str, m: &DMatrix<f64>) -> Result<()> {
     }
 }
 
-fn check_symmetric(name: &str, m: &DMatrix<f64>) -> Result<()> {
+pub(crate) fn check_symmetric(name: &str, m: &DMatrix<f64>) -> Result<()> {
     let asym = fro(&(m - m.transpose()));
     if asym > SYMMETRY_TOL * fro(m).max(f64::MIN_POSITIVE) {
         return Err(ControlError::Invalid(format!(
@@ -72,12 +72,12 @@ fn check_symmetric(name: &str, m: &DMatrix<f64>) -> Result<()> {
     Ok(())
 }
 
-fn symmetric_part(m: &DMatrix<f64>) -> DMatrix<f64> {
+pub(crate) fn symmetric_part(m: &DMatrix<f64>) -> DMatrix<f64> {
     (m + m.transpose()) * 0.5
 }
 
 /// The smallest eigenvalue of a symmetric matrix and its 2-norm.
-fn min_eig_and_norm(m: &DMatrix<f64>) -> (f64, f64) {
+pub(crate) fn min_eig_and_norm(m: &DMatrix<f64>) -> (f64, f64) {
     let e = m.clone().symmetric_eigenvalues();
     let min = e.iter().copied().fold(f64::INFINITY, f64::min);
     let max_abs = e.iter().map(|v| v.abs()).fold(0.0, f64::max);
@@ -102,13 +102,13 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
         .collect()
 }
 
-fn complex(m: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
+pub(crate) fn complex(m: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
     m.map(|v| Complex::new(v, 0.0))
 }
 
 /// The smallest singular value of an n-row or n-column complex matrix, relative to its
 /// 2-norm: the PBH rank measure.
-fn rank_gap(m: DMatrix<Complex<f64>>, n: usize) -> f64 {
+pub(crate) fn rank_gap(m: DMatrix<Complex<f64>>, n: usize) -> f64 {
     let s = m.svd(false, false).singular_values;
     let max = s.iter().copied().fold(0.0, f64::max);
     let min = s.iter().copied().take(n).fold(f64::INFINITY, f64::min);
@@ -132,7 +132,7 @@ fn unstable_modes(eig: &[Complex<f64>]) -> Vec<Complex<f64>> {
     out
 }
 
-fn fmt_eig(l: Complex<f64>) -> String {
+pub(crate) fn fmt_eig(l: Complex<f64>) -> String {
     if l.im == 0.0 {
         format!("{:.6}", l.re)
     } else {
@@ -143,9 +143,18 @@ fn fmt_eig(l: Complex<f64>) -> String {
 /// PBH test: (A, B) is stabilisable when rank [A − λI, B] = n at every eigenvalue λ of
 /// A with Re λ ≥ 0. Returns the first eigenvalue where it fails.
 pub fn stabilisability_defect(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<Complex<f64>> {
+    stabilisability_defect_at(a, b, &unstable_modes(&eigenvalues(a)))
+}
+
+/// PBH test of (A, B) at the given eigenvalues of A: the first λ where
+/// rank [A − λI, B] < n (continuous and discrete time differ only in which λ are tested).
+pub fn stabilisability_defect_at(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    modes: &[Complex<f64>],
+) -> Option<Complex<f64>> {
     let n = a.nrows();
-    let eig = eigenvalues(a);
-    for l in unstable_modes(&eig) {
+    for &l in modes {
         let mut m = DMatrix::<Complex<f64>>::zeros(n, n + b.ncols());
         m.view_mut((0, 0), (n, n))
             .copy_from(&(complex(a) - DMatrix::identity(n, n) * l));
@@ -161,12 +170,22 @@ pub fn stabilisability_defect(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<Comp
 /// with Re λ ≥ 0 (Q ⪰ 0 has the kernel of Q^½). Returns the first eigenvalue where it
 /// fails.
 pub fn detectability_defect(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Option<Complex<f64>> {
+    detectability_defect_at(a, q, &unstable_modes(&eigenvalues(a)))
+}
+
+/// PBH test of (Q, A) at the given eigenvalues of A: the first λ where
+/// rank [A − λI; Q] < n.
+pub fn detectability_defect_at(
+    a: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    modes: &[Complex<f64>],
+) -> Option<Complex<f64>> {
     let n = a.nrows();
-    for l in unstable_modes(&eigenvalues(a)) {
-        let mut m = DMatrix::<Complex<f64>>::zeros(2 * n, n);
+    for &l in modes {
+        let mut m = DMatrix::<Complex<f64>>::zeros(n + q.nrows(), n);
         m.view_mut((0, 0), (n, n))
             .copy_from(&(complex(a) - DMatrix::identity(n, n) * l));
-        m.view_mut((n, 0), (n, n)).copy_from(&complex(q));
+        m.view_mut((n, 0), (q.nrows(), n)).copy_from(&complex(q));
         if rank_gap(m, n) <= RANK_TOL {
             return Some(l);
         }

@@ -7,6 +7,12 @@
 //!   dropped after a numerical check;
 //! - [`care`]: the continuous-time algebraic Riccati equation (matrix sign function);
 //! - [`lqr`]: the LQR gain on the design model;
+//! - [`discretize`]: exact zero-order-hold discretisation (matrix exponential, Padé
+//!   scaling and squaring);
+//! - [`dare`]: the discrete-time algebraic Riccati equation (structure-preserving
+//!   doubling, Newton–Hewer refinement);
+//! - [`dlqr`]: the discrete-time LQR gain for a controller sampled every dt;
+//! - [`kalman`]: the steady-state discrete Kalman filter from chosen measurements;
 //! - [`law`]: the LQR and PD balance laws as simulator inputs (with saturation);
 //! - [`closed_loop`]: closed-loop runs on the nonlinear model, pushes, the recovery
 //!   test and the bisection for the largest recoverable tilt;
@@ -21,8 +27,12 @@
 pub mod balance;
 pub mod care;
 pub mod closed_loop;
+pub mod dare;
 pub mod design;
+pub mod discretize;
+pub mod dlqr;
 mod error;
+pub mod kalman;
 pub mod law;
 pub mod lqr;
 pub mod trim;
