@@ -6,6 +6,7 @@ use crate::error::{control_error, CliError, CliResult};
 use crate::params::{parse_number, parse_vector, ParamSet};
 use clap::{Args, ValueEnum};
 use twbr_control::design::OperatingPoint;
+use twbr_control::dlqr::{self, DlqrDesign};
 use twbr_control::lqr::{self, LqrDesign, Weights};
 use twbr_model::DynModel;
 
@@ -159,14 +160,36 @@ impl DesignArgs {
         p: &[f64],
         point: &OperatingPoint,
     ) -> CliResult<LqrDesign> {
+        let (w, keep) = self.weights_and_keep(model)?;
+        lqr::design(model, p, point, &w, &keep).map_err(control_error)
+    }
+
+    /// The discrete-time LQR design at `point` for sampling period `dt`.
+    pub fn design_discrete(
+        &self,
+        model: &'static dyn DynModel,
+        p: &[f64],
+        point: &OperatingPoint,
+        dt: f64,
+    ) -> CliResult<DlqrDesign> {
+        let (w, keep) = self.weights_and_keep(model)?;
+        dlqr::design(model, p, point, &w, &keep, dt).map_err(control_error)
+    }
+
+    fn weights_and_keep(&self, model: &'static dyn DynModel) -> CliResult<(Weights, Vec<usize>)> {
         let w = Weights {
             state: weights("--weights-state", &self.weights_state)?,
             input: weights("--weights-input", &self.weights_input)?,
         };
-        let info = model.info();
-        let keep = self
-            .keep
-            .iter()
+        Ok((w, keep_indices(model, &self.keep)?))
+    }
+}
+
+/// The coordinate indices of `--keep` names.
+pub fn keep_indices(model: &'static dyn DynModel, keep: &[String]) -> CliResult<Vec<usize>> {
+    let info = model.info();
+    {
+        keep.iter()
             .map(|n| {
                 info.coordinates
                     .iter()
@@ -179,7 +202,6 @@ impl DesignArgs {
                         ))
                     })
             })
-            .collect::<CliResult<Vec<usize>>>()?;
-        lqr::design(model, p, point, &w, &keep).map_err(control_error)
+            .collect::<CliResult<Vec<usize>>>()
     }
 }

@@ -1,11 +1,13 @@
 //! `twbr lqr`: the LQR gain on the design model (cyclic coordinates dropped) at one
-//! operating point, with the closed-loop eigenvalues and the Riccati residual, as JSON.
+//! operating point, with the closed-loop eigenvalues and the Riccati residual, as JSON;
+//! with `--dt`, the discrete-time LQR for a controller sampled every dt (ZOH).
 
 use crate::args::{DesignArgs, ModelArgs, PointArgs};
 use crate::error::{CliError, CliResult};
-use crate::output::{check_json, eigen_json, rows};
+use crate::output::{check_json, eigen_json, magnitudes_json, rows};
 use clap::Args;
 use serde_json::json;
+use twbr_control::dlqr::DlqrDesign;
 use twbr_control::lqr::LqrDesign;
 use twbr_model::DynModel;
 
@@ -21,6 +23,47 @@ pub struct LqrArgs {
     trimmed: bool,
     #[command(flatten)]
     design: DesignArgs,
+    /// Design for a controller sampled every DT seconds with a zero-order hold
+    /// (discrete-time LQR on the exactly discretised design model).
+    #[arg(long, value_name = "DT", allow_hyphen_values = true)]
+    dt: Option<String>,
+}
+
+/// Parses `--dt`: a positive finite number of seconds.
+pub fn parse_dt(text: &str) -> CliResult<f64> {
+    let dt = crate::params::parse_number("--dt", text)?;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(CliError::usage(format!(
+            "--dt {text}: the sampling period must be a positive finite number of seconds"
+        )));
+    }
+    Ok(dt)
+}
+
+/// The discrete design as JSON: the continuous design's fields plus `dt`, the design
+/// model `a`, `b` (continuous), `a_d`, `b_d`, and the closed-loop eigenvalues of
+/// A_d − B_d K with their magnitudes.
+pub fn discrete_json(model: &dyn DynModel, d: &DlqrDesign) -> serde_json::Value {
+    let info = model.info();
+    let cl = d.closed_loop();
+    json!({
+        "model": info.name,
+        "state": d.model.names,
+        "dropped": d.model.dropped.iter().map(|&i| info.coordinates[i].name).collect::<Vec<_>>(),
+        "inputs": d.inputs,
+        "point": {"q": d.point.q, "qr_dot": d.point.qr_dot, "u": d.point.u},
+        "dt": d.dt,
+        "a": rows(&d.model.a),
+        "b": rows(&d.model.b),
+        "a_d": rows(&d.a_d),
+        "b_d": rows(&d.b_d),
+        "k": rows(d.k()),
+        "closed_loop_eigenvalues": eigen_json(cl),
+        "closed_loop_magnitudes": magnitudes_json(cl),
+        "riccati_residual": d.dare.residual,
+        "q_weights": d.q.diagonal().as_slice(),
+        "r_weights": d.r.diagonal().as_slice(),
+    })
 }
 
 /// The design as JSON.
@@ -43,6 +86,9 @@ pub fn design_json(model: &dyn DynModel, d: &LqrDesign) -> serde_json::Value {
 /// Runs `twbr lqr`.
 pub fn run(a: LqrArgs) -> CliResult {
     let (model, p) = a.model.load()?;
+    if let Some(dt) = &a.dt {
+        parse_dt(dt)?;
+    }
     let op = if a.trimmed {
         if a.point.q.is_some() || a.point.qr_dot.is_some() || a.point.u.is_some() {
             return Err(CliError::usage(
@@ -53,8 +99,16 @@ pub fn run(a: LqrArgs) -> CliResult {
     } else {
         a.point.parse(model)?
     };
-    let d = a.design.design(model, p.values(), &op)?;
-    let out = design_json(model, &d);
+    let out = match &a.dt {
+        Some(dt) => {
+            let dt = parse_dt(dt)?;
+            discrete_json(
+                model,
+                &a.design.design_discrete(model, p.values(), &op, dt)?,
+            )
+        }
+        None => design_json(model, &a.design.design(model, p.values(), &op)?),
+    };
     check_json("lqr", &out)?;
     crate::output::print(&format!("{out}\n"))
 }

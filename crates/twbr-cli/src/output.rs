@@ -64,11 +64,28 @@ pub fn rows(m: &DMatrix<f64>) -> Value {
     )
 }
 
-/// Eigenvalues as [[re, im], …], sorted by decreasing real part, then imaginary part.
-pub fn eigen_json(eig: &[Complex<f64>]) -> Value {
+/// Eigenvalues sorted by decreasing real part, then imaginary part (the order of
+/// [`eigen_json`]).
+pub fn sorted_eigenvalues(eig: &[Complex<f64>]) -> Vec<Complex<f64>> {
     let mut e = eig.to_vec();
     e.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
-    json!(e.iter().map(|l| [l.re, l.im]).collect::<Vec<_>>())
+    e
+}
+
+/// Eigenvalues as [[re, im], …], sorted by decreasing real part, then imaginary part.
+pub fn eigen_json(eig: &[Complex<f64>]) -> Value {
+    json!(sorted_eigenvalues(eig)
+        .iter()
+        .map(|l| [l.re, l.im])
+        .collect::<Vec<_>>())
+}
+
+/// The magnitudes |λ| of eigenvalues, in the order of [`eigen_json`].
+pub fn magnitudes_json(eig: &[Complex<f64>]) -> Value {
+    json!(sorted_eigenvalues(eig)
+        .iter()
+        .map(|l| l.norm())
+        .collect::<Vec<_>>())
 }
 
 /// Checks that every number of a JSON value is finite (serde_json writes NaN as null);

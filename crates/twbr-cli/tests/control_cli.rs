@@ -256,6 +256,65 @@ fn lqr_gives_a_stabilising_gain() {
 }
 
 #[test]
+fn lqr_dt_designs_a_discrete_gain() {
+    for model in MODELS {
+        let c = json(&["lqr", "--model", model, "--trimmed"]);
+        for dt in ["0.005", "0.02"] {
+            let v = json(&["lqr", "--model", model, "--trimmed", "--dt", dt]);
+            let dt: f64 = dt.parse().unwrap();
+            assert_eq!(v["dt"].as_f64(), Some(dt));
+            assert_eq!(v["state"], c["state"]);
+            assert_eq!(v["point"], c["point"]);
+            let n = c["state"].as_array().unwrap().len();
+            let (a, b) = (matrix(&v["a"]), matrix(&v["b"]));
+            let (ad, bd) = (matrix(&v["a_d"]), matrix(&v["b_d"]));
+            assert_eq!((a.len(), ad.len(), b.len(), bd.len()), (n, n, n, n));
+            // A_d = I + A dt + O(dt²), B_d = B dt + O(dt²).
+            let na: f64 = a.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max);
+            for i in 0..n {
+                for j in 0..n {
+                    let e = ad[i][j] - (i == j) as u8 as f64 - a[i][j] * dt;
+                    assert!(e.abs() < (na * dt).powi(2), "a_d[{i}][{j}] off by {e}");
+                }
+                for j in 0..bd[i].len() {
+                    assert!((bd[i][j] - b[i][j] * dt).abs() < na * dt * dt * 10.0);
+                }
+            }
+            let eig = matrix(&v["closed_loop_eigenvalues"]);
+            let mag = floats(&v["closed_loop_magnitudes"]);
+            assert_eq!(eig.len(), n);
+            for (e, m) in eig.iter().zip(&mag) {
+                assert!(
+                    (e[0].hypot(e[1]) - m).abs() < 1e-15 && *m < 1.0,
+                    "{e:?} {m}"
+                );
+            }
+            assert!(v["riccati_residual"].as_f64().unwrap() < 1e-12);
+            // Per-sample weights: the gain approaches the continuous one as dt → 0.
+            let (k, kc) = (matrix(&v["k"]), matrix(&c["k"]));
+            let diff: f64 = k
+                .iter()
+                .flatten()
+                .zip(kc.iter().flatten())
+                .map(|(x, y)| (x - y).powi(2))
+                .sum();
+            let norm: f64 = kc.iter().flatten().map(|y| y * y).sum();
+            assert!(
+                (diff / norm).sqrt() < 20.0 * dt,
+                "{model} dt {dt}: K far from the continuous K"
+            );
+        }
+        for bad in ["0", "-0.01", "inf", "nan", "x"] {
+            refused(
+                &["lqr", "--model", model, "--trimmed", "--dt", bad],
+                2,
+                "--dt",
+            );
+        }
+    }
+}
+
+#[test]
 fn simulate_balance_returns_upright_and_settles() {
     for model in MODELS {
         let dir = fresh_dir("balance");

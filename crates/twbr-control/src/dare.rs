@@ -169,7 +169,12 @@ fn check(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>)
 }
 
 /// The gain K = (R + BᵀXB)⁻¹ BᵀXA, with the Cholesky factor of R + BᵀXB.
-fn gain(a: &DMatrix<f64>, b: &DMatrix<f64>, r: &DMatrix<f64>, x: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+fn gain(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    x: &DMatrix<f64>,
+) -> Option<DMatrix<f64>> {
     let btx = b.transpose() * x;
     let s = symmetric_part(&(r + &btx * b));
     let k = s.cholesky()?.solve(&(btx * a));
@@ -295,8 +300,12 @@ pub fn solve_dare(
     }
     let k = gain(a, b, &r, &x)
         .ok_or_else(|| ControlError::Numerical("the gain K is not finite".into()))?;
-    let closed_loop: Vec<Complex<f64>> = (a - b * &k).complex_eigenvalues().iter().copied().collect();
-    if let Some(l) = closed_loop.iter().find(|l| l.re.is_nan() || l.norm() >= 1.0) {
+    let closed_loop: Vec<Complex<f64>> =
+        (a - b * &k).complex_eigenvalues().iter().copied().collect();
+    if let Some(l) = closed_loop
+        .iter()
+        .find(|l| l.re.is_nan() || l.norm() >= 1.0)
+    {
         return Err(ControlError::Numerical(format!(
             "the Riccati solution is not stabilising: A − BK has λ = {} (|λ| = {:.6})",
             fmt_eig(*l),
@@ -338,14 +347,22 @@ mod tests {
         let b = DMatrix::from_row_slice(2, 1, &[dt * dt / 2.0, dt]);
         let s = solve_dare(&a, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1)).unwrap();
         assert!(s.residual < 1e-14, "{}", s.residual);
-        let (res, _) = residual(&a, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1), &s.x);
+        let (res, _) = residual(
+            &a,
+            &b,
+            &DMatrix::identity(2, 2),
+            &DMatrix::identity(1, 1),
+            &s.x,
+        );
         assert!((res - s.residual).abs() < 1e-16);
         assert!(s.closed_loop.iter().all(|l| l.norm() < 1.0));
         // The same with a random-looking 4-state, 2-input system, unstable.
         let a = DMatrix::from_row_slice(
             4,
             4,
-            &[1.2, 0.3, -0.1, 0.0, 0.0, 0.9, 0.4, 0.2, 0.1, 0.0, 1.05, -0.3, 0.0, 0.2, 0.0, 0.7],
+            &[
+                1.2, 0.3, -0.1, 0.0, 0.0, 0.9, 0.4, 0.2, 0.1, 0.0, 1.05, -0.3, 0.0, 0.2, 0.0, 0.7,
+            ],
         );
         let b = DMatrix::from_row_slice(4, 2, &[1.0, 0.0, 0.0, 0.5, 0.3, 0.0, 0.0, 1.0]);
         let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 0.0, 2.0, 0.5]));
@@ -377,12 +394,20 @@ mod tests {
         let q = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]);
         let e = solve_dare(&a, &b, &q, &DMatrix::identity(1, 1)).unwrap_err();
         assert!(e.to_string().contains("not detectable"), "{e}");
-        let e = solve_dare(&a, &b, &DMatrix::identity(2, 2), &DMatrix::from_element(1, 1, -1.0))
-            .unwrap_err();
+        let e = solve_dare(
+            &a,
+            &b,
+            &DMatrix::identity(2, 2),
+            &DMatrix::from_element(1, 1, -1.0),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("R is not positive definite"), "{e}");
         let q = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]);
         let e = solve_dare(&a, &b, &q, &DMatrix::identity(1, 1)).unwrap_err();
-        assert!(e.to_string().contains("Q is not positive semidefinite"), "{e}");
+        assert!(
+            e.to_string().contains("Q is not positive semidefinite"),
+            "{e}"
+        );
         let e = solve_dare(&a, &b, &DMatrix::identity(3, 3), &DMatrix::identity(1, 1)).unwrap_err();
         assert!(e.to_string().contains("Q must be 2×2"), "{e}");
     }

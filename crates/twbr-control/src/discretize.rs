@@ -114,7 +114,8 @@ mod tests {
         let vi = v.clone().try_inverse().unwrap();
         for scale in [0.01f64, 1.0, 10.0] {
             let l = [-2.0 * scale, 0.5 * scale, 3.0 * scale];
-            let diag = |v: [f64; 3]| DMatrix::from_diagonal(&nalgebra::DVector::from_vec(v.to_vec()));
+            let diag =
+                |v: [f64; 3]| DMatrix::from_diagonal(&nalgebra::DVector::from_vec(v.to_vec()));
             let m = &v * diag(l) * &vi;
             let e = &v * diag(l.map(f64::exp)) * &vi;
             close(&expm(&m).unwrap(), &e, 1e-12);
@@ -128,10 +129,23 @@ mod tests {
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
         let dt = 0.01;
         let (ad, bd) = zoh(&a, &b, dt).unwrap();
-        close(&ad, &DMatrix::from_row_slice(2, 2, &[1.0, dt, 0.0, 1.0]), 1e-15);
-        close(&bd, &DMatrix::from_row_slice(2, 1, &[dt * dt / 2.0, dt]), 1e-15);
+        close(
+            &ad,
+            &DMatrix::from_row_slice(2, 2, &[1.0, dt, 0.0, 1.0]),
+            1e-15,
+        );
+        close(
+            &bd,
+            &DMatrix::from_row_slice(2, 1, &[dt * dt / 2.0, dt]),
+            1e-15,
+        );
         // ẋ = −x + u: A_d = e^{−dt}, B_d = 1 − e^{−dt}.
-        let (ad, bd) = zoh(&DMatrix::from_element(1, 1, -1.0), &DMatrix::from_element(1, 1, 1.0), 0.3).unwrap();
+        let (ad, bd) = zoh(
+            &DMatrix::from_element(1, 1, -1.0),
+            &DMatrix::from_element(1, 1, 1.0),
+            0.3,
+        )
+        .unwrap();
         assert!((ad[(0, 0)] - (-0.3f64).exp()).abs() < 1e-15);
         assert!((bd[(0, 0)] - (1.0 - (-0.3f64).exp())).abs() < 1e-15);
     }
@@ -146,7 +160,10 @@ mod tests {
         }
         let mut bad = a.clone();
         bad[(0, 1)] = f64::NAN;
-        assert!(zoh(&bad, &b, 0.1).unwrap_err().to_string().contains("non-finite"));
+        assert!(zoh(&bad, &b, 0.1)
+            .unwrap_err()
+            .to_string()
+            .contains("non-finite"));
         let e = expm(&(DMatrix::identity(2, 2) * 1e6)).unwrap_err();
         assert!(!e.is_user_error(), "{e}");
     }

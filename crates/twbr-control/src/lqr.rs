@@ -43,7 +43,11 @@ impl LqrDesign {
     }
 }
 
-pub(crate) fn diagonal(what: &str, names: &[&'static str], given: &[(String, f64)]) -> Result<DMatrix<f64>> {
+pub(crate) fn diagonal(
+    what: &str,
+    names: &[&'static str],
+    given: &[(String, f64)],
+) -> Result<DMatrix<f64>> {
     let mut d = vec![1.0; names.len()];
     for (name, w) in given {
         let i = names.iter().position(|n| n == name).ok_or_else(|| {

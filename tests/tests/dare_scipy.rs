@@ -1,0 +1,234 @@
+//! The zero-order-hold discretisation and the discrete Riccati solver against
+//! `scipy.linalg.expm` and `scipy.linalg.solve_discrete_are` (scipy pinned in
+//! derive/requirements-dev.txt): random stabilisable systems and the design models of
+//! every generated robot at its trimmed operating point, at several sampling rates; and
+//! the steady-state Kalman filter against the dual DARE (Aᵀ, Cᵀ) from scipy.
+//!
+//! Run with `--nocapture` to see the largest differences. The interpreter is
+//! `$TWBR_PYTHON` (set by `cargo xtask test`), else the worktree's
+//! `derive/.venv/bin/python`.
+
+use nalgebra::DMatrix;
+use serde_json::{json, Value};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use twbr_control::dare::solve_dare;
+use twbr_control::discretize::zoh;
+use twbr_control::{dlqr, trim, ControlError};
+
+fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("TWBR_PYTHON") {
+        return PathBuf::from(p);
+    }
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../derive/.venv/bin/python");
+    assert!(
+        p.exists(),
+        "no Python for the scipy comparison: set TWBR_PYTHON or create derive/.venv"
+    );
+    p
+}
+
+/// For each case {a, b, dt, q, r}: the ZOH pair from expm of the augmented matrix, and
+/// the DARE solution for the pair it is given (`ad`, `bd`: ours, so that the two
+/// comparisons are independent).
+const SCRIPT: &str = r#"
+import json, sys
+import numpy as np
+from scipy.linalg import expm, solve_discrete_are
+out = []
+for c in json.load(sys.stdin):
+    m = {k: np.array(c[k], dtype=float) for k in ("a", "b", "q", "r", "ad", "bd")}
+    n, nu = m["b"].shape
+    aug = np.zeros((n + nu, n + nu))
+    aug[:n, :n] = m["a"]
+    aug[:n, n:] = m["b"]
+    e = expm(aug * c["dt"])
+    x = solve_discrete_are(m["ad"], m["bd"], m["q"], m["r"])
+    out.append({"ad": e[:n, :n].tolist(), "bd": e[:n, n:].tolist(), "x": x.tolist()})
+json.dump(out, sys.stdout)
+"#;
+
+fn rows(m: &DMatrix<f64>) -> Value {
+    json!((0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>())
+        .collect::<Vec<_>>())
+}
+
+fn mat(v: &Value) -> DMatrix<f64> {
+    let r: Vec<Vec<f64>> = serde_json::from_value(v.clone()).unwrap();
+    DMatrix::from_fn(r.len(), r[0].len(), |i, j| r[i][j])
+}
+
+fn run_python(script: &str, input: Value) -> Vec<Value> {
+    let mut child = Command::new(python())
+        .args(["-c", script])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start python");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.to_string().as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "scipy script failed");
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// A continuous system, its sampling period and discrete weights.
+struct Case {
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    dt: f64,
+    q: DMatrix<f64>,
+    r: DMatrix<f64>,
+}
+
+fn rel(x: &DMatrix<f64>, y: &DMatrix<f64>) -> f64 {
+    (x - y).norm() / y.norm().max(f64::MIN_POSITIVE)
+}
+
+/// Compares ZOH (to `zoh_tol`) and X, K (to `x_tol`) with scipy; returns the largest
+/// differences (A_d/B_d, X, K).
+fn compare(label: &str, cases: &[Case], zoh_tol: f64, x_tol: f64) -> (f64, f64, f64) {
+    let ours: Vec<(DMatrix<f64>, DMatrix<f64>)> = cases
+        .iter()
+        .map(|c| zoh(&c.a, &c.b, c.dt).unwrap())
+        .collect();
+    let input: Vec<Value> = cases
+        .iter()
+        .zip(&ours)
+        .map(|(c, (ad, bd))| {
+            json!({"a": rows(&c.a), "b": rows(&c.b), "dt": c.dt, "q": rows(&c.q),
+                   "r": rows(&c.r), "ad": rows(ad), "bd": rows(bd)})
+        })
+        .collect();
+    let reference = run_python(SCRIPT, Value::Array(input));
+    let (mut wz, mut wx, mut wk, mut wres): (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
+    let mut refused = 0;
+    for (i, ((c, (ad, bd)), s)) in cases.iter().zip(&ours).zip(&reference).enumerate() {
+        let dz = rel(ad, &mat(&s["ad"])).max(rel(bd, &mat(&s["bd"])));
+        assert!(dz < zoh_tol, "{label} case {i}: A_d/B_d differ by {dz:.3e}");
+        wz = wz.max(dz);
+        let xs = mat(&s["x"]);
+        let scipy_res = twbr_control::dare::residual(ad, bd, &c.q, &c.r, &xs).0;
+        let sol = match solve_dare(ad, bd, &c.q, &c.r) {
+            Ok(sol) => sol,
+            Err(e @ ControlError::Numerical(_)) if scipy_res > 1e-9 => {
+                println!("{label} case {i}: refused ({e}); scipy's residual {scipy_res:.3e}");
+                refused += 1;
+                continue;
+            }
+            Err(e) => panic!("{label} case {i}: {e} (scipy's residual {scipy_res:.3e})"),
+        };
+        let ks = (&c.r + bd.transpose() * &xs * bd)
+            .cholesky()
+            .unwrap()
+            .solve(&(bd.transpose() * &xs * ad));
+        let (dx, dk) = (rel(&sol.x, &xs), rel(&sol.k, &ks));
+        assert!(
+            dx < x_tol && dk < x_tol,
+            "{label} case {i}: X differs by {dx:.3e}, K by {dk:.3e} (residual {:.3e}, scipy's {scipy_res:.3e})",
+            sol.residual
+        );
+        (wx, wk, wres) = (wx.max(dx), wk.max(dk), wres.max(sol.residual));
+    }
+    println!(
+        "{label}: {} cases, largest relative difference A_d/B_d {wz:.3e}, X {wx:.3e}, \
+         K {wk:.3e}; largest relative residual {wres:.3e}; refused as ill-conditioned: {refused}",
+        cases.len()
+    );
+    (wz, wx, wk)
+}
+
+/// A small deterministic generator (xorshift64*), uniform in [-1, 1).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let v = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
+        v as f64 / (1u64 << 52) as f64 - 1.0
+    }
+    fn matrix(&mut self, r: usize, c: usize, scale: f64) -> DMatrix<f64> {
+        DMatrix::from_fn(r, c, |_, _| scale * self.next())
+    }
+}
+
+#[test]
+fn random_stabilisable_systems_match_scipy() {
+    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    let mut cases = Vec::new();
+    for k in 0..30 {
+        let n = 2 + k % 7;
+        let m = 1 + k % 3;
+        // Unstable on purpose; sampling from fast to slow relative to the dynamics.
+        let a = rng.matrix(n, n, 2.0);
+        let b = rng.matrix(n, m, 1.0);
+        let c = rng.matrix(n, n, 1.0);
+        let q = c.transpose() * &c + DMatrix::identity(n, n) * 1e-3;
+        let d = rng.matrix(m, m, 1.0);
+        let r = d.transpose() * &d + DMatrix::identity(m, m) * 0.1;
+        let dt = [0.001, 0.01, 0.1, 0.5, 2.0][k % 5];
+        cases.push(Case { a, b, dt, q, r });
+    }
+    compare("random", &cases, 1e-10, 1e-7);
+}
+
+fn robot_cases() -> Vec<(String, Case)> {
+    let mut cases = Vec::new();
+    for model in twbr_model::MODELS.iter().copied() {
+        if model.info().inputs.is_empty() {
+            continue;
+        }
+        let p = model.info().default_params();
+        let spec = trim::TrimSpec::defaults(model, &p).unwrap();
+        let t = trim::trim(model, &p, &spec, Default::default()).unwrap();
+        for dt in [0.001, 0.005, 0.02] {
+            let d = dlqr::design(model, &p, &t.point, &Default::default(), &[], dt).unwrap();
+            let label = format!("{} dt = {dt}", model.info().name);
+            cases.push((
+                label,
+                Case {
+                    a: d.model.a.clone(),
+                    b: d.model.b.clone(),
+                    dt,
+                    q: d.q.clone(),
+                    r: d.r.clone(),
+                },
+            ));
+            // Unequal weights too: heavier pitch, cheaper torque.
+            let n = d.model.a.nrows();
+            let q = DMatrix::from_fn(n, n, |i, j| {
+                if i == j {
+                    10f64.powi(i as i32 % 3)
+                } else {
+                    0.0
+                }
+            });
+            let nu = d.model.b.ncols();
+            cases.push((
+                format!("{} dt = {dt}, weighted", model.info().name),
+                Case {
+                    a: d.model.a.clone(),
+                    b: d.model.b.clone(),
+                    dt,
+                    q,
+                    r: DMatrix::identity(nu, nu) * 0.05,
+                },
+            ));
+        }
+    }
+    cases
+}
+
+#[test]
+fn robot_design_models_match_scipy() {
+    for (label, case) in robot_cases() {
+        compare(&label, &[case], 1e-10, 1e-7);
+    }
+}
