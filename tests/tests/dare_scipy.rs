@@ -107,7 +107,8 @@ fn compare(label: &str, cases: &[Case], zoh_tol: f64, x_tol: f64) -> (f64, f64, 
         })
         .collect();
     let reference = run_python(SCRIPT, Value::Array(input));
-    let (mut wz, mut wx, mut wk, mut wres): (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
+    let (mut wz, mut wx, mut wk, mut wres, mut wsres): (f64, f64, f64, f64, f64) =
+        (0.0, 0.0, 0.0, 0.0, 0.0);
     let mut refused = 0;
     for (i, ((c, (ad, bd)), s)) in cases.iter().zip(&ours).zip(&reference).enumerate() {
         let dz = rel(ad, &mat(&s["ad"])).max(rel(bd, &mat(&s["bd"])));
@@ -115,6 +116,7 @@ fn compare(label: &str, cases: &[Case], zoh_tol: f64, x_tol: f64) -> (f64, f64, 
         wz = wz.max(dz);
         let xs = mat(&s["x"]);
         let scipy_res = twbr_control::dare::residual(ad, bd, &c.q, &c.r, &xs).0;
+        wsres = wsres.max(scipy_res);
         let sol = match solve_dare(ad, bd, &c.q, &c.r) {
             Ok(sol) => sol,
             Err(e @ ControlError::Numerical(_)) if scipy_res > 1e-9 => {
@@ -138,7 +140,7 @@ fn compare(label: &str, cases: &[Case], zoh_tol: f64, x_tol: f64) -> (f64, f64, 
     }
     println!(
         "{label}: {} cases, largest relative difference A_d/B_d {wz:.3e}, X {wx:.3e}, \
-         K {wk:.3e}; largest relative residual {wres:.3e}; refused as ill-conditioned: {refused}",
+         K {wk:.3e}; largest relative residual {wres:.3e} (scipy's: {wsres:.3e}); refused as ill-conditioned: {refused}",
         cases.len()
     );
     (wz, wx, wk)

@@ -124,16 +124,26 @@ pub struct DesignArgs {
 }
 
 fn weights(flag: &str, list: &[String]) -> CliResult<Vec<(String, f64)>> {
+    named_positive(flag, list, "W", "weight")
+}
+
+/// Parses repeated `NAME=VALUE` flags with VALUE > 0 (`noun` names VALUE in errors).
+pub fn named_positive(
+    flag: &str,
+    list: &[String],
+    value: &str,
+    noun: &str,
+) -> CliResult<Vec<(String, f64)>> {
     list.iter()
         .map(|w| {
-            let (name, value) = w
+            let (name, text) = w
                 .split_once('=')
-                .ok_or_else(|| CliError::usage(format!("{flag} {w}: expected NAME=W")))?;
+                .ok_or_else(|| CliError::usage(format!("{flag} {w}: expected NAME={value}")))?;
             let name = name.trim();
-            let v = parse_number(&format!("{flag} {name}"), value)?;
+            let v = parse_number(&format!("{flag} {name}"), text)?;
             if v <= 0.0 {
                 return Err(CliError::usage(format!(
-                    "{flag} {name}: weight must be positive, got {v}"
+                    "{flag} {name}: {noun} must be positive, got {v}"
                 )));
             }
             Ok((name.to_string(), v))

@@ -3,6 +3,7 @@
 mod args;
 mod cmd_audit;
 mod cmd_eval;
+mod cmd_kalman;
 mod cmd_linearize;
 mod cmd_lqr;
 mod cmd_models;
@@ -39,6 +40,8 @@ enum Command {
     Trim(cmd_trim::TrimArgs),
     /// Design an LQR at an operating point: gain, closed-loop eigenvalues, residual.
     Lqr(cmd_lqr::LqrArgs),
+    /// Design a steady-state discrete Kalman filter from chosen measurements: gains, eigenvalues.
+    Kalman(cmd_kalman::KalmanArgs),
 }
 
 fn main() {
@@ -83,6 +86,7 @@ fn main() {
         Command::Linearize(a) => cmd_linearize::run(a),
         Command::Trim(a) => cmd_trim::run(a),
         Command::Lqr(a) => cmd_lqr::run(a),
+        Command::Kalman(a) => cmd_kalman::run(a),
     };
     if let Err(CliError { message, code }) = result {
         eprintln!("twbr: {message}");
