@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use twbr_control::dare::solve_dare;
 use twbr_control::discretize::zoh;
-use twbr_control::{dlqr, trim, ControlError};
+use twbr_control::{dlqr, kalman, trim, ControlError};
 
 fn python() -> PathBuf {
     if let Some(p) = std::env::var_os("TWBR_PYTHON") {
@@ -232,5 +232,86 @@ fn robot_cases() -> Vec<(String, Case)> {
 fn robot_design_models_match_scipy() {
     for (label, case) in robot_cases() {
         compare(&label, &[case], 1e-10, 1e-7);
+    }
+}
+
+/// scipy's Kalman filter by the DARE dual: P = solve_discrete_are(A_dᵀ, Cᵀ, W, V),
+/// M = P Cᵀ (C P Cᵀ + V)⁻¹.
+const KALMAN_SCRIPT: &str = r#"
+import json, sys
+import numpy as np
+from scipy.linalg import solve_discrete_are
+out = []
+for c in json.load(sys.stdin):
+    a, cm, w, v = (np.array(c[k], dtype=float) for k in ("ad", "c", "w", "v"))
+    p = solve_discrete_are(a.T, cm.T, w, v)
+    m = p @ cm.T @ np.linalg.inv(cm @ p @ cm.T + v)
+    out.append({"p": p.tolist(), "m": m.tolist(),
+                "eig": [abs(z) for z in np.linalg.eigvals(a - a @ m @ cm)]})
+json.dump(out, sys.stdout)
+"#;
+
+#[test]
+fn kalman_filters_match_the_scipy_dare_dual() {
+    let mut designs = Vec::new();
+    for (name, measure) in [
+        (
+            "flexible_twbr",
+            &[
+                ("theta_b1", 0.002),
+                ("theta_b1_dot", 0.01),
+                ("r0_dot", 0.005),
+                ("alpha_dot", 0.01),
+            ][..],
+        ),
+        (
+            "rigid_twbr",
+            &[("theta_b", 0.002), ("r0_dot", 0.005), ("alpha_dot", 0.01)][..],
+        ),
+    ] {
+        let model = twbr_model::model(name).unwrap();
+        let p = model.info().default_params();
+        let spec = trim::TrimSpec::defaults(model, &p).unwrap();
+        let t = trim::trim(model, &p, &spec, Default::default()).unwrap();
+        for (dt, process) in [
+            (0.005, vec![]),
+            (
+                0.02,
+                vec![("tau_l".to_string(), 0.3), ("r0_dot".to_string(), 0.01)],
+            ),
+        ] {
+            let noise = kalman::NoiseSpec {
+                measure: measure.iter().map(|(n, _)| n.to_string()).collect(),
+                sensor: measure.iter().map(|(n, s)| (n.to_string(), *s)).collect(),
+                process,
+            };
+            let k = kalman::design(model, &p, &t.point, &[], dt, &noise).unwrap();
+            designs.push((format!("{name} dt = {dt}"), k));
+        }
+    }
+    let input: Vec<Value> = designs
+        .iter()
+        .map(
+            |(_, k)| json!({"ad": rows(&k.a_d), "c": rows(&k.c), "w": rows(&k.w), "v": rows(&k.v)}),
+        )
+        .collect();
+    let reference = run_python(KALMAN_SCRIPT, Value::Array(input));
+    for ((label, k), s) in designs.iter().zip(&reference) {
+        let (dp, dm) = (rel(k.p(), &mat(&s["p"])), rel(&k.m, &mat(&s["m"])));
+        let mut ours: Vec<f64> = k.eigenvalues().iter().map(|z| z.norm()).collect();
+        let mut theirs: Vec<f64> = serde_json::from_value(s["eig"].clone()).unwrap();
+        ours.sort_by(f64::total_cmp);
+        theirs.sort_by(f64::total_cmp);
+        let de = ours
+            .iter()
+            .zip(&theirs)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "kalman {label}: relative difference P {dp:.3e}, M {dm:.3e}; largest |z| \
+             difference {de:.3e}; residual {:.3e}",
+            k.dare.residual
+        );
+        assert!(dp < 1e-7 && dm < 1e-7 && de < 1e-9, "{label}");
     }
 }

@@ -315,6 +315,96 @@ fn lqr_dt_designs_a_discrete_gain() {
 }
 
 #[test]
+fn kalman_estimates_from_imu_and_encoders() {
+    let base = [
+        "kalman",
+        "--model",
+        "rigid_twbr",
+        "--trimmed",
+        "--dt",
+        "0.005",
+    ];
+    let with = |extra: &[&str]| -> Vec<String> {
+        base.iter().chain(extra).map(|s| s.to_string()).collect()
+    };
+    let args = with(&[
+        "--measure",
+        "theta_b,theta_b_dot",
+        "--measure",
+        "r0_dot,alpha_dot",
+        "--sensor-noise",
+        "theta_b=0.002",
+        "--sensor-noise",
+        "theta_b_dot=0.01",
+        "--sensor-noise",
+        "r0_dot=0.005",
+        "--sensor-noise",
+        "alpha_dot=0.01",
+        "--process-noise",
+        "tau_l=0.2",
+        "--process-noise",
+        "tau_r=0.2",
+    ]);
+    let v = json(&args.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    let measured: Vec<&str> = v["measured"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap())
+        .collect();
+    assert_eq!(measured, ["theta_b", "theta_b_dot", "r0_dot", "alpha_dot"]);
+    let n = v["state"].as_array().unwrap().len();
+    let (m, l, c) = (matrix(&v["m"]), matrix(&v["l"]), matrix(&v["c"]));
+    assert_eq!(
+        (m.len(), m[0].len(), l.len(), c.len(), c[0].len()),
+        (n, 4, n, 4, n)
+    );
+    let mag = floats(&v["estimator_magnitudes"]);
+    assert_eq!(mag.len(), n);
+    assert!(mag.iter().all(|z| *z < 1.0), "{mag:?}");
+    assert!(v["riccati_residual"].as_f64().unwrap() < 1e-12);
+    assert_eq!(
+        matrix(&v["sensor_noise_covariance"])[0][0],
+        0.002f64.powi(2)
+    );
+    // Pitch alone cannot see the wheel speed: exit 2 naming the mode.
+    refused_owned(
+        &with(&["--measure", "theta_b", "--sensor-noise", "theta_b=0.002"]),
+        2,
+        "cannot observe the mode at z = 1.000000",
+    );
+    refused_owned(
+        &with(&["--measure", "theta_b"]),
+        2,
+        "no sensor noise for the measured 'theta_b'",
+    );
+    refused_owned(
+        &with(&["--measure", "phi_l", "--sensor-noise", "phi_l=1e-3"]),
+        2,
+        "--keep phi_l",
+    );
+    refused_owned(
+        &with(&["--measure", "theta_b", "--sensor-noise", "theta_b=-1"]),
+        2,
+        "--sensor-noise theta_b",
+    );
+    refused(
+        &[
+            "kalman",
+            "--model",
+            "rigid_twbr",
+            "--trimmed",
+            "--dt",
+            "0",
+            "--measure",
+            "theta_b",
+        ],
+        2,
+        "--dt",
+    );
+}
+
+#[test]
 fn simulate_balance_returns_upright_and_settles() {
     for model in MODELS {
         let dir = fresh_dir("balance");
