@@ -242,7 +242,7 @@ pub fn design(
             w[(i, i)] += s2;
         } else if let Some(j) = inputs.iter().position(|m| m == name) {
             let col = b_d.column(j);
-            w += &col * col.transpose() * s2;
+            w += col * col.transpose() * s2;
         } else {
             return Err(ControlError::Invalid(format!(
                 "process noise for '{name}': not a design-state entry ({}) or an input ({})",
