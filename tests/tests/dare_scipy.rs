@@ -8,6 +8,8 @@
 //! `$TWBR_PYTHON` (set by `cargo xtask test`), else the worktree's
 //! `derive/.venv/bin/python`.
 
+mod binary;
+
 use nalgebra::DMatrix;
 use serde_json::{json, Value};
 use std::io::Write;
@@ -313,5 +315,55 @@ fn kalman_filters_match_the_scipy_dare_dual() {
             k.dare.residual
         );
         assert!(dp < 1e-7 && dm < 1e-7 && de < 1e-9, "{label}");
+    }
+}
+
+/// The issue's acceptance check, end to end: `twbr lqr --trimmed --dt DT` on both robots
+/// against an independent ZOH + DARE (scipy's expm and solve_discrete_are) of the design
+/// model `a`, `b` it prints, to 1e-10 (A_d, B_d) and 1e-7 (K).
+#[test]
+fn twbr_lqr_dt_matches_scipy_on_its_own_design_model() {
+    const CHECK: &str = r#"
+import json, sys
+import numpy as np
+from scipy.linalg import expm, solve_discrete_are
+out = []
+for d in json.load(sys.stdin):
+    a, b = np.array(d["a"]), np.array(d["b"])
+    n, nu = b.shape
+    aug = np.zeros((n + nu, n + nu))
+    aug[:n, :n], aug[:n, n:] = a, b
+    e = expm(aug * d["dt"])
+    ad, bd = e[:n, :n], e[:n, n:]
+    q, r = np.diag(d["q_weights"]), np.diag(d["r_weights"])
+    x = solve_discrete_are(ad, bd, q, r)
+    k = np.linalg.solve(r + bd.T @ x @ bd, bd.T @ x @ ad)
+    out.append({"ad": ad.tolist(), "bd": bd.tolist(), "k": k.tolist()})
+json.dump(out, sys.stdout)
+"#;
+    let mut outputs = Vec::new();
+    for model in ["flexible_twbr", "rigid_twbr"] {
+        for dt in ["0.005", "0.02"] {
+            let o = Command::new(binary::twbr())
+                .args(["lqr", "--model", model, "--trimmed", "--dt", dt])
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+            outputs.push((format!("{model} --dt {dt}"), v));
+        }
+    }
+    let reference = run_python(
+        CHECK,
+        Value::Array(outputs.iter().map(|(_, v)| v.clone()).collect()),
+    );
+    for ((label, v), s) in outputs.iter().zip(&reference) {
+        let dz = rel(&mat(&v["a_d"]), &mat(&s["ad"])).max(rel(&mat(&v["b_d"]), &mat(&s["bd"])));
+        let dk = rel(&mat(&v["k"]), &mat(&s["k"]));
+        println!("twbr lqr {label}: A_d/B_d {dz:.3e}, K {dk:.3e} from scipy");
+        assert!(
+            dz < 1e-10 && dk < 1e-7,
+            "{label}: A_d/B_d {dz:.3e}, K {dk:.3e}"
+        );
     }
 }
