@@ -6,6 +6,7 @@ use crate::error::{control_error, CliError, CliResult};
 use crate::params::{parse_number, parse_vector, ParamSet};
 use clap::{Args, ValueEnum};
 use twbr_control::design::OperatingPoint;
+use twbr_control::dlqr::{self, DlqrDesign};
 use twbr_control::lqr::{self, LqrDesign, Weights};
 use twbr_model::DynModel;
 
@@ -123,16 +124,26 @@ pub struct DesignArgs {
 }
 
 fn weights(flag: &str, list: &[String]) -> CliResult<Vec<(String, f64)>> {
+    named_positive(flag, list, "W", "weight")
+}
+
+/// Parses repeated `NAME=VALUE` flags with VALUE > 0 (`noun` names VALUE in errors).
+pub fn named_positive(
+    flag: &str,
+    list: &[String],
+    value: &str,
+    noun: &str,
+) -> CliResult<Vec<(String, f64)>> {
     list.iter()
         .map(|w| {
-            let (name, value) = w
+            let (name, text) = w
                 .split_once('=')
-                .ok_or_else(|| CliError::usage(format!("{flag} {w}: expected NAME=W")))?;
+                .ok_or_else(|| CliError::usage(format!("{flag} {w}: expected NAME={value}")))?;
             let name = name.trim();
-            let v = parse_number(&format!("{flag} {name}"), value)?;
+            let v = parse_number(&format!("{flag} {name}"), text)?;
             if v <= 0.0 {
                 return Err(CliError::usage(format!(
-                    "{flag} {name}: weight must be positive, got {v}"
+                    "{flag} {name}: {noun} must be positive, got {v}"
                 )));
             }
             Ok((name.to_string(), v))
@@ -159,14 +170,36 @@ impl DesignArgs {
         p: &[f64],
         point: &OperatingPoint,
     ) -> CliResult<LqrDesign> {
+        let (w, keep) = self.weights_and_keep(model)?;
+        lqr::design(model, p, point, &w, &keep).map_err(control_error)
+    }
+
+    /// The discrete-time LQR design at `point` for sampling period `dt`.
+    pub fn design_discrete(
+        &self,
+        model: &'static dyn DynModel,
+        p: &[f64],
+        point: &OperatingPoint,
+        dt: f64,
+    ) -> CliResult<DlqrDesign> {
+        let (w, keep) = self.weights_and_keep(model)?;
+        dlqr::design(model, p, point, &w, &keep, dt).map_err(control_error)
+    }
+
+    fn weights_and_keep(&self, model: &'static dyn DynModel) -> CliResult<(Weights, Vec<usize>)> {
         let w = Weights {
             state: weights("--weights-state", &self.weights_state)?,
             input: weights("--weights-input", &self.weights_input)?,
         };
-        let info = model.info();
-        let keep = self
-            .keep
-            .iter()
+        Ok((w, keep_indices(model, &self.keep)?))
+    }
+}
+
+/// The coordinate indices of `--keep` names.
+pub fn keep_indices(model: &'static dyn DynModel, keep: &[String]) -> CliResult<Vec<usize>> {
+    let info = model.info();
+    {
+        keep.iter()
             .map(|n| {
                 info.coordinates
                     .iter()
@@ -179,7 +212,6 @@ impl DesignArgs {
                         ))
                     })
             })
-            .collect::<CliResult<Vec<usize>>>()?;
-        lqr::design(model, p, point, &w, &keep).map_err(control_error)
+            .collect::<CliResult<Vec<usize>>>()
     }
 }
