@@ -1,8 +1,10 @@
 //! twbr's code generator: IR (JSON expression tapes from `derive/`) → Rust source for the
-//! generated crate `twbr-model`. Deterministic: the same IR gives the same bytes.
+//! generated crate `twbr-model` (`emit`) and a C99 library per model (`c`). Deterministic:
+//! the same IR gives the same bytes.
 
 #![forbid(unsafe_code)]
 
+pub mod c;
 pub mod emit;
 pub mod ir;
 pub mod opt;
@@ -76,7 +78,8 @@ fn render_labelled(module: emit::Module, name: &str) -> Result<String, IrError> 
 }
 
 /// Generates all files from IR documents given as `(file name, text)`, sorted by name.
-/// Returns `(path relative to the repository root, contents)`.
+/// Returns `(path relative to the repository root, contents)`: the Rust modules and, per
+/// model, the C header and source.
 pub fn generate(ir_files: &[(String, String)]) -> Result<Vec<(String, String)>, IrError> {
     let mut irs = Vec::new();
     for (file, text) in ir_files {
@@ -98,6 +101,7 @@ pub fn generate(ir_files: &[(String, String)]) -> Result<Vec<(String, String)>, 
             format!("{GENERATED_DIR}/{}.rs", ir.model.name),
             render_labelled(emit::model_module(ir, &ir_path), &ir.model.name)?,
         ));
+        out.extend(c::files(ir));
     }
     out.push((
         format!("{GENERATED_DIR}/mod.rs"),

@@ -53,10 +53,9 @@ fn scratch() -> tempfile::TempDir {
         &real.join("crates/twbr-model/ir"),
         &dir.path().join("crates/twbr-model/ir"),
     );
-    copy_dir(
-        &real.join("crates/twbr-model/src/generated"),
-        &dir.path().join("crates/twbr-model/src/generated"),
-    );
+    for generated in ["crates/twbr-model/src/generated", "crates/twbr-model/c"] {
+        copy_dir(&real.join(generated), &dir.path().join(generated));
+    }
     dir
 }
 
@@ -77,7 +76,11 @@ fn xtask(root: &Path, args: &[&str]) -> (bool, String) {
 
 fn snapshot(root: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     let mut files = Vec::new();
-    for dir in ["crates/twbr-model/ir", "crates/twbr-model/src/generated"] {
+    for dir in [
+        "crates/twbr-model/ir",
+        "crates/twbr-model/src/generated",
+        "crates/twbr-model/c",
+    ] {
         for e in std::fs::read_dir(root.join(dir)).unwrap() {
             let p = e.unwrap().path();
             files.push((p.clone(), std::fs::read(&p).unwrap()));

@@ -14,6 +14,8 @@ mod info;
 mod labels;
 mod tapes;
 
+pub(crate) use tapes::doc as function_doc;
+
 use crate::ir::Ir;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -69,7 +71,7 @@ fn usize_lit(v: usize) -> Literal {
 }
 
 /// `text`'s lines (paragraphs), each wrapped at 88 characters, as doc-comment lines.
-fn wrap(text: &str) -> Vec<String> {
+pub(crate) fn wrap(text: &str) -> Vec<String> {
     let mut lines = Vec::new();
     for paragraph in text.split('\n') {
         let mut line = String::new();

@@ -14,7 +14,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Derive the changed models (Python venv created as needed), regenerate IR and Rust.
+    /// Derive the changed models (Python venv created as needed), regenerate IR, Rust and C.
     /// A model file is derived again when it, the derive package (derive/twbr_derive,
     /// derive/requirements.txt, derive/models/_*.py) or its IR changed.
     Regen {
@@ -25,7 +25,7 @@ enum Cmd {
         #[arg(long)]
         force: bool,
     },
-    /// Regenerate only the Rust from the committed IR (no Python needed).
+    /// Regenerate only the Rust and C from the committed IR (no Python needed).
     Codegen {
         /// Change nothing; exit non-zero naming each stale file.
         #[arg(long)]
@@ -119,7 +119,7 @@ fn regen_cmd(check: bool, force: bool) -> Result<()> {
 fn codegen_cmd(check: bool) -> Result<()> {
     let root = repo_root();
     let wanted = regen::codegen(&regen::committed_ir(&root)?)?;
-    let changes = regen::compare(&root, &wanted, &regen::committed_rust(&root)?);
+    let changes = regen::compare(&root, &wanted, &regen::committed_generated(&root)?);
     if !check {
         regen::apply(&root, &wanted, &changes)?;
     }

@@ -1,5 +1,6 @@
-//! `cargo xtask regen [--check] [--force]`: model files → IR (Python) → Rust (codegen),
-//! compared with and, unless checking, written over the committed files, atomically.
+//! `cargo xtask regen [--check] [--force]`: model files → IR (Python) → Rust and C
+//! (codegen), compared with and, unless checking, written over the committed files,
+//! atomically.
 //!
 //! A model file whose committed IR records its current SHA-256 and that of the derive
 //! package (`derive/twbr_derive/cache.py` defines both) is not derived again: Python
@@ -10,7 +11,7 @@ use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
-use twbr_codegen::{GENERATED_DIR, IR_DIR};
+use twbr_codegen::{c::C_DIR, GENERATED_DIR, IR_DIR};
 
 /// Files as `path relative to the root → contents`.
 pub type Tree = BTreeMap<String, String>;
@@ -56,12 +57,15 @@ pub fn committed_ir(root: &Path) -> Result<Tree> {
     read_dir_files(root, IR_DIR, "json")
 }
 
-/// The committed generated Rust files.
-pub fn committed_rust(root: &Path) -> Result<Tree> {
-    read_dir_files(root, GENERATED_DIR, "rs")
+/// The committed generated files: the Rust modules and the C library.
+pub fn committed_generated(root: &Path) -> Result<Tree> {
+    let mut all = read_dir_files(root, GENERATED_DIR, "rs")?;
+    all.extend(read_dir_files(root, C_DIR, "h")?);
+    all.extend(read_dir_files(root, C_DIR, "c")?);
+    Ok(all)
 }
 
-/// Rust generated from IR files (paths relative to the root).
+/// Rust and C generated from IR files (paths relative to the root).
 pub fn codegen(ir: &Tree) -> Result<Tree> {
     let files: Vec<(String, String)> = ir.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
     let out = twbr_codegen::generate(&files).map_err(|e| anyhow::anyhow!("codegen: {e}"))?;
@@ -132,7 +136,7 @@ pub fn derive_with(root: &Path, python: &Path, mode: Derivation) -> Result<Tree>
     Ok(tree)
 }
 
-/// Compares wanted files with the committed ones in the two generated folders.
+/// Compares wanted files with the committed ones in the generated folders.
 pub fn compare(root: &Path, wanted: &Tree, committed: &Tree) -> Changes {
     let _ = root;
     let mut c = Changes::default();
@@ -169,7 +173,7 @@ pub fn apply(root: &Path, wanted: &Tree, changes: &Changes) -> Result<()> {
 }
 
 /// All wanted files: the derived IR (changed models derived, the others reused) and the
-/// Rust generated from it.
+/// Rust and C generated from it.
 pub fn wanted(root: &Path, python: &Path) -> Result<Tree> {
     wanted_with(root, python, Derivation::Changed)
 }
@@ -185,6 +189,6 @@ pub fn wanted_with(root: &Path, python: &Path, mode: Derivation) -> Result<Tree>
 /// All committed IR and generated files.
 pub fn committed(root: &Path) -> Result<Tree> {
     let mut all = committed_ir(root)?;
-    all.extend(committed_rust(root)?);
+    all.extend(committed_generated(root)?);
     Ok(all)
 }
