@@ -1,6 +1,7 @@
 //! The C library of a one-link pendulum (m l² θ̈ = −m g l sin θ + τ), with one input and
 //! without any: the text, and, where gcc is installed, that it compiles warning-free and
-//! computes θ̈.
+//! computes θ̈ (with `NULL` for u and B when there are no inputs), and reports an m that is
+//! not positive definite.
 
 use super::{files, header, source};
 use crate::ir::Ir;
@@ -184,16 +185,21 @@ int main(void)
     double q[1] = {{0.5}}, w[1] = {{0.0}}, u[1] = {{1.0}}, p[TWBR_PENDULUM_NP];
     double qd[1], wd[1], a[4], b[2];
     float qf[1] = {{0.5f}}, wf[1] = {{0.0f}}, uf[1] = {{1.0f}}, pf[3], qdf[1], wdf[1];
+    (void)u; (void)uf; (void)b;
     twbr_pendulum_default_params(p);
     twbr_pendulum_default_params_f32(pf);
-    if (twbr_pendulum_state_derivative(q, w, u, p, qd, wd)) return 1;
-    if (twbr_pendulum_linearize(q, w, u, p, a, b)) return 1;
-    if (twbr_pendulum_state_derivative_f32(qf, wf, uf, pf, qdf, wdf)) return 1;
+    if (twbr_pendulum_state_derivative(q, w, {u}, p, qd, wd)) return 1;
+    if (twbr_pendulum_linearize(q, w, {u}, p, a, {bp})) return 1;
+    if (twbr_pendulum_state_derivative_f32(qf, wf, {uf}, pf, qdf, wdf)) return 1;
     printf("%.17g %.17g %.17g %.9g\n", wd[0], a[2], {b}, (double)wdf[0]);
-    return 0;
+    p[0] = 0.0; /* m = 0: not positive definite */
+    return twbr_pendulum_state_derivative(q, w, {u}, p, qd, wd) == 1 ? 0 : 4;
 }}
 "#,
-            b = if nu == 1 { "b[1]" } else { "0.0" }
+            b = if nu == 1 { "b[1]" } else { "0.0" },
+            u = if nu == 1 { "u" } else { "NULL" },
+            uf = if nu == 1 { "uf" } else { "NULL" },
+            bp = if nu == 1 { "b" } else { "NULL" },
         );
         let Some(out) = compile_and_run(nu, &main) else {
             return;
