@@ -200,6 +200,8 @@ fn a_deleted_model_leaves_obsolete_files_and_a_new_one_is_derived() {
     for f in [
         "crates/twbr-model/ir/rigid_twbr.json is produced by no model any more",
         "crates/twbr-model/src/generated/rigid_twbr.rs is produced by no model any more",
+        "crates/twbr-model/c/twbr_rigid_twbr.c is produced by no model any more",
+        "crates/twbr-model/c/twbr_rigid_copy.h is not up to date",
         "crates/twbr-model/ir/rigid_copy.json is not up to date",
     ] {
         assert!(text.contains(f), "{text}");
