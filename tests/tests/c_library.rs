@@ -1,5 +1,6 @@
 //! The C library (`crates/twbr-model/c/`): each model's C, compiled by gcc with
-//! `-std=c99 -Wall -Wextra -Werror -pedantic -O2` together with a harness, agrees with the
+//! `-std=c99 -Wall -Wextra -Werror -pedantic -O2` (and `-Wdouble-promotion -Wconversion`)
+//! together with a harness, agrees with the
 //! Rust crate at random states and parameters: m, f, SE, Sᵀ, the state derivative and the
 //! linearization to round-off in `double`, to 1e-4 in `float`. The C example of
 //! docs/crate.md compiles and runs too. Skipped, with a message, where gcc is missing.
@@ -19,6 +20,13 @@ const FLAGS: [&str; 6] = [
     "-Werror",
     "-pedantic",
     "-O2",
+];
+/// Stricter still: no `double` arithmetic in the `float` code, no implicit conversions.
+const EXTRA: [&str; 4] = [
+    "-Wdouble-promotion",
+    "-Wconversion",
+    "-Wshadow",
+    "-Wmissing-prototypes",
 ];
 /// Random states per model.
 const CASES: usize = 24;
@@ -124,6 +132,7 @@ fn compile(dir: &Path, model: &str, main: &str) -> PathBuf {
     std::fs::write(&src, main).unwrap();
     let out = Command::new("gcc")
         .args(FLAGS)
+        .args(EXTRA)
         .arg("-I")
         .arg(c_dir())
         .arg(&src)

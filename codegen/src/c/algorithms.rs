@@ -1,6 +1,6 @@
 //! The model-independent C of every model's source, written once here as templates over
 //! the precision: the Cholesky factorisation m = L·Lᵀ and its solve (plain loops over
-//! NK), `state_derivative` and `linearize`. The same algorithm as the Rust `glue.rs`:
+//! NK), `state_derivative` and `linearize` (on the generated `dynamics`). The same algorithm as the Rust `glue.rs`:
 //! q̈r = m⁻¹(f + SE u), A = [[∂(Sᵀq̇r)/∂q, Sᵀ], [m⁻¹∂r/∂q, m⁻¹∂r/∂q̇r]], B = [[0], [m⁻¹SE]].
 //!
 //! Placeholders: `$p` the function prefix (`twbr_<model>`), `$N` the macro prefix
@@ -72,15 +72,13 @@ static int $p_all_finite$s(const $T *x, int n)
     return 1;
 }
 
-/* m (factorised in place), SE and q_ddot = m^-1 (f + SE u); 1 when m is not positive
-   definite. */
+/* m (factorised in place), SE, S^T and q_ddot = m^-1 (f + SE u); 1 when m is not
+   positive definite. */
 static int $p_accelerations$s(const $T *q, const $T *qr_dot, const $T *u, const $T *p,
-                              $T *m, $T *se, $T *qr_ddot)
+                              $T *m, $T *se, $T *s_t, $T *qr_ddot)
 {
     int i, j;
-    $p_mass_matrix$s(q, p, m);
-    $p_forces$s(q, qr_dot, p, qr_ddot);
-    $p_input_matrix$s(q, p, se);
+    $p_dynamics$s(q, qr_dot, p, m, qr_ddot, se, s_t);
     for (i = 0; i < $N_NK; ++i) {
         $T s = $0;
         for (j = 0; j < $N_NU; ++j) {
@@ -102,10 +100,9 @@ int $p_state_derivative$s(const $T *q, const $T *qr_dot, const $T *u, const $T *
 {
     $T m[$N_NK * $N_NK], se[$SE], s_t[$N_NQ * $N_NK];
     int i, j;
-    if ($p_accelerations$s(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if ($p_accelerations$s(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    $p_velocity_map$s(q, p, s_t);
     for (i = 0; i < $N_NQ; ++i) {
         $T s = $0;
         for (j = 0; j < $N_NK; ++j) {
@@ -123,10 +120,9 @@ int $p_linearize$s(const $T *q, const $T *qr_dot, const $T *u, const $T *p, $T *
     $T m[$N_NK * $N_NK], se[$SE], s_t[$N_NQ * $N_NK], qr_ddot[$N_NK];
     $T dr_dq[$N_NK * $N_NQ], dr_dqr[$N_NK * $N_NK], dqdot_dq[$N_NQ * $N_NQ];
     int i, j;
-    if ($p_accelerations$s(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if ($p_accelerations$s(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    $p_velocity_map$s(q, p, s_t);
     $p_residual_jacobian$s(q, qr_dot, qr_ddot, u, p, dr_dq, dr_dqr);
     $p_velocity_jacobian$s(q, qr_dot, p, dqdot_dq);
     $p_solve$s(m, dr_dq, $N_NQ);

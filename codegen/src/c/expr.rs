@@ -1,5 +1,5 @@
-//! Straight-line C for one tape: one `const T tN = …;` per live instruction of the
-//! function's [`Program`] (common subexpressions shared and literals folded, both exact),
+//! Straight-line C for one or several tapes: one `const T tN = …;` per live instruction of
+//! their merged [`Program`] (common subexpressions shared and literals folded, both exact),
 //! the arguments read as `q[i]`, `qr_dot[i]`, `qr_ddot[i]`, `u[i]` and `p[i]`.
 
 use super::Precision;
@@ -56,9 +56,9 @@ fn operand(prog: &Program, names: &[String], k: usize, prec: Precision) -> Strin
     }
 }
 
-/// Straight-line C for `f` in precision `prec`.
-pub fn body(f: &Function, prec: Precision) -> Body {
-    let prog = Program::merge(&[f]);
+/// Straight-line C for `functions`, merged into one [`Program`], in precision `prec`.
+pub fn body(functions: &[&Function], prec: Precision) -> Body {
+    let prog = Program::merge(functions);
     let live = prog.live();
     let mut names = vec![String::new(); prog.tape.len()];
     let (mut lines, mut reads) = (Vec::new(), BTreeSet::new());

@@ -1,5 +1,6 @@
 //! IR → a C99 library per model: `twbr_<model>.h` (sizes, prototypes, docs) and
-//! `twbr_<model>.c` (the tapes as straight-line C, `expr`; the Cholesky solve,
+//! `twbr_<model>.c` (the tapes as straight-line C, `expr`, and m, f, SE, Sᵀ merged into one
+//! static `dynamics` with subexpressions shared; the Cholesky solve,
 //! `state_derivative` and `linearize`, `algorithms`), each function in `double` and, with
 //! the suffix `_f32`, in `float`. Matrices are row-major; no allocation, no global state,
 //! only `<math.h>`.
@@ -9,7 +10,7 @@ mod expr;
 #[cfg(test)]
 mod tests;
 
-use crate::ir::{Ir, Quantity};
+use crate::ir::{Function, Ir, Output, Quantity};
 use crate::HEADER;
 
 /// Where the C files go, relative to the repository root.
@@ -93,6 +94,9 @@ const TAPE_FUNCTIONS: [(&str, &str); 4] = [
     ),
 ];
 
+/// The tapes of the static `dynamics`: m, f, SE and Sᵀ in one pass, subexpressions shared.
+const DYNAMICS: [&str; 4] = ["mass_matrix", "forces", "input_matrix", "velocity_map"];
+
 const STATE_DERIVATIVE_DOC: &str = "Forward dynamics: q_dot = S^T qr_dot (NQ) and qr_ddot \
     (NK) from m qr_ddot = f + SE u, by a Cholesky factorisation of m. Returns 0; 1 when m(q) \
     is not positive definite, 2 when a result is not finite (the outputs are then not \
@@ -147,27 +151,43 @@ fn tape_params(ir: &Ir, function: &str, prec: Precision) -> String {
     inputs.chain(outputs).collect::<Vec<_>>().join(", ")
 }
 
-/// One tape as a C function (`static` for the Jacobians, which only `linearize` calls).
-fn tape_function(ir: &Ir, names: &Names, function: &str, prec: Precision) -> String {
-    let f = ir.function(function).expect("checked by Ir::parse");
-    let body = expr::body(f, prec);
-    let public = TAPE_FUNCTIONS.iter().any(|(n, _)| *n == function);
+/// The C function computing the outputs of `functions` (merged into one program),
+/// `static` unless it is one of the public tape functions.
+fn c_function(ir: &Ir, names: &Names, name: &str, functions: &[&str], prec: Precision) -> String {
+    let fs: Vec<&Function> = functions
+        .iter()
+        .map(|f| ir.function(f).expect("checked by Ir::parse"))
+        .collect();
+    let body = expr::body(&fs, prec);
+    let public = TAPE_FUNCTIONS.iter().any(|(n, _)| *n == name);
+    // The arguments of any of the tapes, in the IR's order.
+    let args: Vec<&str> = ["q", "qr_dot", "qr_ddot", "u", "p"]
+        .into_iter()
+        .filter(|a| fs.iter().any(|f| f.arguments.iter().any(|b| b == a)))
+        .collect();
+    let outputs: Vec<&Output> = fs.iter().flat_map(|f| &f.outputs).collect();
+    let ty = prec.ty();
+    let params: Vec<String> = args
+        .iter()
+        .map(|a| format!("const {ty} *{a}"))
+        .chain(outputs.iter().map(|o| format!("{ty} *{}", o.name)))
+        .collect();
     let mut out = format!(
-        "\n{}void {}_{function}{}({})\n{{\n",
+        "\n{}void {}_{name}{}({})\n{{\n",
         if public { "" } else { "static " },
         names.prefix,
         prec.suffix(),
-        tape_params(ir, function, prec)
+        params.join(", ")
     );
-    for a in &f.arguments {
-        if !body.reads.contains(a) {
+    for a in &args {
+        if !body.reads.contains(*a) {
             out.push_str(&format!("    (void){a};\n"));
         }
     }
     for line in &body.lines {
         out.push_str(&format!("    {line}\n"));
     }
-    for (o, values) in f.outputs.iter().zip(&body.outputs) {
+    for (o, values) in outputs.iter().zip(&body.outputs) {
         if values.is_empty() {
             out.push_str(&format!("    (void){};\n", o.name));
         }
@@ -302,8 +322,9 @@ pub fn source(ir: &Ir) -> String {
             "residual_jacobian",
             "velocity_jacobian",
         ] {
-            out.push_str(&tape_function(ir, &names, function, prec));
+            out.push_str(&c_function(ir, &names, function, &[function], prec));
         }
+        out.push_str(&c_function(ir, &names, "dynamics", &DYNAMICS, prec));
         out.push_str(&algorithms::helpers(&names.prefix, &names.macros, prec));
         out.push_str(&algorithms::public(&names.prefix, &names.macros, prec, se));
     }

@@ -116,6 +116,8 @@ fn the_source_is_straight_line_c_in_double_and_float() {
         "const float t0 = sinf(q[0]);",
         "    (void)u;",
         "static void twbr_pendulum_velocity_jacobian_f32(",
+        "static void twbr_pendulum_dynamics(const double *q, const double *qr_dot, \
+         const double *p, double *m, double *f, double *se, double *s_t)",
     ] {
         assert!(c.contains(want), "missing {want:?} in\n{c}");
     }
@@ -170,7 +172,7 @@ fn compile_and_run(nu: usize, main: &str) -> Option<String> {
     );
     let run = std::process::Command::new(&exe).output().unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
-    assert!(run.status.success());
+    assert!(run.status.success(), "{:?}", run.status);
     Some(String::from_utf8(run.stdout).unwrap())
 }
 

@@ -184,6 +184,72 @@ static void twbr_double_pendulum_velocity_jacobian(const double *q, const double
     dqdot_dq[3] = 0.0;
 }
 
+static void twbr_double_pendulum_dynamics(const double *q, const double *qr_dot, const double *p, double *m, double *f, double *se, double *s_t)
+{
+    const double t0 = 3.0 * p[1];
+    const double t1 = p[0] + t0;
+    const double t2 = t1 * p[2];
+    const double t3 = p[2] * t2;
+    const double t4 = t3 / 3.0;
+    const double t5 = sin(q[0]);
+    const double t6 = sin(q[1]);
+    const double t7 = t5 * t6;
+    const double t8 = cos(q[0]);
+    const double t9 = cos(q[1]);
+    const double t10 = t8 * t9;
+    const double t11 = t7 + t10;
+    const double t12 = t11 * p[3];
+    const double t13 = p[2] * t12;
+    const double t14 = p[1] * t13;
+    const double t15 = 0.5 * t14;
+    const double t16 = p[3] * p[3];
+    const double t17 = p[1] * t16;
+    const double t18 = t17 / 3.0;
+    const double t19 = 2.0 * p[1];
+    const double t20 = p[0] + t19;
+    const double t21 = t20 * p[5];
+    const double t22 = p[2] * t21;
+    const double t23 = t5 * t22;
+    const double t24 = qr_dot[0] * p[4];
+    const double t25 = 2.0 * t24;
+    const double t26 = t23 + t25;
+    const double t27 = 2.0 * p[4];
+    const double t28 = t5 * t9;
+    const double t29 = t6 * t8;
+    const double t30 = t28 - t29;
+    const double t31 = p[3] * t30;
+    const double t32 = p[2] * t31;
+    const double t33 = p[1] * t32;
+    const double t34 = t33 * qr_dot[1];
+    const double t35 = t27 - t34;
+    const double t36 = qr_dot[1] * t35;
+    const double t37 = t26 - t36;
+    const double t38 = 0.5 * t37;
+    const double t39 = -t38;
+    const double t40 = qr_dot[0] * t33;
+    const double t41 = t27 + t40;
+    const double t42 = qr_dot[0] * t41;
+    const double t43 = p[4] * qr_dot[1];
+    const double t44 = 2.0 * t43;
+    const double t45 = p[1] * p[3];
+    const double t46 = p[5] * t45;
+    const double t47 = t6 * t46;
+    const double t48 = t44 + t47;
+    const double t49 = t42 - t48;
+    const double t50 = 0.5 * t49;
+    m[0] = t4;
+    m[1] = t15;
+    m[2] = t15;
+    m[3] = t18;
+    f[0] = t39;
+    f[1] = t50;
+    (void)se;
+    s_t[0] = 1.0;
+    s_t[1] = 0.0;
+    s_t[2] = 0.0;
+    s_t[3] = 1.0;
+}
+
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
    positive definite (a pivot not positive or not finite). */
 static int twbr_double_pendulum_cholesky(double *l)
@@ -244,15 +310,13 @@ static int twbr_double_pendulum_all_finite(const double *x, int n)
     return 1;
 }
 
-/* m (factorised in place), SE and q_ddot = m^-1 (f + SE u); 1 when m is not positive
-   definite. */
+/* m (factorised in place), SE, S^T and q_ddot = m^-1 (f + SE u); 1 when m is not
+   positive definite. */
 static int twbr_double_pendulum_accelerations(const double *q, const double *qr_dot, const double *u, const double *p,
-                              double *m, double *se, double *qr_ddot)
+                              double *m, double *se, double *s_t, double *qr_ddot)
 {
     int i, j;
-    twbr_double_pendulum_mass_matrix(q, p, m);
-    twbr_double_pendulum_forces(q, qr_dot, p, qr_ddot);
-    twbr_double_pendulum_input_matrix(q, p, se);
+    twbr_double_pendulum_dynamics(q, qr_dot, p, m, qr_ddot, se, s_t);
     for (i = 0; i < TWBR_DOUBLE_PENDULUM_NK; ++i) {
         double s = 0.0;
         for (j = 0; j < TWBR_DOUBLE_PENDULUM_NU; ++j) {
@@ -272,10 +336,9 @@ int twbr_double_pendulum_state_derivative(const double *q, const double *qr_dot,
 {
     double m[TWBR_DOUBLE_PENDULUM_NK * TWBR_DOUBLE_PENDULUM_NK], se[1], s_t[TWBR_DOUBLE_PENDULUM_NQ * TWBR_DOUBLE_PENDULUM_NK];
     int i, j;
-    if (twbr_double_pendulum_accelerations(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_double_pendulum_accelerations(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_double_pendulum_velocity_map(q, p, s_t);
     for (i = 0; i < TWBR_DOUBLE_PENDULUM_NQ; ++i) {
         double s = 0.0;
         for (j = 0; j < TWBR_DOUBLE_PENDULUM_NK; ++j) {
@@ -291,10 +354,9 @@ int twbr_double_pendulum_linearize(const double *q, const double *qr_dot, const 
     double m[TWBR_DOUBLE_PENDULUM_NK * TWBR_DOUBLE_PENDULUM_NK], se[1], s_t[TWBR_DOUBLE_PENDULUM_NQ * TWBR_DOUBLE_PENDULUM_NK], qr_ddot[TWBR_DOUBLE_PENDULUM_NK];
     double dr_dq[TWBR_DOUBLE_PENDULUM_NK * TWBR_DOUBLE_PENDULUM_NQ], dr_dqr[TWBR_DOUBLE_PENDULUM_NK * TWBR_DOUBLE_PENDULUM_NK], dqdot_dq[TWBR_DOUBLE_PENDULUM_NQ * TWBR_DOUBLE_PENDULUM_NQ];
     int i, j;
-    if (twbr_double_pendulum_accelerations(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_double_pendulum_accelerations(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_double_pendulum_velocity_map(q, p, s_t);
     twbr_double_pendulum_residual_jacobian(q, qr_dot, qr_ddot, u, p, dr_dq, dr_dqr);
     twbr_double_pendulum_velocity_jacobian(q, qr_dot, p, dqdot_dq);
     twbr_double_pendulum_solve(m, dr_dq, TWBR_DOUBLE_PENDULUM_NQ);
@@ -509,6 +571,72 @@ static void twbr_double_pendulum_velocity_jacobian_f32(const float *q, const flo
     dqdot_dq[3] = 0.0f;
 }
 
+static void twbr_double_pendulum_dynamics_f32(const float *q, const float *qr_dot, const float *p, float *m, float *f, float *se, float *s_t)
+{
+    const float t0 = 3.0f * p[1];
+    const float t1 = p[0] + t0;
+    const float t2 = t1 * p[2];
+    const float t3 = p[2] * t2;
+    const float t4 = t3 / 3.0f;
+    const float t5 = sinf(q[0]);
+    const float t6 = sinf(q[1]);
+    const float t7 = t5 * t6;
+    const float t8 = cosf(q[0]);
+    const float t9 = cosf(q[1]);
+    const float t10 = t8 * t9;
+    const float t11 = t7 + t10;
+    const float t12 = t11 * p[3];
+    const float t13 = p[2] * t12;
+    const float t14 = p[1] * t13;
+    const float t15 = 0.5f * t14;
+    const float t16 = p[3] * p[3];
+    const float t17 = p[1] * t16;
+    const float t18 = t17 / 3.0f;
+    const float t19 = 2.0f * p[1];
+    const float t20 = p[0] + t19;
+    const float t21 = t20 * p[5];
+    const float t22 = p[2] * t21;
+    const float t23 = t5 * t22;
+    const float t24 = qr_dot[0] * p[4];
+    const float t25 = 2.0f * t24;
+    const float t26 = t23 + t25;
+    const float t27 = 2.0f * p[4];
+    const float t28 = t5 * t9;
+    const float t29 = t6 * t8;
+    const float t30 = t28 - t29;
+    const float t31 = p[3] * t30;
+    const float t32 = p[2] * t31;
+    const float t33 = p[1] * t32;
+    const float t34 = t33 * qr_dot[1];
+    const float t35 = t27 - t34;
+    const float t36 = qr_dot[1] * t35;
+    const float t37 = t26 - t36;
+    const float t38 = 0.5f * t37;
+    const float t39 = -t38;
+    const float t40 = qr_dot[0] * t33;
+    const float t41 = t27 + t40;
+    const float t42 = qr_dot[0] * t41;
+    const float t43 = p[4] * qr_dot[1];
+    const float t44 = 2.0f * t43;
+    const float t45 = p[1] * p[3];
+    const float t46 = p[5] * t45;
+    const float t47 = t6 * t46;
+    const float t48 = t44 + t47;
+    const float t49 = t42 - t48;
+    const float t50 = 0.5f * t49;
+    m[0] = t4;
+    m[1] = t15;
+    m[2] = t15;
+    m[3] = t18;
+    f[0] = t39;
+    f[1] = t50;
+    (void)se;
+    s_t[0] = 1.0f;
+    s_t[1] = 0.0f;
+    s_t[2] = 0.0f;
+    s_t[3] = 1.0f;
+}
+
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
    positive definite (a pivot not positive or not finite). */
 static int twbr_double_pendulum_cholesky_f32(float *l)
@@ -569,15 +697,13 @@ static int twbr_double_pendulum_all_finite_f32(const float *x, int n)
     return 1;
 }
 
-/* m (factorised in place), SE and q_ddot = m^-1 (f + SE u); 1 when m is not positive
-   definite. */
+/* m (factorised in place), SE, S^T and q_ddot = m^-1 (f + SE u); 1 when m is not
+   positive definite. */
 static int twbr_double_pendulum_accelerations_f32(const float *q, const float *qr_dot, const float *u, const float *p,
-                              float *m, float *se, float *qr_ddot)
+                              float *m, float *se, float *s_t, float *qr_ddot)
 {
     int i, j;
-    twbr_double_pendulum_mass_matrix_f32(q, p, m);
-    twbr_double_pendulum_forces_f32(q, qr_dot, p, qr_ddot);
-    twbr_double_pendulum_input_matrix_f32(q, p, se);
+    twbr_double_pendulum_dynamics_f32(q, qr_dot, p, m, qr_ddot, se, s_t);
     for (i = 0; i < TWBR_DOUBLE_PENDULUM_NK; ++i) {
         float s = 0.0f;
         for (j = 0; j < TWBR_DOUBLE_PENDULUM_NU; ++j) {
@@ -597,10 +723,9 @@ int twbr_double_pendulum_state_derivative_f32(const float *q, const float *qr_do
 {
     float m[TWBR_DOUBLE_PENDULUM_NK * TWBR_DOUBLE_PENDULUM_NK], se[1], s_t[TWBR_DOUBLE_PENDULUM_NQ * TWBR_DOUBLE_PENDULUM_NK];
     int i, j;
-    if (twbr_double_pendulum_accelerations_f32(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_double_pendulum_accelerations_f32(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_double_pendulum_velocity_map_f32(q, p, s_t);
     for (i = 0; i < TWBR_DOUBLE_PENDULUM_NQ; ++i) {
         float s = 0.0f;
         for (j = 0; j < TWBR_DOUBLE_PENDULUM_NK; ++j) {
@@ -616,10 +741,9 @@ int twbr_double_pendulum_linearize_f32(const float *q, const float *qr_dot, cons
     float m[TWBR_DOUBLE_PENDULUM_NK * TWBR_DOUBLE_PENDULUM_NK], se[1], s_t[TWBR_DOUBLE_PENDULUM_NQ * TWBR_DOUBLE_PENDULUM_NK], qr_ddot[TWBR_DOUBLE_PENDULUM_NK];
     float dr_dq[TWBR_DOUBLE_PENDULUM_NK * TWBR_DOUBLE_PENDULUM_NQ], dr_dqr[TWBR_DOUBLE_PENDULUM_NK * TWBR_DOUBLE_PENDULUM_NK], dqdot_dq[TWBR_DOUBLE_PENDULUM_NQ * TWBR_DOUBLE_PENDULUM_NQ];
     int i, j;
-    if (twbr_double_pendulum_accelerations_f32(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_double_pendulum_accelerations_f32(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_double_pendulum_velocity_map_f32(q, p, s_t);
     twbr_double_pendulum_residual_jacobian_f32(q, qr_dot, qr_ddot, u, p, dr_dq, dr_dqr);
     twbr_double_pendulum_velocity_jacobian_f32(q, qr_dot, p, dqdot_dq);
     twbr_double_pendulum_solve_f32(m, dr_dq, TWBR_DOUBLE_PENDULUM_NQ);

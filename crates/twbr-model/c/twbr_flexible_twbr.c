@@ -876,6 +876,281 @@ static void twbr_flexible_twbr_velocity_jacobian(const double *q, const double *
     dqdot_dq[48] = 0.0;
 }
 
+static void twbr_flexible_twbr_dynamics(const double *q, const double *qr_dot, const double *p, double *m, double *f, double *se, double *s_t)
+{
+    const double t0 = p[0] + p[1];
+    const double t1 = 2.0 * p[2];
+    const double t2 = t0 + t1;
+    const double t3 = p[6] * p[6];
+    const double t4 = p[18] / t3;
+    const double t5 = 2.0 * t4;
+    const double t6 = t2 + t5;
+    const double t7 = 2.0 * p[1];
+    const double t8 = p[0] + t7;
+    const double t9 = cos(q[3]);
+    const double t10 = t8 * t9;
+    const double t11 = t10 * p[3];
+    const double t12 = 0.5 * t11;
+    const double t13 = p[1] * p[4];
+    const double t14 = cos(q[4]);
+    const double t15 = t13 * t14;
+    const double t16 = 0.5 * t15;
+    const double t17 = p[1] * 4.0;
+    const double t18 = p[0] + t17;
+    const double t19 = p[3] * t18;
+    const double t20 = p[3] * t19;
+    const double t21 = p[11] - p[13];
+    const double t22 = 4.0 * t21;
+    const double t23 = t20 + t22;
+    const double t24 = sin(q[3]);
+    const double t25 = t23 * t24;
+    const double t26 = p[1] * p[3];
+    const double t27 = p[4] * t26;
+    const double t28 = sin(q[4]);
+    const double t29 = t27 * t28;
+    const double t30 = 4.0 * t29;
+    const double t31 = t25 + t30;
+    const double t32 = t24 * t31;
+    const double t33 = sin(q[6]);
+    const double t34 = t33 * t33;
+    const double t35 = 2.0 - t34;
+    const double t36 = sin(q[5]);
+    const double t37 = t36 * t36;
+    const double t38 = t35 - t37;
+    const double t39 = 4.0 * t38;
+    const double t40 = t39 * p[19];
+    const double t41 = p[4] * p[4];
+    const double t42 = p[1] * t41;
+    const double t43 = 4.0 * p[14];
+    const double t44 = t42 + t43;
+    const double t45 = 4.0 * p[16];
+    const double t46 = t44 - t45;
+    const double t47 = t28 * t46;
+    const double t48 = t28 * t47;
+    const double t49 = p[2] + t4;
+    const double t50 = t49 * p[5];
+    const double t51 = p[5] * t50;
+    const double t52 = t34 + t37;
+    const double t53 = t52 * p[17];
+    const double t54 = p[13] + p[16];
+    const double t55 = t53 + t54;
+    const double t56 = 2.0 * t55;
+    const double t57 = t51 + t56;
+    const double t58 = 2.0 * t57;
+    const double t59 = t48 + t58;
+    const double t60 = t40 + t59;
+    const double t61 = t32 + t60;
+    const double t62 = 0.25 * t61;
+    const double t63 = 4.0 * p[12];
+    const double t64 = t20 + t63;
+    const double t65 = 0.25 * t64;
+    const double t66 = t24 * t28;
+    const double t67 = t9 * t14;
+    const double t68 = t66 + t67;
+    const double t69 = p[4] * t68;
+    const double t70 = p[3] * t69;
+    const double t71 = p[1] * t70;
+    const double t72 = 0.5 * t71;
+    const double t73 = 4.0 * p[15];
+    const double t74 = t42 + t73;
+    const double t75 = 0.25 * t74;
+    const double t76 = cos(q[6]);
+    const double t77 = t33 * t76;
+    const double t78 = cos(q[5]);
+    const double t79 = t36 * t78;
+    const double t80 = t77 + t79;
+    const double t81 = p[17] * t80;
+    const double t82 = p[19] * t80;
+    const double t83 = t81 - t82;
+    const double t84 = 2.0 * t83;
+    const double t85 = t84 / p[6];
+    const double t86 = p[3] * t24;
+    const double t87 = 2.0 * t86;
+    const double t88 = p[4] * t28;
+    const double t89 = t87 + t88;
+    const double t90 = p[1] * t89;
+    const double t91 = p[0] * p[3];
+    const double t92 = t24 * t91;
+    const double t93 = t90 + t92;
+    const double t94 = t85 + t93;
+    const double t95 = t94 * qr_dot[1];
+    const double t96 = qr_dot[1] * t95;
+    const double t97 = t8 * t24;
+    const double t98 = p[3] * t97;
+    const double t99 = t98 * qr_dot[2];
+    const double t100 = qr_dot[2] * t99;
+    const double t101 = qr_dot[3] * qr_dot[3];
+    const double t102 = p[1] * t101;
+    const double t103 = p[4] * t102;
+    const double t104 = t28 * t103;
+    const double t105 = 4.0 * p[10];
+    const double t106 = t104 - t105;
+    const double t107 = t100 + t106;
+    const double t108 = t96 + t107;
+    const double t109 = 0.5 * t108;
+    const double t110 = 4.0 * t83;
+    const double t111 = t110 * qr_dot[0];
+    const double t112 = t77 - t79;
+    const double t113 = p[17] * t112;
+    const double t114 = p[19] * t112;
+    const double t115 = t113 - t114;
+    const double t116 = p[5] * t115;
+    const double t117 = qr_dot[1] * t116;
+    const double t118 = t111 - t117;
+    const double t119 = t118 / p[6];
+    const double t120 = p[3] * qr_dot[2];
+    const double t121 = t9 * t120;
+    const double t122 = 2.0 * t121;
+    const double t123 = qr_dot[0] + t122;
+    const double t124 = p[4] * qr_dot[3];
+    const double t125 = t14 * t124;
+    const double t126 = t123 + t125;
+    const double t127 = 2.0 * t126;
+    const double t128 = p[1] * t127;
+    const double t129 = qr_dot[0] + t121;
+    const double t130 = p[0] * t129;
+    const double t131 = t128 + t130;
+    const double t132 = p[3] * t131;
+    const double t133 = t9 * t21;
+    const double t134 = qr_dot[2] * t133;
+    const double t135 = 4.0 * t134;
+    const double t136 = t132 + t135;
+    const double t137 = t24 * t136;
+    const double t138 = t14 * t46;
+    const double t139 = qr_dot[3] * t138;
+    const double t140 = p[4] * t123;
+    const double t141 = p[1] * t140;
+    const double t142 = t139 + t141;
+    const double t143 = t28 * t142;
+    const double t144 = t137 + t143;
+    const double t145 = t119 + t144;
+    const double t146 = qr_dot[1] * t145;
+    const double t147 = 0.5 * t146;
+    const double t148 = -t147;
+    const double t149 = q[3] - q[4];
+    const double t150 = t149 * p[7];
+    const double t151 = qr_dot[2] - qr_dot[3];
+    const double t152 = t151 * p[8];
+    const double t153 = t150 + t152;
+    const double t154 = t24 * t133;
+    const double t155 = qr_dot[1] * t154;
+    const double t156 = qr_dot[1] * t155;
+    const double t157 = t153 - t156;
+    const double t158 = 4.0 * t157;
+    const double t159 = t9 * t28;
+    const double t160 = t14 * t24;
+    const double t161 = t159 - t160;
+    const double t162 = qr_dot[3] * t161;
+    const double t163 = qr_dot[3] * t162;
+    const double t164 = qr_dot[1] * qr_dot[1];
+    const double t165 = t28 * t164;
+    const double t166 = t9 * t165;
+    const double t167 = t163 + t166;
+    const double t168 = p[4] * t167;
+    const double t169 = p[3] * t164;
+    const double t170 = t9 * t169;
+    const double t171 = t170 + p[9];
+    const double t172 = t24 * t171;
+    const double t173 = 2.0 * t172;
+    const double t174 = t168 + t173;
+    const double t175 = 2.0 * t174;
+    const double t176 = p[1] * t175;
+    const double t177 = 2.0 * p[9];
+    const double t178 = t170 + t177;
+    const double t179 = t24 * t178;
+    const double t180 = p[0] * t179;
+    const double t181 = t176 + t180;
+    const double t182 = p[3] * t181;
+    const double t183 = t158 - t182;
+    const double t184 = 0.25 * t183;
+    const double t185 = -t184;
+    const double t186 = t14 * t164;
+    const double t187 = t24 * t186;
+    const double t188 = qr_dot[2] * t161;
+    const double t189 = qr_dot[2] * t188;
+    const double t190 = t187 - t189;
+    const double t191 = 2.0 * t190;
+    const double t192 = p[3] * t191;
+    const double t193 = p[4] * t164;
+    const double t194 = t14 * t193;
+    const double t195 = t177 + t194;
+    const double t196 = t28 * t195;
+    const double t197 = t192 + t196;
+    const double t198 = p[4] * t197;
+    const double t199 = p[1] * t198;
+    const double t200 = p[14] - p[16];
+    const double t201 = t14 * t200;
+    const double t202 = t28 * t201;
+    const double t203 = qr_dot[1] * t202;
+    const double t204 = qr_dot[1] * t203;
+    const double t205 = t153 + t204;
+    const double t206 = 4.0 * t205;
+    const double t207 = t199 + t206;
+    const double t208 = 0.25 * t207;
+    const double t209 = 1.0 / p[6];
+    const double t210 = p[5] / p[6];
+    const double t211 = 0.5 * t210;
+    const double t212 = -t211;
+    const double t213 = cos(q[2]);
+    const double t214 = sin(q[2]);
+    m[0] = t6;
+    m[1] = 0.0;
+    m[2] = t12;
+    m[3] = t16;
+    m[4] = 0.0;
+    m[5] = t62;
+    m[6] = 0.0;
+    m[7] = 0.0;
+    m[8] = t12;
+    m[9] = 0.0;
+    m[10] = t65;
+    m[11] = t72;
+    m[12] = t16;
+    m[13] = 0.0;
+    m[14] = t72;
+    m[15] = t75;
+    f[0] = t109;
+    f[1] = t148;
+    f[2] = t185;
+    f[3] = t208;
+    se[0] = t209;
+    se[1] = t209;
+    se[2] = t211;
+    se[3] = t212;
+    se[4] = -1.0;
+    se[5] = -1.0;
+    se[6] = 0.0;
+    se[7] = 0.0;
+    s_t[0] = t213;
+    s_t[1] = 0.0;
+    s_t[2] = 0.0;
+    s_t[3] = 0.0;
+    s_t[4] = t214;
+    s_t[5] = 0.0;
+    s_t[6] = 0.0;
+    s_t[7] = 0.0;
+    s_t[8] = 0.0;
+    s_t[9] = 1.0;
+    s_t[10] = 0.0;
+    s_t[11] = 0.0;
+    s_t[12] = 0.0;
+    s_t[13] = 0.0;
+    s_t[14] = 1.0;
+    s_t[15] = 0.0;
+    s_t[16] = 0.0;
+    s_t[17] = 0.0;
+    s_t[18] = 0.0;
+    s_t[19] = 1.0;
+    s_t[20] = t209;
+    s_t[21] = t211;
+    s_t[22] = 0.0;
+    s_t[23] = 0.0;
+    s_t[24] = t209;
+    s_t[25] = t212;
+    s_t[26] = 0.0;
+    s_t[27] = 0.0;
+}
+
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
    positive definite (a pivot not positive or not finite). */
 static int twbr_flexible_twbr_cholesky(double *l)
@@ -936,15 +1211,13 @@ static int twbr_flexible_twbr_all_finite(const double *x, int n)
     return 1;
 }
 
-/* m (factorised in place), SE and q_ddot = m^-1 (f + SE u); 1 when m is not positive
-   definite. */
+/* m (factorised in place), SE, S^T and q_ddot = m^-1 (f + SE u); 1 when m is not
+   positive definite. */
 static int twbr_flexible_twbr_accelerations(const double *q, const double *qr_dot, const double *u, const double *p,
-                              double *m, double *se, double *qr_ddot)
+                              double *m, double *se, double *s_t, double *qr_ddot)
 {
     int i, j;
-    twbr_flexible_twbr_mass_matrix(q, p, m);
-    twbr_flexible_twbr_forces(q, qr_dot, p, qr_ddot);
-    twbr_flexible_twbr_input_matrix(q, p, se);
+    twbr_flexible_twbr_dynamics(q, qr_dot, p, m, qr_ddot, se, s_t);
     for (i = 0; i < TWBR_FLEXIBLE_TWBR_NK; ++i) {
         double s = 0.0;
         for (j = 0; j < TWBR_FLEXIBLE_TWBR_NU; ++j) {
@@ -964,10 +1237,9 @@ int twbr_flexible_twbr_state_derivative(const double *q, const double *qr_dot, c
 {
     double m[TWBR_FLEXIBLE_TWBR_NK * TWBR_FLEXIBLE_TWBR_NK], se[8], s_t[TWBR_FLEXIBLE_TWBR_NQ * TWBR_FLEXIBLE_TWBR_NK];
     int i, j;
-    if (twbr_flexible_twbr_accelerations(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_flexible_twbr_accelerations(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_flexible_twbr_velocity_map(q, p, s_t);
     for (i = 0; i < TWBR_FLEXIBLE_TWBR_NQ; ++i) {
         double s = 0.0;
         for (j = 0; j < TWBR_FLEXIBLE_TWBR_NK; ++j) {
@@ -983,10 +1255,9 @@ int twbr_flexible_twbr_linearize(const double *q, const double *qr_dot, const do
     double m[TWBR_FLEXIBLE_TWBR_NK * TWBR_FLEXIBLE_TWBR_NK], se[8], s_t[TWBR_FLEXIBLE_TWBR_NQ * TWBR_FLEXIBLE_TWBR_NK], qr_ddot[TWBR_FLEXIBLE_TWBR_NK];
     double dr_dq[TWBR_FLEXIBLE_TWBR_NK * TWBR_FLEXIBLE_TWBR_NQ], dr_dqr[TWBR_FLEXIBLE_TWBR_NK * TWBR_FLEXIBLE_TWBR_NK], dqdot_dq[TWBR_FLEXIBLE_TWBR_NQ * TWBR_FLEXIBLE_TWBR_NQ];
     int i, j;
-    if (twbr_flexible_twbr_accelerations(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_flexible_twbr_accelerations(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_flexible_twbr_velocity_map(q, p, s_t);
     twbr_flexible_twbr_residual_jacobian(q, qr_dot, qr_ddot, u, p, dr_dq, dr_dqr);
     twbr_flexible_twbr_velocity_jacobian(q, qr_dot, p, dqdot_dq);
     twbr_flexible_twbr_solve(m, dr_dq, TWBR_FLEXIBLE_TWBR_NQ);
@@ -1893,6 +2164,281 @@ static void twbr_flexible_twbr_velocity_jacobian_f32(const float *q, const float
     dqdot_dq[48] = 0.0f;
 }
 
+static void twbr_flexible_twbr_dynamics_f32(const float *q, const float *qr_dot, const float *p, float *m, float *f, float *se, float *s_t)
+{
+    const float t0 = p[0] + p[1];
+    const float t1 = 2.0f * p[2];
+    const float t2 = t0 + t1;
+    const float t3 = p[6] * p[6];
+    const float t4 = p[18] / t3;
+    const float t5 = 2.0f * t4;
+    const float t6 = t2 + t5;
+    const float t7 = 2.0f * p[1];
+    const float t8 = p[0] + t7;
+    const float t9 = cosf(q[3]);
+    const float t10 = t8 * t9;
+    const float t11 = t10 * p[3];
+    const float t12 = 0.5f * t11;
+    const float t13 = p[1] * p[4];
+    const float t14 = cosf(q[4]);
+    const float t15 = t13 * t14;
+    const float t16 = 0.5f * t15;
+    const float t17 = p[1] * 4.0f;
+    const float t18 = p[0] + t17;
+    const float t19 = p[3] * t18;
+    const float t20 = p[3] * t19;
+    const float t21 = p[11] - p[13];
+    const float t22 = 4.0f * t21;
+    const float t23 = t20 + t22;
+    const float t24 = sinf(q[3]);
+    const float t25 = t23 * t24;
+    const float t26 = p[1] * p[3];
+    const float t27 = p[4] * t26;
+    const float t28 = sinf(q[4]);
+    const float t29 = t27 * t28;
+    const float t30 = 4.0f * t29;
+    const float t31 = t25 + t30;
+    const float t32 = t24 * t31;
+    const float t33 = sinf(q[6]);
+    const float t34 = t33 * t33;
+    const float t35 = 2.0f - t34;
+    const float t36 = sinf(q[5]);
+    const float t37 = t36 * t36;
+    const float t38 = t35 - t37;
+    const float t39 = 4.0f * t38;
+    const float t40 = t39 * p[19];
+    const float t41 = p[4] * p[4];
+    const float t42 = p[1] * t41;
+    const float t43 = 4.0f * p[14];
+    const float t44 = t42 + t43;
+    const float t45 = 4.0f * p[16];
+    const float t46 = t44 - t45;
+    const float t47 = t28 * t46;
+    const float t48 = t28 * t47;
+    const float t49 = p[2] + t4;
+    const float t50 = t49 * p[5];
+    const float t51 = p[5] * t50;
+    const float t52 = t34 + t37;
+    const float t53 = t52 * p[17];
+    const float t54 = p[13] + p[16];
+    const float t55 = t53 + t54;
+    const float t56 = 2.0f * t55;
+    const float t57 = t51 + t56;
+    const float t58 = 2.0f * t57;
+    const float t59 = t48 + t58;
+    const float t60 = t40 + t59;
+    const float t61 = t32 + t60;
+    const float t62 = 0.25f * t61;
+    const float t63 = 4.0f * p[12];
+    const float t64 = t20 + t63;
+    const float t65 = 0.25f * t64;
+    const float t66 = t24 * t28;
+    const float t67 = t9 * t14;
+    const float t68 = t66 + t67;
+    const float t69 = p[4] * t68;
+    const float t70 = p[3] * t69;
+    const float t71 = p[1] * t70;
+    const float t72 = 0.5f * t71;
+    const float t73 = 4.0f * p[15];
+    const float t74 = t42 + t73;
+    const float t75 = 0.25f * t74;
+    const float t76 = cosf(q[6]);
+    const float t77 = t33 * t76;
+    const float t78 = cosf(q[5]);
+    const float t79 = t36 * t78;
+    const float t80 = t77 + t79;
+    const float t81 = p[17] * t80;
+    const float t82 = p[19] * t80;
+    const float t83 = t81 - t82;
+    const float t84 = 2.0f * t83;
+    const float t85 = t84 / p[6];
+    const float t86 = p[3] * t24;
+    const float t87 = 2.0f * t86;
+    const float t88 = p[4] * t28;
+    const float t89 = t87 + t88;
+    const float t90 = p[1] * t89;
+    const float t91 = p[0] * p[3];
+    const float t92 = t24 * t91;
+    const float t93 = t90 + t92;
+    const float t94 = t85 + t93;
+    const float t95 = t94 * qr_dot[1];
+    const float t96 = qr_dot[1] * t95;
+    const float t97 = t8 * t24;
+    const float t98 = p[3] * t97;
+    const float t99 = t98 * qr_dot[2];
+    const float t100 = qr_dot[2] * t99;
+    const float t101 = qr_dot[3] * qr_dot[3];
+    const float t102 = p[1] * t101;
+    const float t103 = p[4] * t102;
+    const float t104 = t28 * t103;
+    const float t105 = 4.0f * p[10];
+    const float t106 = t104 - t105;
+    const float t107 = t100 + t106;
+    const float t108 = t96 + t107;
+    const float t109 = 0.5f * t108;
+    const float t110 = 4.0f * t83;
+    const float t111 = t110 * qr_dot[0];
+    const float t112 = t77 - t79;
+    const float t113 = p[17] * t112;
+    const float t114 = p[19] * t112;
+    const float t115 = t113 - t114;
+    const float t116 = p[5] * t115;
+    const float t117 = qr_dot[1] * t116;
+    const float t118 = t111 - t117;
+    const float t119 = t118 / p[6];
+    const float t120 = p[3] * qr_dot[2];
+    const float t121 = t9 * t120;
+    const float t122 = 2.0f * t121;
+    const float t123 = qr_dot[0] + t122;
+    const float t124 = p[4] * qr_dot[3];
+    const float t125 = t14 * t124;
+    const float t126 = t123 + t125;
+    const float t127 = 2.0f * t126;
+    const float t128 = p[1] * t127;
+    const float t129 = qr_dot[0] + t121;
+    const float t130 = p[0] * t129;
+    const float t131 = t128 + t130;
+    const float t132 = p[3] * t131;
+    const float t133 = t9 * t21;
+    const float t134 = qr_dot[2] * t133;
+    const float t135 = 4.0f * t134;
+    const float t136 = t132 + t135;
+    const float t137 = t24 * t136;
+    const float t138 = t14 * t46;
+    const float t139 = qr_dot[3] * t138;
+    const float t140 = p[4] * t123;
+    const float t141 = p[1] * t140;
+    const float t142 = t139 + t141;
+    const float t143 = t28 * t142;
+    const float t144 = t137 + t143;
+    const float t145 = t119 + t144;
+    const float t146 = qr_dot[1] * t145;
+    const float t147 = 0.5f * t146;
+    const float t148 = -t147;
+    const float t149 = q[3] - q[4];
+    const float t150 = t149 * p[7];
+    const float t151 = qr_dot[2] - qr_dot[3];
+    const float t152 = t151 * p[8];
+    const float t153 = t150 + t152;
+    const float t154 = t24 * t133;
+    const float t155 = qr_dot[1] * t154;
+    const float t156 = qr_dot[1] * t155;
+    const float t157 = t153 - t156;
+    const float t158 = 4.0f * t157;
+    const float t159 = t9 * t28;
+    const float t160 = t14 * t24;
+    const float t161 = t159 - t160;
+    const float t162 = qr_dot[3] * t161;
+    const float t163 = qr_dot[3] * t162;
+    const float t164 = qr_dot[1] * qr_dot[1];
+    const float t165 = t28 * t164;
+    const float t166 = t9 * t165;
+    const float t167 = t163 + t166;
+    const float t168 = p[4] * t167;
+    const float t169 = p[3] * t164;
+    const float t170 = t9 * t169;
+    const float t171 = t170 + p[9];
+    const float t172 = t24 * t171;
+    const float t173 = 2.0f * t172;
+    const float t174 = t168 + t173;
+    const float t175 = 2.0f * t174;
+    const float t176 = p[1] * t175;
+    const float t177 = 2.0f * p[9];
+    const float t178 = t170 + t177;
+    const float t179 = t24 * t178;
+    const float t180 = p[0] * t179;
+    const float t181 = t176 + t180;
+    const float t182 = p[3] * t181;
+    const float t183 = t158 - t182;
+    const float t184 = 0.25f * t183;
+    const float t185 = -t184;
+    const float t186 = t14 * t164;
+    const float t187 = t24 * t186;
+    const float t188 = qr_dot[2] * t161;
+    const float t189 = qr_dot[2] * t188;
+    const float t190 = t187 - t189;
+    const float t191 = 2.0f * t190;
+    const float t192 = p[3] * t191;
+    const float t193 = p[4] * t164;
+    const float t194 = t14 * t193;
+    const float t195 = t177 + t194;
+    const float t196 = t28 * t195;
+    const float t197 = t192 + t196;
+    const float t198 = p[4] * t197;
+    const float t199 = p[1] * t198;
+    const float t200 = p[14] - p[16];
+    const float t201 = t14 * t200;
+    const float t202 = t28 * t201;
+    const float t203 = qr_dot[1] * t202;
+    const float t204 = qr_dot[1] * t203;
+    const float t205 = t153 + t204;
+    const float t206 = 4.0f * t205;
+    const float t207 = t199 + t206;
+    const float t208 = 0.25f * t207;
+    const float t209 = 1.0f / p[6];
+    const float t210 = p[5] / p[6];
+    const float t211 = 0.5f * t210;
+    const float t212 = -t211;
+    const float t213 = cosf(q[2]);
+    const float t214 = sinf(q[2]);
+    m[0] = t6;
+    m[1] = 0.0f;
+    m[2] = t12;
+    m[3] = t16;
+    m[4] = 0.0f;
+    m[5] = t62;
+    m[6] = 0.0f;
+    m[7] = 0.0f;
+    m[8] = t12;
+    m[9] = 0.0f;
+    m[10] = t65;
+    m[11] = t72;
+    m[12] = t16;
+    m[13] = 0.0f;
+    m[14] = t72;
+    m[15] = t75;
+    f[0] = t109;
+    f[1] = t148;
+    f[2] = t185;
+    f[3] = t208;
+    se[0] = t209;
+    se[1] = t209;
+    se[2] = t211;
+    se[3] = t212;
+    se[4] = -1.0f;
+    se[5] = -1.0f;
+    se[6] = 0.0f;
+    se[7] = 0.0f;
+    s_t[0] = t213;
+    s_t[1] = 0.0f;
+    s_t[2] = 0.0f;
+    s_t[3] = 0.0f;
+    s_t[4] = t214;
+    s_t[5] = 0.0f;
+    s_t[6] = 0.0f;
+    s_t[7] = 0.0f;
+    s_t[8] = 0.0f;
+    s_t[9] = 1.0f;
+    s_t[10] = 0.0f;
+    s_t[11] = 0.0f;
+    s_t[12] = 0.0f;
+    s_t[13] = 0.0f;
+    s_t[14] = 1.0f;
+    s_t[15] = 0.0f;
+    s_t[16] = 0.0f;
+    s_t[17] = 0.0f;
+    s_t[18] = 0.0f;
+    s_t[19] = 1.0f;
+    s_t[20] = t209;
+    s_t[21] = t211;
+    s_t[22] = 0.0f;
+    s_t[23] = 0.0f;
+    s_t[24] = t209;
+    s_t[25] = t212;
+    s_t[26] = 0.0f;
+    s_t[27] = 0.0f;
+}
+
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
    positive definite (a pivot not positive or not finite). */
 static int twbr_flexible_twbr_cholesky_f32(float *l)
@@ -1953,15 +2499,13 @@ static int twbr_flexible_twbr_all_finite_f32(const float *x, int n)
     return 1;
 }
 
-/* m (factorised in place), SE and q_ddot = m^-1 (f + SE u); 1 when m is not positive
-   definite. */
+/* m (factorised in place), SE, S^T and q_ddot = m^-1 (f + SE u); 1 when m is not
+   positive definite. */
 static int twbr_flexible_twbr_accelerations_f32(const float *q, const float *qr_dot, const float *u, const float *p,
-                              float *m, float *se, float *qr_ddot)
+                              float *m, float *se, float *s_t, float *qr_ddot)
 {
     int i, j;
-    twbr_flexible_twbr_mass_matrix_f32(q, p, m);
-    twbr_flexible_twbr_forces_f32(q, qr_dot, p, qr_ddot);
-    twbr_flexible_twbr_input_matrix_f32(q, p, se);
+    twbr_flexible_twbr_dynamics_f32(q, qr_dot, p, m, qr_ddot, se, s_t);
     for (i = 0; i < TWBR_FLEXIBLE_TWBR_NK; ++i) {
         float s = 0.0f;
         for (j = 0; j < TWBR_FLEXIBLE_TWBR_NU; ++j) {
@@ -1981,10 +2525,9 @@ int twbr_flexible_twbr_state_derivative_f32(const float *q, const float *qr_dot,
 {
     float m[TWBR_FLEXIBLE_TWBR_NK * TWBR_FLEXIBLE_TWBR_NK], se[8], s_t[TWBR_FLEXIBLE_TWBR_NQ * TWBR_FLEXIBLE_TWBR_NK];
     int i, j;
-    if (twbr_flexible_twbr_accelerations_f32(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_flexible_twbr_accelerations_f32(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_flexible_twbr_velocity_map_f32(q, p, s_t);
     for (i = 0; i < TWBR_FLEXIBLE_TWBR_NQ; ++i) {
         float s = 0.0f;
         for (j = 0; j < TWBR_FLEXIBLE_TWBR_NK; ++j) {
@@ -2000,10 +2543,9 @@ int twbr_flexible_twbr_linearize_f32(const float *q, const float *qr_dot, const 
     float m[TWBR_FLEXIBLE_TWBR_NK * TWBR_FLEXIBLE_TWBR_NK], se[8], s_t[TWBR_FLEXIBLE_TWBR_NQ * TWBR_FLEXIBLE_TWBR_NK], qr_ddot[TWBR_FLEXIBLE_TWBR_NK];
     float dr_dq[TWBR_FLEXIBLE_TWBR_NK * TWBR_FLEXIBLE_TWBR_NQ], dr_dqr[TWBR_FLEXIBLE_TWBR_NK * TWBR_FLEXIBLE_TWBR_NK], dqdot_dq[TWBR_FLEXIBLE_TWBR_NQ * TWBR_FLEXIBLE_TWBR_NQ];
     int i, j;
-    if (twbr_flexible_twbr_accelerations_f32(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_flexible_twbr_accelerations_f32(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_flexible_twbr_velocity_map_f32(q, p, s_t);
     twbr_flexible_twbr_residual_jacobian_f32(q, qr_dot, qr_ddot, u, p, dr_dq, dr_dqr);
     twbr_flexible_twbr_velocity_jacobian_f32(q, qr_dot, p, dqdot_dq);
     twbr_flexible_twbr_solve_f32(m, dr_dq, TWBR_FLEXIBLE_TWBR_NQ);

@@ -425,6 +425,143 @@ static void twbr_rigid_twbr_velocity_jacobian(const double *q, const double *qr_
     dqdot_dq[35] = 0.0;
 }
 
+static void twbr_rigid_twbr_dynamics(const double *q, const double *qr_dot, const double *p, double *m, double *f, double *se, double *s_t)
+{
+    const double t0 = 2.0 * p[1];
+    const double t1 = p[0] + t0;
+    const double t2 = p[4] * p[4];
+    const double t3 = p[11] / t2;
+    const double t4 = 2.0 * t3;
+    const double t5 = t1 + t4;
+    const double t6 = p[0] * p[2];
+    const double t7 = cos(q[3]);
+    const double t8 = t6 * t7;
+    const double t9 = 0.5 * t8;
+    const double t10 = sin(q[5]);
+    const double t11 = t10 * t10;
+    const double t12 = 2.0 - t11;
+    const double t13 = sin(q[4]);
+    const double t14 = t13 * t13;
+    const double t15 = t12 - t14;
+    const double t16 = 4.0 * t15;
+    const double t17 = t16 * p[12];
+    const double t18 = p[2] * p[2];
+    const double t19 = p[0] * t18;
+    const double t20 = 4.0 * p[7];
+    const double t21 = t19 + t20;
+    const double t22 = 4.0 * p[9];
+    const double t23 = t21 - t22;
+    const double t24 = sin(q[3]);
+    const double t25 = t23 * t24;
+    const double t26 = t24 * t25;
+    const double t27 = p[1] + t3;
+    const double t28 = t27 * p[3];
+    const double t29 = p[3] * t28;
+    const double t30 = t11 + t14;
+    const double t31 = t30 * p[10];
+    const double t32 = p[9] + t31;
+    const double t33 = 2.0 * t32;
+    const double t34 = t29 + t33;
+    const double t35 = 2.0 * t34;
+    const double t36 = t26 + t35;
+    const double t37 = t17 + t36;
+    const double t38 = 0.25 * t37;
+    const double t39 = 4.0 * p[8];
+    const double t40 = t19 + t39;
+    const double t41 = 0.25 * t40;
+    const double t42 = cos(q[5]);
+    const double t43 = t10 * t42;
+    const double t44 = cos(q[4]);
+    const double t45 = t13 * t44;
+    const double t46 = t43 + t45;
+    const double t47 = p[10] * t46;
+    const double t48 = p[12] * t46;
+    const double t49 = t47 - t48;
+    const double t50 = 2.0 * t49;
+    const double t51 = t50 / p[4];
+    const double t52 = t6 * t24;
+    const double t53 = t51 + t52;
+    const double t54 = t53 * qr_dot[1];
+    const double t55 = qr_dot[1] * t54;
+    const double t56 = qr_dot[2] * qr_dot[2];
+    const double t57 = p[0] * t56;
+    const double t58 = p[2] * t57;
+    const double t59 = t24 * t58;
+    const double t60 = 4.0 * p[6];
+    const double t61 = t59 - t60;
+    const double t62 = t55 + t61;
+    const double t63 = 0.5 * t62;
+    const double t64 = 4.0 * t49;
+    const double t65 = t64 * qr_dot[0];
+    const double t66 = t43 - t45;
+    const double t67 = p[10] * t66;
+    const double t68 = p[12] * t66;
+    const double t69 = t67 - t68;
+    const double t70 = p[3] * t69;
+    const double t71 = qr_dot[1] * t70;
+    const double t72 = t65 - t71;
+    const double t73 = t72 / p[4];
+    const double t74 = t7 * t23;
+    const double t75 = qr_dot[2] * t74;
+    const double t76 = p[0] * qr_dot[0];
+    const double t77 = p[2] * t76;
+    const double t78 = t75 + t77;
+    const double t79 = t24 * t78;
+    const double t80 = t73 + t79;
+    const double t81 = qr_dot[1] * t80;
+    const double t82 = 0.5 * t81;
+    const double t83 = -t82;
+    const double t84 = qr_dot[1] * t74;
+    const double t85 = qr_dot[1] * t84;
+    const double t86 = t6 * p[5];
+    const double t87 = 2.0 * t86;
+    const double t88 = t85 + t87;
+    const double t89 = t24 * t88;
+    const double t90 = 0.25 * t89;
+    const double t91 = 1.0 / p[4];
+    const double t92 = p[3] / p[4];
+    const double t93 = 0.5 * t92;
+    const double t94 = -t93;
+    const double t95 = cos(q[2]);
+    const double t96 = sin(q[2]);
+    m[0] = t5;
+    m[1] = 0.0;
+    m[2] = t9;
+    m[3] = 0.0;
+    m[4] = t38;
+    m[5] = 0.0;
+    m[6] = t9;
+    m[7] = 0.0;
+    m[8] = t41;
+    f[0] = t63;
+    f[1] = t83;
+    f[2] = t90;
+    se[0] = t91;
+    se[1] = t91;
+    se[2] = t93;
+    se[3] = t94;
+    se[4] = -1.0;
+    se[5] = -1.0;
+    s_t[0] = t95;
+    s_t[1] = 0.0;
+    s_t[2] = 0.0;
+    s_t[3] = t96;
+    s_t[4] = 0.0;
+    s_t[5] = 0.0;
+    s_t[6] = 0.0;
+    s_t[7] = 1.0;
+    s_t[8] = 0.0;
+    s_t[9] = 0.0;
+    s_t[10] = 0.0;
+    s_t[11] = 1.0;
+    s_t[12] = t91;
+    s_t[13] = t93;
+    s_t[14] = 0.0;
+    s_t[15] = t91;
+    s_t[16] = t94;
+    s_t[17] = 0.0;
+}
+
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
    positive definite (a pivot not positive or not finite). */
 static int twbr_rigid_twbr_cholesky(double *l)
@@ -485,15 +622,13 @@ static int twbr_rigid_twbr_all_finite(const double *x, int n)
     return 1;
 }
 
-/* m (factorised in place), SE and q_ddot = m^-1 (f + SE u); 1 when m is not positive
-   definite. */
+/* m (factorised in place), SE, S^T and q_ddot = m^-1 (f + SE u); 1 when m is not
+   positive definite. */
 static int twbr_rigid_twbr_accelerations(const double *q, const double *qr_dot, const double *u, const double *p,
-                              double *m, double *se, double *qr_ddot)
+                              double *m, double *se, double *s_t, double *qr_ddot)
 {
     int i, j;
-    twbr_rigid_twbr_mass_matrix(q, p, m);
-    twbr_rigid_twbr_forces(q, qr_dot, p, qr_ddot);
-    twbr_rigid_twbr_input_matrix(q, p, se);
+    twbr_rigid_twbr_dynamics(q, qr_dot, p, m, qr_ddot, se, s_t);
     for (i = 0; i < TWBR_RIGID_TWBR_NK; ++i) {
         double s = 0.0;
         for (j = 0; j < TWBR_RIGID_TWBR_NU; ++j) {
@@ -513,10 +648,9 @@ int twbr_rigid_twbr_state_derivative(const double *q, const double *qr_dot, cons
 {
     double m[TWBR_RIGID_TWBR_NK * TWBR_RIGID_TWBR_NK], se[6], s_t[TWBR_RIGID_TWBR_NQ * TWBR_RIGID_TWBR_NK];
     int i, j;
-    if (twbr_rigid_twbr_accelerations(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_rigid_twbr_accelerations(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_rigid_twbr_velocity_map(q, p, s_t);
     for (i = 0; i < TWBR_RIGID_TWBR_NQ; ++i) {
         double s = 0.0;
         for (j = 0; j < TWBR_RIGID_TWBR_NK; ++j) {
@@ -532,10 +666,9 @@ int twbr_rigid_twbr_linearize(const double *q, const double *qr_dot, const doubl
     double m[TWBR_RIGID_TWBR_NK * TWBR_RIGID_TWBR_NK], se[6], s_t[TWBR_RIGID_TWBR_NQ * TWBR_RIGID_TWBR_NK], qr_ddot[TWBR_RIGID_TWBR_NK];
     double dr_dq[TWBR_RIGID_TWBR_NK * TWBR_RIGID_TWBR_NQ], dr_dqr[TWBR_RIGID_TWBR_NK * TWBR_RIGID_TWBR_NK], dqdot_dq[TWBR_RIGID_TWBR_NQ * TWBR_RIGID_TWBR_NQ];
     int i, j;
-    if (twbr_rigid_twbr_accelerations(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_rigid_twbr_accelerations(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_rigid_twbr_velocity_map(q, p, s_t);
     twbr_rigid_twbr_residual_jacobian(q, qr_dot, qr_ddot, u, p, dr_dq, dr_dqr);
     twbr_rigid_twbr_velocity_jacobian(q, qr_dot, p, dqdot_dq);
     twbr_rigid_twbr_solve(m, dr_dq, TWBR_RIGID_TWBR_NQ);
@@ -991,6 +1124,143 @@ static void twbr_rigid_twbr_velocity_jacobian_f32(const float *q, const float *q
     dqdot_dq[35] = 0.0f;
 }
 
+static void twbr_rigid_twbr_dynamics_f32(const float *q, const float *qr_dot, const float *p, float *m, float *f, float *se, float *s_t)
+{
+    const float t0 = 2.0f * p[1];
+    const float t1 = p[0] + t0;
+    const float t2 = p[4] * p[4];
+    const float t3 = p[11] / t2;
+    const float t4 = 2.0f * t3;
+    const float t5 = t1 + t4;
+    const float t6 = p[0] * p[2];
+    const float t7 = cosf(q[3]);
+    const float t8 = t6 * t7;
+    const float t9 = 0.5f * t8;
+    const float t10 = sinf(q[5]);
+    const float t11 = t10 * t10;
+    const float t12 = 2.0f - t11;
+    const float t13 = sinf(q[4]);
+    const float t14 = t13 * t13;
+    const float t15 = t12 - t14;
+    const float t16 = 4.0f * t15;
+    const float t17 = t16 * p[12];
+    const float t18 = p[2] * p[2];
+    const float t19 = p[0] * t18;
+    const float t20 = 4.0f * p[7];
+    const float t21 = t19 + t20;
+    const float t22 = 4.0f * p[9];
+    const float t23 = t21 - t22;
+    const float t24 = sinf(q[3]);
+    const float t25 = t23 * t24;
+    const float t26 = t24 * t25;
+    const float t27 = p[1] + t3;
+    const float t28 = t27 * p[3];
+    const float t29 = p[3] * t28;
+    const float t30 = t11 + t14;
+    const float t31 = t30 * p[10];
+    const float t32 = p[9] + t31;
+    const float t33 = 2.0f * t32;
+    const float t34 = t29 + t33;
+    const float t35 = 2.0f * t34;
+    const float t36 = t26 + t35;
+    const float t37 = t17 + t36;
+    const float t38 = 0.25f * t37;
+    const float t39 = 4.0f * p[8];
+    const float t40 = t19 + t39;
+    const float t41 = 0.25f * t40;
+    const float t42 = cosf(q[5]);
+    const float t43 = t10 * t42;
+    const float t44 = cosf(q[4]);
+    const float t45 = t13 * t44;
+    const float t46 = t43 + t45;
+    const float t47 = p[10] * t46;
+    const float t48 = p[12] * t46;
+    const float t49 = t47 - t48;
+    const float t50 = 2.0f * t49;
+    const float t51 = t50 / p[4];
+    const float t52 = t6 * t24;
+    const float t53 = t51 + t52;
+    const float t54 = t53 * qr_dot[1];
+    const float t55 = qr_dot[1] * t54;
+    const float t56 = qr_dot[2] * qr_dot[2];
+    const float t57 = p[0] * t56;
+    const float t58 = p[2] * t57;
+    const float t59 = t24 * t58;
+    const float t60 = 4.0f * p[6];
+    const float t61 = t59 - t60;
+    const float t62 = t55 + t61;
+    const float t63 = 0.5f * t62;
+    const float t64 = 4.0f * t49;
+    const float t65 = t64 * qr_dot[0];
+    const float t66 = t43 - t45;
+    const float t67 = p[10] * t66;
+    const float t68 = p[12] * t66;
+    const float t69 = t67 - t68;
+    const float t70 = p[3] * t69;
+    const float t71 = qr_dot[1] * t70;
+    const float t72 = t65 - t71;
+    const float t73 = t72 / p[4];
+    const float t74 = t7 * t23;
+    const float t75 = qr_dot[2] * t74;
+    const float t76 = p[0] * qr_dot[0];
+    const float t77 = p[2] * t76;
+    const float t78 = t75 + t77;
+    const float t79 = t24 * t78;
+    const float t80 = t73 + t79;
+    const float t81 = qr_dot[1] * t80;
+    const float t82 = 0.5f * t81;
+    const float t83 = -t82;
+    const float t84 = qr_dot[1] * t74;
+    const float t85 = qr_dot[1] * t84;
+    const float t86 = t6 * p[5];
+    const float t87 = 2.0f * t86;
+    const float t88 = t85 + t87;
+    const float t89 = t24 * t88;
+    const float t90 = 0.25f * t89;
+    const float t91 = 1.0f / p[4];
+    const float t92 = p[3] / p[4];
+    const float t93 = 0.5f * t92;
+    const float t94 = -t93;
+    const float t95 = cosf(q[2]);
+    const float t96 = sinf(q[2]);
+    m[0] = t5;
+    m[1] = 0.0f;
+    m[2] = t9;
+    m[3] = 0.0f;
+    m[4] = t38;
+    m[5] = 0.0f;
+    m[6] = t9;
+    m[7] = 0.0f;
+    m[8] = t41;
+    f[0] = t63;
+    f[1] = t83;
+    f[2] = t90;
+    se[0] = t91;
+    se[1] = t91;
+    se[2] = t93;
+    se[3] = t94;
+    se[4] = -1.0f;
+    se[5] = -1.0f;
+    s_t[0] = t95;
+    s_t[1] = 0.0f;
+    s_t[2] = 0.0f;
+    s_t[3] = t96;
+    s_t[4] = 0.0f;
+    s_t[5] = 0.0f;
+    s_t[6] = 0.0f;
+    s_t[7] = 1.0f;
+    s_t[8] = 0.0f;
+    s_t[9] = 0.0f;
+    s_t[10] = 0.0f;
+    s_t[11] = 1.0f;
+    s_t[12] = t91;
+    s_t[13] = t93;
+    s_t[14] = 0.0f;
+    s_t[15] = t91;
+    s_t[16] = t94;
+    s_t[17] = 0.0f;
+}
+
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
    positive definite (a pivot not positive or not finite). */
 static int twbr_rigid_twbr_cholesky_f32(float *l)
@@ -1051,15 +1321,13 @@ static int twbr_rigid_twbr_all_finite_f32(const float *x, int n)
     return 1;
 }
 
-/* m (factorised in place), SE and q_ddot = m^-1 (f + SE u); 1 when m is not positive
-   definite. */
+/* m (factorised in place), SE, S^T and q_ddot = m^-1 (f + SE u); 1 when m is not
+   positive definite. */
 static int twbr_rigid_twbr_accelerations_f32(const float *q, const float *qr_dot, const float *u, const float *p,
-                              float *m, float *se, float *qr_ddot)
+                              float *m, float *se, float *s_t, float *qr_ddot)
 {
     int i, j;
-    twbr_rigid_twbr_mass_matrix_f32(q, p, m);
-    twbr_rigid_twbr_forces_f32(q, qr_dot, p, qr_ddot);
-    twbr_rigid_twbr_input_matrix_f32(q, p, se);
+    twbr_rigid_twbr_dynamics_f32(q, qr_dot, p, m, qr_ddot, se, s_t);
     for (i = 0; i < TWBR_RIGID_TWBR_NK; ++i) {
         float s = 0.0f;
         for (j = 0; j < TWBR_RIGID_TWBR_NU; ++j) {
@@ -1079,10 +1347,9 @@ int twbr_rigid_twbr_state_derivative_f32(const float *q, const float *qr_dot, co
 {
     float m[TWBR_RIGID_TWBR_NK * TWBR_RIGID_TWBR_NK], se[6], s_t[TWBR_RIGID_TWBR_NQ * TWBR_RIGID_TWBR_NK];
     int i, j;
-    if (twbr_rigid_twbr_accelerations_f32(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_rigid_twbr_accelerations_f32(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_rigid_twbr_velocity_map_f32(q, p, s_t);
     for (i = 0; i < TWBR_RIGID_TWBR_NQ; ++i) {
         float s = 0.0f;
         for (j = 0; j < TWBR_RIGID_TWBR_NK; ++j) {
@@ -1098,10 +1365,9 @@ int twbr_rigid_twbr_linearize_f32(const float *q, const float *qr_dot, const flo
     float m[TWBR_RIGID_TWBR_NK * TWBR_RIGID_TWBR_NK], se[6], s_t[TWBR_RIGID_TWBR_NQ * TWBR_RIGID_TWBR_NK], qr_ddot[TWBR_RIGID_TWBR_NK];
     float dr_dq[TWBR_RIGID_TWBR_NK * TWBR_RIGID_TWBR_NQ], dr_dqr[TWBR_RIGID_TWBR_NK * TWBR_RIGID_TWBR_NK], dqdot_dq[TWBR_RIGID_TWBR_NQ * TWBR_RIGID_TWBR_NQ];
     int i, j;
-    if (twbr_rigid_twbr_accelerations_f32(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_rigid_twbr_accelerations_f32(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_rigid_twbr_velocity_map_f32(q, p, s_t);
     twbr_rigid_twbr_residual_jacobian_f32(q, qr_dot, qr_ddot, u, p, dr_dq, dr_dqr);
     twbr_rigid_twbr_velocity_jacobian_f32(q, qr_dot, p, dqdot_dq);
     twbr_rigid_twbr_solve_f32(m, dr_dq, TWBR_RIGID_TWBR_NQ);

@@ -431,6 +431,124 @@ static void twbr_rolling_disc_velocity_jacobian(const double *q, const double *q
     dqdot_dq[24] = 0.0;
 }
 
+static void twbr_rolling_disc_dynamics(const double *q, const double *qr_dot, const double *p, double *m, double *f, double *se, double *s_t)
+{
+    const double t0 = p[1] * p[1];
+    const double t1 = p[0] * t0;
+    const double t2 = t1 + p[4];
+    const double t3 = t2 - p[5];
+    const double t4 = p[3] - p[5];
+    const double t5 = sin(q[4]);
+    const double t6 = t4 * t5;
+    const double t7 = t5 * t6;
+    const double t8 = t3 - t7;
+    const double t9 = sin(q[3]);
+    const double t10 = t8 * t9;
+    const double t11 = t9 * t10;
+    const double t12 = p[5] + t7;
+    const double t13 = t11 + t12;
+    const double t14 = cos(q[4]);
+    const double t15 = t4 * t14;
+    const double t16 = t5 * t15;
+    const double t17 = cos(q[3]);
+    const double t18 = t16 * t17;
+    const double t19 = -t18;
+    const double t20 = t2 * t9;
+    const double t21 = t1 + p[3];
+    const double t22 = t21 - t7;
+    const double t23 = 2.0 * t10;
+    const double t24 = t23 * qr_dot[0];
+    const double t25 = p[3] - p[4];
+    const double t26 = t25 - p[5];
+    const double t27 = 2.0 * t6;
+    const double t28 = t5 * t27;
+    const double t29 = t26 - t28;
+    const double t30 = t29 * qr_dot[2];
+    const double t31 = t24 - t30;
+    const double t32 = t17 * t31;
+    const double t33 = t9 * t16;
+    const double t34 = t33 * qr_dot[1];
+    const double t35 = t32 + t34;
+    const double t36 = qr_dot[1] * t35;
+    const double t37 = t4 * t9;
+    const double t38 = t9 * t37;
+    const double t39 = t38 - t4;
+    const double t40 = t14 * t39;
+    const double t41 = t5 * t40;
+    const double t42 = qr_dot[2] * t41;
+    const double t43 = qr_dot[0] * t42;
+    const double t44 = 2.0 * t43;
+    const double t45 = t36 - t44;
+    const double t46 = -t45;
+    const double t47 = p[4] + t21;
+    const double t48 = t47 - p[5];
+    const double t49 = t48 - t28;
+    const double t50 = qr_dot[2] * t49;
+    const double t51 = t10 * qr_dot[0];
+    const double t52 = t50 + t51;
+    const double t53 = t17 * t52;
+    const double t54 = qr_dot[0] * t53;
+    const double t55 = t16 * qr_dot[2];
+    const double t56 = 2.0 * t55;
+    const double t57 = qr_dot[1] * t56;
+    const double t58 = p[0] * p[1];
+    const double t59 = t58 * p[2];
+    const double t60 = t9 * t59;
+    const double t61 = t57 + t60;
+    const double t62 = t54 + t61;
+    const double t63 = 2.0 * t1;
+    const double t64 = p[3] + t63;
+    const double t65 = p[4] + t64;
+    const double t66 = t65 - p[5];
+    const double t67 = t66 - t28;
+    const double t68 = t17 * t67;
+    const double t69 = qr_dot[1] * t68;
+    const double t70 = qr_dot[0] * t41;
+    const double t71 = t69 + t70;
+    const double t72 = qr_dot[0] * t71;
+    const double t73 = t16 * qr_dot[1];
+    const double t74 = qr_dot[1] * t73;
+    const double t75 = t72 + t74;
+    const double t76 = -t75;
+    const double t77 = cos(q[2]);
+    const double t78 = p[1] * t77;
+    const double t79 = t9 * t78;
+    const double t80 = sin(q[2]);
+    const double t81 = p[1] * t80;
+    const double t82 = t9 * t81;
+    const double t83 = t17 * t81;
+    const double t84 = t17 * t78;
+    const double t85 = -t84;
+    m[0] = t13;
+    m[1] = t19;
+    m[2] = t20;
+    m[3] = t19;
+    m[4] = t22;
+    m[5] = 0.0;
+    m[6] = t20;
+    m[7] = 0.0;
+    m[8] = t2;
+    f[0] = t46;
+    f[1] = t62;
+    f[2] = t76;
+    (void)se;
+    s_t[0] = t79;
+    s_t[1] = t83;
+    s_t[2] = t78;
+    s_t[3] = t82;
+    s_t[4] = t85;
+    s_t[5] = t81;
+    s_t[6] = 1.0;
+    s_t[7] = 0.0;
+    s_t[8] = 0.0;
+    s_t[9] = 0.0;
+    s_t[10] = 1.0;
+    s_t[11] = 0.0;
+    s_t[12] = 0.0;
+    s_t[13] = 0.0;
+    s_t[14] = 1.0;
+}
+
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
    positive definite (a pivot not positive or not finite). */
 static int twbr_rolling_disc_cholesky(double *l)
@@ -491,15 +609,13 @@ static int twbr_rolling_disc_all_finite(const double *x, int n)
     return 1;
 }
 
-/* m (factorised in place), SE and q_ddot = m^-1 (f + SE u); 1 when m is not positive
-   definite. */
+/* m (factorised in place), SE, S^T and q_ddot = m^-1 (f + SE u); 1 when m is not
+   positive definite. */
 static int twbr_rolling_disc_accelerations(const double *q, const double *qr_dot, const double *u, const double *p,
-                              double *m, double *se, double *qr_ddot)
+                              double *m, double *se, double *s_t, double *qr_ddot)
 {
     int i, j;
-    twbr_rolling_disc_mass_matrix(q, p, m);
-    twbr_rolling_disc_forces(q, qr_dot, p, qr_ddot);
-    twbr_rolling_disc_input_matrix(q, p, se);
+    twbr_rolling_disc_dynamics(q, qr_dot, p, m, qr_ddot, se, s_t);
     for (i = 0; i < TWBR_ROLLING_DISC_NK; ++i) {
         double s = 0.0;
         for (j = 0; j < TWBR_ROLLING_DISC_NU; ++j) {
@@ -519,10 +635,9 @@ int twbr_rolling_disc_state_derivative(const double *q, const double *qr_dot, co
 {
     double m[TWBR_ROLLING_DISC_NK * TWBR_ROLLING_DISC_NK], se[1], s_t[TWBR_ROLLING_DISC_NQ * TWBR_ROLLING_DISC_NK];
     int i, j;
-    if (twbr_rolling_disc_accelerations(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_rolling_disc_accelerations(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_rolling_disc_velocity_map(q, p, s_t);
     for (i = 0; i < TWBR_ROLLING_DISC_NQ; ++i) {
         double s = 0.0;
         for (j = 0; j < TWBR_ROLLING_DISC_NK; ++j) {
@@ -538,10 +653,9 @@ int twbr_rolling_disc_linearize(const double *q, const double *qr_dot, const dou
     double m[TWBR_ROLLING_DISC_NK * TWBR_ROLLING_DISC_NK], se[1], s_t[TWBR_ROLLING_DISC_NQ * TWBR_ROLLING_DISC_NK], qr_ddot[TWBR_ROLLING_DISC_NK];
     double dr_dq[TWBR_ROLLING_DISC_NK * TWBR_ROLLING_DISC_NQ], dr_dqr[TWBR_ROLLING_DISC_NK * TWBR_ROLLING_DISC_NK], dqdot_dq[TWBR_ROLLING_DISC_NQ * TWBR_ROLLING_DISC_NQ];
     int i, j;
-    if (twbr_rolling_disc_accelerations(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_rolling_disc_accelerations(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_rolling_disc_velocity_map(q, p, s_t);
     twbr_rolling_disc_residual_jacobian(q, qr_dot, qr_ddot, u, p, dr_dq, dr_dqr);
     twbr_rolling_disc_velocity_jacobian(q, qr_dot, p, dqdot_dq);
     twbr_rolling_disc_solve(m, dr_dq, TWBR_ROLLING_DISC_NQ);
@@ -1003,6 +1117,124 @@ static void twbr_rolling_disc_velocity_jacobian_f32(const float *q, const float 
     dqdot_dq[24] = 0.0f;
 }
 
+static void twbr_rolling_disc_dynamics_f32(const float *q, const float *qr_dot, const float *p, float *m, float *f, float *se, float *s_t)
+{
+    const float t0 = p[1] * p[1];
+    const float t1 = p[0] * t0;
+    const float t2 = t1 + p[4];
+    const float t3 = t2 - p[5];
+    const float t4 = p[3] - p[5];
+    const float t5 = sinf(q[4]);
+    const float t6 = t4 * t5;
+    const float t7 = t5 * t6;
+    const float t8 = t3 - t7;
+    const float t9 = sinf(q[3]);
+    const float t10 = t8 * t9;
+    const float t11 = t9 * t10;
+    const float t12 = p[5] + t7;
+    const float t13 = t11 + t12;
+    const float t14 = cosf(q[4]);
+    const float t15 = t4 * t14;
+    const float t16 = t5 * t15;
+    const float t17 = cosf(q[3]);
+    const float t18 = t16 * t17;
+    const float t19 = -t18;
+    const float t20 = t2 * t9;
+    const float t21 = t1 + p[3];
+    const float t22 = t21 - t7;
+    const float t23 = 2.0f * t10;
+    const float t24 = t23 * qr_dot[0];
+    const float t25 = p[3] - p[4];
+    const float t26 = t25 - p[5];
+    const float t27 = 2.0f * t6;
+    const float t28 = t5 * t27;
+    const float t29 = t26 - t28;
+    const float t30 = t29 * qr_dot[2];
+    const float t31 = t24 - t30;
+    const float t32 = t17 * t31;
+    const float t33 = t9 * t16;
+    const float t34 = t33 * qr_dot[1];
+    const float t35 = t32 + t34;
+    const float t36 = qr_dot[1] * t35;
+    const float t37 = t4 * t9;
+    const float t38 = t9 * t37;
+    const float t39 = t38 - t4;
+    const float t40 = t14 * t39;
+    const float t41 = t5 * t40;
+    const float t42 = qr_dot[2] * t41;
+    const float t43 = qr_dot[0] * t42;
+    const float t44 = 2.0f * t43;
+    const float t45 = t36 - t44;
+    const float t46 = -t45;
+    const float t47 = p[4] + t21;
+    const float t48 = t47 - p[5];
+    const float t49 = t48 - t28;
+    const float t50 = qr_dot[2] * t49;
+    const float t51 = t10 * qr_dot[0];
+    const float t52 = t50 + t51;
+    const float t53 = t17 * t52;
+    const float t54 = qr_dot[0] * t53;
+    const float t55 = t16 * qr_dot[2];
+    const float t56 = 2.0f * t55;
+    const float t57 = qr_dot[1] * t56;
+    const float t58 = p[0] * p[1];
+    const float t59 = t58 * p[2];
+    const float t60 = t9 * t59;
+    const float t61 = t57 + t60;
+    const float t62 = t54 + t61;
+    const float t63 = 2.0f * t1;
+    const float t64 = p[3] + t63;
+    const float t65 = p[4] + t64;
+    const float t66 = t65 - p[5];
+    const float t67 = t66 - t28;
+    const float t68 = t17 * t67;
+    const float t69 = qr_dot[1] * t68;
+    const float t70 = qr_dot[0] * t41;
+    const float t71 = t69 + t70;
+    const float t72 = qr_dot[0] * t71;
+    const float t73 = t16 * qr_dot[1];
+    const float t74 = qr_dot[1] * t73;
+    const float t75 = t72 + t74;
+    const float t76 = -t75;
+    const float t77 = cosf(q[2]);
+    const float t78 = p[1] * t77;
+    const float t79 = t9 * t78;
+    const float t80 = sinf(q[2]);
+    const float t81 = p[1] * t80;
+    const float t82 = t9 * t81;
+    const float t83 = t17 * t81;
+    const float t84 = t17 * t78;
+    const float t85 = -t84;
+    m[0] = t13;
+    m[1] = t19;
+    m[2] = t20;
+    m[3] = t19;
+    m[4] = t22;
+    m[5] = 0.0f;
+    m[6] = t20;
+    m[7] = 0.0f;
+    m[8] = t2;
+    f[0] = t46;
+    f[1] = t62;
+    f[2] = t76;
+    (void)se;
+    s_t[0] = t79;
+    s_t[1] = t83;
+    s_t[2] = t78;
+    s_t[3] = t82;
+    s_t[4] = t85;
+    s_t[5] = t81;
+    s_t[6] = 1.0f;
+    s_t[7] = 0.0f;
+    s_t[8] = 0.0f;
+    s_t[9] = 0.0f;
+    s_t[10] = 1.0f;
+    s_t[11] = 0.0f;
+    s_t[12] = 0.0f;
+    s_t[13] = 0.0f;
+    s_t[14] = 1.0f;
+}
+
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
    positive definite (a pivot not positive or not finite). */
 static int twbr_rolling_disc_cholesky_f32(float *l)
@@ -1063,15 +1295,13 @@ static int twbr_rolling_disc_all_finite_f32(const float *x, int n)
     return 1;
 }
 
-/* m (factorised in place), SE and q_ddot = m^-1 (f + SE u); 1 when m is not positive
-   definite. */
+/* m (factorised in place), SE, S^T and q_ddot = m^-1 (f + SE u); 1 when m is not
+   positive definite. */
 static int twbr_rolling_disc_accelerations_f32(const float *q, const float *qr_dot, const float *u, const float *p,
-                              float *m, float *se, float *qr_ddot)
+                              float *m, float *se, float *s_t, float *qr_ddot)
 {
     int i, j;
-    twbr_rolling_disc_mass_matrix_f32(q, p, m);
-    twbr_rolling_disc_forces_f32(q, qr_dot, p, qr_ddot);
-    twbr_rolling_disc_input_matrix_f32(q, p, se);
+    twbr_rolling_disc_dynamics_f32(q, qr_dot, p, m, qr_ddot, se, s_t);
     for (i = 0; i < TWBR_ROLLING_DISC_NK; ++i) {
         float s = 0.0f;
         for (j = 0; j < TWBR_ROLLING_DISC_NU; ++j) {
@@ -1091,10 +1321,9 @@ int twbr_rolling_disc_state_derivative_f32(const float *q, const float *qr_dot, 
 {
     float m[TWBR_ROLLING_DISC_NK * TWBR_ROLLING_DISC_NK], se[1], s_t[TWBR_ROLLING_DISC_NQ * TWBR_ROLLING_DISC_NK];
     int i, j;
-    if (twbr_rolling_disc_accelerations_f32(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_rolling_disc_accelerations_f32(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_rolling_disc_velocity_map_f32(q, p, s_t);
     for (i = 0; i < TWBR_ROLLING_DISC_NQ; ++i) {
         float s = 0.0f;
         for (j = 0; j < TWBR_ROLLING_DISC_NK; ++j) {
@@ -1110,10 +1339,9 @@ int twbr_rolling_disc_linearize_f32(const float *q, const float *qr_dot, const f
     float m[TWBR_ROLLING_DISC_NK * TWBR_ROLLING_DISC_NK], se[1], s_t[TWBR_ROLLING_DISC_NQ * TWBR_ROLLING_DISC_NK], qr_ddot[TWBR_ROLLING_DISC_NK];
     float dr_dq[TWBR_ROLLING_DISC_NK * TWBR_ROLLING_DISC_NQ], dr_dqr[TWBR_ROLLING_DISC_NK * TWBR_ROLLING_DISC_NK], dqdot_dq[TWBR_ROLLING_DISC_NQ * TWBR_ROLLING_DISC_NQ];
     int i, j;
-    if (twbr_rolling_disc_accelerations_f32(q, qr_dot, u, p, m, se, qr_ddot)) {
+    if (twbr_rolling_disc_accelerations_f32(q, qr_dot, u, p, m, se, s_t, qr_ddot)) {
         return 1;
     }
-    twbr_rolling_disc_velocity_map_f32(q, p, s_t);
     twbr_rolling_disc_residual_jacobian_f32(q, qr_dot, qr_ddot, u, p, dr_dq, dr_dqr);
     twbr_rolling_disc_velocity_jacobian_f32(q, qr_dot, p, dqdot_dq);
     twbr_rolling_disc_solve_f32(m, dr_dq, TWBR_ROLLING_DISC_NQ);
