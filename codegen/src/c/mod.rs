@@ -57,6 +57,10 @@ impl Precision {
     pub fn literal(self, v: f64) -> String {
         match self {
             Precision::F64 => format!("{v:?}"),
+            // A literal beyond float's range rounds to ±infinity, as the conversion would.
+            Precision::F32 if !(v as f32).is_finite() => {
+                format!("{}HUGE_VALF", if v < 0.0 { "-" } else { "" })
+            }
             Precision::F32 => format!("{:?}f", v as f32),
         }
     }

@@ -125,6 +125,18 @@ fn the_source_is_straight_line_c_in_double_and_float() {
 }
 
 #[test]
+fn literals_read_back_exactly_in_their_type() {
+    use super::Precision::{F32, F64};
+    assert_eq!(F64.literal(0.1), "0.1");
+    assert_eq!(F64.operand(-2.0), "(-2.0)");
+    assert_eq!(F64.literal(1e-300), "1e-300");
+    assert_eq!(F32.literal(0.1), "0.1f");
+    assert_eq!(F32.literal(3.0), "3.0f");
+    assert_eq!(F32.literal(-1e300), "-HUGE_VALF");
+    assert_eq!(F32.math("atan2"), "atan2f");
+}
+
+#[test]
 fn without_inputs_se_is_not_written() {
     let c = source(&pendulum(0));
     assert!(c.contains("(void)se;"), "{c}");
