@@ -1,7 +1,8 @@
 //! The C library (`crates/twbr-model/c/`): each model's C, compiled by gcc with
 //! `-std=c99 -Wall -Wextra -Werror -pedantic -O2` (and `-Wdouble-promotion -Wconversion`)
 //! together with a harness, agrees with the
-//! Rust crate at random states and parameters: m, f, SE, Sᵀ, the state derivative and the
+//! Rust crate at random states and parameters: m, f, SE, Sᵀ, the energies, the state
+//! derivative and the
 //! linearization to round-off in `double`, to 1e-4 in `float`. The C example of
 //! docs/crate.md compiles and runs too. Skipped, with a message, where gcc is missing.
 //! `cargo test -p twbr-tests --test c_library -- --nocapture` prints the largest errors.
@@ -51,7 +52,7 @@ static void run$S(const double *in)
 {
     $T q[N(NQ)], w[N(NK)], u[N(NU) + 1], p[N(NP)], m[N(NK) * N(NK)], f[N(NK)];
     $T se[N(NK) * N(NU) + 1], st[N(NQ) * N(NK)], qd[N(NQ)], wd[N(NK)];
-    $T a[N(NX) * N(NX)], b[N(NX) * N(NU) + 1];
+    $T a[N(NX) * N(NX)], b[N(NX) * N(NU) + 1], e[3];
     int i;
     for (i = 0; i < N(NQ); ++i) q[i] = ($T)in[i];
     for (i = 0; i < N(NK); ++i) w[i] = ($T)in[N(NQ) + i];
@@ -65,6 +66,8 @@ static void run$S(const double *in)
     put$S("f", f, N(NK));
     put$S("se", se, N(NK) * N(NU));
     put$S("st", st, N(NQ) * N(NK));
+    F(energy$S)(q, w, p, &e[0], &e[1], &e[2]);
+    put$S("energy", e, 3);
     printf("sd_rc$S %d\n", F(state_derivative$S)(q, w, u, p, qd, wd));
     put$S("q_dot", qd, N(NQ));
     put$S("qr_ddot", wd, N(NK));
@@ -199,6 +202,10 @@ fn reference(model: &dyn DynModel, c: &Case) -> Vec<(&'static str, Vec<f64>)> {
         ("f", model.forces(q, qr, p).unwrap().as_slice().to_vec()),
         ("se", rows(model.input_matrix(q, p).unwrap())),
         ("st", rows(model.velocity_map(q, p).unwrap())),
+        ("energy", {
+            let e = model.energy(q, qr, p).unwrap();
+            vec![e.kinetic, e.potential, e.dissipation]
+        }),
         ("q_dot", q_dot.as_slice().to_vec()),
         ("qr_ddot", qr_ddot.as_slice().to_vec()),
         ("a", rows(lin.a)),

@@ -76,7 +76,7 @@ impl Precision {
 }
 
 /// The public tape functions: name, neutral doc, and the layout of each output.
-const TAPE_FUNCTIONS: [(&str, &str); 4] = [
+const TAPE_FUNCTIONS: [(&str, &str); 5] = [
     (
         "mass_matrix",
         "The reduced mass matrix m(q) = S M S^T (NK x NK), symmetric positive definite.",
@@ -95,6 +95,11 @@ const TAPE_FUNCTIONS: [(&str, &str); 4] = [
         "velocity_map",
         "The velocity map S^T(q) (NQ x NK): q_dot = S^T(q) qr_dot; S spans the null space \
          of the constraint matrix A(q).",
+    ),
+    (
+        "energy",
+        "Kinetic energy T, potential energy U and the dissipated power q_dot^T dD/dq_dot of \
+         the dissipation function D, at q_dot = S^T qr_dot (one value each).",
     ),
 ];
 
@@ -323,6 +328,7 @@ pub fn source(ir: &Ir) -> String {
             "forces",
             "input_matrix",
             "velocity_map",
+            "energy",
             "residual_jacobian",
             "velocity_jacobian",
         ] {

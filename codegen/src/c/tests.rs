@@ -92,6 +92,8 @@ fn the_header_declares_sizes_and_both_precisions() {
          const double *u, const double *p, double *q_dot, double *qr_ddot);",
         "int twbr_pendulum_linearize_f32(const float *q, const float *qr_dot, \
          const float *u, const float *p, float *a, float *b);",
+        "void twbr_pendulum_energy(const double *q, const double *qr_dot, const double *p, \
+         double *kinetic, double *potential, double *dissipation);",
         "Equation (1) of the model's source.",
     ] {
         assert!(h.contains(want), "missing {want:?} in\n{h}");

@@ -99,6 +99,54 @@ void twbr_double_pendulum_velocity_map(const double *q, const double *p, double 
     s_t[3] = 1.0;
 }
 
+void twbr_double_pendulum_energy(const double *q, const double *qr_dot, const double *p, double *kinetic, double *potential, double *dissipation)
+{
+    const double t0 = sin(q[0]);
+    const double t1 = sin(q[1]);
+    const double t2 = t0 * t1;
+    const double t3 = cos(q[0]);
+    const double t4 = cos(q[1]);
+    const double t5 = t3 * t4;
+    const double t6 = t2 + t5;
+    const double t7 = t6 * p[3];
+    const double t8 = t7 * qr_dot[1];
+    const double t9 = qr_dot[0] * p[2];
+    const double t10 = t8 + t9;
+    const double t11 = 3.0 * t10;
+    const double t12 = t11 * p[1];
+    const double t13 = qr_dot[0] * p[0];
+    const double t14 = p[2] * t13;
+    const double t15 = t12 + t14;
+    const double t16 = p[2] * t15;
+    const double t17 = qr_dot[0] * t16;
+    const double t18 = qr_dot[1] * qr_dot[1];
+    const double t19 = p[1] * t18;
+    const double t20 = p[3] * p[3];
+    const double t21 = t19 * t20;
+    const double t22 = t17 + t21;
+    const double t23 = t22 / 6.0;
+    const double t24 = 2.0 * p[1];
+    const double t25 = p[0] + t24;
+    const double t26 = t25 * p[5];
+    const double t27 = p[2] * t26;
+    const double t28 = t3 * t27;
+    const double t29 = p[3] * p[1];
+    const double t30 = p[5] * t29;
+    const double t31 = t4 * t30;
+    const double t32 = t28 + t31;
+    const double t33 = 0.5 * t32;
+    const double t34 = -t33;
+    const double t35 = 2.0 * qr_dot[1];
+    const double t36 = t35 - qr_dot[0];
+    const double t37 = qr_dot[0] * t36;
+    const double t38 = t37 - t18;
+    const double t39 = t38 * p[4];
+    const double t40 = -t39;
+    kinetic[0] = t23;
+    potential[0] = t34;
+    dissipation[0] = t40;
+}
+
 static void twbr_double_pendulum_residual_jacobian(const double *q, const double *qr_dot, const double *qr_ddot, const double *u, const double *p, double *dr_dq, double *dr_dqr)
 {
     (void)u;
@@ -484,6 +532,54 @@ void twbr_double_pendulum_velocity_map_f32(const float *q, const float *p, float
     s_t[1] = 0.0f;
     s_t[2] = 0.0f;
     s_t[3] = 1.0f;
+}
+
+void twbr_double_pendulum_energy_f32(const float *q, const float *qr_dot, const float *p, float *kinetic, float *potential, float *dissipation)
+{
+    const float t0 = sinf(q[0]);
+    const float t1 = sinf(q[1]);
+    const float t2 = t0 * t1;
+    const float t3 = cosf(q[0]);
+    const float t4 = cosf(q[1]);
+    const float t5 = t3 * t4;
+    const float t6 = t2 + t5;
+    const float t7 = t6 * p[3];
+    const float t8 = t7 * qr_dot[1];
+    const float t9 = qr_dot[0] * p[2];
+    const float t10 = t8 + t9;
+    const float t11 = 3.0f * t10;
+    const float t12 = t11 * p[1];
+    const float t13 = qr_dot[0] * p[0];
+    const float t14 = p[2] * t13;
+    const float t15 = t12 + t14;
+    const float t16 = p[2] * t15;
+    const float t17 = qr_dot[0] * t16;
+    const float t18 = qr_dot[1] * qr_dot[1];
+    const float t19 = p[1] * t18;
+    const float t20 = p[3] * p[3];
+    const float t21 = t19 * t20;
+    const float t22 = t17 + t21;
+    const float t23 = t22 / 6.0f;
+    const float t24 = 2.0f * p[1];
+    const float t25 = p[0] + t24;
+    const float t26 = t25 * p[5];
+    const float t27 = p[2] * t26;
+    const float t28 = t3 * t27;
+    const float t29 = p[3] * p[1];
+    const float t30 = p[5] * t29;
+    const float t31 = t4 * t30;
+    const float t32 = t28 + t31;
+    const float t33 = 0.5f * t32;
+    const float t34 = -t33;
+    const float t35 = 2.0f * qr_dot[1];
+    const float t36 = t35 - qr_dot[0];
+    const float t37 = qr_dot[0] * t36;
+    const float t38 = t37 - t18;
+    const float t39 = t38 * p[4];
+    const float t40 = -t39;
+    kinetic[0] = t23;
+    potential[0] = t34;
+    dissipation[0] = t40;
 }
 
 static void twbr_double_pendulum_residual_jacobian_f32(const float *q, const float *qr_dot, const float *qr_ddot, const float *u, const float *p, float *dr_dq, float *dr_dqr)

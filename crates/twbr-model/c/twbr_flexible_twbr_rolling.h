@@ -68,6 +68,14 @@ void twbr_flexible_twbr_rolling_input_matrix(const double *q, const double *p, d
 void twbr_flexible_twbr_rolling_velocity_map(const double *q, const double *p, double *s_t);
 
 /**
+ * Kinetic energy T, potential energy U and the dissipated power q_dot^T dD/dq_dot of the
+ * dissipation function D, at q_dot = S^T qr_dot (one value each).
+ *
+ * Equations (8)–(11), (15) of the model's source.
+ */
+void twbr_flexible_twbr_rolling_energy(const double *q, const double *qr_dot, const double *p, double *kinetic, double *potential, double *dissipation);
+
+/**
  * Forward dynamics: q_dot = S^T qr_dot (NQ) and qr_ddot (NK) from m qr_ddot = f + SE u,
  * by a Cholesky factorisation of m. Returns 0; 1 when m(q) is not positive definite, 2
  * when a result is not finite (the outputs are then not meaningful).
@@ -117,6 +125,14 @@ void twbr_flexible_twbr_rolling_input_matrix_f32(const float *q, const float *p,
  * Equations (20)–(21) of the model's source. In single precision (float).
  */
 void twbr_flexible_twbr_rolling_velocity_map_f32(const float *q, const float *p, float *s_t);
+
+/**
+ * Kinetic energy T, potential energy U and the dissipated power q_dot^T dD/dq_dot of the
+ * dissipation function D, at q_dot = S^T qr_dot (one value each).
+ *
+ * Equations (8)–(11), (15) of the model's source. In single precision (float).
+ */
+void twbr_flexible_twbr_rolling_energy_f32(const float *q, const float *qr_dot, const float *p, float *kinetic, float *potential, float *dissipation);
 
 /**
  * Forward dynamics: q_dot = S^T qr_dot (NQ) and qr_ddot (NK) from m qr_ddot = f + SE u,

@@ -185,6 +185,70 @@ void twbr_rigid_twbr_velocity_map(const double *q, const double *p, double *s_t)
     s_t[17] = 0.0;
 }
 
+void twbr_rigid_twbr_energy(const double *q, const double *qr_dot, const double *p, double *kinetic, double *potential, double *dissipation)
+{
+    const double t0 = sin(q[5]);
+    const double t1 = t0 * t0;
+    const double t2 = 2.0 - t1;
+    const double t3 = sin(q[4]);
+    const double t4 = t3 * t3;
+    const double t5 = t2 - t4;
+    const double t6 = 4.0 * t5;
+    const double t7 = t6 * p[12];
+    const double t8 = p[2] * p[2];
+    const double t9 = p[0] * t8;
+    const double t10 = 4.0 * p[7];
+    const double t11 = t9 + t10;
+    const double t12 = 4.0 * p[9];
+    const double t13 = t11 - t12;
+    const double t14 = sin(q[3]);
+    const double t15 = t13 * t14;
+    const double t16 = t14 * t15;
+    const double t17 = p[4] * p[4];
+    const double t18 = p[11] / t17;
+    const double t19 = p[1] + t18;
+    const double t20 = t19 * p[3];
+    const double t21 = p[3] * t20;
+    const double t22 = t1 + t4;
+    const double t23 = t22 * p[10];
+    const double t24 = p[9] + t23;
+    const double t25 = 2.0 * t24;
+    const double t26 = t21 + t25;
+    const double t27 = 2.0 * t26;
+    const double t28 = t16 + t27;
+    const double t29 = t7 + t28;
+    const double t30 = t29 * qr_dot[1];
+    const double t31 = qr_dot[1] * t30;
+    const double t32 = 2.0 * p[1];
+    const double t33 = p[0] + t32;
+    const double t34 = 2.0 * t18;
+    const double t35 = t33 + t34;
+    const double t36 = t35 * qr_dot[0];
+    const double t37 = p[0] * qr_dot[2];
+    const double t38 = p[2] * t37;
+    const double t39 = cos(q[3]);
+    const double t40 = t38 * t39;
+    const double t41 = t36 + t40;
+    const double t42 = 4.0 * t41;
+    const double t43 = qr_dot[0] * t42;
+    const double t44 = 4.0 * p[8];
+    const double t45 = t9 + t44;
+    const double t46 = qr_dot[2] * t45;
+    const double t47 = qr_dot[2] * t46;
+    const double t48 = t43 + t47;
+    const double t49 = t31 + t48;
+    const double t50 = 0.125 * t49;
+    const double t51 = p[0] * p[2];
+    const double t52 = t51 * p[5];
+    const double t53 = t39 * t52;
+    const double t54 = 0.5 * t53;
+    const double t55 = qr_dot[0] * p[6];
+    const double t56 = 2.0 * t55;
+    kinetic[0] = t50;
+    potential[0] = t54;
+    dissipation[0] = t56;
+}
+
 static void twbr_rigid_twbr_residual_jacobian(const double *q, const double *qr_dot, const double *qr_ddot, const double *u, const double *p, double *dr_dq, double *dr_dqr)
 {
     (void)u;
@@ -882,6 +946,70 @@ void twbr_rigid_twbr_velocity_map_f32(const float *q, const float *p, float *s_t
     s_t[15] = t2;
     s_t[16] = t5;
     s_t[17] = 0.0f;
+}
+
+void twbr_rigid_twbr_energy_f32(const float *q, const float *qr_dot, const float *p, float *kinetic, float *potential, float *dissipation)
+{
+    const float t0 = sinf(q[5]);
+    const float t1 = t0 * t0;
+    const float t2 = 2.0f - t1;
+    const float t3 = sinf(q[4]);
+    const float t4 = t3 * t3;
+    const float t5 = t2 - t4;
+    const float t6 = 4.0f * t5;
+    const float t7 = t6 * p[12];
+    const float t8 = p[2] * p[2];
+    const float t9 = p[0] * t8;
+    const float t10 = 4.0f * p[7];
+    const float t11 = t9 + t10;
+    const float t12 = 4.0f * p[9];
+    const float t13 = t11 - t12;
+    const float t14 = sinf(q[3]);
+    const float t15 = t13 * t14;
+    const float t16 = t14 * t15;
+    const float t17 = p[4] * p[4];
+    const float t18 = p[11] / t17;
+    const float t19 = p[1] + t18;
+    const float t20 = t19 * p[3];
+    const float t21 = p[3] * t20;
+    const float t22 = t1 + t4;
+    const float t23 = t22 * p[10];
+    const float t24 = p[9] + t23;
+    const float t25 = 2.0f * t24;
+    const float t26 = t21 + t25;
+    const float t27 = 2.0f * t26;
+    const float t28 = t16 + t27;
+    const float t29 = t7 + t28;
+    const float t30 = t29 * qr_dot[1];
+    const float t31 = qr_dot[1] * t30;
+    const float t32 = 2.0f * p[1];
+    const float t33 = p[0] + t32;
+    const float t34 = 2.0f * t18;
+    const float t35 = t33 + t34;
+    const float t36 = t35 * qr_dot[0];
+    const float t37 = p[0] * qr_dot[2];
+    const float t38 = p[2] * t37;
+    const float t39 = cosf(q[3]);
+    const float t40 = t38 * t39;
+    const float t41 = t36 + t40;
+    const float t42 = 4.0f * t41;
+    const float t43 = qr_dot[0] * t42;
+    const float t44 = 4.0f * p[8];
+    const float t45 = t9 + t44;
+    const float t46 = qr_dot[2] * t45;
+    const float t47 = qr_dot[2] * t46;
+    const float t48 = t43 + t47;
+    const float t49 = t31 + t48;
+    const float t50 = 0.125f * t49;
+    const float t51 = p[0] * p[2];
+    const float t52 = t51 * p[5];
+    const float t53 = t39 * t52;
+    const float t54 = 0.5f * t53;
+    const float t55 = qr_dot[0] * p[6];
+    const float t56 = 2.0f * t55;
+    kinetic[0] = t50;
+    potential[0] = t54;
+    dissipation[0] = t56;
 }
 
 static void twbr_rigid_twbr_residual_jacobian_f32(const float *q, const float *qr_dot, const float *qr_ddot, const float *u, const float *p, float *dr_dq, float *dr_dqr)

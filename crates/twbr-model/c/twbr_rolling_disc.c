@@ -163,6 +163,53 @@ void twbr_rolling_disc_velocity_map(const double *q, const double *p, double *s_
     s_t[14] = 1.0;
 }
 
+void twbr_rolling_disc_energy(const double *q, const double *qr_dot, const double *p, double *kinetic, double *potential, double *dissipation)
+{
+    const double t0 = p[3] - p[5];
+    const double t1 = cos(q[4]);
+    const double t2 = t0 * t1;
+    const double t3 = sin(q[4]);
+    const double t4 = t2 * t3;
+    const double t5 = cos(q[3]);
+    const double t6 = t4 * t5;
+    const double t7 = t6 * qr_dot[1];
+    const double t8 = p[1] * p[1];
+    const double t9 = p[0] * t8;
+    const double t10 = t9 + p[4];
+    const double t11 = sin(q[3]);
+    const double t12 = t10 * t11;
+    const double t13 = t12 * qr_dot[2];
+    const double t14 = t7 - t13;
+    const double t15 = 2.0 * t14;
+    const double t16 = t10 - p[5];
+    const double t17 = t0 * t3;
+    const double t18 = t3 * t17;
+    const double t19 = t16 - t18;
+    const double t20 = t11 * t19;
+    const double t21 = t11 * t20;
+    const double t22 = p[5] + t18;
+    const double t23 = t21 + t22;
+    const double t24 = t23 * qr_dot[0];
+    const double t25 = t15 - t24;
+    const double t26 = qr_dot[0] * t25;
+    const double t27 = p[3] + t9;
+    const double t28 = t27 - t18;
+    const double t29 = qr_dot[1] * t28;
+    const double t30 = qr_dot[1] * t29;
+    const double t31 = t10 * qr_dot[2];
+    const double t32 = qr_dot[2] * t31;
+    const double t33 = t30 + t32;
+    const double t34 = t26 - t33;
+    const double t35 = 0.5 * t34;
+    const double t36 = -t35;
+    const double t37 = p[0] * p[1];
+    const double t38 = t37 * p[2];
+    const double t39 = t5 * t38;
+    kinetic[0] = t36;
+    potential[0] = t39;
+    dissipation[0] = 0.0;
+}
+
 static void twbr_rolling_disc_residual_jacobian(const double *q, const double *qr_dot, const double *qr_ddot, const double *u, const double *p, double *dr_dq, double *dr_dqr)
 {
     (void)u;
@@ -847,6 +894,53 @@ void twbr_rolling_disc_velocity_map_f32(const float *q, const float *p, float *s
     s_t[12] = 0.0f;
     s_t[13] = 0.0f;
     s_t[14] = 1.0f;
+}
+
+void twbr_rolling_disc_energy_f32(const float *q, const float *qr_dot, const float *p, float *kinetic, float *potential, float *dissipation)
+{
+    const float t0 = p[3] - p[5];
+    const float t1 = cosf(q[4]);
+    const float t2 = t0 * t1;
+    const float t3 = sinf(q[4]);
+    const float t4 = t2 * t3;
+    const float t5 = cosf(q[3]);
+    const float t6 = t4 * t5;
+    const float t7 = t6 * qr_dot[1];
+    const float t8 = p[1] * p[1];
+    const float t9 = p[0] * t8;
+    const float t10 = t9 + p[4];
+    const float t11 = sinf(q[3]);
+    const float t12 = t10 * t11;
+    const float t13 = t12 * qr_dot[2];
+    const float t14 = t7 - t13;
+    const float t15 = 2.0f * t14;
+    const float t16 = t10 - p[5];
+    const float t17 = t0 * t3;
+    const float t18 = t3 * t17;
+    const float t19 = t16 - t18;
+    const float t20 = t11 * t19;
+    const float t21 = t11 * t20;
+    const float t22 = p[5] + t18;
+    const float t23 = t21 + t22;
+    const float t24 = t23 * qr_dot[0];
+    const float t25 = t15 - t24;
+    const float t26 = qr_dot[0] * t25;
+    const float t27 = p[3] + t9;
+    const float t28 = t27 - t18;
+    const float t29 = qr_dot[1] * t28;
+    const float t30 = qr_dot[1] * t29;
+    const float t31 = t10 * qr_dot[2];
+    const float t32 = qr_dot[2] * t31;
+    const float t33 = t30 + t32;
+    const float t34 = t26 - t33;
+    const float t35 = 0.5f * t34;
+    const float t36 = -t35;
+    const float t37 = p[0] * p[1];
+    const float t38 = t37 * p[2];
+    const float t39 = t5 * t38;
+    kinetic[0] = t36;
+    potential[0] = t39;
+    dissipation[0] = 0.0f;
 }
 
 static void twbr_rolling_disc_residual_jacobian_f32(const float *q, const float *qr_dot, const float *qr_ddot, const float *u, const float *p, float *dr_dq, float *dr_dqr)

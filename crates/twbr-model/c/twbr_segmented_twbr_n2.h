@@ -63,6 +63,12 @@ void twbr_segmented_twbr_n2_input_matrix(const double *q, const double *p, doubl
 void twbr_segmented_twbr_n2_velocity_map(const double *q, const double *p, double *s_t);
 
 /**
+ * Kinetic energy T, potential energy U and the dissipated power q_dot^T dD/dq_dot of the
+ * dissipation function D, at q_dot = S^T qr_dot (one value each).
+ */
+void twbr_segmented_twbr_n2_energy(const double *q, const double *qr_dot, const double *p, double *kinetic, double *potential, double *dissipation);
+
+/**
  * Forward dynamics: q_dot = S^T qr_dot (NQ) and qr_ddot (NK) from m qr_ddot = f + SE u,
  * by a Cholesky factorisation of m. Returns 0; 1 when m(q) is not positive definite, 2
  * when a result is not finite (the outputs are then not meaningful).
@@ -105,6 +111,13 @@ void twbr_segmented_twbr_n2_input_matrix_f32(const float *q, const float *p, flo
  * constraint matrix A(q). In single precision (float).
  */
 void twbr_segmented_twbr_n2_velocity_map_f32(const float *q, const float *p, float *s_t);
+
+/**
+ * Kinetic energy T, potential energy U and the dissipated power q_dot^T dD/dq_dot of the
+ * dissipation function D, at q_dot = S^T qr_dot (one value each). In single precision
+ * (float).
+ */
+void twbr_segmented_twbr_n2_energy_f32(const float *q, const float *qr_dot, const float *p, float *kinetic, float *potential, float *dissipation);
 
 /**
  * Forward dynamics: q_dot = S^T qr_dot (NQ) and qr_ddot (NK) from m qr_ddot = f + SE u,
