@@ -174,12 +174,21 @@ fn c_function(ir: &Ir, names: &Names, name: &str, functions: &[&str], prec: Prec
         .into_iter()
         .filter(|a| fs.iter().any(|f| f.arguments.iter().any(|b| b == a)))
         .collect();
-    let outputs: Vec<&Output> = fs.iter().flat_map(|f| &f.outputs).collect();
+    // Each output with its function and its index there (for the entry labels).
+    let outputs: Vec<(&str, usize, &Output)> = fs
+        .iter()
+        .flat_map(|f| {
+            f.outputs
+                .iter()
+                .enumerate()
+                .map(|(i, o)| (f.name.as_str(), i, o))
+        })
+        .collect();
     let ty = prec.ty();
     let params: Vec<String> = args
         .iter()
         .map(|a| format!("const {ty} *{a}"))
-        .chain(outputs.iter().map(|o| format!("{ty} *{}", o.name)))
+        .chain(outputs.iter().map(|(_, _, o)| format!("{ty} *{}", o.name)))
         .collect();
     let mut out = format!(
         "\n{}void {}_{name}{}({})\n{{\n",
@@ -196,12 +205,16 @@ fn c_function(ir: &Ir, names: &Names, name: &str, functions: &[&str], prec: Prec
     for line in &body.lines {
         out.push_str(&format!("    {line}\n"));
     }
-    for (o, values) in outputs.iter().zip(&body.outputs) {
+    for ((function, oi, o), values) in outputs.iter().zip(&body.outputs) {
         if values.is_empty() {
             out.push_str(&format!("    (void){};\n", o.name));
         }
         for (i, v) in values.iter().enumerate() {
-            out.push_str(&format!("    {}[{i}] = {v};\n", o.name));
+            let label = match *function {
+                "energy" => o.name.clone(),
+                _ => crate::emit::entry_label(ir, function, *oi, i / o.cols, i % o.cols),
+            };
+            out.push_str(&format!("    {}[{i}] = {v}; /* {label} */\n", o.name));
         }
     }
     out.push_str("}\n");

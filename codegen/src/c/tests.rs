@@ -112,7 +112,7 @@ fn the_source_is_straight_line_c_in_double_and_float() {
         "#include <math.h>",
         "#include \"twbr_pendulum.h\"",
         "    const double t0 = p[1] * p[1];",
-        "    m[0] = t1;",
+        "    m[0] = t1; /* m11 */",
         "    p[2] = -9.81; /* g [m/s^2] */",
         "    p[2] = -9.81f; /* g [m/s^2] */",
         "const float t0 = sinf(q[0]);",

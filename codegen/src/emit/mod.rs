@@ -14,6 +14,7 @@ mod info;
 mod labels;
 mod tapes;
 
+pub(crate) use labels::entry as entry_label;
 pub(crate) use tapes::doc as function_doc;
 
 use crate::ir::Ir;

@@ -34,10 +34,10 @@ void twbr_double_pendulum_mass_matrix(const double *q, const double *p, double *
     const double t16 = p[3] * p[3];
     const double t17 = p[1] * t16;
     const double t18 = t17 / 3.0;
-    m[0] = t4;
-    m[1] = t15;
-    m[2] = t15;
-    m[3] = t18;
+    m[0] = t4; /* m11 */
+    m[1] = t15; /* m12 */
+    m[2] = t15; /* m21 */
+    m[3] = t18; /* m22 */
 }
 
 void twbr_double_pendulum_forces(const double *q, const double *qr_dot, const double *p, double *f)
@@ -78,8 +78,8 @@ void twbr_double_pendulum_forces(const double *q, const double *qr_dot, const do
     const double t33 = t29 + t32;
     const double t34 = t27 - t33;
     const double t35 = 0.5 * t34;
-    f[0] = t24;
-    f[1] = t35;
+    f[0] = t24; /* f1 */
+    f[1] = t35; /* f2 */
 }
 
 void twbr_double_pendulum_input_matrix(const double *q, const double *p, double *se)
@@ -93,10 +93,10 @@ void twbr_double_pendulum_velocity_map(const double *q, const double *p, double 
 {
     (void)q;
     (void)p;
-    s_t[0] = 1.0;
-    s_t[1] = 0.0;
-    s_t[2] = 0.0;
-    s_t[3] = 1.0;
+    s_t[0] = 1.0; /* st11 */
+    s_t[1] = 0.0; /* st12 */
+    s_t[2] = 0.0; /* st21 */
+    s_t[3] = 1.0; /* st22 */
 }
 
 void twbr_double_pendulum_energy(const double *q, const double *qr_dot, const double *p, double *kinetic, double *potential, double *dissipation)
@@ -142,9 +142,9 @@ void twbr_double_pendulum_energy(const double *q, const double *qr_dot, const do
     const double t38 = t37 - t18;
     const double t39 = t38 * p[4];
     const double t40 = -t39;
-    kinetic[0] = t23;
-    potential[0] = t34;
-    dissipation[0] = t40;
+    kinetic[0] = t23; /* kinetic */
+    potential[0] = t34; /* potential */
+    dissipation[0] = t40; /* dissipation */
 }
 
 static void twbr_double_pendulum_residual_jacobian(const double *q, const double *qr_dot, const double *qr_ddot, const double *u, const double *p, double *dr_dq, double *dr_dqr)
@@ -211,14 +211,14 @@ static void twbr_double_pendulum_residual_jacobian(const double *q, const double
     const double t58 = t53 - t57;
     const double t59 = t58 - t57;
     const double t60 = 0.5 * t59;
-    dr_dq[0] = t28;
-    dr_dq[1] = t42;
-    dr_dq[2] = t33;
-    dr_dq[3] = t50;
-    dr_dqr[0] = t51;
-    dr_dqr[1] = t60;
-    dr_dqr[2] = t56;
-    dr_dqr[3] = t51;
+    dr_dq[0] = t28; /* dr1/dtheta_1 */
+    dr_dq[1] = t42; /* dr1/dtheta_2 */
+    dr_dq[2] = t33; /* dr2/dtheta_1 */
+    dr_dq[3] = t50; /* dr2/dtheta_2 */
+    dr_dqr[0] = t51; /* dr1/dtheta_1_dot */
+    dr_dqr[1] = t60; /* dr1/dtheta_2_dot */
+    dr_dqr[2] = t56; /* dr2/dtheta_1_dot */
+    dr_dqr[3] = t51; /* dr2/dtheta_2_dot */
 }
 
 static void twbr_double_pendulum_velocity_jacobian(const double *q, const double *qr_dot, const double *p, double *dqdot_dq)
@@ -226,10 +226,10 @@ static void twbr_double_pendulum_velocity_jacobian(const double *q, const double
     (void)q;
     (void)qr_dot;
     (void)p;
-    dqdot_dq[0] = 0.0;
-    dqdot_dq[1] = 0.0;
-    dqdot_dq[2] = 0.0;
-    dqdot_dq[3] = 0.0;
+    dqdot_dq[0] = 0.0; /* dqdot1/dtheta_1 */
+    dqdot_dq[1] = 0.0; /* dqdot1/dtheta_2 */
+    dqdot_dq[2] = 0.0; /* dqdot2/dtheta_1 */
+    dqdot_dq[3] = 0.0; /* dqdot2/dtheta_2 */
 }
 
 static void twbr_double_pendulum_dynamics(const double *q, const double *qr_dot, const double *p, double *m, double *f, double *se, double *s_t)
@@ -285,17 +285,17 @@ static void twbr_double_pendulum_dynamics(const double *q, const double *qr_dot,
     const double t48 = t44 + t47;
     const double t49 = t42 - t48;
     const double t50 = 0.5 * t49;
-    m[0] = t4;
-    m[1] = t15;
-    m[2] = t15;
-    m[3] = t18;
-    f[0] = t39;
-    f[1] = t50;
+    m[0] = t4; /* m11 */
+    m[1] = t15; /* m12 */
+    m[2] = t15; /* m21 */
+    m[3] = t18; /* m22 */
+    f[0] = t39; /* f1 */
+    f[1] = t50; /* f2 */
     (void)se;
-    s_t[0] = 1.0;
-    s_t[1] = 0.0;
-    s_t[2] = 0.0;
-    s_t[3] = 1.0;
+    s_t[0] = 1.0; /* st11 */
+    s_t[1] = 0.0; /* st12 */
+    s_t[2] = 0.0; /* st21 */
+    s_t[3] = 1.0; /* st22 */
 }
 
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
@@ -469,10 +469,10 @@ void twbr_double_pendulum_mass_matrix_f32(const float *q, const float *p, float 
     const float t16 = p[3] * p[3];
     const float t17 = p[1] * t16;
     const float t18 = t17 / 3.0f;
-    m[0] = t4;
-    m[1] = t15;
-    m[2] = t15;
-    m[3] = t18;
+    m[0] = t4; /* m11 */
+    m[1] = t15; /* m12 */
+    m[2] = t15; /* m21 */
+    m[3] = t18; /* m22 */
 }
 
 void twbr_double_pendulum_forces_f32(const float *q, const float *qr_dot, const float *p, float *f)
@@ -513,8 +513,8 @@ void twbr_double_pendulum_forces_f32(const float *q, const float *qr_dot, const 
     const float t33 = t29 + t32;
     const float t34 = t27 - t33;
     const float t35 = 0.5f * t34;
-    f[0] = t24;
-    f[1] = t35;
+    f[0] = t24; /* f1 */
+    f[1] = t35; /* f2 */
 }
 
 void twbr_double_pendulum_input_matrix_f32(const float *q, const float *p, float *se)
@@ -528,10 +528,10 @@ void twbr_double_pendulum_velocity_map_f32(const float *q, const float *p, float
 {
     (void)q;
     (void)p;
-    s_t[0] = 1.0f;
-    s_t[1] = 0.0f;
-    s_t[2] = 0.0f;
-    s_t[3] = 1.0f;
+    s_t[0] = 1.0f; /* st11 */
+    s_t[1] = 0.0f; /* st12 */
+    s_t[2] = 0.0f; /* st21 */
+    s_t[3] = 1.0f; /* st22 */
 }
 
 void twbr_double_pendulum_energy_f32(const float *q, const float *qr_dot, const float *p, float *kinetic, float *potential, float *dissipation)
@@ -577,9 +577,9 @@ void twbr_double_pendulum_energy_f32(const float *q, const float *qr_dot, const 
     const float t38 = t37 - t18;
     const float t39 = t38 * p[4];
     const float t40 = -t39;
-    kinetic[0] = t23;
-    potential[0] = t34;
-    dissipation[0] = t40;
+    kinetic[0] = t23; /* kinetic */
+    potential[0] = t34; /* potential */
+    dissipation[0] = t40; /* dissipation */
 }
 
 static void twbr_double_pendulum_residual_jacobian_f32(const float *q, const float *qr_dot, const float *qr_ddot, const float *u, const float *p, float *dr_dq, float *dr_dqr)
@@ -646,14 +646,14 @@ static void twbr_double_pendulum_residual_jacobian_f32(const float *q, const flo
     const float t58 = t53 - t57;
     const float t59 = t58 - t57;
     const float t60 = 0.5f * t59;
-    dr_dq[0] = t28;
-    dr_dq[1] = t42;
-    dr_dq[2] = t33;
-    dr_dq[3] = t50;
-    dr_dqr[0] = t51;
-    dr_dqr[1] = t60;
-    dr_dqr[2] = t56;
-    dr_dqr[3] = t51;
+    dr_dq[0] = t28; /* dr1/dtheta_1 */
+    dr_dq[1] = t42; /* dr1/dtheta_2 */
+    dr_dq[2] = t33; /* dr2/dtheta_1 */
+    dr_dq[3] = t50; /* dr2/dtheta_2 */
+    dr_dqr[0] = t51; /* dr1/dtheta_1_dot */
+    dr_dqr[1] = t60; /* dr1/dtheta_2_dot */
+    dr_dqr[2] = t56; /* dr2/dtheta_1_dot */
+    dr_dqr[3] = t51; /* dr2/dtheta_2_dot */
 }
 
 static void twbr_double_pendulum_velocity_jacobian_f32(const float *q, const float *qr_dot, const float *p, float *dqdot_dq)
@@ -661,10 +661,10 @@ static void twbr_double_pendulum_velocity_jacobian_f32(const float *q, const flo
     (void)q;
     (void)qr_dot;
     (void)p;
-    dqdot_dq[0] = 0.0f;
-    dqdot_dq[1] = 0.0f;
-    dqdot_dq[2] = 0.0f;
-    dqdot_dq[3] = 0.0f;
+    dqdot_dq[0] = 0.0f; /* dqdot1/dtheta_1 */
+    dqdot_dq[1] = 0.0f; /* dqdot1/dtheta_2 */
+    dqdot_dq[2] = 0.0f; /* dqdot2/dtheta_1 */
+    dqdot_dq[3] = 0.0f; /* dqdot2/dtheta_2 */
 }
 
 static void twbr_double_pendulum_dynamics_f32(const float *q, const float *qr_dot, const float *p, float *m, float *f, float *se, float *s_t)
@@ -720,17 +720,17 @@ static void twbr_double_pendulum_dynamics_f32(const float *q, const float *qr_do
     const float t48 = t44 + t47;
     const float t49 = t42 - t48;
     const float t50 = 0.5f * t49;
-    m[0] = t4;
-    m[1] = t15;
-    m[2] = t15;
-    m[3] = t18;
-    f[0] = t39;
-    f[1] = t50;
+    m[0] = t4; /* m11 */
+    m[1] = t15; /* m12 */
+    m[2] = t15; /* m21 */
+    m[3] = t18; /* m22 */
+    f[0] = t39; /* f1 */
+    f[1] = t50; /* f2 */
     (void)se;
-    s_t[0] = 1.0f;
-    s_t[1] = 0.0f;
-    s_t[2] = 0.0f;
-    s_t[3] = 1.0f;
+    s_t[0] = 1.0f; /* st11 */
+    s_t[1] = 0.0f; /* st12 */
+    s_t[2] = 0.0f; /* st21 */
+    s_t[3] = 1.0f; /* st22 */
 }
 
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not

@@ -38,15 +38,15 @@ void twbr_rolling_disc_mass_matrix(const double *q, const double *p, double *m)
     const double t20 = t2 * t9;
     const double t21 = t1 + p[3];
     const double t22 = t21 - t7;
-    m[0] = t13;
-    m[1] = t19;
-    m[2] = t20;
-    m[3] = t19;
-    m[4] = t22;
-    m[5] = 0.0;
-    m[6] = t20;
-    m[7] = 0.0;
-    m[8] = t2;
+    m[0] = t13; /* m11 */
+    m[1] = t19; /* m12 */
+    m[2] = t20; /* m13 */
+    m[3] = t19; /* m21 */
+    m[4] = t22; /* m22 */
+    m[5] = 0.0; /* m23 */
+    m[6] = t20; /* m31 */
+    m[7] = 0.0; /* m32 */
+    m[8] = t2; /* m33 */
 }
 
 void twbr_rolling_disc_forces(const double *q, const double *qr_dot, const double *p, double *f)
@@ -121,9 +121,9 @@ void twbr_rolling_disc_forces(const double *q, const double *qr_dot, const doubl
     const double t67 = qr_dot[1] * t66;
     const double t68 = t65 + t67;
     const double t69 = -t68;
-    f[0] = t38;
-    f[1] = t55;
-    f[2] = t69;
+    f[0] = t38; /* f1 */
+    f[1] = t55; /* f2 */
+    f[2] = t69; /* f3 */
 }
 
 void twbr_rolling_disc_input_matrix(const double *q, const double *p, double *se)
@@ -146,21 +146,21 @@ void twbr_rolling_disc_velocity_map(const double *q, const double *p, double *s_
     const double t8 = t5 * t7;
     const double t9 = t1 * t7;
     const double t10 = -t9;
-    s_t[0] = t3;
-    s_t[1] = t8;
-    s_t[2] = t1;
-    s_t[3] = t6;
-    s_t[4] = t10;
-    s_t[5] = t5;
-    s_t[6] = 1.0;
-    s_t[7] = 0.0;
-    s_t[8] = 0.0;
-    s_t[9] = 0.0;
-    s_t[10] = 1.0;
-    s_t[11] = 0.0;
-    s_t[12] = 0.0;
-    s_t[13] = 0.0;
-    s_t[14] = 1.0;
+    s_t[0] = t3; /* st11 */
+    s_t[1] = t8; /* st12 */
+    s_t[2] = t1; /* st13 */
+    s_t[3] = t6; /* st21 */
+    s_t[4] = t10; /* st22 */
+    s_t[5] = t5; /* st23 */
+    s_t[6] = 1.0; /* st31 */
+    s_t[7] = 0.0; /* st32 */
+    s_t[8] = 0.0; /* st33 */
+    s_t[9] = 0.0; /* st41 */
+    s_t[10] = 1.0; /* st42 */
+    s_t[11] = 0.0; /* st43 */
+    s_t[12] = 0.0; /* st51 */
+    s_t[13] = 0.0; /* st52 */
+    s_t[14] = 1.0; /* st53 */
 }
 
 void twbr_rolling_disc_energy(const double *q, const double *qr_dot, const double *p, double *kinetic, double *potential, double *dissipation)
@@ -205,9 +205,9 @@ void twbr_rolling_disc_energy(const double *q, const double *qr_dot, const doubl
     const double t37 = p[0] * p[1];
     const double t38 = t37 * p[2];
     const double t39 = t5 * t38;
-    kinetic[0] = t36;
-    potential[0] = t39;
-    dissipation[0] = 0.0;
+    kinetic[0] = t36; /* kinetic */
+    potential[0] = t39; /* potential */
+    dissipation[0] = 0.0; /* dissipation */
 }
 
 static void twbr_rolling_disc_residual_jacobian(const double *q, const double *qr_dot, const double *qr_ddot, const double *u, const double *p, double *dr_dq, double *dr_dqr)
@@ -397,30 +397,30 @@ static void twbr_rolling_disc_residual_jacobian(const double *q, const double *q
     const double t181 = 2.0 * t29;
     const double t182 = qr_dot[1] * t181;
     const double t183 = t180 + t182;
-    dr_dq[0] = 0.0;
-    dr_dq[1] = 0.0;
-    dr_dq[2] = 0.0;
-    dr_dq[3] = t56;
-    dr_dq[4] = t125;
-    dr_dq[5] = 0.0;
-    dr_dq[6] = 0.0;
-    dr_dq[7] = 0.0;
-    dr_dq[8] = t74;
-    dr_dq[9] = t137;
-    dr_dq[10] = 0.0;
-    dr_dq[11] = 0.0;
-    dr_dq[12] = 0.0;
-    dr_dq[13] = t87;
-    dr_dq[14] = t146;
-    dr_dqr[0] = t153;
-    dr_dqr[1] = t167;
-    dr_dqr[2] = t178;
-    dr_dqr[3] = t156;
-    dr_dqr[4] = t169;
-    dr_dqr[5] = t183;
-    dr_dqr[6] = t162;
-    dr_dqr[7] = t174;
-    dr_dqr[8] = 0.0;
+    dr_dq[0] = 0.0; /* dr1/dx */
+    dr_dq[1] = 0.0; /* dr1/dy */
+    dr_dq[2] = 0.0; /* dr1/dpsi */
+    dr_dq[3] = t56; /* dr1/dtheta */
+    dr_dq[4] = t125; /* dr1/dphi */
+    dr_dq[5] = 0.0; /* dr2/dx */
+    dr_dq[6] = 0.0; /* dr2/dy */
+    dr_dq[7] = 0.0; /* dr2/dpsi */
+    dr_dq[8] = t74; /* dr2/dtheta */
+    dr_dq[9] = t137; /* dr2/dphi */
+    dr_dq[10] = 0.0; /* dr3/dx */
+    dr_dq[11] = 0.0; /* dr3/dy */
+    dr_dq[12] = 0.0; /* dr3/dpsi */
+    dr_dq[13] = t87; /* dr3/dtheta */
+    dr_dq[14] = t146; /* dr3/dphi */
+    dr_dqr[0] = t153; /* dr1/dpsi_dot */
+    dr_dqr[1] = t167; /* dr1/dtheta_dot */
+    dr_dqr[2] = t178; /* dr1/dphi_dot */
+    dr_dqr[3] = t156; /* dr2/dpsi_dot */
+    dr_dqr[4] = t169; /* dr2/dtheta_dot */
+    dr_dqr[5] = t183; /* dr2/dphi_dot */
+    dr_dqr[6] = t162; /* dr3/dpsi_dot */
+    dr_dqr[7] = t174; /* dr3/dtheta_dot */
+    dr_dqr[8] = 0.0; /* dr3/dphi_dot */
 }
 
 static void twbr_rolling_disc_velocity_jacobian(const double *q, const double *qr_dot, const double *p, double *dqdot_dq)
@@ -451,31 +451,31 @@ static void twbr_rolling_disc_velocity_jacobian(const double *q, const double *q
     const double t23 = qr_dot[0] * t15;
     const double t24 = qr_dot[1] * t13;
     const double t25 = t23 + t24;
-    dqdot_dq[0] = 0.0;
-    dqdot_dq[1] = 0.0;
-    dqdot_dq[2] = t12;
-    dqdot_dq[3] = t22;
-    dqdot_dq[4] = 0.0;
-    dqdot_dq[5] = 0.0;
-    dqdot_dq[6] = 0.0;
-    dqdot_dq[7] = t19;
-    dqdot_dq[8] = t25;
-    dqdot_dq[9] = 0.0;
-    dqdot_dq[10] = 0.0;
-    dqdot_dq[11] = 0.0;
-    dqdot_dq[12] = 0.0;
-    dqdot_dq[13] = 0.0;
-    dqdot_dq[14] = 0.0;
-    dqdot_dq[15] = 0.0;
-    dqdot_dq[16] = 0.0;
-    dqdot_dq[17] = 0.0;
-    dqdot_dq[18] = 0.0;
-    dqdot_dq[19] = 0.0;
-    dqdot_dq[20] = 0.0;
-    dqdot_dq[21] = 0.0;
-    dqdot_dq[22] = 0.0;
-    dqdot_dq[23] = 0.0;
-    dqdot_dq[24] = 0.0;
+    dqdot_dq[0] = 0.0; /* dqdot1/dx */
+    dqdot_dq[1] = 0.0; /* dqdot1/dy */
+    dqdot_dq[2] = t12; /* dqdot1/dpsi */
+    dqdot_dq[3] = t22; /* dqdot1/dtheta */
+    dqdot_dq[4] = 0.0; /* dqdot1/dphi */
+    dqdot_dq[5] = 0.0; /* dqdot2/dx */
+    dqdot_dq[6] = 0.0; /* dqdot2/dy */
+    dqdot_dq[7] = t19; /* dqdot2/dpsi */
+    dqdot_dq[8] = t25; /* dqdot2/dtheta */
+    dqdot_dq[9] = 0.0; /* dqdot2/dphi */
+    dqdot_dq[10] = 0.0; /* dqdot3/dx */
+    dqdot_dq[11] = 0.0; /* dqdot3/dy */
+    dqdot_dq[12] = 0.0; /* dqdot3/dpsi */
+    dqdot_dq[13] = 0.0; /* dqdot3/dtheta */
+    dqdot_dq[14] = 0.0; /* dqdot3/dphi */
+    dqdot_dq[15] = 0.0; /* dqdot4/dx */
+    dqdot_dq[16] = 0.0; /* dqdot4/dy */
+    dqdot_dq[17] = 0.0; /* dqdot4/dpsi */
+    dqdot_dq[18] = 0.0; /* dqdot4/dtheta */
+    dqdot_dq[19] = 0.0; /* dqdot4/dphi */
+    dqdot_dq[20] = 0.0; /* dqdot5/dx */
+    dqdot_dq[21] = 0.0; /* dqdot5/dy */
+    dqdot_dq[22] = 0.0; /* dqdot5/dpsi */
+    dqdot_dq[23] = 0.0; /* dqdot5/dtheta */
+    dqdot_dq[24] = 0.0; /* dqdot5/dphi */
 }
 
 static void twbr_rolling_disc_dynamics(const double *q, const double *qr_dot, const double *p, double *m, double *f, double *se, double *s_t)
@@ -566,34 +566,34 @@ static void twbr_rolling_disc_dynamics(const double *q, const double *qr_dot, co
     const double t83 = t17 * t81;
     const double t84 = t17 * t78;
     const double t85 = -t84;
-    m[0] = t13;
-    m[1] = t19;
-    m[2] = t20;
-    m[3] = t19;
-    m[4] = t22;
-    m[5] = 0.0;
-    m[6] = t20;
-    m[7] = 0.0;
-    m[8] = t2;
-    f[0] = t46;
-    f[1] = t62;
-    f[2] = t76;
+    m[0] = t13; /* m11 */
+    m[1] = t19; /* m12 */
+    m[2] = t20; /* m13 */
+    m[3] = t19; /* m21 */
+    m[4] = t22; /* m22 */
+    m[5] = 0.0; /* m23 */
+    m[6] = t20; /* m31 */
+    m[7] = 0.0; /* m32 */
+    m[8] = t2; /* m33 */
+    f[0] = t46; /* f1 */
+    f[1] = t62; /* f2 */
+    f[2] = t76; /* f3 */
     (void)se;
-    s_t[0] = t79;
-    s_t[1] = t83;
-    s_t[2] = t78;
-    s_t[3] = t82;
-    s_t[4] = t85;
-    s_t[5] = t81;
-    s_t[6] = 1.0;
-    s_t[7] = 0.0;
-    s_t[8] = 0.0;
-    s_t[9] = 0.0;
-    s_t[10] = 1.0;
-    s_t[11] = 0.0;
-    s_t[12] = 0.0;
-    s_t[13] = 0.0;
-    s_t[14] = 1.0;
+    s_t[0] = t79; /* st11 */
+    s_t[1] = t83; /* st12 */
+    s_t[2] = t78; /* st13 */
+    s_t[3] = t82; /* st21 */
+    s_t[4] = t85; /* st22 */
+    s_t[5] = t81; /* st23 */
+    s_t[6] = 1.0; /* st31 */
+    s_t[7] = 0.0; /* st32 */
+    s_t[8] = 0.0; /* st33 */
+    s_t[9] = 0.0; /* st41 */
+    s_t[10] = 1.0; /* st42 */
+    s_t[11] = 0.0; /* st43 */
+    s_t[12] = 0.0; /* st51 */
+    s_t[13] = 0.0; /* st52 */
+    s_t[14] = 1.0; /* st53 */
 }
 
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
@@ -771,15 +771,15 @@ void twbr_rolling_disc_mass_matrix_f32(const float *q, const float *p, float *m)
     const float t20 = t2 * t9;
     const float t21 = t1 + p[3];
     const float t22 = t21 - t7;
-    m[0] = t13;
-    m[1] = t19;
-    m[2] = t20;
-    m[3] = t19;
-    m[4] = t22;
-    m[5] = 0.0f;
-    m[6] = t20;
-    m[7] = 0.0f;
-    m[8] = t2;
+    m[0] = t13; /* m11 */
+    m[1] = t19; /* m12 */
+    m[2] = t20; /* m13 */
+    m[3] = t19; /* m21 */
+    m[4] = t22; /* m22 */
+    m[5] = 0.0f; /* m23 */
+    m[6] = t20; /* m31 */
+    m[7] = 0.0f; /* m32 */
+    m[8] = t2; /* m33 */
 }
 
 void twbr_rolling_disc_forces_f32(const float *q, const float *qr_dot, const float *p, float *f)
@@ -854,9 +854,9 @@ void twbr_rolling_disc_forces_f32(const float *q, const float *qr_dot, const flo
     const float t67 = qr_dot[1] * t66;
     const float t68 = t65 + t67;
     const float t69 = -t68;
-    f[0] = t38;
-    f[1] = t55;
-    f[2] = t69;
+    f[0] = t38; /* f1 */
+    f[1] = t55; /* f2 */
+    f[2] = t69; /* f3 */
 }
 
 void twbr_rolling_disc_input_matrix_f32(const float *q, const float *p, float *se)
@@ -879,21 +879,21 @@ void twbr_rolling_disc_velocity_map_f32(const float *q, const float *p, float *s
     const float t8 = t5 * t7;
     const float t9 = t1 * t7;
     const float t10 = -t9;
-    s_t[0] = t3;
-    s_t[1] = t8;
-    s_t[2] = t1;
-    s_t[3] = t6;
-    s_t[4] = t10;
-    s_t[5] = t5;
-    s_t[6] = 1.0f;
-    s_t[7] = 0.0f;
-    s_t[8] = 0.0f;
-    s_t[9] = 0.0f;
-    s_t[10] = 1.0f;
-    s_t[11] = 0.0f;
-    s_t[12] = 0.0f;
-    s_t[13] = 0.0f;
-    s_t[14] = 1.0f;
+    s_t[0] = t3; /* st11 */
+    s_t[1] = t8; /* st12 */
+    s_t[2] = t1; /* st13 */
+    s_t[3] = t6; /* st21 */
+    s_t[4] = t10; /* st22 */
+    s_t[5] = t5; /* st23 */
+    s_t[6] = 1.0f; /* st31 */
+    s_t[7] = 0.0f; /* st32 */
+    s_t[8] = 0.0f; /* st33 */
+    s_t[9] = 0.0f; /* st41 */
+    s_t[10] = 1.0f; /* st42 */
+    s_t[11] = 0.0f; /* st43 */
+    s_t[12] = 0.0f; /* st51 */
+    s_t[13] = 0.0f; /* st52 */
+    s_t[14] = 1.0f; /* st53 */
 }
 
 void twbr_rolling_disc_energy_f32(const float *q, const float *qr_dot, const float *p, float *kinetic, float *potential, float *dissipation)
@@ -938,9 +938,9 @@ void twbr_rolling_disc_energy_f32(const float *q, const float *qr_dot, const flo
     const float t37 = p[0] * p[1];
     const float t38 = t37 * p[2];
     const float t39 = t5 * t38;
-    kinetic[0] = t36;
-    potential[0] = t39;
-    dissipation[0] = 0.0f;
+    kinetic[0] = t36; /* kinetic */
+    potential[0] = t39; /* potential */
+    dissipation[0] = 0.0f; /* dissipation */
 }
 
 static void twbr_rolling_disc_residual_jacobian_f32(const float *q, const float *qr_dot, const float *qr_ddot, const float *u, const float *p, float *dr_dq, float *dr_dqr)
@@ -1130,30 +1130,30 @@ static void twbr_rolling_disc_residual_jacobian_f32(const float *q, const float 
     const float t181 = 2.0f * t29;
     const float t182 = qr_dot[1] * t181;
     const float t183 = t180 + t182;
-    dr_dq[0] = 0.0f;
-    dr_dq[1] = 0.0f;
-    dr_dq[2] = 0.0f;
-    dr_dq[3] = t56;
-    dr_dq[4] = t125;
-    dr_dq[5] = 0.0f;
-    dr_dq[6] = 0.0f;
-    dr_dq[7] = 0.0f;
-    dr_dq[8] = t74;
-    dr_dq[9] = t137;
-    dr_dq[10] = 0.0f;
-    dr_dq[11] = 0.0f;
-    dr_dq[12] = 0.0f;
-    dr_dq[13] = t87;
-    dr_dq[14] = t146;
-    dr_dqr[0] = t153;
-    dr_dqr[1] = t167;
-    dr_dqr[2] = t178;
-    dr_dqr[3] = t156;
-    dr_dqr[4] = t169;
-    dr_dqr[5] = t183;
-    dr_dqr[6] = t162;
-    dr_dqr[7] = t174;
-    dr_dqr[8] = 0.0f;
+    dr_dq[0] = 0.0f; /* dr1/dx */
+    dr_dq[1] = 0.0f; /* dr1/dy */
+    dr_dq[2] = 0.0f; /* dr1/dpsi */
+    dr_dq[3] = t56; /* dr1/dtheta */
+    dr_dq[4] = t125; /* dr1/dphi */
+    dr_dq[5] = 0.0f; /* dr2/dx */
+    dr_dq[6] = 0.0f; /* dr2/dy */
+    dr_dq[7] = 0.0f; /* dr2/dpsi */
+    dr_dq[8] = t74; /* dr2/dtheta */
+    dr_dq[9] = t137; /* dr2/dphi */
+    dr_dq[10] = 0.0f; /* dr3/dx */
+    dr_dq[11] = 0.0f; /* dr3/dy */
+    dr_dq[12] = 0.0f; /* dr3/dpsi */
+    dr_dq[13] = t87; /* dr3/dtheta */
+    dr_dq[14] = t146; /* dr3/dphi */
+    dr_dqr[0] = t153; /* dr1/dpsi_dot */
+    dr_dqr[1] = t167; /* dr1/dtheta_dot */
+    dr_dqr[2] = t178; /* dr1/dphi_dot */
+    dr_dqr[3] = t156; /* dr2/dpsi_dot */
+    dr_dqr[4] = t169; /* dr2/dtheta_dot */
+    dr_dqr[5] = t183; /* dr2/dphi_dot */
+    dr_dqr[6] = t162; /* dr3/dpsi_dot */
+    dr_dqr[7] = t174; /* dr3/dtheta_dot */
+    dr_dqr[8] = 0.0f; /* dr3/dphi_dot */
 }
 
 static void twbr_rolling_disc_velocity_jacobian_f32(const float *q, const float *qr_dot, const float *p, float *dqdot_dq)
@@ -1184,31 +1184,31 @@ static void twbr_rolling_disc_velocity_jacobian_f32(const float *q, const float 
     const float t23 = qr_dot[0] * t15;
     const float t24 = qr_dot[1] * t13;
     const float t25 = t23 + t24;
-    dqdot_dq[0] = 0.0f;
-    dqdot_dq[1] = 0.0f;
-    dqdot_dq[2] = t12;
-    dqdot_dq[3] = t22;
-    dqdot_dq[4] = 0.0f;
-    dqdot_dq[5] = 0.0f;
-    dqdot_dq[6] = 0.0f;
-    dqdot_dq[7] = t19;
-    dqdot_dq[8] = t25;
-    dqdot_dq[9] = 0.0f;
-    dqdot_dq[10] = 0.0f;
-    dqdot_dq[11] = 0.0f;
-    dqdot_dq[12] = 0.0f;
-    dqdot_dq[13] = 0.0f;
-    dqdot_dq[14] = 0.0f;
-    dqdot_dq[15] = 0.0f;
-    dqdot_dq[16] = 0.0f;
-    dqdot_dq[17] = 0.0f;
-    dqdot_dq[18] = 0.0f;
-    dqdot_dq[19] = 0.0f;
-    dqdot_dq[20] = 0.0f;
-    dqdot_dq[21] = 0.0f;
-    dqdot_dq[22] = 0.0f;
-    dqdot_dq[23] = 0.0f;
-    dqdot_dq[24] = 0.0f;
+    dqdot_dq[0] = 0.0f; /* dqdot1/dx */
+    dqdot_dq[1] = 0.0f; /* dqdot1/dy */
+    dqdot_dq[2] = t12; /* dqdot1/dpsi */
+    dqdot_dq[3] = t22; /* dqdot1/dtheta */
+    dqdot_dq[4] = 0.0f; /* dqdot1/dphi */
+    dqdot_dq[5] = 0.0f; /* dqdot2/dx */
+    dqdot_dq[6] = 0.0f; /* dqdot2/dy */
+    dqdot_dq[7] = t19; /* dqdot2/dpsi */
+    dqdot_dq[8] = t25; /* dqdot2/dtheta */
+    dqdot_dq[9] = 0.0f; /* dqdot2/dphi */
+    dqdot_dq[10] = 0.0f; /* dqdot3/dx */
+    dqdot_dq[11] = 0.0f; /* dqdot3/dy */
+    dqdot_dq[12] = 0.0f; /* dqdot3/dpsi */
+    dqdot_dq[13] = 0.0f; /* dqdot3/dtheta */
+    dqdot_dq[14] = 0.0f; /* dqdot3/dphi */
+    dqdot_dq[15] = 0.0f; /* dqdot4/dx */
+    dqdot_dq[16] = 0.0f; /* dqdot4/dy */
+    dqdot_dq[17] = 0.0f; /* dqdot4/dpsi */
+    dqdot_dq[18] = 0.0f; /* dqdot4/dtheta */
+    dqdot_dq[19] = 0.0f; /* dqdot4/dphi */
+    dqdot_dq[20] = 0.0f; /* dqdot5/dx */
+    dqdot_dq[21] = 0.0f; /* dqdot5/dy */
+    dqdot_dq[22] = 0.0f; /* dqdot5/dpsi */
+    dqdot_dq[23] = 0.0f; /* dqdot5/dtheta */
+    dqdot_dq[24] = 0.0f; /* dqdot5/dphi */
 }
 
 static void twbr_rolling_disc_dynamics_f32(const float *q, const float *qr_dot, const float *p, float *m, float *f, float *se, float *s_t)
@@ -1299,34 +1299,34 @@ static void twbr_rolling_disc_dynamics_f32(const float *q, const float *qr_dot, 
     const float t83 = t17 * t81;
     const float t84 = t17 * t78;
     const float t85 = -t84;
-    m[0] = t13;
-    m[1] = t19;
-    m[2] = t20;
-    m[3] = t19;
-    m[4] = t22;
-    m[5] = 0.0f;
-    m[6] = t20;
-    m[7] = 0.0f;
-    m[8] = t2;
-    f[0] = t46;
-    f[1] = t62;
-    f[2] = t76;
+    m[0] = t13; /* m11 */
+    m[1] = t19; /* m12 */
+    m[2] = t20; /* m13 */
+    m[3] = t19; /* m21 */
+    m[4] = t22; /* m22 */
+    m[5] = 0.0f; /* m23 */
+    m[6] = t20; /* m31 */
+    m[7] = 0.0f; /* m32 */
+    m[8] = t2; /* m33 */
+    f[0] = t46; /* f1 */
+    f[1] = t62; /* f2 */
+    f[2] = t76; /* f3 */
     (void)se;
-    s_t[0] = t79;
-    s_t[1] = t83;
-    s_t[2] = t78;
-    s_t[3] = t82;
-    s_t[4] = t85;
-    s_t[5] = t81;
-    s_t[6] = 1.0f;
-    s_t[7] = 0.0f;
-    s_t[8] = 0.0f;
-    s_t[9] = 0.0f;
-    s_t[10] = 1.0f;
-    s_t[11] = 0.0f;
-    s_t[12] = 0.0f;
-    s_t[13] = 0.0f;
-    s_t[14] = 1.0f;
+    s_t[0] = t79; /* st11 */
+    s_t[1] = t83; /* st12 */
+    s_t[2] = t78; /* st13 */
+    s_t[3] = t82; /* st21 */
+    s_t[4] = t85; /* st22 */
+    s_t[5] = t81; /* st23 */
+    s_t[6] = 1.0f; /* st31 */
+    s_t[7] = 0.0f; /* st32 */
+    s_t[8] = 0.0f; /* st33 */
+    s_t[9] = 0.0f; /* st41 */
+    s_t[10] = 1.0f; /* st42 */
+    s_t[11] = 0.0f; /* st43 */
+    s_t[12] = 0.0f; /* st51 */
+    s_t[13] = 0.0f; /* st52 */
+    s_t[14] = 1.0f; /* st53 */
 }
 
 /* m = L L^T in place, L in the lower triangle (row-major NK x NK); 1 when m is not
