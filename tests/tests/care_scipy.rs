@@ -5,25 +5,13 @@
 //! The interpreter is `$TWBR_PYTHON` (set by `cargo xtask test`), else the worktree's
 //! `derive/.venv/bin/python`.
 
+mod scipy;
+
 use nalgebra::DMatrix;
+use scipy::{rows, run_python};
 use serde_json::{json, Value};
-use std::io::Write;
-use std::path::PathBuf;
-use std::process::{Command, Stdio};
 use twbr_control::care::solve_care;
 use twbr_control::{lqr, trim, ControlError};
-
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("TWBR_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../derive/.venv/bin/python");
-    assert!(
-        p.exists(),
-        "no Python for the scipy comparison: set TWBR_PYTHON or create derive/.venv"
-    );
-    p
-}
 
 const SCRIPT: &str = r#"
 import json, sys
@@ -36,12 +24,6 @@ for c in json.load(sys.stdin):
 json.dump(out, sys.stdout)
 "#;
 
-fn rows(m: &DMatrix<f64>) -> Value {
-    json!((0..m.nrows())
-        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>())
-        .collect::<Vec<_>>())
-}
-
 fn scipy(cases: &[[DMatrix<f64>; 4]]) -> Vec<DMatrix<f64>> {
     let input: Vec<Value> = cases
         .iter()
@@ -51,21 +33,10 @@ fn scipy(cases: &[[DMatrix<f64>; 4]]) -> Vec<DMatrix<f64>> {
                              "q": [q.nrows(), q.ncols()], "r": [r.nrows(), r.ncols()]}})
         })
         .collect();
-    let mut child = Command::new(python())
-        .args(["-c", SCRIPT])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("start python");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(Value::Array(input).to_string().as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "scipy script failed");
-    let v: Vec<Vec<Vec<f64>>> = serde_json::from_slice(&out.stdout).unwrap();
+    let v: Vec<Vec<Vec<f64>>> = run_python(SCRIPT, Value::Array(input))
+        .into_iter()
+        .map(|m| serde_json::from_value(m).unwrap())
+        .collect();
     v.iter()
         .map(|m| DMatrix::from_fn(m.len(), m.len(), |i, j| m[i][j]))
         .collect()

@@ -9,27 +9,15 @@
 //! `derive/.venv/bin/python`.
 
 mod binary;
+mod scipy;
 
 use nalgebra::DMatrix;
+use scipy::{mat, rows, run_python};
 use serde_json::{json, Value};
-use std::io::Write;
-use std::path::PathBuf;
-use std::process::{Command, Stdio};
+use std::process::Command;
 use twbr_control::dare::solve_dare;
 use twbr_control::discretize::zoh;
 use twbr_control::{dlqr, kalman, trim, ControlError};
-
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("TWBR_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../derive/.venv/bin/python");
-    assert!(
-        p.exists(),
-        "no Python for the scipy comparison: set TWBR_PYTHON or create derive/.venv"
-    );
-    p
-}
 
 /// For each case {a, b, dt, q, r}: the ZOH pair from expm of the augmented matrix, and
 /// the DARE solution for the pair it is given (`ad`, `bd`: ours, so that the two
@@ -50,35 +38,6 @@ for c in json.load(sys.stdin):
     out.append({"ad": e[:n, :n].tolist(), "bd": e[:n, n:].tolist(), "x": x.tolist()})
 json.dump(out, sys.stdout)
 "#;
-
-fn rows(m: &DMatrix<f64>) -> Value {
-    json!((0..m.nrows())
-        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>())
-        .collect::<Vec<_>>())
-}
-
-fn mat(v: &Value) -> DMatrix<f64> {
-    let r: Vec<Vec<f64>> = serde_json::from_value(v.clone()).unwrap();
-    DMatrix::from_fn(r.len(), r[0].len(), |i, j| r[i][j])
-}
-
-fn run_python(script: &str, input: Value) -> Vec<Value> {
-    let mut child = Command::new(python())
-        .args(["-c", script])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("start python");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.to_string().as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "scipy script failed");
-    serde_json::from_slice(&out.stdout).unwrap()
-}
 
 /// A continuous system, its sampling period and discrete weights.
 struct Case {

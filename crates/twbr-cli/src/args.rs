@@ -100,6 +100,27 @@ impl PointArgs {
     }
 }
 
+impl PointArgs {
+    /// The point `twbr trim` finds with its defaults when `trimmed` (then no --q, --qr-dot
+    /// or --u may be given), else the point given.
+    pub fn or_trimmed(
+        &self,
+        trimmed: bool,
+        model: &'static dyn DynModel,
+        p: &[f64],
+    ) -> CliResult<OperatingPoint> {
+        if !trimmed {
+            return self.parse(model);
+        }
+        if self.q.is_some() || self.qr_dot.is_some() || self.u.is_some() {
+            return Err(CliError::usage(
+                "--trimmed designs at the trimmed point; do not give --q, --qr-dot or --u",
+            ));
+        }
+        Ok(crate::cmd_trim::solve(model, p, &[], &[], None)?.point)
+    }
+}
+
 /// Design flags shared by `twbr lqr` and `twbr simulate balance`.
 #[derive(Args, Debug, Default)]
 pub struct DesignArgs {

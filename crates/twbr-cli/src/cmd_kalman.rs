@@ -3,7 +3,7 @@
 
 use crate::args::{keep_indices, named_positive, ModelArgs, PointArgs};
 use crate::cmd_lqr::parse_dt;
-use crate::error::{control_error, CliError, CliResult};
+use crate::error::{control_error, CliResult};
 use crate::output::{check_json, eigen_json, magnitudes_json, rows};
 use clap::Args;
 use serde_json::json;
@@ -99,16 +99,7 @@ pub fn run(a: KalmanArgs) -> CliResult {
         process: named_positive("--process-noise", &a.process_noise, "SIGMA", "SIGMA")?,
     };
     let keep = keep_indices(model, &a.keep)?;
-    let op = if a.trimmed {
-        if a.point.q.is_some() || a.point.qr_dot.is_some() || a.point.u.is_some() {
-            return Err(CliError::usage(
-                "--trimmed designs at the trimmed point; do not give --q, --qr-dot or --u",
-            ));
-        }
-        crate::cmd_trim::solve(model, p.values(), &[], &[], None)?.point
-    } else {
-        a.point.parse(model)?
-    };
+    let op = a.point.or_trimmed(a.trimmed, model, p.values())?;
     let d = kalman::design(model, p.values(), &op, &keep, dt, &noise).map_err(control_error)?;
     let out = kalman_json(model, &d);
     check_json("kalman", &out)?;

@@ -89,16 +89,7 @@ pub fn run(a: LqrArgs) -> CliResult {
     if let Some(dt) = &a.dt {
         parse_dt(dt)?;
     }
-    let op = if a.trimmed {
-        if a.point.q.is_some() || a.point.qr_dot.is_some() || a.point.u.is_some() {
-            return Err(CliError::usage(
-                "--trimmed designs at the trimmed point; do not give --q, --qr-dot or --u",
-            ));
-        }
-        crate::cmd_trim::solve(model, p.values(), &[], &[], None)?.point
-    } else {
-        a.point.parse(model)?
-    };
+    let op = a.point.or_trimmed(a.trimmed, model, p.values())?;
     let out = match &a.dt {
         Some(dt) => {
             let dt = parse_dt(dt)?;

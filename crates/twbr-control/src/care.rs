@@ -220,13 +220,15 @@ fn lyapunov(f: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     y.iter().all(|v| v.is_finite()).then(|| symmetric_part(&y))
 }
 
-/// Checks the data of the CARE; returns G = B R⁻¹ Bᵀ.
-fn check(
+/// Checks the data shared by the continuous and the discrete Riccati equation: shapes,
+/// finite entries, Q and R symmetric, R positive definite, Q positive semidefinite.
+/// Returns the symmetric parts of Q and R.
+pub(crate) fn check_weights(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
-) -> Result<DMatrix<f64>> {
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     let n = a.nrows();
     if n == 0 || a.ncols() != n {
         return Err(ControlError::Invalid(format!(
@@ -275,6 +277,17 @@ fn check(
             "Q is not positive semidefinite (smallest eigenvalue {qmin:.3e})"
         )));
     }
+    Ok((q, r))
+}
+
+/// Checks the data of the CARE; returns G = B R⁻¹ Bᵀ.
+fn check(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<DMatrix<f64>> {
+    let (q, r) = check_weights(a, b, q, r)?;
     if let Some(l) = stabilisability_defect(a, b) {
         return Err(ControlError::Invalid(format!(
             "(A, B) is not stabilisable: the mode at λ = {} (Re λ ≥ 0) is not controllable",

@@ -27,8 +27,8 @@
 //! the relative residual reported.
 
 use crate::care::{
-    check_finite, check_symmetric, detectability_defect_at, fmt_eig, min_eig_and_norm,
-    stabilisability_defect_at, symmetric_part, MAX_RESIDUAL,
+    detectability_defect_at, fmt_eig, min_eig_and_norm, stabilisability_defect_at, symmetric_part,
+    MAX_RESIDUAL,
 };
 use crate::error::{ControlError, Result};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -103,54 +103,7 @@ pub fn detectability_defect(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<Comple
 }
 
 fn check(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<()> {
-    let n = a.nrows();
-    if n == 0 || a.ncols() != n {
-        return Err(ControlError::Invalid(format!(
-            "A must be square and non-empty, got {}×{}",
-            a.nrows(),
-            a.ncols()
-        )));
-    }
-    let m = b.ncols();
-    if b.nrows() != n || m == 0 {
-        return Err(ControlError::Invalid(format!(
-            "B must be {n}×m with m ≥ 1 inputs, got {}×{}",
-            b.nrows(),
-            b.ncols()
-        )));
-    }
-    if q.shape() != (n, n) {
-        return Err(ControlError::Invalid(format!(
-            "Q must be {n}×{n}, got {}×{}",
-            q.nrows(),
-            q.ncols()
-        )));
-    }
-    if r.shape() != (m, m) {
-        return Err(ControlError::Invalid(format!(
-            "R must be {m}×{m}, got {}×{}",
-            r.nrows(),
-            r.ncols()
-        )));
-    }
-    for (name, mat) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
-        check_finite(name, mat)?;
-    }
-    check_symmetric("Q", q)?;
-    check_symmetric("R", r)?;
-    let (q, r) = (symmetric_part(q), symmetric_part(r));
-    let (rmin, rnorm) = min_eig_and_norm(&r);
-    if rmin.is_nan() || rmin <= m as f64 * f64::EPSILON * rnorm {
-        return Err(ControlError::Invalid(format!(
-            "R is not positive definite (smallest eigenvalue {rmin:.3e})"
-        )));
-    }
-    let (qmin, qnorm) = min_eig_and_norm(&q);
-    if qmin < -crate::care::SYMMETRY_TOL * qnorm {
-        return Err(ControlError::Invalid(format!(
-            "Q is not positive semidefinite (smallest eigenvalue {qmin:.3e})"
-        )));
-    }
+    let (q, _) = crate::care::check_weights(a, b, q, r)?;
     if let Some(l) = stabilisability_defect(a, b) {
         return Err(ControlError::Invalid(format!(
             "(A, B) is not stabilisable: the mode at λ = {} (|λ| = {:.6} ≥ 1) is not controllable",
