@@ -7,6 +7,9 @@ use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 use twbr_model::{DynModel, Energy, ModelError, ModelInfo, Terms};
 
+/// m, f and SE at one state.
+type MFSe = (DMatrix<f64>, DVector<f64>, DMatrix<f64>);
+
 /// The equations of motion a claims file prints, as a [`DynModel`] of the claims'
 /// model (same coordinates, quasi-velocities, inputs and parameters):
 ///
@@ -24,9 +27,6 @@ use twbr_model::{DynModel, Energy, ModelError, ModelInfo, Terms};
 /// which take no q̇r, evaluate the claimed entries at q̇r = 0. `linearize` is the trait's
 /// default (central differences of the state derivative): printed equations have no
 /// exact Jacobians.
-/// m, f and SE at one state.
-type MFSe = (DMatrix<f64>, DVector<f64>, DMatrix<f64>);
-
 #[derive(Clone)]
 pub struct ClaimedModel {
     claims: Arc<Claims>,
