@@ -207,7 +207,11 @@ impl DesignArgs {
         dlqr::design(model, p, point, &w, &keep, dt).map_err(control_error)
     }
 
-    fn weights_and_keep(&self, model: &'static dyn DynModel) -> CliResult<(Weights, Vec<usize>)> {
+    /// The LQR weights and the coordinates to keep, parsed.
+    pub fn weights_and_keep(
+        &self,
+        model: &'static dyn DynModel,
+    ) -> CliResult<(Weights, Vec<usize>)> {
         let w = Weights {
             state: weights("--weights-state", &self.weights_state)?,
             input: weights("--weights-input", &self.weights_input)?,

@@ -506,6 +506,83 @@ fn find_max_tilt_prints_the_recovery_table() {
 }
 
 #[test]
+fn simulate_balance_samples_the_lqr() {
+    let run = |extra: &[&str]| -> (String, String) {
+        let dir = fresh_dir("sampled");
+        let d = dir.to_str().unwrap();
+        let mut args = vec![
+            "simulate", "balance", "--t-end", "2", "--dt", "0.005", "--out", d,
+        ];
+        args.extend(extra);
+        let o = twbr(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let csv = std::fs::read_to_string(dir.join("balance.csv")).unwrap();
+        (String::from_utf8(o.stdout).unwrap(), csv)
+    };
+    let (out, csv) = run(&["--control-rate", "100", "--delay", "1"]);
+    assert!(
+        out.contains("LQR (discrete gain at 100 Hz, delay 1 sample)"),
+        "{out}"
+    );
+    assert_eq!(csv.lines().count(), 402, "a header and the rows of --dt");
+    let noisy = [
+        "--control-rate",
+        "200",
+        "--sensor-noise",
+        "theta_b1=0.002",
+        "--sensor-noise",
+        "theta_b2=0.002",
+        "--sensor-noise",
+        "theta_b1_dot=0.01",
+        "--sensor-noise",
+        "theta_b2_dot=0.01",
+        "--sensor-noise",
+        "r0_dot=0.01",
+        "--sensor-noise",
+        "alpha_dot=0.01",
+        "--quantize",
+        "theta_b1=0.001",
+        "--estimator",
+        "kalman",
+    ];
+    let (out_a, csv_a) = run(&noisy);
+    assert!(out_a.contains("Kalman estimate, seed 1"), "{out_a}");
+    let (_, csv_b) = run(&noisy);
+    assert_eq!(csv_a, csv_b, "the same seed gives the same run");
+    let mut seeded = noisy.to_vec();
+    seeded.extend(["--seed", "2"]);
+    let (_, csv_c) = run(&seeded);
+    assert_ne!(csv_a, csv_c);
+    // The recovery table of the sampled loop: the LQR rows only.
+    let o = twbr(&[
+        "simulate",
+        "balance",
+        "--model",
+        "rigid_twbr",
+        "--find-max-tilt",
+        "--t-end",
+        "3",
+        "--dt",
+        "0.01",
+        "--tilt-resolution",
+        "0.1",
+        "--control-rate",
+        "50",
+        "--delay",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        out.contains("Sampled LQR loop: discrete gain at 50 Hz, delay 1 sample."),
+        "{out}"
+    );
+    let rows = out.lines().filter(|l| l.starts_with("| ")).count();
+    assert_eq!(rows, 3, "{out}");
+    assert!(!out.contains("| PD"), "{out}");
+}
+
+#[test]
 fn bad_inputs_exit_2_with_one_line() {
     let q7 = zeros(7);
     let q4 = zeros(4);
@@ -612,6 +689,58 @@ fn bad_inputs_exit_2_with_one_line() {
         (
             vec!["--find-max-tilt", "--controller", "pd"],
             "do not give --controller",
+        ),
+        (vec!["--delay", "1"], "--delay needs --control-rate"),
+        (
+            vec!["--sensor-noise", "theta_b1=0.01"],
+            "--sensor-noise needs --control-rate",
+        ),
+        (
+            vec!["--estimator", "kalman"],
+            "--estimator needs --control-rate",
+        ),
+        (
+            vec!["--control-rate", "0"],
+            "--control-rate must be positive",
+        ),
+        (
+            vec!["--control-rate", "-50"],
+            "--control-rate must be positive",
+        ),
+        (
+            vec!["--control-rate", "300"],
+            "whole number of output intervals",
+        ),
+        (
+            vec!["--control-rate", "100", "--delay", "-1"],
+            "--delay: '-1' is not a whole number",
+        ),
+        (
+            vec!["--control-rate", "100", "--estimator", "kalman"],
+            "--estimator kalman needs --sensor-noise",
+        ),
+        (
+            vec!["--control-rate", "100", "--sensor-noise", "x=0.1"],
+            "not in the design state",
+        ),
+        (
+            vec!["--control-rate", "100", "--quantize", "theta_b1=0"],
+            "STEP must be positive",
+        ),
+        (
+            vec!["--control-rate", "100", "--controller", "pd"],
+            "the PD law is continuous only",
+        ),
+        (
+            vec![
+                "--control-rate",
+                "100",
+                "--estimator",
+                "kalman",
+                "--sensor-noise",
+                "theta_b1=0.01",
+            ],
+            "cannot observe",
         ),
     ] {
         let mut all = vec!["simulate", "balance", "--out", d];

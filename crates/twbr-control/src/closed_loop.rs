@@ -71,21 +71,7 @@ pub fn run(
 ) -> std::result::Result<BalanceRun, SimError> {
     let (nq, nk, nu, _) = model.info().sizes();
     let quiet = &mut |_: usize, _: usize| {};
-    let push_row = match push {
-        None => None,
-        Some(pu) => {
-            let k = (pu.t / settings.dt).round();
-            if !(pu.t.is_finite() && pu.impulse.is_finite() && k >= 1.0 && pu.along < nk)
-                || k * settings.dt >= settings.t_end
-            {
-                return Err(SimError::Config(format!(
-                    "the push must be at 0 < t < t_end = {} s with a finite impulse, got t = {}",
-                    settings.t_end, pu.t
-                )));
-            }
-            Some((k as usize, pu))
-        }
-    };
+    let push_row = push_row(push, settings, nk)?;
     let first_end = push_row.map_or(settings.t_end, |(k, _)| k as f64 * settings.dt);
     let s1 = Settings {
         t_end: first_end,
@@ -100,16 +86,7 @@ pub fn run(
         traj.t.pop();
         traj.energy.pop();
         let (q, qr) = last.split_at(nq);
-        let m = model
-            .mass_matrix(q, p)
-            .map_err(|e| SimError::Config(e.to_string()))?;
-        let mut e = nalgebra::DVector::zeros(nk);
-        e[pu.along] = pu.impulse;
-        let dqr = m
-            .cholesky()
-            .ok_or_else(|| SimError::Config("m(q) is singular at the push".into()))?
-            .solve(&e);
-        let qr1: Vec<f64> = qr.iter().zip(dqr.iter()).map(|(a, b)| a + b).collect();
+        let qr1 = push_velocity(model, p, q, qr, &pu)?;
         let s2 = Settings {
             t_end: settings.t_end - first_end,
             ..*settings
@@ -143,6 +120,51 @@ pub fn run(
         fault,
         push_time,
     })
+}
+
+/// The output row of a push (nearest to its time), checked: 0 < t < t_end, a finite
+/// impulse along a quasi-velocity of the model.
+pub(crate) fn push_row(
+    push: Option<Push>,
+    settings: &Settings,
+    nk: usize,
+) -> std::result::Result<Option<(usize, Push)>, SimError> {
+    match push {
+        None => Ok(None),
+        Some(pu) => {
+            let k = (pu.t / settings.dt).round();
+            if !(pu.t.is_finite() && pu.impulse.is_finite() && k >= 1.0 && pu.along < nk)
+                || k * settings.dt >= settings.t_end
+            {
+                return Err(SimError::Config(format!(
+                    "the push must be at 0 < t < t_end = {} s with a finite impulse, got t = {}",
+                    settings.t_end, pu.t
+                )));
+            }
+            Ok(Some((k as usize, pu)))
+        }
+    }
+}
+
+/// The quasi-velocities just after push `pu` at (q, q̇r): q̇r + m(q)⁻¹ e_j · impulse.
+pub(crate) fn push_velocity(
+    model: &dyn DynModel,
+    p: &[f64],
+    q: &[f64],
+    qr: &[f64],
+    pu: &Push,
+) -> std::result::Result<Vec<f64>, SimError> {
+    let nk = qr.len();
+    let m = model
+        .mass_matrix(q, p)
+        .map_err(|e| SimError::Config(e.to_string()))?;
+    let mut e = nalgebra::DVector::zeros(nk);
+    e[pu.along] = pu.impulse;
+    let dqr = m
+        .cholesky()
+        .ok_or_else(|| SimError::Config("m(q) is singular at the push".into()))?
+        .solve(&e);
+    Ok(qr.iter().zip(dqr.iter()).map(|(a, b)| a + b).collect())
 }
 
 /// What counts as recovered (see the module documentation).

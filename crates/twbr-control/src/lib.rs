@@ -16,6 +16,8 @@
 //! - [`law`]: the LQR and PD balance laws as simulator inputs (with saturation);
 //! - [`closed_loop`]: closed-loop runs on the nonlinear model, pushes, the recovery
 //!   test and the bisection for the largest recoverable tilt;
+//! - [`sampled`]: the sampled closed loop (control rate, zero-order hold, delay, sensor
+//!   noise and quantization, the Kalman estimate);
 //! - [`balance`]: the balance experiment (a law from a tilt, with saturation and a push)
 //!   and the recovery table with its monotonicity check.
 //!
@@ -35,6 +37,7 @@ mod error;
 pub mod kalman;
 pub mod law;
 pub mod lqr;
+pub mod sampled;
 pub mod trim;
 
 pub use error::{ControlError, Result};

@@ -16,15 +16,19 @@
 //! - Recovered: see `twbr_control::closed_loop::Criteria` (defaults: within 0.01 rad of
 //!   the trimmed lean and pitch rates under 0.01 rad/s over the last second, never at
 //!   ±π/2, no fault).
+//! - Sampled loop (`--control-rate HZ` and the flags that need it): the LQR at sample
+//!   instants only, held, delayed, from noisy or estimated measurements — see
+//!   `twbr_control::sampled`. The PD law stays continuous.
 
 use super::SimulateArgs;
-use crate::args::{find_model, names, DesignArgs};
+use crate::args::{find_model, named_positive, names, DesignArgs};
 use crate::error::{control_error, CliError, CliResult};
 use crate::params::{number, parse_number, positive, ParamSet};
 use clap::{Args, ValueEnum};
 use std::path::Path;
 use twbr_control::balance::{self, figure, Balance, Controller};
 use twbr_control::closed_loop::{self, Criteria, Push};
+use twbr_control::sampled::{Gain, SampledLoop, SampledSpec, DEFAULT_SEED};
 use twbr_control::trim::{self, TrimSpec};
 use twbr_model::{DynModel, ModelInfo};
 use twbr_sim::run::Settings;
@@ -57,6 +61,22 @@ impl From<ControllerArg> for Controller {
     }
 }
 
+/// The state estimator of the sampled loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EstimatorArg {
+    /// The steady-state Kalman filter of `twbr kalman` on the --sensor-noise entries.
+    Kalman,
+}
+
+/// The gain of the sampled LQR.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum GainArg {
+    /// The discrete LQR designed for dt = 1/HZ (same weights).
+    Discrete,
+    /// The continuous LQR gain, applied at the samples as it is.
+    Continuous,
+}
+
 /// Flags of `twbr simulate balance` only.
 #[derive(Args, Debug, Default)]
 pub struct BalanceFlags {
@@ -73,7 +93,8 @@ pub struct BalanceFlags {
     #[arg(long = "push-along", value_name = "NAME")]
     pub push_along: Option<String>,
     /// balance: print the recovery table (largest initial tilt recovered, LQR and PD, with
-    /// and without --torque-limit [default 5 N·m]) found by bisection over runs.
+    /// and without --torque-limit [default 5 N·m]; with --control-rate the sampled LQR
+    /// only) found by bisection over runs.
     #[arg(long = "find-max-tilt")]
     pub find_max_tilt: bool,
     /// balance: bracket width at which the bisection stops, rad [default: 0.001].
@@ -83,8 +104,48 @@ pub struct BalanceFlags {
         allow_hyphen_values = true
     )]
     pub tilt_resolution: Option<String>,
+    /// balance: sample the LQR at HZ (held between samples); 1/HZ must be a multiple of --dt.
+    #[arg(long = "control-rate", value_name = "HZ", allow_hyphen_values = true)]
+    pub control_rate: Option<String>,
+    /// balance: apply each sampled command SAMPLES samples late [default: 0].
+    #[arg(long, value_name = "SAMPLES", allow_hyphen_values = true)]
+    pub delay: Option<String>,
+    /// balance: Gaussian noise on a measured design-state entry (repeatable), e.g.
+    /// theta_b1=0.002; with --estimator, the entries the filter measures.
+    #[arg(
+        long = "sensor-noise",
+        value_name = "NAME=SIGMA",
+        allow_hyphen_values = true
+    )]
+    pub sensor_noise: Vec<String>,
+    /// balance: round a measurement to a multiple of STEP (repeatable), e.g. theta_b1=0.001.
+    #[arg(long, value_name = "NAME=STEP", allow_hyphen_values = true)]
+    pub quantize: Vec<String>,
+    /// balance: feed the sampled LQR the estimate of this filter, not the state.
+    #[arg(long, value_enum)]
+    pub estimator: Option<EstimatorArg>,
+    /// balance: the sampled LQR's gain [default: discrete].
+    #[arg(long, value_enum)]
+    pub gain: Option<GainArg>,
+    /// balance: seed of the sensor noise [default: 1].
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub seed: Option<String>,
     #[command(flatten)]
     pub design: DesignArgs,
+}
+
+impl BalanceFlags {
+    /// The flags that need --control-rate, and whether each was given.
+    fn sampled_flags(&self) -> [(&'static str, bool); 6] {
+        [
+            ("--delay", self.delay.is_some()),
+            ("--sensor-noise", !self.sensor_noise.is_empty()),
+            ("--quantize", !self.quantize.is_empty()),
+            ("--estimator", self.estimator.is_some()),
+            ("--gain", self.gain.is_some()),
+            ("--seed", self.seed.is_some()),
+        ]
+    }
 }
 
 /// Refuses balance-only flags on another scenario.
@@ -96,9 +157,11 @@ pub fn reject_flags(f: &BalanceFlags) -> CliResult {
         ("--push-along", f.push_along.is_some()),
         ("--find-max-tilt", f.find_max_tilt),
         ("--tilt-resolution", f.tilt_resolution.is_some()),
+        ("--control-rate", f.control_rate.is_some()),
     ];
     let flag = given
         .iter()
+        .chain(f.sampled_flags().iter())
         .find_map(|(flag, g)| g.then_some(*flag))
         .or_else(|| f.design.given());
     match flag {
@@ -195,6 +258,76 @@ fn push(
     Ok(Some(Push { t, impulse, along }))
 }
 
+/// A whole number ≥ 0 for `flag`.
+fn count(flag: &str, text: &str) -> CliResult<u64> {
+    text.trim().parse::<u64>().map_err(|_| {
+        CliError::usage(format!(
+            "{flag}: '{}' is not a whole number ≥ 0",
+            text.trim()
+        ))
+    })
+}
+
+/// `--control-rate` and the flags that need it: the sampled controller, designed.
+fn sampled(
+    f: &BalanceFlags,
+    model: &'static dyn DynModel,
+    p: &[f64],
+    design: &twbr_control::lqr::LqrDesign,
+    dt: f64,
+) -> CliResult<Option<SampledLoop>> {
+    let Some(text) = &f.control_rate else {
+        if let Some((flag, _)) = f.sampled_flags().iter().find(|(_, g)| *g) {
+            return Err(CliError::usage(format!(
+                "{flag} needs --control-rate HZ (the sampled loop)"
+            )));
+        }
+        return Ok(None);
+    };
+    let rate = positive("--control-rate", parse_number("--control-rate", text)?)?;
+    if f.controller == Some(ControllerArg::Pd) {
+        return Err(CliError::usage(
+            "--control-rate samples the LQR; the PD law is continuous only",
+        ));
+    }
+    let delay = match &f.delay {
+        Some(t) => count("--delay", t)?,
+        None => 0,
+    };
+    if delay > 1_000_000 {
+        return Err(CliError::usage(format!(
+            "--delay {delay}: at most 1000000 samples"
+        )));
+    }
+    let seed = match &f.seed {
+        Some(t) => count("--seed", t)?,
+        None => DEFAULT_SEED,
+    };
+    let sensor_noise = named_positive("--sensor-noise", &f.sensor_noise, "SIGMA", "SIGMA")?;
+    let quantize = named_positive("--quantize", &f.quantize, "STEP", "STEP")?;
+    if f.estimator.is_some() && sensor_noise.is_empty() {
+        return Err(CliError::usage(
+            "--estimator kalman needs --sensor-noise NAME=SIGMA for each measured entry",
+        ));
+    }
+    let spec = SampledSpec {
+        rate,
+        delay: delay as usize,
+        sensor_noise,
+        quantize,
+        estimator: f.estimator.is_some(),
+        gain: match f.gain {
+            Some(GainArg::Continuous) => Gain::Continuous,
+            Some(GainArg::Discrete) | None => Gain::Discrete,
+        },
+        seed,
+    };
+    let (w, keep) = f.design.weights_and_keep(model)?;
+    SampledLoop::new(model, p, design, &w, &keep, spec, dt)
+        .map(Some)
+        .map_err(control_error)
+}
+
 /// Parses the flags, trims the upright point and designs the LQR, before anything runs.
 fn setup(a: &SimulateArgs) -> CliResult<Balance> {
     for (flag, given) in [
@@ -232,6 +365,7 @@ fn setup(a: &SimulateArgs) -> CliResult<Balance> {
     let t = trim::trim(model, p, &spec, Default::default())
         .map_err(|e| CliError::failure(format!("trim of the upright point: {e}")))?;
     let design = f.design.design(model, p, &t.point)?;
+    let sampled = sampled(f, model, p, &design, settings.dt)?;
     let (q0, qr0) = initial_state(a, model, &pitch)?;
     let push = push(f, model, &pitch, settings.t_end)?;
     Ok(Balance {
@@ -244,6 +378,7 @@ fn setup(a: &SimulateArgs) -> CliResult<Balance> {
         settings,
         push,
         limit,
+        sampled,
     })
 }
 
@@ -266,10 +401,14 @@ pub fn run(a: SimulateArgs) -> CliResult {
     }
     let controller: Controller = a.balance.controller.unwrap_or(ControllerArg::Lqr).into();
     twbr_sim::output::prepare_dir(&a.out).map_err(|e| CliError::usage(format!("--out: {e}")))?;
-    let law = s.law(controller, s.limit).map_err(control_error)?;
-    let run = s
-        .run(law.as_ref(), &s.q0)
-        .map_err(|e| CliError::usage(e.to_string()))?;
+    let run = match &s.sampled {
+        Some(sl) => s.run_sampled(sl, &s.q0, s.limit),
+        None => {
+            let law = s.law(controller, s.limit).map_err(control_error)?;
+            s.run(law.as_ref(), &s.q0)
+        }
+    }
+    .map_err(|e| CliError::usage(e.to_string()))?;
     if let Some(f) = &run.fault {
         return Err(CliError::failure(f.to_string()));
     }
@@ -289,11 +428,14 @@ pub fn run(a: SimulateArgs) -> CliResult {
         return Ok(());
     }
     let trimmed: Vec<f64> = s.pitch.iter().map(|&i| s.design.point.q[i]).collect();
+    let law_name = match &s.sampled {
+        Some(sl) => format!("{} ({})", controller.name(), sl.describe()),
+        None => controller.name().to_string(),
+    };
     crate::output::print(&format!(
-        "balance ({}, {}, {}, {} rows, t = 0…{} s): {verdict}; trimmed pitch [{}] rad, \
+        "balance ({}, {law_name}, {}, {} rows, t = 0…{} s): {verdict}; trimmed pitch [{}] rad, \
          torques [{}] N·m; wrote {}\n",
         s.model.info().name,
-        controller.name(),
         s.settings.method.name(),
         run.traj.t.len(),
         (run.traj.t.last().copied().unwrap_or(0.0) * 1e9).round() / 1e9,

@@ -9,6 +9,8 @@
 //! - Push: a generalized impulse conjugate to a quasi-velocity (default
 //!   [`default_push_along`], the top body's pitch rate), see [`crate::closed_loop`].
 //! - Recovered: see [`Criteria`].
+//! - Sampled loop: with [`Balance::sampled`], the LQR runs as the sampled controller of
+//!   [`crate::sampled`] (the PD law stays continuous), in single runs and in the table.
 
 pub mod figure;
 
@@ -16,6 +18,7 @@ use crate::closed_loop::{self, BalanceRun, Criteria, Pitch, Push, Verdict};
 use crate::error::{ControlError, Result};
 use crate::law::{LqrLaw, PdLaw};
 use crate::lqr::LqrDesign;
+use crate::sampled::SampledLoop;
 use crate::trim::TrimSpec;
 use twbr_model::DynModel;
 use twbr_sim::plot::symbol;
@@ -96,6 +99,8 @@ pub struct Balance {
     pub push: Option<Push>,
     /// Torque saturation of the run, N·m per input.
     pub limit: Option<f64>,
+    /// The sampled controller (the LQR only), if the loop is sampled.
+    pub sampled: Option<SampledLoop>,
 }
 
 impl Balance {
@@ -128,6 +133,23 @@ impl Balance {
         )
     }
 
+    /// Runs the sampled LQR loop from coordinates `q0` with saturation `limit`.
+    pub fn run_sampled(
+        &self,
+        sampled: &SampledLoop,
+        q0: &[f64],
+        limit: Option<f64>,
+    ) -> std::result::Result<BalanceRun, SimError> {
+        sampled.run(
+            self.model,
+            &self.params,
+            (q0, &self.qr0),
+            &self.settings,
+            self.push,
+            limit,
+        )
+    }
+
     /// The initial coordinates with every pitch angle at `tilt`.
     pub fn tilted(&self, tilt: f64) -> Vec<f64> {
         let mut q = self.q0.clone();
@@ -150,8 +172,13 @@ impl Balance {
             .limit
             .map(|l| format!(" (|τ| ≤ {l} N·m)"))
             .unwrap_or_default();
+        let sampled = self
+            .sampled
+            .as_ref()
+            .map(|s| format!(" ({})", s.describe()))
+            .unwrap_or_default();
         let title = format!(
-            "Balance of {} under {}{limit}: {} from {initial}",
+            "Balance of {} under {}{sampled}{limit}: {} from {initial}",
             info.name,
             c.name(),
             verdict_short(verdict),
@@ -204,7 +231,8 @@ pub struct RecoveryRow {
     pub grid_failure: Option<f64>,
 }
 
-/// The recovery table: LQR and PD, without saturation and at `limit`.
+/// The recovery table: LQR and PD (the sampled LQR only, when the loop is sampled),
+/// without saturation and at `limit`.
 #[derive(Debug, Clone)]
 pub struct RecoveryTable {
     /// The rows, in the order LQR, PD without saturation, then LQR, PD at the limit.
@@ -223,16 +251,24 @@ pub fn recovery_table(b: &Balance, limit: f64, resolution: f64) -> Result<Recove
     let pitch = b.judge_pitch();
     let mut rows = Vec::new();
     for lim in [None, Some(limit)] {
-        for c in [Controller::Lqr, Controller::Pd] {
-            let law = b.law(c, lim)?;
+        if let Some(s) = &b.sampled {
+            let run = |q0: &[f64]| b.run_sampled(s, q0, lim);
             rows.push(recovery_row(
                 b,
-                c,
+                Controller::Lqr,
                 lim,
-                law.as_ref(),
+                &run,
                 &pitch,
                 &criteria,
                 resolution,
+            )?);
+            continue;
+        }
+        for c in [Controller::Lqr, Controller::Pd] {
+            let law = b.law(c, lim)?;
+            let run = |q0: &[f64]| b.run(law.as_ref(), q0);
+            rows.push(recovery_row(
+                b, c, lim, &run, &pitch, &criteria, resolution,
             )?);
         }
     }
@@ -247,7 +283,7 @@ fn recovery_row(
     b: &Balance,
     controller: Controller,
     limit: Option<f64>,
-    law: &dyn Input,
+    run: &dyn Fn(&[f64]) -> std::result::Result<BalanceRun, SimError>,
     pitch: &Pitch,
     criteria: &Criteria,
     resolution: f64,
@@ -256,9 +292,7 @@ fn recovery_row(
     let mut runs = 0usize;
     let mut recovers = |tilt: f64| -> Result<bool> {
         runs += 1;
-        let run = b
-            .run(law, &b.tilted(tilt))
-            .map_err(|e| ControlError::Invalid(e.to_string()))?;
+        let run = run(&b.tilted(tilt)).map_err(|e| ControlError::Invalid(e.to_string()))?;
         let v = closed_loop::judge(&run, pitch, criteria);
         let ok = v == Verdict::Recovered;
         if !ok {
@@ -320,6 +354,12 @@ impl RecoveryTable {
             self.resolution,
             GRID_CHECK - 1,
         );
+        if let Some(s) = &b.sampled {
+            out.insert_str(
+                out.find("\n\n").expect("the paragraph ends"),
+                &format!(" Sampled LQR loop: {}.", s.describe()),
+            );
+        }
         for r in &self.rows {
             out.push_str(&markdown_row(r));
         }
