@@ -142,6 +142,22 @@ pub fn params(ir: &Ir) -> TokenStream {
     }
 }
 
+/// The conversion of the double-precision `Params` to the single-precision ones (in
+/// the `single` submodule), each value rounded to the nearest f32.
+pub fn params_from_double(ir: &Ir) -> TokenStream {
+    let fields = ir.parameters.iter().map(|p| {
+        let f = ident(&p.name);
+        quote!(#f: p.#f as f32,)
+    });
+    quote! {
+        impl From<&super::Params> for Params {
+            fn from(p: &super::Params) -> Self {
+                Params { #(#fields)* }
+            }
+        }
+    }
+}
+
 /// `DERIVED_LATEX` and `NOTES`.
 pub fn latex_and_notes(ir: &Ir) -> TokenStream {
     let latex = ir.latex.iter().map(|(k, v)| quote!((#k, #v)));

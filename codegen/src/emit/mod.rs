@@ -5,7 +5,8 @@
 //! common (`Model`, `state_derivative`, `state_derivative_with`, `linearize`, the structs
 //! of the fused code) is written once by hand in `twbr-model` (`glue.rs`, the macro
 //! `model_glue!`, which each generated module invokes). Output assignments are labelled
-//! with their entry name (`labels`).
+//! with their entry name (`labels`). The same numeric code, retyped to f32, is the
+//! module's submodule `single`.
 
 mod cholesky;
 mod code;
@@ -18,7 +19,7 @@ pub(crate) use labels::entry as entry_label;
 pub(crate) use tapes::doc as function_doc;
 
 use crate::ir::Ir;
-use proc_macro2::{Ident, Literal, Span, TokenStream};
+use proc_macro2::{Group, Ident, Literal, Span, TokenStream, TokenTree};
 use quote::quote;
 
 /// The labels of the output assignments of a module, in the order they are emitted.
@@ -94,31 +95,67 @@ fn doc_lines(text: &str) -> TokenStream {
     quote!(#(#[doc = #lines])*)
 }
 
-/// The whole module of one model.
+/// The whole module of one model, with its single-precision submodule `single`.
 pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
-    let args = code::Args::new(ir);
     let mut labels = Labels::new();
     let header = info::header(ir, ir_path);
     let sizes = info::sizes(ir);
     let model_info = info::info(ir);
-    let params = info::params(ir);
-    let functions = tapes::functions(ir, &args, &mut labels);
-    let prog = fused::program(ir);
-    let fused = fused::fused(ir, &prog, &args, &mut labels);
-    let factor = cholesky::mass_factor(ir.sizes.qr_dot, &prog.outputs[0].entries);
+    let double = numeric(ir, &mut labels);
+    let single = retype_f64_as_f32(numeric(ir, &mut labels));
+    let from_double = info::params_from_double(ir);
     let tail = info::latex_and_notes(ir);
     let tokens = quote! {
         #header
         #sizes
         #model_info
-        #params
-        #functions
-        #fused
-        #factor
+        #double
         crate::glue::model_glue!();
+
+        /// The same functions in single precision (f32), for an FPU without doubles
+        /// (Cortex-M4F, M7): the IR's constants rounded to f32, every operation in f32.
+        pub mod single {
+            pub use super::{INFO, NK, NP, NQ, NU, NX};
+            use crate::{math::single as math, ModelError};
+            use nalgebra::{SMatrix, SVector};
+            type Energy = crate::Energy<f32>;
+            #single
+            #from_double
+            crate::glue::model_glue!(single);
+        }
         #tail
     };
     Module { tokens, labels }
+}
+
+/// What a model's module computes, in f64: `Params`, the tape functions, the fused pass
+/// and the unrolled Cholesky factor.
+fn numeric(ir: &Ir, labels: &mut Labels) -> TokenStream {
+    let args = code::Args::new(ir);
+    let params = info::params(ir);
+    let functions = tapes::functions(ir, &args, labels);
+    let prog = fused::program(ir);
+    let fused = fused::fused(ir, &prog, &args, labels);
+    let factor = cholesky::mass_factor(ir.sizes.qr_dot, &prog.outputs[0].entries);
+    quote!(#params #functions #fused #factor)
+}
+
+/// `tokens` with the type `f64` written as `f32`. The numeric code names its scalar type
+/// only as `f64` and writes its literals unsuffixed, so this is its single-precision
+/// version: the compiler rounds each literal to the nearest f32.
+fn retype_f64_as_f32(tokens: TokenStream) -> TokenStream {
+    tokens
+        .into_iter()
+        .map(|t| match t {
+            TokenTree::Ident(i) if i == "f64" => TokenTree::Ident(Ident::new("f32", i.span())),
+            TokenTree::Group(g) => {
+                let mut inner = Group::new(g.delimiter(), retype_f64_as_f32(g.stream()));
+                inner.set_span(g.span());
+                TokenTree::Group(inner)
+            }
+            other => other,
+        })
+        .collect()
 }
 
 /// `generated/mod.rs`: the model modules and the list of models.

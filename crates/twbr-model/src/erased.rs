@@ -138,6 +138,11 @@ pub trait DynModel: Sync + Send {
                 .ok_or(ModelError::SingularMassMatrix)?;
         Ok((&t.st * DVector::from_column_slice(qr_dot), qr_ddot))
     }
+    /// The same model evaluated in single precision (f32 inside, f64 at this interface),
+    /// where there is one: a generated model's `single` module. `None` by default.
+    fn single_precision(&self) -> Option<&'static dyn DynModel> {
+        None
+    }
     /// A = ∂ẋ/∂x and B = ∂ẋ/∂u of x = [q, q̇r] at any state and input (see
     /// [`Linearization`]). The default is [`linearize_fd`]; generated models override it
     /// with their exact Jacobians.
@@ -175,6 +180,25 @@ fn fixed<const N: usize>(what: &'static str, v: &[f64]) -> Result<SVector<f64, N
     Ok(SVector::<f64, N>::from_column_slice(v))
 }
 
+/// `v` in single precision, checked to have `N` entries (the generated `single` models'
+/// `DynModel`); an entry beyond f32's range becomes ±∞, which the results then show.
+pub(crate) fn narrow<const N: usize>(
+    what: &'static str,
+    v: &[f64],
+) -> Result<SVector<f32, N>, ModelError> {
+    Ok(fixed::<N>(what, v)?.map(|x| x as f32))
+}
+
+/// A single-precision matrix as a heap matrix of f64 (exact: every f32 is an f64).
+pub(crate) fn widen<const R: usize, const C: usize>(m: &SMatrix<f32, R, C>) -> DMatrix<f64> {
+    DMatrix::from_iterator(R, C, m.iter().map(|v| f64::from(*v)))
+}
+
+/// A single-precision vector as a heap vector of f64.
+pub(crate) fn widen_vector<const N: usize>(v: &SVector<f32, N>) -> DVector<f64> {
+    DVector::from_iterator(N, v.iter().map(|x| f64::from(*x)))
+}
+
 fn dynamic<const R: usize, const C: usize>(m: SMatrix<f64, R, C>) -> DMatrix<f64> {
     DMatrix::from_column_slice(R, C, m.as_slice())
 }
@@ -186,6 +210,9 @@ where
 {
     fn info(&self) -> &'static ModelInfo {
         M::INFO
+    }
+    fn single_precision(&self) -> Option<&'static dyn DynModel> {
+        M::SINGLE_PRECISION
     }
     fn mass_matrix(&self, q: &[f64], p: &[f64]) -> Result<DMatrix<f64>, ModelError> {
         let (q, p) = (fixed::<NQ>("q", q)?, fixed::<NP>("params", p)?);

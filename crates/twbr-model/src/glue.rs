@@ -7,116 +7,21 @@
 //! `MassFactor::new`/`MassFactor::solve`. It defines `NX`, the structs `Coefficients`,
 //! `Dynamics`, `MassFactor` and `Model` (with its [`crate::Model`] impl), and the free
 //! functions `state_derivative_with`, `state_derivative` and `linearize`.
+//!
+//! Each generated module also has a submodule `single` with the same tape functions,
+//! `Params`, `Coefficients::new`, `dynamics` and `MassFactor` in f32, ending in
+//! `model_glue!(single)`: the same items in single precision (`@scalar f32`), and a unit
+//! struct `Model` that is the single-precision model as a [`crate::DynModel`] (what
+//! `twbr eval --precision f32` evaluates).
 
 /// The items common to every generated model (see the module doc).
 macro_rules! model_glue {
+    // A model module: the double-precision items and the statically sized `Model`.
     () => {
         /// Number of states x = [q, q̇r].
         pub const NX: usize = NQ + NK;
 
-        /// The parameter-only subexpressions of m, f, SE and Sᵀ, computed once per
-        /// parameter set by `Coefficients::new` and read by `dynamics`.
-        #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct Coefficients {
-            k: [f64; NC],
-        }
-
-        impl From<&Params> for Coefficients {
-            fn from(p: &Params) -> Self {
-                Coefficients::new(p)
-            }
-        }
-
-        /// m(q) (26), f(q, q̇r) (28), SE(q) (30) and Sᵀ(q) (21) from one pass (`dynamics`).
-        #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct Dynamics {
-            /// The reduced mass matrix m(q).
-            pub m: nalgebra::SMatrix<f64, NK, NK>,
-            /// The force vector f(q, q̇r).
-            pub f: nalgebra::SVector<f64, NK>,
-            /// The input matrix SE(q).
-            pub se: nalgebra::SMatrix<f64, NK, NU>,
-            /// The velocity map Sᵀ(q).
-            pub s_t: nalgebra::SMatrix<f64, NQ, NK>,
-        }
-
-        /// The Cholesky factorisation m = L·Lᵀ of the mass matrix, unrolled over m's zero
-        /// pattern (and its fill-in).
-        #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct MassFactor {
-            l: nalgebra::SMatrix<f64, NK, NK>,
-            inv: nalgebra::SVector<f64, NK>,
-        }
-
-        /// Forward dynamics with precomputed coefficients: q̇ = Sᵀ q̇r (21) and q̈r from
-        /// m q̈r = f + SE u (24) through `dynamics` and `MassFactor`. Allocation-free;
-        /// an error only when m(q) is not positive definite.
-        #[inline]
-        pub fn state_derivative_with(
-            q: &nalgebra::SVector<f64, NQ>,
-            qr_dot: &nalgebra::SVector<f64, NK>,
-            u: &nalgebra::SVector<f64, NU>,
-            coefficients: &Coefficients,
-        ) -> Result<$crate::StateDerivative<NQ, NK>, $crate::ModelError> {
-            let d = dynamics(q, qr_dot, coefficients);
-            let qr_ddot = MassFactor::new(&d.m)?.solve(&(d.f + d.se * u));
-            if !qr_ddot.iter().all(|v| v.is_finite()) {
-                return Err($crate::ModelError::SingularMassMatrix);
-            }
-            Ok($crate::StateDerivative {
-                q_dot: d.s_t * qr_dot,
-                qr_ddot,
-            })
-        }
-
-        /// Forward dynamics: q̇ = Sᵀ q̇r (21) and q̈r from m q̈r = f + SE u (24).
-        /// Allocation-free; an error only when m(q) is not positive definite.
-        pub fn state_derivative(
-            q: &nalgebra::SVector<f64, NQ>,
-            qr_dot: &nalgebra::SVector<f64, NK>,
-            u: &nalgebra::SVector<f64, NU>,
-            p: &Params,
-        ) -> Result<$crate::StateDerivative<NQ, NK>, $crate::ModelError> {
-            state_derivative_with(q, qr_dot, u, &Coefficients::new(p))
-        }
-
-        /// The exact linearization of ẋ = [Sᵀ(q)q̇r, q̈r] at any state x = [q, q̇r] and
-        /// input u: `(A, B)` with A = ∂ẋ/∂x = [[∂(Sᵀq̇r)/∂q, Sᵀ], [m⁻¹∂r/∂q, m⁻¹∂r/∂q̇r]]
-        /// and B = ∂ẋ/∂u = [[0], [m⁻¹SE]], from `residual_jacobian` and
-        /// `velocity_jacobian` at q̈r = m⁻¹(f + SE u), with one factorisation of m.
-        /// Allocation-free; an error only when m(q) is not positive definite.
-        #[allow(clippy::type_complexity)]
-        pub fn linearize(
-            q: &nalgebra::SVector<f64, NQ>,
-            qr_dot: &nalgebra::SVector<f64, NK>,
-            u: &nalgebra::SVector<f64, NU>,
-            p: &Params,
-        ) -> Result<
-            (
-                nalgebra::SMatrix<f64, NX, NX>,
-                nalgebra::SMatrix<f64, NX, NU>,
-            ),
-            $crate::ModelError,
-        > {
-            let d = dynamics(q, qr_dot, &Coefficients::new(p));
-            let m = MassFactor::new(&d.m)?;
-            let qr_ddot = m.solve(&(d.f + d.se * u));
-            let (dr_dq, dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
-            let mut a = nalgebra::SMatrix::<f64, NX, NX>::zeros();
-            let mut b = nalgebra::SMatrix::<f64, NX, NU>::zeros();
-            a.fixed_view_mut::<NQ, NQ>(0, 0)
-                .copy_from(&velocity_jacobian(q, qr_dot, p));
-            a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&d.s_t);
-            a.fixed_view_mut::<NK, NQ>(NQ, 0)
-                .copy_from(&m.solve(&dr_dq));
-            a.fixed_view_mut::<NK, NK>(NQ, NQ)
-                .copy_from(&m.solve(&dr_dqr));
-            b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&m.solve(&d.se));
-            if !(a.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite())) {
-                return Err($crate::ModelError::SingularMassMatrix);
-            }
-            Ok((a, b))
-        }
+        $crate::glue::model_glue!(@scalar f64);
 
         /// This model as a [`crate::Model`] (statically sized) and, through
         /// `crate::Erased`, a `crate::DynModel`.
@@ -125,6 +30,8 @@ macro_rules! model_glue {
 
         impl $crate::Model<NQ, NK, NU, NP> for Model {
             const INFO: &'static $crate::ModelInfo = &INFO;
+            #[cfg(feature = "std")]
+            const SINGLE_PRECISION: Option<&'static dyn $crate::DynModel> = Some(&single::Model);
             fn mass_matrix(
                 q: &nalgebra::SVector<f64, NQ>,
                 p: &nalgebra::SVector<f64, NP>,
@@ -185,6 +92,226 @@ macro_rules! model_glue {
                 state_derivative(q, qr_dot, u, &Params::from_vector(p))
             }
         }
+    };
+    // Its `single` submodule: the same items in f32, and `Model` as a `DynModel`.
+    (single) => {
+        $crate::glue::model_glue!(@scalar f32);
+
+        /// This model in single precision behind the one model interface: f64 slices in,
+        /// converted to f32, evaluated by this module's functions, widened back.
+        #[derive(Debug, Clone, Copy, Default)]
+        pub struct Model;
+
+        #[cfg(feature = "std")]
+        impl $crate::DynModel for Model {
+            fn info(&self) -> &'static $crate::ModelInfo {
+                &INFO
+            }
+            fn label(&self) -> &'static str {
+                "f32"
+            }
+            fn mass_matrix(
+                &self,
+                q: &[f64],
+                p: &[f64],
+            ) -> Result<nalgebra::DMatrix<f64>, $crate::ModelError> {
+                let q = $crate::erased::narrow::<NQ>("q", q)?;
+                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                Ok($crate::erased::widen(&mass_matrix(&q, &p)))
+            }
+            fn forces(
+                &self,
+                q: &[f64],
+                qr_dot: &[f64],
+                p: &[f64],
+            ) -> Result<nalgebra::DVector<f64>, $crate::ModelError> {
+                let q = $crate::erased::narrow::<NQ>("q", q)?;
+                let qr_dot = $crate::erased::narrow::<NK>("qr_dot", qr_dot)?;
+                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                Ok($crate::erased::widen_vector(&forces(&q, &qr_dot, &p)))
+            }
+            fn input_matrix(
+                &self,
+                q: &[f64],
+                p: &[f64],
+            ) -> Result<nalgebra::DMatrix<f64>, $crate::ModelError> {
+                let q = $crate::erased::narrow::<NQ>("q", q)?;
+                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                Ok($crate::erased::widen(&input_matrix(&q, &p)))
+            }
+            fn velocity_map(
+                &self,
+                q: &[f64],
+                p: &[f64],
+            ) -> Result<nalgebra::DMatrix<f64>, $crate::ModelError> {
+                let q = $crate::erased::narrow::<NQ>("q", q)?;
+                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                Ok($crate::erased::widen(&velocity_map(&q, &p)))
+            }
+            fn energy(
+                &self,
+                q: &[f64],
+                qr_dot: &[f64],
+                p: &[f64],
+            ) -> Result<$crate::Energy, $crate::ModelError> {
+                let q = $crate::erased::narrow::<NQ>("q", q)?;
+                let qr_dot = $crate::erased::narrow::<NK>("qr_dot", qr_dot)?;
+                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                let e = energy(&q, &qr_dot, &p);
+                Ok($crate::Energy {
+                    kinetic: f64::from(e.kinetic),
+                    potential: f64::from(e.potential),
+                    dissipation: f64::from(e.dissipation),
+                })
+            }
+            fn state_derivative(
+                &self,
+                q: &[f64],
+                qr_dot: &[f64],
+                u: &[f64],
+                p: &[f64],
+            ) -> Result<(nalgebra::DVector<f64>, nalgebra::DVector<f64>), $crate::ModelError> {
+                let q = $crate::erased::narrow::<NQ>("q", q)?;
+                let qr_dot = $crate::erased::narrow::<NK>("qr_dot", qr_dot)?;
+                let u = $crate::erased::narrow::<NU>("u", u)?;
+                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                let d = state_derivative(&q, &qr_dot, &u, &p)?;
+                Ok((
+                    $crate::erased::widen_vector(&d.q_dot),
+                    $crate::erased::widen_vector(&d.qr_ddot),
+                ))
+            }
+            fn linearize(
+                &self,
+                q: &[f64],
+                qr_dot: &[f64],
+                u: &[f64],
+                p: &[f64],
+            ) -> Result<$crate::Linearization, $crate::ModelError> {
+                let q = $crate::erased::narrow::<NQ>("q", q)?;
+                let qr_dot = $crate::erased::narrow::<NK>("qr_dot", qr_dot)?;
+                let u = $crate::erased::narrow::<NU>("u", u)?;
+                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                let (a, b) = linearize(&q, &qr_dot, &u, &p)?;
+                let d = state_derivative(&q, &qr_dot, &u, &p)?;
+                let x_dot = d.q_dot.iter().chain(d.qr_ddot.iter());
+                Ok($crate::Linearization {
+                    a: $crate::erased::widen(&a),
+                    b: $crate::erased::widen(&b),
+                    x_dot: nalgebra::DVector::from_iterator(
+                        NX,
+                        x_dot.map(|v| f64::from(*v)),
+                    ),
+                })
+            }
+        }
+    };
+    // What both precisions have, over the scalar type `$t`.
+    (@scalar $t:ty) => {
+        /// The parameter-only subexpressions of m, f, SE and Sᵀ, computed once per
+        /// parameter set by `Coefficients::new` and read by `dynamics`.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Coefficients {
+            k: [$t; NC],
+        }
+
+        impl From<&Params> for Coefficients {
+            fn from(p: &Params) -> Self {
+                Coefficients::new(p)
+            }
+        }
+
+        /// m(q) (26), f(q, q̇r) (28), SE(q) (30) and Sᵀ(q) (21) from one pass (`dynamics`).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Dynamics {
+            /// The reduced mass matrix m(q).
+            pub m: nalgebra::SMatrix<$t, NK, NK>,
+            /// The force vector f(q, q̇r).
+            pub f: nalgebra::SVector<$t, NK>,
+            /// The input matrix SE(q).
+            pub se: nalgebra::SMatrix<$t, NK, NU>,
+            /// The velocity map Sᵀ(q).
+            pub s_t: nalgebra::SMatrix<$t, NQ, NK>,
+        }
+
+        /// The Cholesky factorisation m = L·Lᵀ of the mass matrix, unrolled over m's zero
+        /// pattern (and its fill-in).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct MassFactor {
+            l: nalgebra::SMatrix<$t, NK, NK>,
+            inv: nalgebra::SVector<$t, NK>,
+        }
+
+        /// Forward dynamics with precomputed coefficients: q̇ = Sᵀ q̇r (21) and q̈r from
+        /// m q̈r = f + SE u (24) through `dynamics` and `MassFactor`. Allocation-free;
+        /// an error only when m(q) is not positive definite.
+        #[inline]
+        pub fn state_derivative_with(
+            q: &nalgebra::SVector<$t, NQ>,
+            qr_dot: &nalgebra::SVector<$t, NK>,
+            u: &nalgebra::SVector<$t, NU>,
+            coefficients: &Coefficients,
+        ) -> Result<$crate::StateDerivative<NQ, NK, $t>, $crate::ModelError> {
+            let d = dynamics(q, qr_dot, coefficients);
+            let qr_ddot = MassFactor::new(&d.m)?.solve(&(d.f + d.se * u));
+            if !qr_ddot.iter().all(|v| v.is_finite()) {
+                return Err($crate::ModelError::SingularMassMatrix);
+            }
+            Ok($crate::StateDerivative {
+                q_dot: d.s_t * qr_dot,
+                qr_ddot,
+            })
+        }
+
+        /// Forward dynamics: q̇ = Sᵀ q̇r (21) and q̈r from m q̈r = f + SE u (24).
+        /// Allocation-free; an error only when m(q) is not positive definite.
+        pub fn state_derivative(
+            q: &nalgebra::SVector<$t, NQ>,
+            qr_dot: &nalgebra::SVector<$t, NK>,
+            u: &nalgebra::SVector<$t, NU>,
+            p: &Params,
+        ) -> Result<$crate::StateDerivative<NQ, NK, $t>, $crate::ModelError> {
+            state_derivative_with(q, qr_dot, u, &Coefficients::new(p))
+        }
+
+        /// The exact linearization of ẋ = [Sᵀ(q)q̇r, q̈r] at any state x = [q, q̇r] and
+        /// input u: `(A, B)` with A = ∂ẋ/∂x = [[∂(Sᵀq̇r)/∂q, Sᵀ], [m⁻¹∂r/∂q, m⁻¹∂r/∂q̇r]]
+        /// and B = ∂ẋ/∂u = [[0], [m⁻¹SE]], from `residual_jacobian` and
+        /// `velocity_jacobian` at q̈r = m⁻¹(f + SE u), with one factorisation of m.
+        /// Allocation-free; an error only when m(q) is not positive definite.
+        #[allow(clippy::type_complexity)]
+        pub fn linearize(
+            q: &nalgebra::SVector<$t, NQ>,
+            qr_dot: &nalgebra::SVector<$t, NK>,
+            u: &nalgebra::SVector<$t, NU>,
+            p: &Params,
+        ) -> Result<
+            (
+                nalgebra::SMatrix<$t, NX, NX>,
+                nalgebra::SMatrix<$t, NX, NU>,
+            ),
+            $crate::ModelError,
+        > {
+            let d = dynamics(q, qr_dot, &Coefficients::new(p));
+            let m = MassFactor::new(&d.m)?;
+            let qr_ddot = m.solve(&(d.f + d.se * u));
+            let (dr_dq, dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
+            let mut a = nalgebra::SMatrix::<$t, NX, NX>::zeros();
+            let mut b = nalgebra::SMatrix::<$t, NX, NU>::zeros();
+            a.fixed_view_mut::<NQ, NQ>(0, 0)
+                .copy_from(&velocity_jacobian(q, qr_dot, p));
+            a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&d.s_t);
+            a.fixed_view_mut::<NK, NQ>(NQ, 0)
+                .copy_from(&m.solve(&dr_dq));
+            a.fixed_view_mut::<NK, NK>(NQ, NQ)
+                .copy_from(&m.solve(&dr_dqr));
+            b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&m.solve(&d.se));
+            if !(a.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite())) {
+                return Err($crate::ModelError::SingularMassMatrix);
+            }
+            Ok((a, b))
+        }
+
     };
 }
 

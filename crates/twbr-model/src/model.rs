@@ -3,22 +3,23 @@
 //! gain application (all `no_std`).
 
 use crate::info::ModelInfo;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{RealField, SMatrix, SVector};
 
-/// Energies and dissipated power of a state, (9)–(11) and (15).
+/// Energies and dissipated power of a state, (9)–(11) and (15), in double precision
+/// (`T = f32` for the generated `single` modules).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Energy {
+pub struct Energy<T = f64> {
     /// Kinetic energy T (9), in J.
-    pub kinetic: f64,
+    pub kinetic: T,
     /// Potential energy U = U^G + U^E (10)–(11), in J.
-    pub potential: f64,
+    pub potential: T,
     /// Dissipated power q̇ᵀ·∂D/∂q̇ from the dissipation function (15), in W.
-    pub dissipation: f64,
+    pub dissipation: T,
 }
 
-impl Energy {
+impl<T: Copy + core::ops::Add<Output = T>> Energy<T> {
     /// Total mechanical energy T + U, in J.
-    pub fn total(&self) -> f64 {
+    pub fn total(&self) -> T {
         self.kinetic + self.potential
     }
 }
@@ -31,6 +32,10 @@ impl Energy {
 pub trait Model<const NQ: usize, const NK: usize, const NU: usize, const NP: usize> {
     /// The model's self-description.
     const INFO: &'static ModelInfo;
+    /// The same model in single precision behind the one model interface (a generated
+    /// model's `single` module); `None` for a model without one.
+    #[cfg(feature = "std")]
+    const SINGLE_PRECISION: Option<&'static dyn crate::DynModel> = None;
     /// The reduced mass matrix m(q) = S M Sᵀ (26).
     fn mass_matrix(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> SMatrix<f64, NK, NK>;
     /// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V) (28).
@@ -71,13 +76,14 @@ pub trait Model<const NQ: usize, const NK: usize, const NU: usize, const NP: usi
     }
 }
 
-/// The time derivative of the state [q, q̇r].
+/// The time derivative of the state [q, q̇r], in double precision (`T = f32` for the
+/// generated `single` modules).
 #[derive(Debug, Clone, PartialEq)]
-pub struct StateDerivative<const NQ: usize, const NK: usize> {
+pub struct StateDerivative<const NQ: usize, const NK: usize, T = f64> {
     /// q̇ = Sᵀ(q) q̇r (21).
-    pub q_dot: SVector<f64, NQ>,
+    pub q_dot: SVector<T, NQ>,
     /// q̈r = m(q)⁻¹ (f(q, q̇r) + SE(q) u) (24).
-    pub qr_ddot: SVector<f64, NK>,
+    pub qr_ddot: SVector<T, NK>,
 }
 
 /// Why a model could not be evaluated.
@@ -204,25 +210,26 @@ where
 }
 
 /// State feedback u = u0 − K·(x − x0) (e.g. an LQR gain about an operating point x0, u0),
-/// allocation-free for a controller loop.
-pub fn apply_gain<const NX: usize, const NU: usize>(
-    u0: &SVector<f64, NU>,
-    k: &SMatrix<f64, NU, NX>,
-    x: &SVector<f64, NX>,
-    x0: &SVector<f64, NX>,
-) -> SVector<f64, NU> {
+/// allocation-free for a controller loop, in either precision.
+pub fn apply_gain<T: RealField + Copy, const NX: usize, const NU: usize>(
+    u0: &SVector<T, NU>,
+    k: &SMatrix<T, NU, NX>,
+    x: &SVector<T, NX>,
+    x0: &SVector<T, NX>,
+) -> SVector<T, NU> {
     u0 - k * (x - x0)
 }
 
-/// The state x = [q, q̇r] as one vector (`NX` must be `NQ + NK`; `None` otherwise).
-pub fn state_vector<const NQ: usize, const NK: usize, const NX: usize>(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-) -> Option<SVector<f64, NX>> {
+/// The state x = [q, q̇r] as one vector (`NX` must be `NQ + NK`; `None` otherwise), in
+/// either precision.
+pub fn state_vector<T: RealField + Copy, const NQ: usize, const NK: usize, const NX: usize>(
+    q: &SVector<T, NQ>,
+    qr_dot: &SVector<T, NK>,
+) -> Option<SVector<T, NX>> {
     if NQ + NK != NX {
         return None;
     }
-    let mut x = SVector::<f64, NX>::zeros();
+    let mut x = SVector::<T, NX>::zeros();
     x.as_mut_slice()[..NQ].copy_from_slice(q.as_slice());
     x.as_mut_slice()[NQ..].copy_from_slice(qr_dot.as_slice());
     Some(x)

@@ -526,6 +526,455 @@ impl MassFactor {
     }
 }
 crate::glue::model_glue!();
+/// The same functions in single precision (f32), for an FPU without doubles
+/// (Cortex-M4F, M7): the IR's constants rounded to f32, every operation in f32.
+pub mod single {
+    pub use super::{INFO, NK, NP, NQ, NU, NX};
+    use crate::{math::single as math, ModelError};
+    use nalgebra::{SMatrix, SVector};
+    type Energy = crate::Energy<f32>;
+    /// Physical parameters (SI units). `Params::default()` gives the documented defaults.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Params {
+        /// mass of rod 1 [kg], default 1.
+        pub m_1: f32,
+        /// mass of rod 2 [kg], default 0.5.
+        pub m_2: f32,
+        /// length of rod 1 [m], default 1.
+        pub l_1: f32,
+        /// length of rod 2 [m], default 0.8.
+        pub l_2: f32,
+        /// damping rate of the joint [N*m*s/rad], default 0.
+        pub c: f32,
+        /// acceleration of gravity [m/s^2], default 9.81.
+        pub g: f32,
+    }
+    impl Default for Params {
+        fn default() -> Self {
+            Params {
+                m_1: 1.0,
+                m_2: 0.5,
+                l_1: 1.0,
+                l_2: 0.8,
+                c: 0.0,
+                g: 9.81,
+            }
+        }
+    }
+    impl Params {
+        /// From a vector in the order of [`INFO`]`.parameters`.
+        pub fn from_vector(p: &SVector<f32, NP>) -> Self {
+            Params {
+                m_1: p[0],
+                m_2: p[1],
+                l_1: p[2],
+                l_2: p[3],
+                c: p[4],
+                g: p[5],
+            }
+        }
+        /// To a vector in the order of [`INFO`]`.parameters`.
+        pub fn to_vector(&self) -> SVector<f32, NP> {
+            SVector::<
+                f32,
+                NP,
+            >::from([self.m_1, self.m_2, self.l_1, self.l_2, self.c, self.g])
+        }
+    }
+    /// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
+    #[inline]
+    pub fn mass_matrix(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NK, NK> {
+        let t0 = 3.0 * p.m_2;
+        let t1 = p.m_1 + t0;
+        let t2 = t1 * p.l_1;
+        let t3 = p.l_1 * t2;
+        let t4 = t3 / 3.0;
+        let theta_1 = q[0];
+        let (t5, t6) = math::sin_cos(theta_1);
+        let theta_2 = q[1];
+        let (t7, t8) = math::sin_cos(theta_2);
+        let t9 = t5 * t7;
+        let t10 = t6 * t8;
+        let t11 = t9 + t10;
+        let t12 = t11 * p.l_2;
+        let t13 = p.l_1 * t12;
+        let t14 = p.m_2 * t13;
+        let t15 = 0.5 * t14;
+        let t16 = p.l_2 * p.l_2;
+        let t17 = p.m_2 * t16;
+        let t18 = t17 / 3.0;
+        let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = t4; // m11
+        tw_out0[(1, 0)] = t15; // m21
+        tw_out0[(0, 1)] = t15; // m12
+        tw_out0[(1, 1)] = t18; // m22
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
+    #[inline]
+    pub fn forces(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> SVector<f32, NK> {
+        let t0 = 2.0 * p.m_2;
+        let t1 = p.m_1 + t0;
+        let t2 = t1 * p.g;
+        let t3 = t2 * p.l_1;
+        let theta_1 = q[0];
+        let (t4, t5) = math::sin_cos(theta_1);
+        let t6 = t3 * t4;
+        let theta_1_dot = qr_dot[0];
+        let t7 = theta_1_dot * p.c;
+        let t8 = 2.0 * t7;
+        let t9 = t6 + t8;
+        let t10 = 2.0 * p.c;
+        let theta_2 = q[1];
+        let (t11, t12) = math::sin_cos(theta_2);
+        let t13 = t4 * t12;
+        let t14 = t5 * t11;
+        let t15 = t13 - t14;
+        let t16 = t15 * p.l_2;
+        let t17 = p.l_1 * t16;
+        let t18 = p.m_2 * t17;
+        let theta_2_dot = qr_dot[1];
+        let t19 = t18 * theta_2_dot;
+        let t20 = t10 - t19;
+        let t21 = theta_2_dot * t20;
+        let t22 = t9 - t21;
+        let t23 = 0.5 * t22;
+        let t24 = -t23;
+        let t25 = theta_1_dot * t18;
+        let t26 = t10 + t25;
+        let t27 = theta_1_dot * t26;
+        let t28 = p.c * theta_2_dot;
+        let t29 = 2.0 * t28;
+        let t30 = p.m_2 * p.l_2;
+        let t31 = p.g * t30;
+        let t32 = t11 * t31;
+        let t33 = t29 + t32;
+        let t34 = t27 - t33;
+        let t35 = 0.5 * t34;
+        let mut tw_out0 = <SVector<f32, NK>>::zeros();
+        tw_out0[(0, 0)] = t24; // f1
+        tw_out0[(1, 0)] = t35; // f2
+        tw_out0
+    }
+    /// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
+    #[inline]
+    pub fn input_matrix(_q: &SVector<f32, NQ>, _p: &Params) -> SMatrix<f32, NK, NU> {
+        <SMatrix<f32, NK, NU>>::zeros()
+    }
+    /// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix
+    /// A(q).
+    #[inline]
+    pub fn velocity_map(_q: &SVector<f32, NQ>, _p: &Params) -> SMatrix<f32, NQ, NK> {
+        let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = 1.0; // st11
+        tw_out0[(1, 1)] = 1.0; // st22
+        tw_out0
+    }
+    /// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the
+    /// dissipation function D, at q̇ = Sᵀ q̇r.
+    #[inline]
+    pub fn energy(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> Energy {
+        let theta_1 = q[0];
+        let (t0, t1) = math::sin_cos(theta_1);
+        let theta_2 = q[1];
+        let (t2, t3) = math::sin_cos(theta_2);
+        let t4 = t0 * t2;
+        let t5 = t1 * t3;
+        let t6 = t4 + t5;
+        let t7 = t6 * p.l_2;
+        let theta_2_dot = qr_dot[1];
+        let t8 = t7 * theta_2_dot;
+        let theta_1_dot = qr_dot[0];
+        let t9 = theta_1_dot * p.l_1;
+        let t10 = t8 + t9;
+        let t11 = 3.0 * t10;
+        let t12 = t11 * p.m_2;
+        let t13 = theta_1_dot * p.m_1;
+        let t14 = p.l_1 * t13;
+        let t15 = t12 + t14;
+        let t16 = p.l_1 * t15;
+        let t17 = theta_1_dot * t16;
+        let t18 = theta_2_dot * theta_2_dot;
+        let t19 = p.m_2 * t18;
+        let t20 = p.l_2 * p.l_2;
+        let t21 = t19 * t20;
+        let t22 = t17 + t21;
+        let t23 = t22 / 6.0;
+        let t24 = 2.0 * p.m_2;
+        let t25 = p.m_1 + t24;
+        let t26 = t25 * p.g;
+        let t27 = p.l_1 * t26;
+        let t28 = t1 * t27;
+        let t29 = p.l_2 * p.m_2;
+        let t30 = p.g * t29;
+        let t31 = t3 * t30;
+        let t32 = t28 + t31;
+        let t33 = 0.5 * t32;
+        let t34 = -t33;
+        let t35 = 2.0 * theta_2_dot;
+        let t36 = t35 - theta_1_dot;
+        let t37 = theta_1_dot * t36;
+        let t38 = t37 - t18;
+        let t39 = t38 * p.c;
+        let t40 = -t39;
+        Energy {
+            kinetic: t23,
+            potential: t34,
+            dissipation: t40,
+        }
+    }
+    /// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u −
+    /// m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f +
+    /// SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+    #[inline]
+    pub fn residual_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        qr_ddot: &SVector<f32, NK>,
+        _u: &SVector<f32, NU>,
+        p: &Params,
+    ) -> (SMatrix<f32, NK, NQ>, SMatrix<f32, NK, NK>) {
+        let t0 = 2.0 * p.m_2;
+        let t1 = p.m_1 + t0;
+        let t2 = t1 * p.g;
+        let t3 = t2 * p.l_1;
+        let theta_1 = q[0];
+        let (t4, t5) = math::sin_cos(theta_1);
+        let t6 = t3 * t5;
+        let theta_2_dot = qr_dot[1];
+        let theta_2 = q[1];
+        let (t7, t8) = math::sin_cos(theta_2);
+        let t9 = t5 * t8;
+        let t10 = t7 * t4;
+        let t11 = t9 + t10;
+        let t12 = p.l_2 * t11;
+        let t13 = p.l_1 * t12;
+        let t14 = p.m_2 * t13;
+        let t15 = theta_2_dot * t14;
+        let t16 = theta_2_dot * t15;
+        let t17 = t6 + t16;
+        let t18 = 0.5 * t17;
+        let t19 = t5 * t7;
+        let t20 = t8 * t4;
+        let t21 = t19 - t20;
+        let t22 = p.l_2 * t21;
+        let t23 = p.l_1 * t22;
+        let t24 = p.m_2 * t23;
+        let t25 = 0.5 * t24;
+        let t26 = qr_ddot[1] * t25;
+        let t27 = t18 + t26;
+        let t28 = -t27;
+        let theta_1_dot = qr_dot[0];
+        let t29 = t14 * theta_1_dot;
+        let t30 = theta_1_dot * t29;
+        let t31 = 0.5 * t30;
+        let t32 = t25 * qr_ddot[0];
+        let t33 = t31 - t32;
+        let t34 = t20 - t19;
+        let t35 = p.l_2 * t34;
+        let t36 = p.l_1 * t35;
+        let t37 = p.m_2 * t36;
+        let t38 = 0.5 * t37;
+        let t39 = qr_ddot[1] * t38;
+        let t40 = 0.5 * t16;
+        let t41 = t39 - t40;
+        let t42 = -t41;
+        let t43 = p.m_2 * p.l_2;
+        let t44 = p.g * t43;
+        let t45 = t8 * t44;
+        let t46 = t30 + t45;
+        let t47 = 0.5 * t46;
+        let t48 = qr_ddot[0] * t38;
+        let t49 = t47 + t48;
+        let t50 = -t49;
+        let t51 = -p.c;
+        let t52 = theta_1_dot * t37;
+        let t53 = 2.0 * p.c;
+        let t54 = t52 + t53;
+        let t55 = t52 + t54;
+        let t56 = 0.5 * t55;
+        let t57 = theta_2_dot * t37;
+        let t58 = t53 - t57;
+        let t59 = t58 - t57;
+        let t60 = 0.5 * t59;
+        let mut tw_out0 = <SMatrix<f32, NK, NQ>>::zeros();
+        tw_out0[(0, 0)] = t28; // dr1/dtheta_1
+        tw_out0[(1, 0)] = t33; // dr2/dtheta_1
+        tw_out0[(0, 1)] = t42; // dr1/dtheta_2
+        tw_out0[(1, 1)] = t50; // dr2/dtheta_2
+        let mut tw_out1 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out1[(0, 0)] = t51; // dr1/dtheta_1_dot
+        tw_out1[(1, 0)] = t56; // dr2/dtheta_1_dot
+        tw_out1[(0, 1)] = t60; // dr1/dtheta_2_dot
+        tw_out1[(1, 1)] = t51; // dr2/dtheta_2_dot
+        (tw_out0, tw_out1)
+    }
+    /// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
+    #[inline]
+    pub fn velocity_jacobian(
+        _q: &SVector<f32, NQ>,
+        _qr_dot: &SVector<f32, NK>,
+        _p: &Params,
+    ) -> SMatrix<f32, NQ, NQ> {
+        <SMatrix<f32, NQ, NQ>>::zeros()
+    }
+    /// Number of parameter-only quantities in [`Coefficients`].
+    pub const NC: usize = 9;
+    impl Coefficients {
+        /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
+        #[inline]
+        pub fn new(p: &Params) -> Self {
+            let _ = p;
+            let t0 = 3.0 * p.m_2;
+            let t1 = p.m_1 + t0;
+            let t2 = t1 * p.l_1;
+            let t3 = p.l_1 * t2;
+            let t4 = t3 / 3.0;
+            let t5 = p.l_2 * p.l_2;
+            let t6 = p.m_2 * t5;
+            let t7 = t6 / 3.0;
+            let t8 = 2.0 * p.m_2;
+            let t9 = p.m_1 + t8;
+            let t10 = t9 * p.g;
+            let t11 = p.l_1 * t10;
+            let t12 = 2.0 * p.c;
+            let t13 = p.m_2 * p.l_2;
+            let t14 = p.g * t13;
+            Coefficients {
+                k: [p.m_2, p.l_1, t4, p.l_2, t7, t11, p.c, t12, t14],
+            }
+        }
+    }
+    /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
+    /// ones read from `coefficients` (divisions by them as multiplications by hoisted
+    /// reciprocals), and sin/cos of 2x and x ± y by the double-angle and addition
+    /// theorems from one `sin_cos` per coordinate: the values of
+    /// [`mass_matrix`], [`forces`], [`input_matrix`] and [`velocity_map`] up to
+    /// rounding.
+    #[inline]
+    pub fn dynamics(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        coefficients: &Coefficients,
+    ) -> Dynamics {
+        let _ = coefficients;
+        let theta_1 = q[0];
+        let (t0, t1) = math::sin_cos(theta_1);
+        let theta_2 = q[1];
+        let (t2, t3) = math::sin_cos(theta_2);
+        let t4 = t0 * t2;
+        let t5 = t1 * t3;
+        let t6 = t4 + t5;
+        let t7 = t6 * coefficients.k[3];
+        let t8 = coefficients.k[1] * t7;
+        let t9 = coefficients.k[0] * t8;
+        let t10 = 0.5 * t9;
+        let t11 = t0 * coefficients.k[5];
+        let theta_1_dot = qr_dot[0];
+        let t12 = theta_1_dot * coefficients.k[6];
+        let t13 = 2.0 * t12;
+        let t14 = t11 + t13;
+        let t15 = t0 * t3;
+        let t16 = t2 * t1;
+        let t17 = t15 - t16;
+        let t18 = coefficients.k[3] * t17;
+        let t19 = coefficients.k[1] * t18;
+        let t20 = coefficients.k[0] * t19;
+        let theta_2_dot = qr_dot[1];
+        let t21 = t20 * theta_2_dot;
+        let t22 = coefficients.k[7] - t21;
+        let t23 = theta_2_dot * t22;
+        let t24 = t14 - t23;
+        let t25 = 0.5 * t24;
+        let t26 = -t25;
+        let t27 = theta_1_dot * t20;
+        let t28 = coefficients.k[7] + t27;
+        let t29 = theta_1_dot * t28;
+        let t30 = coefficients.k[6] * theta_2_dot;
+        let t31 = 2.0 * t30;
+        let t32 = t2 * coefficients.k[8];
+        let t33 = t31 + t32;
+        let t34 = t29 - t33;
+        let t35 = 0.5 * t34;
+        let mut tw_d = Dynamics {
+            m: SMatrix::zeros(),
+            f: SVector::zeros(),
+            se: SMatrix::zeros(),
+            s_t: SMatrix::zeros(),
+        };
+        tw_d.m[(0, 0)] = coefficients.k[2]; // m11
+        tw_d.m[(1, 0)] = t10; // m21
+        tw_d.m[(0, 1)] = t10; // m12
+        tw_d.m[(1, 1)] = coefficients.k[4]; // m22
+        tw_d.f[(0, 0)] = t26; // f1
+        tw_d.f[(1, 0)] = t35; // f2
+        tw_d.s_t[(0, 0)] = 1.0; // st11
+        tw_d.s_t[(1, 1)] = 1.0; // st22
+        tw_d
+    }
+    impl MassFactor {
+        /// Factorises m; an error when m is not positive definite (or not finite).
+        #[inline]
+        pub fn new(m: &SMatrix<f32, NK, NK>) -> Result<Self, ModelError> {
+            let mut tw_l = SMatrix::<f32, NK, NK>::zeros();
+            let mut tw_inv = SVector::<f32, NK>::zeros();
+            let tw_pivot = m[(0, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(0, 0)] = tw_root;
+            tw_inv[0] = 1.0 / tw_root;
+            tw_l[(1, 0)] = (m[(1, 0)]) * tw_inv[0];
+            let tw_pivot = m[(1, 1)] - tw_l[(1, 0)] * tw_l[(1, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(1, 1)] = tw_root;
+            tw_inv[1] = 1.0 / tw_root;
+            Ok(MassFactor { l: tw_l, inv: tw_inv })
+        }
+        /// Solves m·X = B for X, column by column.
+        #[inline]
+        pub fn solve<const C: usize>(
+            &self,
+            b: &SMatrix<f32, NK, C>,
+        ) -> SMatrix<f32, NK, C> {
+            let mut tw_x = *b;
+            for tw_c in 0..C {
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)]) * self.inv[0];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)] - self.l[(1, 0)] * tw_x[(0, tw_c)])
+                    * self.inv[1];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)]) * self.inv[1];
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)] - self.l[(1, 0)] * tw_x[(1, tw_c)])
+                    * self.inv[0];
+            }
+            tw_x
+        }
+    }
+    impl From<&super::Params> for Params {
+        fn from(p: &super::Params) -> Self {
+            Params {
+                m_1: p.m_1 as f32,
+                m_2: p.m_2 as f32,
+                l_1: p.l_1 as f32,
+                l_2: p.l_2 as f32,
+                c: p.c as f32,
+                g: p.g as f32,
+            }
+        }
+    }
+    crate::glue::model_glue!(single);
+}
 /// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
 /// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[

@@ -1683,6 +1683,1482 @@ impl MassFactor {
     }
 }
 crate::glue::model_glue!();
+/// The same functions in single precision (f32), for an FPU without doubles
+/// (Cortex-M4F, M7): the IR's constants rounded to f32, every operation in f32.
+pub mod single {
+    pub use super::{INFO, NK, NP, NQ, NU, NX};
+    use crate::{math::single as math, ModelError};
+    use nalgebra::{SMatrix, SVector};
+    type Energy = crate::Energy<f32>;
+    /// Physical parameters (SI units). `Params::default()` gives the documented defaults.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Params {
+        /// mass of body1, the chassis (Table 1) [kg], default 10.
+        pub m_b1: f32,
+        /// mass of body2, the trunk (Table 1) [kg], default 10.
+        pub m_b2: f32,
+        /// mass of one wheel (Table 1) [kg], default 1.5.
+        pub m_w: f32,
+        /// height of body1 (Table 1) [m], default 0.4.
+        pub h_b1: f32,
+        /// height of body2 (Table 1) [m], default 0.25.
+        pub h_b2: f32,
+        /// length of the chassis = wheel track (Table 1) [m], default 0.4.
+        pub l_b1: f32,
+        /// wheel radius (Table 1) [m], default 0.15.
+        pub r_w: f32,
+        /// bending stiffness of the waist spring (Table 1) [N*m/rad], default 25.
+        pub k: f32,
+        /// bending damping of the waist (Table 1 'd', (15) 'c') [N*m*s/rad], default 1.
+        pub c: f32,
+        /// acceleration of gravity (Table 1) [m/s^2], default 9.8.
+        pub g: f32,
+        /// roll friction force between wheel and ground (Table 1 'F') [N], default 5.
+        pub f_roll: f32,
+        /// inertia of body1 about its x axis (solid cuboid 0.1 m × L_b1 × H_b1) [kg*m^2], default 0.2666666666666667.
+        pub j_b1xx: f32,
+        /// inertia of body1 about its y axis (solid cuboid 0.1 m × L_b1 × H_b1) [kg*m^2], default 0.1416666666666667.
+        pub j_b1yy: f32,
+        /// inertia of body1 about its z axis (solid cuboid 0.1 m × L_b1 × H_b1) [kg*m^2], default 0.1416666666666667.
+        pub j_b1zz: f32,
+        /// inertia of body2 about its x axis (solid cuboid 0.1 m × L_b1 × H_b2) [kg*m^2], default 0.1854166666666667.
+        pub j_b2xx: f32,
+        /// inertia of body2 about its y axis (solid cuboid 0.1 m × L_b1 × H_b2) [kg*m^2], default 0.060416666666666674.
+        pub j_b2yy: f32,
+        /// inertia of body2 about its z axis (solid cuboid 0.1 m × L_b1 × H_b2) [kg*m^2], default 0.1416666666666667.
+        pub j_b2zz: f32,
+        /// inertia of a wheel about its x axis (solid disc of radius R_w) [kg*m^2], default 0.0084375.
+        pub j_wxx: f32,
+        /// inertia of a wheel about its y axis (solid disc of radius R_w) [kg*m^2], default 0.016875.
+        pub j_wyy: f32,
+        /// inertia of a wheel about its z axis (solid disc of radius R_w) [kg*m^2], default 0.0084375.
+        pub j_wzz: f32,
+    }
+    impl Default for Params {
+        fn default() -> Self {
+            Params {
+                m_b1: 10.0,
+                m_b2: 10.0,
+                m_w: 1.5,
+                h_b1: 0.4,
+                h_b2: 0.25,
+                l_b1: 0.4,
+                r_w: 0.15,
+                k: 25.0,
+                c: 1.0,
+                g: 9.8,
+                f_roll: 5.0,
+                j_b1xx: 0.2666666666666667,
+                j_b1yy: 0.1416666666666667,
+                j_b1zz: 0.1416666666666667,
+                j_b2xx: 0.1854166666666667,
+                j_b2yy: 0.060416666666666674,
+                j_b2zz: 0.1416666666666667,
+                j_wxx: 0.0084375,
+                j_wyy: 0.016875,
+                j_wzz: 0.0084375,
+            }
+        }
+    }
+    impl Params {
+        /// From a vector in the order of [`INFO`]`.parameters`.
+        pub fn from_vector(p: &SVector<f32, NP>) -> Self {
+            Params {
+                m_b1: p[0],
+                m_b2: p[1],
+                m_w: p[2],
+                h_b1: p[3],
+                h_b2: p[4],
+                l_b1: p[5],
+                r_w: p[6],
+                k: p[7],
+                c: p[8],
+                g: p[9],
+                f_roll: p[10],
+                j_b1xx: p[11],
+                j_b1yy: p[12],
+                j_b1zz: p[13],
+                j_b2xx: p[14],
+                j_b2yy: p[15],
+                j_b2zz: p[16],
+                j_wxx: p[17],
+                j_wyy: p[18],
+                j_wzz: p[19],
+            }
+        }
+        /// To a vector in the order of [`INFO`]`.parameters`.
+        pub fn to_vector(&self) -> SVector<f32, NP> {
+            SVector::<
+                f32,
+                NP,
+            >::from([
+                self.m_b1,
+                self.m_b2,
+                self.m_w,
+                self.h_b1,
+                self.h_b2,
+                self.l_b1,
+                self.r_w,
+                self.k,
+                self.c,
+                self.g,
+                self.f_roll,
+                self.j_b1xx,
+                self.j_b1yy,
+                self.j_b1zz,
+                self.j_b2xx,
+                self.j_b2yy,
+                self.j_b2zz,
+                self.j_wxx,
+                self.j_wyy,
+                self.j_wzz,
+            ])
+        }
+    }
+    /// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
+    ///
+    /// Equations (26)–(27) of the model's source.
+    #[inline]
+    pub fn mass_matrix(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NK, NK> {
+        let t0 = p.m_b1 + p.m_b2;
+        let t1 = 2.0 * p.m_w;
+        let t2 = t0 + t1;
+        let t3 = p.r_w * p.r_w;
+        let t4 = p.j_wyy / t3;
+        let t5 = 2.0 * t4;
+        let t6 = t2 + t5;
+        let t7 = 2.0 * p.m_b2;
+        let t8 = p.m_b1 + t7;
+        let theta_b1 = q[3];
+        let (t9, t10) = math::sin_cos(theta_b1);
+        let t11 = t8 * t10;
+        let t12 = t11 * p.h_b1;
+        let t13 = 0.5 * t12;
+        let t14 = p.m_b2 * p.h_b2;
+        let theta_b2 = q[4];
+        let (t15, t16) = math::sin_cos(theta_b2);
+        let t17 = t14 * t16;
+        let t18 = 0.5 * t17;
+        let t19 = p.m_b2 * 4.0;
+        let t20 = p.m_b1 + t19;
+        let t21 = p.h_b1 * t20;
+        let t22 = p.h_b1 * t21;
+        let t23 = p.j_b1xx - p.j_b1zz;
+        let t24 = 4.0 * t23;
+        let t25 = t22 + t24;
+        let t26 = t25 * t9;
+        let t27 = p.m_b2 * p.h_b1;
+        let t28 = p.h_b2 * t27;
+        let t29 = t28 * t15;
+        let t30 = 4.0 * t29;
+        let t31 = t26 + t30;
+        let t32 = t9 * t31;
+        let phi_r = q[6];
+        let t33 = math::sin(phi_r);
+        let t34 = t33 * t33;
+        let t35 = 2.0 - t34;
+        let phi_l = q[5];
+        let t36 = math::sin(phi_l);
+        let t37 = t36 * t36;
+        let t38 = t35 - t37;
+        let t39 = 4.0 * t38;
+        let t40 = t39 * p.j_wzz;
+        let t41 = p.h_b2 * p.h_b2;
+        let t42 = p.m_b2 * t41;
+        let t43 = 4.0 * p.j_b2xx;
+        let t44 = t42 + t43;
+        let t45 = 4.0 * p.j_b2zz;
+        let t46 = t44 - t45;
+        let t47 = t15 * t46;
+        let t48 = t15 * t47;
+        let t49 = p.m_w + t4;
+        let t50 = t49 * p.l_b1;
+        let t51 = p.l_b1 * t50;
+        let t52 = t34 + t37;
+        let t53 = t52 * p.j_wxx;
+        let t54 = p.j_b1zz + p.j_b2zz;
+        let t55 = t53 + t54;
+        let t56 = 2.0 * t55;
+        let t57 = t51 + t56;
+        let t58 = 2.0 * t57;
+        let t59 = t48 + t58;
+        let t60 = t40 + t59;
+        let t61 = t32 + t60;
+        let t62 = 0.25 * t61;
+        let t63 = 4.0 * p.j_b1yy;
+        let t64 = t22 + t63;
+        let t65 = 0.25 * t64;
+        let t66 = t9 * t15;
+        let t67 = t10 * t16;
+        let t68 = t66 + t67;
+        let t69 = p.h_b2 * t68;
+        let t70 = p.h_b1 * t69;
+        let t71 = p.m_b2 * t70;
+        let t72 = 0.5 * t71;
+        let t73 = 4.0 * p.j_b2yy;
+        let t74 = t42 + t73;
+        let t75 = 0.25 * t74;
+        let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = t6; // m11
+        tw_out0[(2, 0)] = t13; // m31
+        tw_out0[(3, 0)] = t18; // m41
+        tw_out0[(1, 1)] = t62; // m22
+        tw_out0[(0, 2)] = t13; // m13
+        tw_out0[(2, 2)] = t65; // m33
+        tw_out0[(3, 2)] = t72; // m43
+        tw_out0[(0, 3)] = t18; // m14
+        tw_out0[(2, 3)] = t72; // m34
+        tw_out0[(3, 3)] = t75; // m44
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
+    ///
+    /// Equations (28)–(29) of the model's source.
+    #[inline]
+    pub fn forces(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> SVector<f32, NK> {
+        let phi_r = q[6];
+        let (t0, t1) = math::sin_cos(phi_r);
+        let t2 = t0 * t1;
+        let phi_l = q[5];
+        let (t3, t4) = math::sin_cos(phi_l);
+        let t5 = t3 * t4;
+        let t6 = t2 + t5;
+        let t7 = t6 * p.j_wxx;
+        let t8 = t6 * p.j_wzz;
+        let t9 = t7 - t8;
+        let t10 = 2.0 * t9;
+        let t11 = t10 / p.r_w;
+        let theta_b1 = q[3];
+        let (t12, t13) = math::sin_cos(theta_b1);
+        let t14 = p.h_b1 * t12;
+        let t15 = 2.0 * t14;
+        let theta_b2 = q[4];
+        let (t16, t17) = math::sin_cos(theta_b2);
+        let t18 = p.h_b2 * t16;
+        let t19 = t15 + t18;
+        let t20 = t19 * p.m_b2;
+        let t21 = p.h_b1 * p.m_b1;
+        let t22 = t12 * t21;
+        let t23 = t20 + t22;
+        let t24 = t11 + t23;
+        let alpha_dot = qr_dot[1];
+        let t25 = t24 * alpha_dot;
+        let t26 = alpha_dot * t25;
+        let t27 = 2.0 * p.m_b2;
+        let t28 = p.m_b1 + t27;
+        let t29 = t12 * t28;
+        let t30 = p.h_b1 * t29;
+        let theta_b1_dot = qr_dot[2];
+        let t31 = t30 * theta_b1_dot;
+        let t32 = theta_b1_dot * t31;
+        let theta_b2_dot = qr_dot[3];
+        let t33 = theta_b2_dot * theta_b2_dot;
+        let t34 = p.m_b2 * t33;
+        let t35 = p.h_b2 * t34;
+        let t36 = t16 * t35;
+        let t37 = 4.0 * p.f_roll;
+        let t38 = t36 - t37;
+        let t39 = t32 + t38;
+        let t40 = t26 + t39;
+        let t41 = 0.5 * t40;
+        let t42 = t9 * 4.0;
+        let r0_dot = qr_dot[0];
+        let t43 = t42 * r0_dot;
+        let t44 = t2 - t5;
+        let t45 = p.j_wxx * t44;
+        let t46 = p.j_wzz * t44;
+        let t47 = t45 - t46;
+        let t48 = t47 * p.l_b1;
+        let t49 = alpha_dot * t48;
+        let t50 = t43 + t49;
+        let t51 = t50 / p.r_w;
+        let t52 = p.h_b1 * theta_b1_dot;
+        let t53 = t52 * t13;
+        let t54 = 2.0 * t53;
+        let t55 = r0_dot + t54;
+        let t56 = p.h_b2 * theta_b2_dot;
+        let t57 = t56 * t17;
+        let t58 = t55 + t57;
+        let t59 = 2.0 * t58;
+        let t60 = p.m_b2 * t59;
+        let t61 = r0_dot + t53;
+        let t62 = p.m_b1 * t61;
+        let t63 = t60 + t62;
+        let t64 = p.h_b1 * t63;
+        let t65 = p.j_b1xx - p.j_b1zz;
+        let t66 = t13 * t65;
+        let t67 = theta_b1_dot * t66;
+        let t68 = 4.0 * t67;
+        let t69 = t64 + t68;
+        let t70 = t12 * t69;
+        let t71 = p.h_b2 * p.h_b2;
+        let t72 = p.m_b2 * t71;
+        let t73 = 4.0 * p.j_b2xx;
+        let t74 = t72 + t73;
+        let t75 = 4.0 * p.j_b2zz;
+        let t76 = t74 - t75;
+        let t77 = t17 * t76;
+        let t78 = theta_b2_dot * t77;
+        let t79 = p.h_b2 * t55;
+        let t80 = p.m_b2 * t79;
+        let t81 = t78 + t80;
+        let t82 = t16 * t81;
+        let t83 = t70 + t82;
+        let t84 = t51 + t83;
+        let t85 = alpha_dot * t84;
+        let t86 = 0.5 * t85;
+        let t87 = -t86;
+        let t88 = theta_b1 - theta_b2;
+        let t89 = t88 * p.k;
+        let t90 = theta_b1_dot - theta_b2_dot;
+        let t91 = t90 * p.c;
+        let t92 = t89 + t91;
+        let t93 = t12 * t66;
+        let t94 = alpha_dot * t93;
+        let t95 = alpha_dot * t94;
+        let t96 = t92 - t95;
+        let t97 = 4.0 * t96;
+        let t98 = t16 * t13;
+        let t99 = t12 * t17;
+        let t100 = t98 - t99;
+        let t101 = theta_b2_dot * t100;
+        let t102 = theta_b2_dot * t101;
+        let t103 = alpha_dot * alpha_dot;
+        let t104 = t16 * t103;
+        let t105 = t13 * t104;
+        let t106 = t102 + t105;
+        let t107 = p.h_b2 * t106;
+        let t108 = p.h_b1 * t103;
+        let t109 = t13 * t108;
+        let t110 = t109 + p.g;
+        let t111 = t12 * t110;
+        let t112 = 2.0 * t111;
+        let t113 = t107 + t112;
+        let t114 = 2.0 * t113;
+        let t115 = p.m_b2 * t114;
+        let t116 = 2.0 * p.g;
+        let t117 = t109 + t116;
+        let t118 = t12 * t117;
+        let t119 = p.m_b1 * t118;
+        let t120 = t115 + t119;
+        let t121 = p.h_b1 * t120;
+        let t122 = t97 - t121;
+        let t123 = 0.25 * t122;
+        let t124 = -t123;
+        let t125 = t17 * t103;
+        let t126 = t12 * t125;
+        let t127 = theta_b1_dot * t100;
+        let t128 = theta_b1_dot * t127;
+        let t129 = t126 - t128;
+        let t130 = 2.0 * t129;
+        let t131 = p.h_b1 * t130;
+        let t132 = p.h_b2 * t103;
+        let t133 = t17 * t132;
+        let t134 = t116 + t133;
+        let t135 = t16 * t134;
+        let t136 = t131 + t135;
+        let t137 = p.h_b2 * t136;
+        let t138 = p.m_b2 * t137;
+        let t139 = p.j_b2xx - p.j_b2zz;
+        let t140 = t17 * t139;
+        let t141 = t16 * t140;
+        let t142 = alpha_dot * t141;
+        let t143 = alpha_dot * t142;
+        let t144 = t92 + t143;
+        let t145 = 4.0 * t144;
+        let t146 = t138 + t145;
+        let t147 = 0.25 * t146;
+        let mut tw_out0 = <SVector<f32, NK>>::zeros();
+        tw_out0[(0, 0)] = t41; // f1
+        tw_out0[(1, 0)] = t87; // f2
+        tw_out0[(2, 0)] = t124; // f3
+        tw_out0[(3, 0)] = t147; // f4
+        tw_out0
+    }
+    /// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
+    ///
+    /// Equation (30) of the model's source.
+    #[inline]
+    pub fn input_matrix(_q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NK, NU> {
+        let t0 = 1.0 / p.r_w;
+        let t1 = p.l_b1 / p.r_w;
+        let t2 = 0.5 * t1;
+        let t3 = -t2;
+        let mut tw_out0 = <SMatrix<f32, NK, NU>>::zeros();
+        tw_out0[(0, 0)] = t0; // se11
+        tw_out0[(1, 0)] = t3; // se21
+        tw_out0[(2, 0)] = -1.0; // se31
+        tw_out0[(0, 1)] = t0; // se12
+        tw_out0[(1, 1)] = t2; // se22
+        tw_out0[(2, 1)] = -1.0; // se32
+        tw_out0
+    }
+    /// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix
+    /// A(q).
+    ///
+    /// Equations (20)–(21) of the model's source.
+    #[inline]
+    pub fn velocity_map(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NQ, NK> {
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let t2 = 1.0 / p.r_w;
+        let t3 = p.l_b1 / p.r_w;
+        let t4 = 0.5 * t3;
+        let t5 = -t4;
+        let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = t1; // st11
+        tw_out0[(1, 0)] = t0; // st21
+        tw_out0[(5, 0)] = t2; // st61
+        tw_out0[(6, 0)] = t2; // st71
+        tw_out0[(2, 1)] = 1.0; // st32
+        tw_out0[(5, 1)] = t5; // st62
+        tw_out0[(6, 1)] = t4; // st72
+        tw_out0[(3, 2)] = 1.0; // st43
+        tw_out0[(4, 3)] = 1.0; // st54
+        tw_out0
+    }
+    /// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the
+    /// dissipation function D, at q̇ = Sᵀ q̇r.
+    ///
+    /// Equations (8)–(11), (15) of the model's source.
+    #[inline]
+    pub fn energy(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> Energy {
+        let t0 = 4.0 * p.m_b2;
+        let t1 = p.m_b1 + t0;
+        let t2 = t1 * p.h_b1;
+        let t3 = p.h_b1 * t2;
+        let t4 = p.j_b1xx - p.j_b1zz;
+        let t5 = 4.0 * t4;
+        let t6 = t3 + t5;
+        let theta_b1 = q[3];
+        let (t7, t8) = math::sin_cos(theta_b1);
+        let t9 = t6 * t7;
+        let t10 = p.m_b2 * p.h_b1;
+        let t11 = t10 * p.h_b2;
+        let theta_b2 = q[4];
+        let (t12, t13) = math::sin_cos(theta_b2);
+        let t14 = t11 * t12;
+        let t15 = 4.0 * t14;
+        let t16 = t9 + t15;
+        let t17 = t7 * t16;
+        let t18 = p.h_b2 * p.h_b2;
+        let t19 = p.m_b2 * t18;
+        let t20 = 4.0 * p.j_b2xx;
+        let t21 = t19 + t20;
+        let t22 = 4.0 * p.j_b2zz;
+        let t23 = t21 - t22;
+        let t24 = t12 * t23;
+        let t25 = t12 * t24;
+        let t26 = p.j_wxx - p.j_wzz;
+        let phi_r = q[6];
+        let t27 = math::sin(phi_r);
+        let t28 = t26 * t27;
+        let t29 = 2.0 * t28;
+        let t30 = t27 * t29;
+        let phi_l = q[5];
+        let t31 = math::sin(phi_l);
+        let t32 = t26 * t31;
+        let t33 = 2.0 * t32;
+        let t34 = t31 * t33;
+        let t35 = p.r_w * p.r_w;
+        let t36 = p.j_wyy / t35;
+        let t37 = p.m_w + t36;
+        let t38 = t37 * p.l_b1;
+        let t39 = p.l_b1 * t38;
+        let t40 = p.j_b1zz + p.j_b2zz;
+        let t41 = 2.0 * p.j_wzz;
+        let t42 = t40 + t41;
+        let t43 = 2.0 * t42;
+        let t44 = t39 + t43;
+        let t45 = t34 + t44;
+        let t46 = t30 + t45;
+        let t47 = 2.0 * t46;
+        let t48 = t25 + t47;
+        let t49 = t17 + t48;
+        let alpha_dot = qr_dot[1];
+        let t50 = t49 * alpha_dot;
+        let t51 = alpha_dot * t50;
+        let t52 = p.m_b1 + p.m_b2;
+        let t53 = 2.0 * p.m_w;
+        let t54 = t52 + t53;
+        let t55 = 2.0 * t36;
+        let t56 = t54 + t55;
+        let r0_dot = qr_dot[0];
+        let t57 = t56 * r0_dot;
+        let t58 = 2.0 * p.m_b2;
+        let t59 = p.m_b1 + t58;
+        let t60 = p.h_b1 * t59;
+        let t61 = t60 * t8;
+        let theta_b1_dot = qr_dot[2];
+        let t62 = t61 * theta_b1_dot;
+        let theta_b2_dot = qr_dot[3];
+        let t63 = p.m_b2 * theta_b2_dot;
+        let t64 = p.h_b2 * t63;
+        let t65 = t64 * t13;
+        let t66 = t62 + t65;
+        let t67 = t57 + t66;
+        let t68 = 4.0 * t67;
+        let t69 = r0_dot * t68;
+        let t70 = 4.0 * p.j_b1yy;
+        let t71 = t3 + t70;
+        let t72 = theta_b1_dot * t71;
+        let t73 = t7 * t12;
+        let t74 = t8 * t13;
+        let t75 = t73 + t74;
+        let t76 = p.h_b2 * t75;
+        let t77 = p.h_b1 * t76;
+        let t78 = p.m_b2 * t77;
+        let t79 = theta_b2_dot * t78;
+        let t80 = 4.0 * t79;
+        let t81 = t72 + t80;
+        let t82 = theta_b1_dot * t81;
+        let t83 = 4.0 * p.j_b2yy;
+        let t84 = t19 + t83;
+        let t85 = theta_b2_dot * t84;
+        let t86 = theta_b2_dot * t85;
+        let t87 = t82 + t86;
+        let t88 = t69 + t87;
+        let t89 = t51 + t88;
+        let t90 = 0.125 * t89;
+        let t91 = 2.0 * theta_b2;
+        let t92 = t91 - theta_b1;
+        let t93 = theta_b1 * t92;
+        let t94 = theta_b2 * theta_b2;
+        let t95 = t93 - t94;
+        let t96 = t95 * p.k;
+        let t97 = p.h_b1 * t8;
+        let t98 = 2.0 * t97;
+        let t99 = p.h_b2 * t13;
+        let t100 = t98 + t99;
+        let t101 = p.m_b2 * t100;
+        let t102 = p.m_b1 * p.h_b1;
+        let t103 = t8 * t102;
+        let t104 = t101 + t103;
+        let t105 = t104 * p.g;
+        let t106 = t96 - t105;
+        let t107 = 0.5 * t106;
+        let t108 = -t107;
+        let t109 = r0_dot * p.f_roll;
+        let t110 = 2.0 * t109;
+        let t111 = 2.0 * theta_b2_dot;
+        let t112 = t111 - theta_b1_dot;
+        let t113 = theta_b1_dot * t112;
+        let t114 = theta_b2_dot * theta_b2_dot;
+        let t115 = t113 - t114;
+        let t116 = t115 * p.c;
+        let t117 = t110 - t116;
+        Energy {
+            kinetic: t90,
+            potential: t108,
+            dissipation: t117,
+        }
+    }
+    /// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u −
+    /// m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f +
+    /// SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+    #[inline]
+    pub fn residual_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        qr_ddot: &SVector<f32, NK>,
+        _u: &SVector<f32, NU>,
+        p: &Params,
+    ) -> (SMatrix<f32, NK, NQ>, SMatrix<f32, NK, NK>) {
+        let alpha_dot = qr_dot[1];
+        let theta_b1 = q[3];
+        let (t0, t1) = math::sin_cos(theta_b1);
+        let t2 = p.h_b1 * t1;
+        let t3 = 2.0 * t2;
+        let t4 = p.m_b2 * t3;
+        let t5 = p.h_b1 * p.m_b1;
+        let t6 = t1 * t5;
+        let t7 = t4 + t6;
+        let t8 = alpha_dot * t7;
+        let t9 = alpha_dot * t8;
+        let theta_b1_dot = qr_dot[2];
+        let t10 = 2.0 * p.m_b2;
+        let t11 = p.m_b1 + t10;
+        let t12 = t1 * t11;
+        let t13 = p.h_b1 * t12;
+        let t14 = theta_b1_dot * t13;
+        let t15 = theta_b1_dot * t14;
+        let t16 = t9 + t15;
+        let t17 = 0.5 * t16;
+        let t18 = t11 * t0;
+        let t19 = p.h_b1 * t18;
+        let t20 = 0.5 * t19;
+        let t21 = qr_ddot[2] * t20;
+        let t22 = t17 + t21;
+        let r0_dot = qr_dot[0];
+        let t23 = p.h_b1 * theta_b1_dot;
+        let t24 = t1 * t23;
+        let t25 = 2.0 * t24;
+        let t26 = r0_dot + t25;
+        let theta_b2_dot = qr_dot[3];
+        let t27 = theta_b2_dot * p.h_b2;
+        let theta_b2 = q[4];
+        let (t28, t29) = math::sin_cos(theta_b2);
+        let t30 = t27 * t29;
+        let t31 = t26 + t30;
+        let t32 = 2.0 * t31;
+        let t33 = p.m_b2 * t32;
+        let t34 = r0_dot + t24;
+        let t35 = p.m_b1 * t34;
+        let t36 = t33 + t35;
+        let t37 = p.h_b1 * t36;
+        let t38 = p.j_b1xx - p.j_b1zz;
+        let t39 = t1 * t38;
+        let t40 = theta_b1_dot * t39;
+        let t41 = 4.0 * t40;
+        let t42 = t37 + t41;
+        let t43 = t1 * t42;
+        let t44 = t0 * t23;
+        let t45 = 4.0 * t44;
+        let t46 = p.m_b2 * t45;
+        let t47 = p.m_b1 * t44;
+        let t48 = t46 + t47;
+        let t49 = p.h_b1 * t48;
+        let t50 = t0 * t38;
+        let t51 = theta_b1_dot * t50;
+        let t52 = 4.0 * t51;
+        let t53 = t49 + t52;
+        let t54 = t0 * t53;
+        let t55 = t43 - t54;
+        let t56 = -t44;
+        let t57 = 2.0 * t56;
+        let t58 = p.h_b2 * t57;
+        let t59 = p.m_b2 * t58;
+        let t60 = t28 * t59;
+        let t61 = t55 + t60;
+        let t62 = alpha_dot * t61;
+        let t63 = 0.5 * t62;
+        let t64 = p.m_b2 * 4.0;
+        let t65 = p.m_b1 + t64;
+        let t66 = p.h_b1 * t65;
+        let t67 = p.h_b1 * t66;
+        let t68 = 4.0 * t38;
+        let t69 = t67 + t68;
+        let t70 = t1 * t69;
+        let t71 = t0 * t70;
+        let t72 = t0 * t69;
+        let t73 = p.m_b2 * p.h_b1;
+        let t74 = p.h_b2 * t73;
+        let t75 = t28 * t74;
+        let t76 = 4.0 * t75;
+        let t77 = t72 + t76;
+        let t78 = t1 * t77;
+        let t79 = t71 + t78;
+        let t80 = 0.25 * t79;
+        let t81 = qr_ddot[1] * t80;
+        let t82 = t63 + t81;
+        let t83 = -t82;
+        let t84 = t1 * t39;
+        let t85 = t0 * t50;
+        let t86 = t84 - t85;
+        let t87 = alpha_dot * t86;
+        let t88 = alpha_dot * t87;
+        let t89 = p.k - t88;
+        let t90 = 4.0 * t89;
+        let t91 = alpha_dot * alpha_dot;
+        let t92 = p.h_b1 * t91;
+        let t93 = t1 * t92;
+        let t94 = t93 + p.g;
+        let t95 = t1 * t94;
+        let t96 = t0 * t92;
+        let t97 = t0 * t96;
+        let t98 = t95 - t97;
+        let t99 = 2.0 * t98;
+        let t100 = t0 * t28;
+        let t101 = t1 * t29;
+        let t102 = t100 + t101;
+        let t103 = theta_b2_dot * t102;
+        let t104 = theta_b2_dot * t103;
+        let t105 = t28 * t91;
+        let t106 = t0 * t105;
+        let t107 = t104 + t106;
+        let t108 = p.h_b2 * t107;
+        let t109 = t99 - t108;
+        let t110 = 2.0 * t109;
+        let t111 = p.m_b2 * t110;
+        let t112 = 2.0 * p.g;
+        let t113 = t93 + t112;
+        let t114 = t1 * t113;
+        let t115 = t114 - t97;
+        let t116 = p.m_b1 * t115;
+        let t117 = t111 + t116;
+        let t118 = p.h_b1 * t117;
+        let t119 = t90 - t118;
+        let t120 = 0.25 * t119;
+        let t121 = t1 * t28;
+        let t122 = t0 * t29;
+        let t123 = t121 - t122;
+        let t124 = p.h_b2 * t123;
+        let t125 = p.h_b1 * t124;
+        let t126 = p.m_b2 * t125;
+        let t127 = 0.5 * t126;
+        let t128 = qr_ddot[3] * t127;
+        let t129 = t20 * qr_ddot[0];
+        let t130 = t128 - t129;
+        let t131 = t120 + t130;
+        let t132 = -t131;
+        let t133 = t29 * t91;
+        let t134 = t1 * t133;
+        let t135 = theta_b1_dot * t102;
+        let t136 = theta_b1_dot * t135;
+        let t137 = t134 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = p.h_b1 * t138;
+        let t140 = p.h_b2 * t139;
+        let t141 = p.m_b2 * t140;
+        let t142 = 4.0 * p.k;
+        let t143 = t141 + t142;
+        let t144 = 0.25 * t143;
+        let t145 = qr_ddot[2] * t127;
+        let t146 = t144 - t145;
+        let t147 = p.h_b2 * t29;
+        let t148 = p.m_b2 * t147;
+        let t149 = alpha_dot * t148;
+        let t150 = alpha_dot * t149;
+        let t151 = theta_b2_dot * theta_b2_dot;
+        let t152 = p.m_b2 * t151;
+        let t153 = p.h_b2 * t152;
+        let t154 = t29 * t153;
+        let t155 = t150 + t154;
+        let t156 = 0.5 * t155;
+        let t157 = p.m_b2 * p.h_b2;
+        let t158 = t28 * t157;
+        let t159 = 0.5 * t158;
+        let t160 = qr_ddot[3] * t159;
+        let t161 = t156 + t160;
+        let t162 = t27 * t28;
+        let t163 = -t162;
+        let t164 = 2.0 * t163;
+        let t165 = p.m_b2 * t164;
+        let t166 = p.h_b1 * t165;
+        let t167 = t0 * t166;
+        let t168 = p.h_b2 * p.h_b2;
+        let t169 = p.m_b2 * t168;
+        let t170 = 4.0 * p.j_b2xx;
+        let t171 = t169 + t170;
+        let t172 = 4.0 * p.j_b2zz;
+        let t173 = t171 - t172;
+        let t174 = t29 * t173;
+        let t175 = theta_b2_dot * t174;
+        let t176 = t26 * p.h_b2;
+        let t177 = p.m_b2 * t176;
+        let t178 = t175 + t177;
+        let t179 = t29 * t178;
+        let t180 = t28 * t173;
+        let t181 = theta_b2_dot * t180;
+        let t182 = t28 * t181;
+        let t183 = t179 - t182;
+        let t184 = t167 + t183;
+        let t185 = alpha_dot * t184;
+        let t186 = 0.5 * t185;
+        let t187 = t29 * t74;
+        let t188 = 4.0 * t187;
+        let t189 = t0 * t188;
+        let t190 = t28 * t174;
+        let t191 = t29 * t180;
+        let t192 = t190 + t191;
+        let t193 = t189 + t192;
+        let t194 = 0.25 * t193;
+        let t195 = qr_ddot[1] * t194;
+        let t196 = t186 + t195;
+        let t197 = -t196;
+        let t198 = t122 - t121;
+        let t199 = p.h_b2 * t198;
+        let t200 = p.h_b1 * t199;
+        let t201 = p.m_b2 * t200;
+        let t202 = 0.5 * t201;
+        let t203 = qr_ddot[3] * t202;
+        let t204 = t104 + t134;
+        let t205 = p.h_b2 * t204;
+        let t206 = 2.0 * t205;
+        let t207 = p.m_b2 * t206;
+        let t208 = p.h_b1 * t207;
+        let t209 = t142 + t208;
+        let t210 = 0.25 * t209;
+        let t211 = t203 - t210;
+        let t212 = -t211;
+        let t213 = t106 + t136;
+        let t214 = -t213;
+        let t215 = 2.0 * t214;
+        let t216 = p.h_b1 * t215;
+        let t217 = p.h_b2 * t91;
+        let t218 = t29 * t217;
+        let t219 = t112 + t218;
+        let t220 = t29 * t219;
+        let t221 = t28 * t217;
+        let t222 = t28 * t221;
+        let t223 = t220 - t222;
+        let t224 = t216 + t223;
+        let t225 = p.h_b2 * t224;
+        let t226 = p.m_b2 * t225;
+        let t227 = p.j_b2xx - p.j_b2zz;
+        let t228 = t29 * t227;
+        let t229 = t29 * t228;
+        let t230 = t28 * t227;
+        let t231 = t28 * t230;
+        let t232 = t229 - t231;
+        let t233 = alpha_dot * t232;
+        let t234 = alpha_dot * t233;
+        let t235 = t234 - p.k;
+        let t236 = 4.0 * t235;
+        let t237 = t226 + t236;
+        let t238 = 0.25 * t237;
+        let t239 = qr_ddot[2] * t202;
+        let t240 = qr_ddot[0] * t159;
+        let t241 = t239 - t240;
+        let t242 = t238 - t241;
+        let phi_l = q[5];
+        let (t243, t244) = math::sin_cos(phi_l);
+        let t245 = t244 * t244;
+        let t246 = t243 * t243;
+        let t247 = t245 - t246;
+        let t248 = p.j_wxx * t247;
+        let t249 = t247 * p.j_wzz;
+        let t250 = t248 - t249;
+        let t251 = 2.0 * t250;
+        let t252 = t251 / p.r_w;
+        let t253 = alpha_dot * t252;
+        let t254 = alpha_dot * t253;
+        let t255 = 0.5 * t254;
+        let t256 = 4.0 * t250;
+        let t257 = r0_dot * t256;
+        let t258 = t249 - t248;
+        let t259 = p.l_b1 * t258;
+        let t260 = alpha_dot * t259;
+        let t261 = t257 + t260;
+        let t262 = t261 / p.r_w;
+        let t263 = alpha_dot * t262;
+        let t264 = 0.5 * t263;
+        let t265 = 2.0 * t243;
+        let t266 = t244 * t265;
+        let t267 = p.j_wxx * t266;
+        let t268 = 4.0 * t267;
+        let t269 = 4.0 * t266;
+        let t270 = p.j_wzz * t269;
+        let t271 = t268 - t270;
+        let t272 = 0.25 * t271;
+        let t273 = qr_ddot[1] * t272;
+        let t274 = t264 + t273;
+        let t275 = -t274;
+        let phi_r = q[6];
+        let (t276, t277) = math::sin_cos(phi_r);
+        let t278 = t277 * t277;
+        let t279 = t276 * t276;
+        let t280 = t278 - t279;
+        let t281 = p.j_wxx * t280;
+        let t282 = p.j_wzz * t280;
+        let t283 = t281 - t282;
+        let t284 = 2.0 * t283;
+        let t285 = t284 / p.r_w;
+        let t286 = alpha_dot * t285;
+        let t287 = alpha_dot * t286;
+        let t288 = 0.5 * t287;
+        let t289 = 4.0 * t283;
+        let t290 = r0_dot * t289;
+        let t291 = p.l_b1 * t283;
+        let t292 = alpha_dot * t291;
+        let t293 = t290 + t292;
+        let t294 = t293 / p.r_w;
+        let t295 = alpha_dot * t294;
+        let t296 = 0.5 * t295;
+        let t297 = 2.0 * t276;
+        let t298 = t277 * t297;
+        let t299 = p.j_wxx * t298;
+        let t300 = 4.0 * t299;
+        let t301 = 4.0 * t298;
+        let t302 = p.j_wzz * t301;
+        let t303 = t300 - t302;
+        let t304 = 0.25 * t303;
+        let t305 = qr_ddot[1] * t304;
+        let t306 = t296 + t305;
+        let t307 = -t306;
+        let t308 = t277 * t276;
+        let t309 = t244 * t243;
+        let t310 = t308 + t309;
+        let t311 = p.j_wxx * t310;
+        let t312 = p.j_wzz * t310;
+        let t313 = t311 - t312;
+        let t314 = 4.0 * t313;
+        let t315 = t314 / p.r_w;
+        let t316 = p.h_b1 * t11;
+        let t317 = t0 * t316;
+        let t318 = t158 + t317;
+        let t319 = t315 + t318;
+        let t320 = alpha_dot * t319;
+        let t321 = 0.5 * t320;
+        let t322 = -t321;
+        let t323 = 2.0 * t313;
+        let t324 = t323 / p.r_w;
+        let t325 = p.h_b1 * t0;
+        let t326 = 2.0 * t325;
+        let t327 = p.h_b2 * t28;
+        let t328 = t326 + t327;
+        let t329 = p.m_b2 * t328;
+        let t330 = t5 * t0;
+        let t331 = t329 + t330;
+        let t332 = t324 + t331;
+        let t333 = alpha_dot * t332;
+        let t334 = t308 - t309;
+        let t335 = p.j_wxx * t334;
+        let t336 = p.j_wzz * t334;
+        let t337 = t335 - t336;
+        let t338 = p.l_b1 * t337;
+        let t339 = t338 / p.r_w;
+        let t340 = alpha_dot * t339;
+        let t341 = r0_dot * t314;
+        let t342 = alpha_dot * t338;
+        let t343 = t341 + t342;
+        let t344 = t343 / p.r_w;
+        let t345 = t0 * t42;
+        let t346 = t28 * t178;
+        let t347 = t345 + t346;
+        let t348 = t344 + t347;
+        let t349 = t340 + t348;
+        let t350 = 0.5 * t349;
+        let t351 = -t350;
+        let t352 = t0 * t39;
+        let t353 = alpha_dot * t352;
+        let t354 = 8.0 * t353;
+        let t355 = 2.0 * alpha_dot;
+        let t356 = t28 * t355;
+        let t357 = t1 * t356;
+        let t358 = p.h_b2 * t357;
+        let t359 = p.h_b1 * t355;
+        let t360 = t1 * t359;
+        let t361 = t0 * t360;
+        let t362 = 2.0 * t361;
+        let t363 = t358 + t362;
+        let t364 = 2.0 * t363;
+        let t365 = p.m_b2 * t364;
+        let t366 = p.m_b1 * t361;
+        let t367 = t365 + t366;
+        let t368 = p.h_b1 * t367;
+        let t369 = t354 + t368;
+        let t370 = 0.25 * t369;
+        let t371 = t29 * t355;
+        let t372 = t0 * t371;
+        let t373 = 2.0 * t372;
+        let t374 = p.h_b1 * t373;
+        let t375 = p.h_b2 * t355;
+        let t376 = t29 * t375;
+        let t377 = t28 * t376;
+        let t378 = t374 + t377;
+        let t379 = p.h_b2 * t378;
+        let t380 = p.m_b2 * t379;
+        let t381 = t28 * t228;
+        let t382 = alpha_dot * t381;
+        let t383 = 8.0 * t382;
+        let t384 = t380 + t383;
+        let t385 = 0.25 * t384;
+        let t386 = theta_b1_dot * t19;
+        let t387 = t2 * 4.0;
+        let t388 = p.m_b2 * t387;
+        let t389 = t2 * p.m_b1;
+        let t390 = t388 + t389;
+        let t391 = p.h_b1 * t390;
+        let t392 = 4.0 * t39;
+        let t393 = t391 + t392;
+        let t394 = t0 * t393;
+        let t395 = t3 * p.h_b2;
+        let t396 = p.m_b2 * t395;
+        let t397 = t28 * t396;
+        let t398 = t394 + t397;
+        let t399 = alpha_dot * t398;
+        let t400 = 0.5 * t399;
+        let t401 = -t400;
+        let t402 = -p.c;
+        let t403 = theta_b1_dot * t123;
+        let t404 = 2.0 * t403;
+        let t405 = -t404;
+        let t406 = 2.0 * t405;
+        let t407 = p.h_b1 * t406;
+        let t408 = p.h_b2 * t407;
+        let t409 = p.m_b2 * t408;
+        let t410 = 4.0 * p.c;
+        let t411 = t409 + t410;
+        let t412 = 0.25 * t411;
+        let t413 = 2.0 * theta_b2_dot;
+        let t414 = p.m_b2 * t413;
+        let t415 = p.h_b2 * t414;
+        let t416 = t28 * t415;
+        let t417 = 0.5 * t416;
+        let t418 = 2.0 * t147;
+        let t419 = p.m_b2 * t418;
+        let t420 = p.h_b1 * t419;
+        let t421 = t0 * t420;
+        let t422 = t190 + t421;
+        let t423 = alpha_dot * t422;
+        let t424 = 0.5 * t423;
+        let t425 = -t424;
+        let t426 = theta_b2_dot * t123;
+        let t427 = 2.0 * t426;
+        let t428 = p.h_b2 * t427;
+        let t429 = 2.0 * t428;
+        let t430 = p.m_b2 * t429;
+        let t431 = p.h_b1 * t430;
+        let t432 = t410 + t431;
+        let t433 = 0.25 * t432;
+        let mut tw_out0 = <SMatrix<f32, NK, NQ>>::zeros();
+        tw_out0[(0, 3)] = t22; // dr1/dtheta_b1
+        tw_out0[(1, 3)] = t83; // dr2/dtheta_b1
+        tw_out0[(2, 3)] = t132; // dr3/dtheta_b1
+        tw_out0[(3, 3)] = t146; // dr4/dtheta_b1
+        tw_out0[(0, 4)] = t161; // dr1/dtheta_b2
+        tw_out0[(1, 4)] = t197; // dr2/dtheta_b2
+        tw_out0[(2, 4)] = t212; // dr3/dtheta_b2
+        tw_out0[(3, 4)] = t242; // dr4/dtheta_b2
+        tw_out0[(0, 5)] = t255; // dr1/dphi_l
+        tw_out0[(1, 5)] = t275; // dr2/dphi_l
+        tw_out0[(0, 6)] = t288; // dr1/dphi_r
+        tw_out0[(1, 6)] = t307; // dr2/dphi_r
+        let mut tw_out1 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out1[(1, 0)] = t322; // dr2/dr0_dot
+        tw_out1[(0, 1)] = t333; // dr1/dalpha_dot
+        tw_out1[(1, 1)] = t351; // dr2/dalpha_dot
+        tw_out1[(2, 1)] = t370; // dr3/dalpha_dot
+        tw_out1[(3, 1)] = t385; // dr4/dalpha_dot
+        tw_out1[(0, 2)] = t386; // dr1/dtheta_b1_dot
+        tw_out1[(1, 2)] = t401; // dr2/dtheta_b1_dot
+        tw_out1[(2, 2)] = t402; // dr3/dtheta_b1_dot
+        tw_out1[(3, 2)] = t412; // dr4/dtheta_b1_dot
+        tw_out1[(0, 3)] = t417; // dr1/dtheta_b2_dot
+        tw_out1[(1, 3)] = t425; // dr2/dtheta_b2_dot
+        tw_out1[(2, 3)] = t433; // dr3/dtheta_b2_dot
+        tw_out1[(3, 3)] = t402; // dr4/dtheta_b2_dot
+        (tw_out0, tw_out1)
+    }
+    /// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
+    #[inline]
+    pub fn velocity_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        _p: &Params,
+    ) -> SMatrix<f32, NQ, NQ> {
+        let r0_dot = qr_dot[0];
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let t2 = r0_dot * t0;
+        let t3 = -t2;
+        let t4 = r0_dot * t1;
+        let mut tw_out0 = <SMatrix<f32, NQ, NQ>>::zeros();
+        tw_out0[(0, 2)] = t3; // dqdot1/dalpha
+        tw_out0[(1, 2)] = t4; // dqdot2/dalpha
+        tw_out0
+    }
+    /// Number of parameter-only quantities in [`Coefficients`].
+    pub const NC: usize = 28;
+    impl Coefficients {
+        /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
+        #[inline]
+        pub fn new(p: &Params) -> Self {
+            let _ = p;
+            let t0 = p.m_b1 + p.m_b2;
+            let t1 = 2.0 * p.m_w;
+            let t2 = t0 + t1;
+            let t3 = p.r_w * p.r_w;
+            let t4 = p.j_wyy / t3;
+            let t5 = 2.0 * t4;
+            let t6 = t2 + t5;
+            let t7 = 2.0 * p.m_b2;
+            let t8 = p.m_b1 + t7;
+            let t9 = p.m_b2 * p.h_b2;
+            let t10 = p.m_b2 * 4.0;
+            let t11 = p.m_b1 + t10;
+            let t12 = p.h_b1 * t11;
+            let t13 = p.h_b1 * t12;
+            let t14 = p.j_b1xx - p.j_b1zz;
+            let t15 = 4.0 * t14;
+            let t16 = t13 + t15;
+            let t17 = p.m_b2 * p.h_b1;
+            let t18 = p.h_b2 * t17;
+            let t19 = p.h_b2 * p.h_b2;
+            let t20 = p.m_b2 * t19;
+            let t21 = 4.0 * p.j_b2xx;
+            let t22 = t20 + t21;
+            let t23 = 4.0 * p.j_b2zz;
+            let t24 = t22 - t23;
+            let t25 = p.m_w + t4;
+            let t26 = t25 * p.l_b1;
+            let t27 = p.l_b1 * t26;
+            let t28 = p.j_b1zz + p.j_b2zz;
+            let t29 = 4.0 * p.j_b1yy;
+            let t30 = t13 + t29;
+            let t31 = 0.25 * t30;
+            let t32 = 4.0 * p.j_b2yy;
+            let t33 = t20 + t32;
+            let t34 = 0.25 * t33;
+            let t35 = 1.0 / p.r_w;
+            let t36 = p.m_b1 * p.h_b1;
+            let t37 = 4.0 * p.f_roll;
+            let t38 = 2.0 * p.g;
+            let t39 = p.j_b2xx - p.j_b2zz;
+            let t40 = p.l_b1 / p.r_w;
+            let t41 = 0.5 * t40;
+            let t42 = -t41;
+            Coefficients {
+                k: [
+                    p.m_b1,
+                    p.m_b2,
+                    t6,
+                    t8,
+                    p.h_b1,
+                    p.h_b2,
+                    t9,
+                    t14,
+                    t16,
+                    t18,
+                    p.j_wzz,
+                    t24,
+                    p.l_b1,
+                    t27,
+                    p.j_wxx,
+                    t28,
+                    t31,
+                    t34,
+                    t35,
+                    t36,
+                    t37,
+                    p.k,
+                    p.c,
+                    p.g,
+                    t38,
+                    t39,
+                    t41,
+                    t42,
+                ],
+            }
+        }
+    }
+    /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
+    /// ones read from `coefficients` (divisions by them as multiplications by hoisted
+    /// reciprocals), and sin/cos of 2x and x ± y by the double-angle and addition
+    /// theorems from one `sin_cos` per coordinate: the values of
+    /// [`mass_matrix`], [`forces`], [`input_matrix`] and [`velocity_map`] up to
+    /// rounding.
+    #[inline]
+    pub fn dynamics(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        coefficients: &Coefficients,
+    ) -> Dynamics {
+        let _ = coefficients;
+        let theta_b1 = q[3];
+        let (t0, t1) = math::sin_cos(theta_b1);
+        let t2 = coefficients.k[3] * t1;
+        let t3 = t2 * coefficients.k[4];
+        let t4 = 0.5 * t3;
+        let theta_b2 = q[4];
+        let (t5, t6) = math::sin_cos(theta_b2);
+        let t7 = coefficients.k[6] * t6;
+        let t8 = 0.5 * t7;
+        let t9 = coefficients.k[8] * t0;
+        let t10 = coefficients.k[9] * t5;
+        let t11 = 4.0 * t10;
+        let t12 = t9 + t11;
+        let t13 = t0 * t12;
+        let phi_r = q[6];
+        let (t14, t15) = math::sin_cos(phi_r);
+        let t16 = t14 * t14;
+        let t17 = 2.0 - t16;
+        let phi_l = q[5];
+        let (t18, t19) = math::sin_cos(phi_l);
+        let t20 = t18 * t18;
+        let t21 = t17 - t20;
+        let t22 = 4.0 * t21;
+        let t23 = t22 * coefficients.k[10];
+        let t24 = t5 * coefficients.k[11];
+        let t25 = t5 * t24;
+        let t26 = t16 + t20;
+        let t27 = t26 * coefficients.k[14];
+        let t28 = t27 + coefficients.k[15];
+        let t29 = 2.0 * t28;
+        let t30 = coefficients.k[13] + t29;
+        let t31 = 2.0 * t30;
+        let t32 = t25 + t31;
+        let t33 = t23 + t32;
+        let t34 = t13 + t33;
+        let t35 = 0.25 * t34;
+        let t36 = t0 * t5;
+        let t37 = t1 * t6;
+        let t38 = t36 + t37;
+        let t39 = coefficients.k[5] * t38;
+        let t40 = coefficients.k[4] * t39;
+        let t41 = coefficients.k[1] * t40;
+        let t42 = 0.5 * t41;
+        let t43 = t14 * t15;
+        let t44 = t18 * t19;
+        let t45 = t43 + t44;
+        let t46 = coefficients.k[14] * t45;
+        let t47 = coefficients.k[10] * t45;
+        let t48 = t46 - t47;
+        let t49 = 2.0 * t48;
+        let t50 = t49 * coefficients.k[18];
+        let t51 = coefficients.k[4] * t0;
+        let t52 = 2.0 * t51;
+        let t53 = coefficients.k[5] * t5;
+        let t54 = t52 + t53;
+        let t55 = coefficients.k[1] * t54;
+        let t56 = t0 * coefficients.k[19];
+        let t57 = t55 + t56;
+        let t58 = t50 + t57;
+        let alpha_dot = qr_dot[1];
+        let t59 = t58 * alpha_dot;
+        let t60 = alpha_dot * t59;
+        let t61 = coefficients.k[3] * t0;
+        let t62 = coefficients.k[4] * t61;
+        let theta_b1_dot = qr_dot[2];
+        let t63 = t62 * theta_b1_dot;
+        let t64 = theta_b1_dot * t63;
+        let theta_b2_dot = qr_dot[3];
+        let t65 = theta_b2_dot * theta_b2_dot;
+        let t66 = coefficients.k[1] * t65;
+        let t67 = coefficients.k[5] * t66;
+        let t68 = t5 * t67;
+        let t69 = t68 - coefficients.k[20];
+        let t70 = t64 + t69;
+        let t71 = t60 + t70;
+        let t72 = 0.5 * t71;
+        let t73 = 4.0 * t48;
+        let r0_dot = qr_dot[0];
+        let t74 = t73 * r0_dot;
+        let t75 = t43 - t44;
+        let t76 = coefficients.k[14] * t75;
+        let t77 = coefficients.k[10] * t75;
+        let t78 = t76 - t77;
+        let t79 = coefficients.k[12] * t78;
+        let t80 = alpha_dot * t79;
+        let t81 = t74 + t80;
+        let t82 = coefficients.k[18] * t81;
+        let t83 = coefficients.k[4] * theta_b1_dot;
+        let t84 = t1 * t83;
+        let t85 = 2.0 * t84;
+        let t86 = r0_dot + t85;
+        let t87 = coefficients.k[5] * theta_b2_dot;
+        let t88 = t6 * t87;
+        let t89 = t86 + t88;
+        let t90 = 2.0 * t89;
+        let t91 = coefficients.k[1] * t90;
+        let t92 = r0_dot + t84;
+        let t93 = coefficients.k[0] * t92;
+        let t94 = t91 + t93;
+        let t95 = coefficients.k[4] * t94;
+        let t96 = t1 * coefficients.k[7];
+        let t97 = theta_b1_dot * t96;
+        let t98 = 4.0 * t97;
+        let t99 = t95 + t98;
+        let t100 = t0 * t99;
+        let t101 = t6 * coefficients.k[11];
+        let t102 = theta_b2_dot * t101;
+        let t103 = coefficients.k[5] * t86;
+        let t104 = coefficients.k[1] * t103;
+        let t105 = t102 + t104;
+        let t106 = t5 * t105;
+        let t107 = t100 + t106;
+        let t108 = t82 + t107;
+        let t109 = alpha_dot * t108;
+        let t110 = 0.5 * t109;
+        let t111 = -t110;
+        let t112 = theta_b1 - theta_b2;
+        let t113 = t112 * coefficients.k[21];
+        let t114 = theta_b1_dot - theta_b2_dot;
+        let t115 = t114 * coefficients.k[22];
+        let t116 = t113 + t115;
+        let t117 = t0 * t96;
+        let t118 = alpha_dot * t117;
+        let t119 = alpha_dot * t118;
+        let t120 = t116 - t119;
+        let t121 = 4.0 * t120;
+        let t122 = t1 * t5;
+        let t123 = t6 * t0;
+        let t124 = t122 - t123;
+        let t125 = theta_b2_dot * t124;
+        let t126 = theta_b2_dot * t125;
+        let t127 = alpha_dot * alpha_dot;
+        let t128 = t5 * t127;
+        let t129 = t1 * t128;
+        let t130 = t126 + t129;
+        let t131 = coefficients.k[5] * t130;
+        let t132 = coefficients.k[4] * t127;
+        let t133 = t1 * t132;
+        let t134 = t133 + coefficients.k[23];
+        let t135 = t0 * t134;
+        let t136 = 2.0 * t135;
+        let t137 = t131 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = coefficients.k[1] * t138;
+        let t140 = t133 + coefficients.k[24];
+        let t141 = t0 * t140;
+        let t142 = coefficients.k[0] * t141;
+        let t143 = t139 + t142;
+        let t144 = coefficients.k[4] * t143;
+        let t145 = t121 - t144;
+        let t146 = 0.25 * t145;
+        let t147 = -t146;
+        let t148 = t6 * t127;
+        let t149 = t0 * t148;
+        let t150 = theta_b1_dot * t124;
+        let t151 = theta_b1_dot * t150;
+        let t152 = t149 - t151;
+        let t153 = 2.0 * t152;
+        let t154 = coefficients.k[4] * t153;
+        let t155 = coefficients.k[5] * t127;
+        let t156 = t6 * t155;
+        let t157 = coefficients.k[24] + t156;
+        let t158 = t5 * t157;
+        let t159 = t154 + t158;
+        let t160 = coefficients.k[5] * t159;
+        let t161 = coefficients.k[1] * t160;
+        let t162 = t6 * coefficients.k[25];
+        let t163 = t5 * t162;
+        let t164 = alpha_dot * t163;
+        let t165 = alpha_dot * t164;
+        let t166 = t116 + t165;
+        let t167 = 4.0 * t166;
+        let t168 = t161 + t167;
+        let t169 = 0.25 * t168;
+        let alpha = q[2];
+        let (t170, t171) = math::sin_cos(alpha);
+        let mut tw_d = Dynamics {
+            m: SMatrix::zeros(),
+            f: SVector::zeros(),
+            se: SMatrix::zeros(),
+            s_t: SMatrix::zeros(),
+        };
+        tw_d.m[(0, 0)] = coefficients.k[2]; // m11
+        tw_d.m[(2, 0)] = t4; // m31
+        tw_d.m[(3, 0)] = t8; // m41
+        tw_d.m[(1, 1)] = t35; // m22
+        tw_d.m[(0, 2)] = t4; // m13
+        tw_d.m[(2, 2)] = coefficients.k[16]; // m33
+        tw_d.m[(3, 2)] = t42; // m43
+        tw_d.m[(0, 3)] = t8; // m14
+        tw_d.m[(2, 3)] = t42; // m34
+        tw_d.m[(3, 3)] = coefficients.k[17]; // m44
+        tw_d.f[(0, 0)] = t72; // f1
+        tw_d.f[(1, 0)] = t111; // f2
+        tw_d.f[(2, 0)] = t147; // f3
+        tw_d.f[(3, 0)] = t169; // f4
+        tw_d.se[(0, 0)] = coefficients.k[18]; // se11
+        tw_d.se[(1, 0)] = coefficients.k[27]; // se21
+        tw_d.se[(2, 0)] = -1.0; // se31
+        tw_d.se[(0, 1)] = coefficients.k[18]; // se12
+        tw_d.se[(1, 1)] = coefficients.k[26]; // se22
+        tw_d.se[(2, 1)] = -1.0; // se32
+        tw_d.s_t[(0, 0)] = t171; // st11
+        tw_d.s_t[(1, 0)] = t170; // st21
+        tw_d.s_t[(5, 0)] = coefficients.k[18]; // st61
+        tw_d.s_t[(6, 0)] = coefficients.k[18]; // st71
+        tw_d.s_t[(2, 1)] = 1.0; // st32
+        tw_d.s_t[(5, 1)] = coefficients.k[27]; // st62
+        tw_d.s_t[(6, 1)] = coefficients.k[26]; // st72
+        tw_d.s_t[(3, 2)] = 1.0; // st43
+        tw_d.s_t[(4, 3)] = 1.0; // st54
+        tw_d
+    }
+    impl MassFactor {
+        /// Factorises m; an error when m is not positive definite (or not finite).
+        #[inline]
+        pub fn new(m: &SMatrix<f32, NK, NK>) -> Result<Self, ModelError> {
+            let mut tw_l = SMatrix::<f32, NK, NK>::zeros();
+            let mut tw_inv = SVector::<f32, NK>::zeros();
+            let tw_pivot = m[(0, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(0, 0)] = tw_root;
+            tw_inv[0] = 1.0 / tw_root;
+            tw_l[(2, 0)] = (m[(2, 0)]) * tw_inv[0];
+            tw_l[(3, 0)] = (m[(3, 0)]) * tw_inv[0];
+            let tw_pivot = m[(1, 1)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(1, 1)] = tw_root;
+            tw_inv[1] = 1.0 / tw_root;
+            let tw_pivot = m[(2, 2)] - tw_l[(2, 0)] * tw_l[(2, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(2, 2)] = tw_root;
+            tw_inv[2] = 1.0 / tw_root;
+            tw_l[(3, 2)] = (m[(3, 2)] - tw_l[(3, 0)] * tw_l[(2, 0)]) * tw_inv[2];
+            let tw_pivot = m[(3, 3)] - tw_l[(3, 0)] * tw_l[(3, 0)]
+                - tw_l[(3, 2)] * tw_l[(3, 2)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(3, 3)] = tw_root;
+            tw_inv[3] = 1.0 / tw_root;
+            Ok(MassFactor { l: tw_l, inv: tw_inv })
+        }
+        /// Solves m·X = B for X, column by column.
+        #[inline]
+        pub fn solve<const C: usize>(
+            &self,
+            b: &SMatrix<f32, NK, C>,
+        ) -> SMatrix<f32, NK, C> {
+            let mut tw_x = *b;
+            for tw_c in 0..C {
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)]) * self.inv[0];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)]) * self.inv[1];
+                tw_x[(2, tw_c)] = (tw_x[(2, tw_c)] - self.l[(2, 0)] * tw_x[(0, tw_c)])
+                    * self.inv[2];
+                tw_x[(3, tw_c)] = (tw_x[(3, tw_c)] - self.l[(3, 0)] * tw_x[(0, tw_c)]
+                    - self.l[(3, 2)] * tw_x[(2, tw_c)]) * self.inv[3];
+                tw_x[(3, tw_c)] = (tw_x[(3, tw_c)]) * self.inv[3];
+                tw_x[(2, tw_c)] = (tw_x[(2, tw_c)] - self.l[(3, 2)] * tw_x[(3, tw_c)])
+                    * self.inv[2];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)]) * self.inv[1];
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)] - self.l[(2, 0)] * tw_x[(2, tw_c)]
+                    - self.l[(3, 0)] * tw_x[(3, tw_c)]) * self.inv[0];
+            }
+            tw_x
+        }
+    }
+    impl From<&super::Params> for Params {
+        fn from(p: &super::Params) -> Self {
+            Params {
+                m_b1: p.m_b1 as f32,
+                m_b2: p.m_b2 as f32,
+                m_w: p.m_w as f32,
+                h_b1: p.h_b1 as f32,
+                h_b2: p.h_b2 as f32,
+                l_b1: p.l_b1 as f32,
+                r_w: p.r_w as f32,
+                k: p.k as f32,
+                c: p.c as f32,
+                g: p.g as f32,
+                f_roll: p.f_roll as f32,
+                j_b1xx: p.j_b1xx as f32,
+                j_b1yy: p.j_b1yy as f32,
+                j_b1zz: p.j_b1zz as f32,
+                j_b2xx: p.j_b2xx as f32,
+                j_b2yy: p.j_b2yy as f32,
+                j_b2zz: p.j_b2zz as f32,
+                j_wxx: p.j_wxx as f32,
+                j_wyy: p.j_wyy as f32,
+                j_wzz: p.j_wzz as f32,
+            }
+        }
+    }
+    crate::glue::model_glue!(single);
+}
 /// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
 /// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[

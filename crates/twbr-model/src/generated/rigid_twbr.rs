@@ -950,6 +950,801 @@ impl MassFactor {
     }
 }
 crate::glue::model_glue!();
+/// The same functions in single precision (f32), for an FPU without doubles
+/// (Cortex-M4F, M7): the IR's constants rounded to f32, every operation in f32.
+pub mod single {
+    pub use super::{INFO, NK, NP, NQ, NU, NX};
+    use crate::{math::single as math, ModelError};
+    use nalgebra::{SMatrix, SVector};
+    type Energy = crate::Energy<f32>;
+    /// Physical parameters (SI units). `Params::default()` gives the documented defaults.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Params {
+        /// mass of the body [kg], default 20.
+        pub m_b: f32,
+        /// mass of one wheel [kg], default 1.5.
+        pub m_w: f32,
+        /// height of the body (centroid at h_b/2) [m], default 0.65.
+        pub h_b: f32,
+        /// length of the chassis = wheel track [m], default 0.4.
+        pub l_b: f32,
+        /// wheel radius [m], default 0.15.
+        pub r_w: f32,
+        /// acceleration of gravity [m/s^2], default 9.8.
+        pub g: f32,
+        /// roll friction force between wheel and ground [N], default 5.
+        pub f_roll: f32,
+        /// inertia of the body about its x axis (solid cuboid 0.1 m × L_b × H_b) [kg*m^2], default 0.9708333333333333.
+        pub j_bxx: f32,
+        /// inertia of the body about its y axis (solid cuboid 0.1 m × L_b × H_b) [kg*m^2], default 0.7208333333333333.
+        pub j_byy: f32,
+        /// inertia of the body about its z axis (solid cuboid 0.1 m × L_b × H_b) [kg*m^2], default 0.2833333333333334.
+        pub j_bzz: f32,
+        /// inertia of a wheel about its x axis (solid disc of radius R_w) [kg*m^2], default 0.0084375.
+        pub j_wxx: f32,
+        /// inertia of a wheel about its y axis (solid disc of radius R_w) [kg*m^2], default 0.016875.
+        pub j_wyy: f32,
+        /// inertia of a wheel about its z axis (solid disc of radius R_w) [kg*m^2], default 0.0084375.
+        pub j_wzz: f32,
+    }
+    impl Default for Params {
+        fn default() -> Self {
+            Params {
+                m_b: 20.0,
+                m_w: 1.5,
+                h_b: 0.65,
+                l_b: 0.4,
+                r_w: 0.15,
+                g: 9.8,
+                f_roll: 5.0,
+                j_bxx: 0.9708333333333333,
+                j_byy: 0.7208333333333333,
+                j_bzz: 0.2833333333333334,
+                j_wxx: 0.0084375,
+                j_wyy: 0.016875,
+                j_wzz: 0.0084375,
+            }
+        }
+    }
+    impl Params {
+        /// From a vector in the order of [`INFO`]`.parameters`.
+        pub fn from_vector(p: &SVector<f32, NP>) -> Self {
+            Params {
+                m_b: p[0],
+                m_w: p[1],
+                h_b: p[2],
+                l_b: p[3],
+                r_w: p[4],
+                g: p[5],
+                f_roll: p[6],
+                j_bxx: p[7],
+                j_byy: p[8],
+                j_bzz: p[9],
+                j_wxx: p[10],
+                j_wyy: p[11],
+                j_wzz: p[12],
+            }
+        }
+        /// To a vector in the order of [`INFO`]`.parameters`.
+        pub fn to_vector(&self) -> SVector<f32, NP> {
+            SVector::<
+                f32,
+                NP,
+            >::from([
+                self.m_b,
+                self.m_w,
+                self.h_b,
+                self.l_b,
+                self.r_w,
+                self.g,
+                self.f_roll,
+                self.j_bxx,
+                self.j_byy,
+                self.j_bzz,
+                self.j_wxx,
+                self.j_wyy,
+                self.j_wzz,
+            ])
+        }
+    }
+    /// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
+    #[inline]
+    pub fn mass_matrix(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NK, NK> {
+        let t0 = 2.0 * p.m_w;
+        let t1 = p.m_b + t0;
+        let t2 = p.r_w * p.r_w;
+        let t3 = p.j_wyy / t2;
+        let t4 = 2.0 * t3;
+        let t5 = t1 + t4;
+        let t6 = p.m_b * p.h_b;
+        let theta_b = q[3];
+        let (t7, t8) = math::sin_cos(theta_b);
+        let t9 = t6 * t8;
+        let t10 = 0.5 * t9;
+        let phi_r = q[5];
+        let t11 = math::sin(phi_r);
+        let t12 = t11 * t11;
+        let t13 = 2.0 - t12;
+        let phi_l = q[4];
+        let t14 = math::sin(phi_l);
+        let t15 = t14 * t14;
+        let t16 = t13 - t15;
+        let t17 = 4.0 * t16;
+        let t18 = t17 * p.j_wzz;
+        let t19 = p.h_b * p.h_b;
+        let t20 = p.m_b * t19;
+        let t21 = 4.0 * p.j_bxx;
+        let t22 = t20 + t21;
+        let t23 = 4.0 * p.j_bzz;
+        let t24 = t22 - t23;
+        let t25 = t24 * t7;
+        let t26 = t7 * t25;
+        let t27 = p.m_w + t3;
+        let t28 = t27 * p.l_b;
+        let t29 = p.l_b * t28;
+        let t30 = t12 + t15;
+        let t31 = t30 * p.j_wxx;
+        let t32 = p.j_bzz + t31;
+        let t33 = 2.0 * t32;
+        let t34 = t29 + t33;
+        let t35 = 2.0 * t34;
+        let t36 = t26 + t35;
+        let t37 = t18 + t36;
+        let t38 = 0.25 * t37;
+        let t39 = 4.0 * p.j_byy;
+        let t40 = t20 + t39;
+        let t41 = 0.25 * t40;
+        let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = t5; // m11
+        tw_out0[(2, 0)] = t10; // m31
+        tw_out0[(1, 1)] = t38; // m22
+        tw_out0[(0, 2)] = t10; // m13
+        tw_out0[(2, 2)] = t41; // m33
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
+    #[inline]
+    pub fn forces(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> SVector<f32, NK> {
+        let phi_r = q[5];
+        let (t0, t1) = math::sin_cos(phi_r);
+        let t2 = t0 * t1;
+        let phi_l = q[4];
+        let (t3, t4) = math::sin_cos(phi_l);
+        let t5 = t3 * t4;
+        let t6 = t2 + t5;
+        let t7 = t6 * p.j_wxx;
+        let t8 = t6 * p.j_wzz;
+        let t9 = t7 - t8;
+        let t10 = 2.0 * t9;
+        let t11 = t10 / p.r_w;
+        let t12 = p.m_b * p.h_b;
+        let theta_b = q[3];
+        let (t13, t14) = math::sin_cos(theta_b);
+        let t15 = t12 * t13;
+        let t16 = t11 + t15;
+        let alpha_dot = qr_dot[1];
+        let t17 = t16 * alpha_dot;
+        let t18 = alpha_dot * t17;
+        let theta_b_dot = qr_dot[2];
+        let t19 = theta_b_dot * theta_b_dot;
+        let t20 = p.m_b * t19;
+        let t21 = p.h_b * t20;
+        let t22 = t13 * t21;
+        let t23 = 4.0 * p.f_roll;
+        let t24 = t22 - t23;
+        let t25 = t18 + t24;
+        let t26 = 0.5 * t25;
+        let t27 = t9 * 4.0;
+        let r0_dot = qr_dot[0];
+        let t28 = t27 * r0_dot;
+        let t29 = t2 - t5;
+        let t30 = p.j_wxx * t29;
+        let t31 = p.j_wzz * t29;
+        let t32 = t30 - t31;
+        let t33 = t32 * p.l_b;
+        let t34 = alpha_dot * t33;
+        let t35 = t28 - t34;
+        let t36 = t35 / p.r_w;
+        let t37 = p.h_b * p.h_b;
+        let t38 = p.m_b * t37;
+        let t39 = 4.0 * p.j_bxx;
+        let t40 = t38 + t39;
+        let t41 = 4.0 * p.j_bzz;
+        let t42 = t40 - t41;
+        let t43 = t42 * t14;
+        let t44 = theta_b_dot * t43;
+        let t45 = p.m_b * r0_dot;
+        let t46 = p.h_b * t45;
+        let t47 = t44 + t46;
+        let t48 = t13 * t47;
+        let t49 = t36 + t48;
+        let t50 = alpha_dot * t49;
+        let t51 = 0.5 * t50;
+        let t52 = -t51;
+        let t53 = alpha_dot * t43;
+        let t54 = alpha_dot * t53;
+        let t55 = t12 * p.g;
+        let t56 = 2.0 * t55;
+        let t57 = t54 + t56;
+        let t58 = t13 * t57;
+        let t59 = 0.25 * t58;
+        let mut tw_out0 = <SVector<f32, NK>>::zeros();
+        tw_out0[(0, 0)] = t26; // f1
+        tw_out0[(1, 0)] = t52; // f2
+        tw_out0[(2, 0)] = t59; // f3
+        tw_out0
+    }
+    /// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
+    #[inline]
+    pub fn input_matrix(_q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NK, NU> {
+        let t0 = 1.0 / p.r_w;
+        let t1 = p.l_b / p.r_w;
+        let t2 = 0.5 * t1;
+        let t3 = -t2;
+        let mut tw_out0 = <SMatrix<f32, NK, NU>>::zeros();
+        tw_out0[(0, 0)] = t0; // se11
+        tw_out0[(1, 0)] = t2; // se21
+        tw_out0[(2, 0)] = -1.0; // se31
+        tw_out0[(0, 1)] = t0; // se12
+        tw_out0[(1, 1)] = t3; // se22
+        tw_out0[(2, 1)] = -1.0; // se32
+        tw_out0
+    }
+    /// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix
+    /// A(q).
+    #[inline]
+    pub fn velocity_map(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NQ, NK> {
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let t2 = 1.0 / p.r_w;
+        let t3 = p.l_b / p.r_w;
+        let t4 = 0.5 * t3;
+        let t5 = -t4;
+        let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = t1; // st11
+        tw_out0[(1, 0)] = t0; // st21
+        tw_out0[(4, 0)] = t2; // st51
+        tw_out0[(5, 0)] = t2; // st61
+        tw_out0[(2, 1)] = 1.0; // st32
+        tw_out0[(4, 1)] = t4; // st52
+        tw_out0[(5, 1)] = t5; // st62
+        tw_out0[(3, 2)] = 1.0; // st43
+        tw_out0
+    }
+    /// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the
+    /// dissipation function D, at q̇ = Sᵀ q̇r.
+    #[inline]
+    pub fn energy(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> Energy {
+        let phi_r = q[5];
+        let t0 = math::sin(phi_r);
+        let t1 = t0 * t0;
+        let t2 = 2.0 - t1;
+        let phi_l = q[4];
+        let t3 = math::sin(phi_l);
+        let t4 = t3 * t3;
+        let t5 = t2 - t4;
+        let t6 = 4.0 * t5;
+        let t7 = t6 * p.j_wzz;
+        let t8 = p.h_b * p.h_b;
+        let t9 = p.m_b * t8;
+        let t10 = 4.0 * p.j_bxx;
+        let t11 = t9 + t10;
+        let t12 = 4.0 * p.j_bzz;
+        let t13 = t11 - t12;
+        let theta_b = q[3];
+        let (t14, t15) = math::sin_cos(theta_b);
+        let t16 = t13 * t14;
+        let t17 = t14 * t16;
+        let t18 = p.r_w * p.r_w;
+        let t19 = p.j_wyy / t18;
+        let t20 = p.m_w + t19;
+        let t21 = t20 * p.l_b;
+        let t22 = p.l_b * t21;
+        let t23 = t1 + t4;
+        let t24 = t23 * p.j_wxx;
+        let t25 = p.j_bzz + t24;
+        let t26 = 2.0 * t25;
+        let t27 = t22 + t26;
+        let t28 = 2.0 * t27;
+        let t29 = t17 + t28;
+        let t30 = t7 + t29;
+        let alpha_dot = qr_dot[1];
+        let t31 = t30 * alpha_dot;
+        let t32 = alpha_dot * t31;
+        let t33 = 2.0 * p.m_w;
+        let t34 = p.m_b + t33;
+        let t35 = 2.0 * t19;
+        let t36 = t34 + t35;
+        let r0_dot = qr_dot[0];
+        let t37 = t36 * r0_dot;
+        let theta_b_dot = qr_dot[2];
+        let t38 = p.m_b * theta_b_dot;
+        let t39 = p.h_b * t38;
+        let t40 = t39 * t15;
+        let t41 = t37 + t40;
+        let t42 = 4.0 * t41;
+        let t43 = r0_dot * t42;
+        let t44 = 4.0 * p.j_byy;
+        let t45 = t9 + t44;
+        let t46 = theta_b_dot * t45;
+        let t47 = theta_b_dot * t46;
+        let t48 = t43 + t47;
+        let t49 = t32 + t48;
+        let t50 = 0.125 * t49;
+        let t51 = p.m_b * p.h_b;
+        let t52 = t51 * p.g;
+        let t53 = t15 * t52;
+        let t54 = 0.5 * t53;
+        let t55 = r0_dot * p.f_roll;
+        let t56 = 2.0 * t55;
+        Energy {
+            kinetic: t50,
+            potential: t54,
+            dissipation: t56,
+        }
+    }
+    /// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u −
+    /// m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f +
+    /// SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+    #[inline]
+    pub fn residual_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        qr_ddot: &SVector<f32, NK>,
+        _u: &SVector<f32, NU>,
+        p: &Params,
+    ) -> (SMatrix<f32, NK, NQ>, SMatrix<f32, NK, NK>) {
+        let alpha_dot = qr_dot[1];
+        let t0 = p.m_b * p.h_b;
+        let theta_b = q[3];
+        let (t1, t2) = math::sin_cos(theta_b);
+        let t3 = t0 * t2;
+        let t4 = alpha_dot * t3;
+        let t5 = alpha_dot * t4;
+        let theta_b_dot = qr_dot[2];
+        let t6 = theta_b_dot * theta_b_dot;
+        let t7 = p.m_b * t6;
+        let t8 = p.h_b * t7;
+        let t9 = t2 * t8;
+        let t10 = t5 + t9;
+        let t11 = 0.5 * t10;
+        let t12 = t0 * t1;
+        let t13 = 0.5 * t12;
+        let t14 = qr_ddot[2] * t13;
+        let t15 = t11 + t14;
+        let t16 = p.h_b * p.h_b;
+        let t17 = p.m_b * t16;
+        let t18 = 4.0 * p.j_bxx;
+        let t19 = t17 + t18;
+        let t20 = 4.0 * p.j_bzz;
+        let t21 = t19 - t20;
+        let t22 = t2 * t21;
+        let t23 = theta_b_dot * t22;
+        let r0_dot = qr_dot[0];
+        let t24 = p.m_b * r0_dot;
+        let t25 = p.h_b * t24;
+        let t26 = t23 + t25;
+        let t27 = t2 * t26;
+        let t28 = t1 * t21;
+        let t29 = theta_b_dot * t28;
+        let t30 = t1 * t29;
+        let t31 = t27 - t30;
+        let t32 = alpha_dot * t31;
+        let t33 = 0.5 * t32;
+        let t34 = t1 * t22;
+        let t35 = t2 * t28;
+        let t36 = t34 + t35;
+        let t37 = 0.25 * t36;
+        let t38 = qr_ddot[1] * t37;
+        let t39 = t33 + t38;
+        let t40 = -t39;
+        let t41 = alpha_dot * t22;
+        let t42 = alpha_dot * t41;
+        let t43 = t0 * p.g;
+        let t44 = 2.0 * t43;
+        let t45 = t42 + t44;
+        let t46 = t2 * t45;
+        let t47 = alpha_dot * t28;
+        let t48 = alpha_dot * t47;
+        let t49 = t1 * t48;
+        let t50 = t46 - t49;
+        let t51 = 0.25 * t50;
+        let t52 = t13 * qr_ddot[0];
+        let t53 = t51 + t52;
+        let phi_l = q[4];
+        let (t54, t55) = math::sin_cos(phi_l);
+        let t56 = t55 * t55;
+        let t57 = t54 * t54;
+        let t58 = t56 - t57;
+        let t59 = p.j_wxx * t58;
+        let t60 = t58 * p.j_wzz;
+        let t61 = t59 - t60;
+        let t62 = 2.0 * t61;
+        let t63 = t62 / p.r_w;
+        let t64 = alpha_dot * t63;
+        let t65 = alpha_dot * t64;
+        let t66 = 0.5 * t65;
+        let t67 = 4.0 * t61;
+        let t68 = r0_dot * t67;
+        let t69 = t60 - t59;
+        let t70 = p.l_b * t69;
+        let t71 = alpha_dot * t70;
+        let t72 = t68 - t71;
+        let t73 = t72 / p.r_w;
+        let t74 = alpha_dot * t73;
+        let t75 = 0.5 * t74;
+        let t76 = 2.0 * t54;
+        let t77 = t55 * t76;
+        let t78 = p.j_wxx * t77;
+        let t79 = 4.0 * t78;
+        let t80 = 4.0 * t77;
+        let t81 = p.j_wzz * t80;
+        let t82 = t79 - t81;
+        let t83 = 0.25 * t82;
+        let t84 = qr_ddot[1] * t83;
+        let t85 = t75 + t84;
+        let t86 = -t85;
+        let phi_r = q[5];
+        let (t87, t88) = math::sin_cos(phi_r);
+        let t89 = t88 * t88;
+        let t90 = t87 * t87;
+        let t91 = t89 - t90;
+        let t92 = p.j_wxx * t91;
+        let t93 = p.j_wzz * t91;
+        let t94 = t92 - t93;
+        let t95 = 2.0 * t94;
+        let t96 = t95 / p.r_w;
+        let t97 = alpha_dot * t96;
+        let t98 = alpha_dot * t97;
+        let t99 = 0.5 * t98;
+        let t100 = 4.0 * t94;
+        let t101 = r0_dot * t100;
+        let t102 = p.l_b * t94;
+        let t103 = alpha_dot * t102;
+        let t104 = t101 - t103;
+        let t105 = t104 / p.r_w;
+        let t106 = alpha_dot * t105;
+        let t107 = 0.5 * t106;
+        let t108 = 2.0 * t87;
+        let t109 = t88 * t108;
+        let t110 = p.j_wxx * t109;
+        let t111 = 4.0 * t110;
+        let t112 = 4.0 * t109;
+        let t113 = p.j_wzz * t112;
+        let t114 = t111 - t113;
+        let t115 = 0.25 * t114;
+        let t116 = qr_ddot[1] * t115;
+        let t117 = t107 + t116;
+        let t118 = -t117;
+        let t119 = t88 * t87;
+        let t120 = t55 * t54;
+        let t121 = t119 + t120;
+        let t122 = p.j_wxx * t121;
+        let t123 = p.j_wzz * t121;
+        let t124 = t122 - t123;
+        let t125 = 4.0 * t124;
+        let t126 = t125 / p.r_w;
+        let t127 = t12 + t126;
+        let t128 = alpha_dot * t127;
+        let t129 = 0.5 * t128;
+        let t130 = -t129;
+        let t131 = 2.0 * t124;
+        let t132 = t131 / p.r_w;
+        let t133 = t12 + t132;
+        let t134 = alpha_dot * t133;
+        let t135 = r0_dot * t125;
+        let t136 = t119 - t120;
+        let t137 = p.j_wxx * t136;
+        let t138 = p.j_wzz * t136;
+        let t139 = t137 - t138;
+        let t140 = p.l_b * t139;
+        let t141 = alpha_dot * t140;
+        let t142 = t135 - t141;
+        let t143 = t142 / p.r_w;
+        let t144 = t1 * t26;
+        let t145 = t143 + t144;
+        let t146 = t140 / p.r_w;
+        let t147 = alpha_dot * t146;
+        let t148 = t145 - t147;
+        let t149 = 0.5 * t148;
+        let t150 = -t149;
+        let t151 = 2.0 * t41;
+        let t152 = t1 * t151;
+        let t153 = 0.25 * t152;
+        let t154 = 2.0 * theta_b_dot;
+        let t155 = p.m_b * t154;
+        let t156 = p.h_b * t155;
+        let t157 = t1 * t156;
+        let t158 = 0.5 * t157;
+        let t159 = alpha_dot * t34;
+        let t160 = 0.5 * t159;
+        let t161 = -t160;
+        let mut tw_out0 = <SMatrix<f32, NK, NQ>>::zeros();
+        tw_out0[(0, 3)] = t15; // dr1/dtheta_b
+        tw_out0[(1, 3)] = t40; // dr2/dtheta_b
+        tw_out0[(2, 3)] = t53; // dr3/dtheta_b
+        tw_out0[(0, 4)] = t66; // dr1/dphi_l
+        tw_out0[(1, 4)] = t86; // dr2/dphi_l
+        tw_out0[(0, 5)] = t99; // dr1/dphi_r
+        tw_out0[(1, 5)] = t118; // dr2/dphi_r
+        let mut tw_out1 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out1[(1, 0)] = t130; // dr2/dr0_dot
+        tw_out1[(0, 1)] = t134; // dr1/dalpha_dot
+        tw_out1[(1, 1)] = t150; // dr2/dalpha_dot
+        tw_out1[(2, 1)] = t153; // dr3/dalpha_dot
+        tw_out1[(0, 2)] = t158; // dr1/dtheta_b_dot
+        tw_out1[(1, 2)] = t161; // dr2/dtheta_b_dot
+        (tw_out0, tw_out1)
+    }
+    /// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
+    #[inline]
+    pub fn velocity_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        _p: &Params,
+    ) -> SMatrix<f32, NQ, NQ> {
+        let r0_dot = qr_dot[0];
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let t2 = r0_dot * t0;
+        let t3 = -t2;
+        let t4 = r0_dot * t1;
+        let mut tw_out0 = <SMatrix<f32, NQ, NQ>>::zeros();
+        tw_out0[(0, 2)] = t3; // dqdot1/dalpha
+        tw_out0[(1, 2)] = t4; // dqdot2/dalpha
+        tw_out0
+    }
+    /// Number of parameter-only quantities in [`Coefficients`].
+    pub const NC: usize = 16;
+    impl Coefficients {
+        /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
+        #[inline]
+        pub fn new(p: &Params) -> Self {
+            let _ = p;
+            let t0 = 2.0 * p.m_w;
+            let t1 = p.m_b + t0;
+            let t2 = p.r_w * p.r_w;
+            let t3 = p.j_wyy / t2;
+            let t4 = 2.0 * t3;
+            let t5 = t1 + t4;
+            let t6 = p.m_b * p.h_b;
+            let t7 = p.h_b * p.h_b;
+            let t8 = p.m_b * t7;
+            let t9 = 4.0 * p.j_bxx;
+            let t10 = t8 + t9;
+            let t11 = 4.0 * p.j_bzz;
+            let t12 = t10 - t11;
+            let t13 = p.m_w + t3;
+            let t14 = t13 * p.l_b;
+            let t15 = p.l_b * t14;
+            let t16 = 4.0 * p.j_byy;
+            let t17 = t8 + t16;
+            let t18 = 0.25 * t17;
+            let t19 = 1.0 / p.r_w;
+            let t20 = 4.0 * p.f_roll;
+            let t21 = t6 * p.g;
+            let t22 = 2.0 * t21;
+            let t23 = p.l_b / p.r_w;
+            let t24 = 0.5 * t23;
+            let t25 = -t24;
+            Coefficients {
+                k: [
+                    p.m_b,
+                    t5,
+                    p.h_b,
+                    t6,
+                    p.j_wzz,
+                    p.j_bzz,
+                    t12,
+                    p.l_b,
+                    t15,
+                    p.j_wxx,
+                    t18,
+                    t19,
+                    t20,
+                    t22,
+                    t24,
+                    t25,
+                ],
+            }
+        }
+    }
+    /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
+    /// ones read from `coefficients` (divisions by them as multiplications by hoisted
+    /// reciprocals), and sin/cos of 2x and x ± y by the double-angle and addition
+    /// theorems from one `sin_cos` per coordinate: the values of
+    /// [`mass_matrix`], [`forces`], [`input_matrix`] and [`velocity_map`] up to
+    /// rounding.
+    #[inline]
+    pub fn dynamics(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        coefficients: &Coefficients,
+    ) -> Dynamics {
+        let _ = coefficients;
+        let theta_b = q[3];
+        let (t0, t1) = math::sin_cos(theta_b);
+        let t2 = coefficients.k[3] * t1;
+        let t3 = 0.5 * t2;
+        let phi_r = q[5];
+        let (t4, t5) = math::sin_cos(phi_r);
+        let t6 = t4 * t4;
+        let t7 = 2.0 - t6;
+        let phi_l = q[4];
+        let (t8, t9) = math::sin_cos(phi_l);
+        let t10 = t8 * t8;
+        let t11 = t7 - t10;
+        let t12 = 4.0 * t11;
+        let t13 = t12 * coefficients.k[4];
+        let t14 = coefficients.k[6] * t0;
+        let t15 = t0 * t14;
+        let t16 = t6 + t10;
+        let t17 = t16 * coefficients.k[9];
+        let t18 = coefficients.k[5] + t17;
+        let t19 = 2.0 * t18;
+        let t20 = coefficients.k[8] + t19;
+        let t21 = 2.0 * t20;
+        let t22 = t15 + t21;
+        let t23 = t13 + t22;
+        let t24 = 0.25 * t23;
+        let t25 = t4 * t5;
+        let t26 = t8 * t9;
+        let t27 = t25 + t26;
+        let t28 = coefficients.k[9] * t27;
+        let t29 = coefficients.k[4] * t27;
+        let t30 = t28 - t29;
+        let t31 = 2.0 * t30;
+        let t32 = t31 * coefficients.k[11];
+        let t33 = coefficients.k[3] * t0;
+        let t34 = t32 + t33;
+        let alpha_dot = qr_dot[1];
+        let t35 = t34 * alpha_dot;
+        let t36 = alpha_dot * t35;
+        let theta_b_dot = qr_dot[2];
+        let t37 = theta_b_dot * theta_b_dot;
+        let t38 = coefficients.k[0] * t37;
+        let t39 = coefficients.k[2] * t38;
+        let t40 = t0 * t39;
+        let t41 = t40 - coefficients.k[12];
+        let t42 = t36 + t41;
+        let t43 = 0.5 * t42;
+        let t44 = 4.0 * t30;
+        let r0_dot = qr_dot[0];
+        let t45 = t44 * r0_dot;
+        let t46 = t25 - t26;
+        let t47 = coefficients.k[9] * t46;
+        let t48 = coefficients.k[4] * t46;
+        let t49 = t47 - t48;
+        let t50 = coefficients.k[7] * t49;
+        let t51 = alpha_dot * t50;
+        let t52 = t45 - t51;
+        let t53 = coefficients.k[11] * t52;
+        let t54 = t1 * coefficients.k[6];
+        let t55 = theta_b_dot * t54;
+        let t56 = coefficients.k[0] * r0_dot;
+        let t57 = coefficients.k[2] * t56;
+        let t58 = t55 + t57;
+        let t59 = t0 * t58;
+        let t60 = t53 + t59;
+        let t61 = alpha_dot * t60;
+        let t62 = 0.5 * t61;
+        let t63 = -t62;
+        let t64 = alpha_dot * t54;
+        let t65 = alpha_dot * t64;
+        let t66 = t65 + coefficients.k[13];
+        let t67 = t0 * t66;
+        let t68 = 0.25 * t67;
+        let alpha = q[2];
+        let (t69, t70) = math::sin_cos(alpha);
+        let mut tw_d = Dynamics {
+            m: SMatrix::zeros(),
+            f: SVector::zeros(),
+            se: SMatrix::zeros(),
+            s_t: SMatrix::zeros(),
+        };
+        tw_d.m[(0, 0)] = coefficients.k[1]; // m11
+        tw_d.m[(2, 0)] = t3; // m31
+        tw_d.m[(1, 1)] = t24; // m22
+        tw_d.m[(0, 2)] = t3; // m13
+        tw_d.m[(2, 2)] = coefficients.k[10]; // m33
+        tw_d.f[(0, 0)] = t43; // f1
+        tw_d.f[(1, 0)] = t63; // f2
+        tw_d.f[(2, 0)] = t68; // f3
+        tw_d.se[(0, 0)] = coefficients.k[11]; // se11
+        tw_d.se[(1, 0)] = coefficients.k[14]; // se21
+        tw_d.se[(2, 0)] = -1.0; // se31
+        tw_d.se[(0, 1)] = coefficients.k[11]; // se12
+        tw_d.se[(1, 1)] = coefficients.k[15]; // se22
+        tw_d.se[(2, 1)] = -1.0; // se32
+        tw_d.s_t[(0, 0)] = t70; // st11
+        tw_d.s_t[(1, 0)] = t69; // st21
+        tw_d.s_t[(4, 0)] = coefficients.k[11]; // st51
+        tw_d.s_t[(5, 0)] = coefficients.k[11]; // st61
+        tw_d.s_t[(2, 1)] = 1.0; // st32
+        tw_d.s_t[(4, 1)] = coefficients.k[14]; // st52
+        tw_d.s_t[(5, 1)] = coefficients.k[15]; // st62
+        tw_d.s_t[(3, 2)] = 1.0; // st43
+        tw_d
+    }
+    impl MassFactor {
+        /// Factorises m; an error when m is not positive definite (or not finite).
+        #[inline]
+        pub fn new(m: &SMatrix<f32, NK, NK>) -> Result<Self, ModelError> {
+            let mut tw_l = SMatrix::<f32, NK, NK>::zeros();
+            let mut tw_inv = SVector::<f32, NK>::zeros();
+            let tw_pivot = m[(0, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(0, 0)] = tw_root;
+            tw_inv[0] = 1.0 / tw_root;
+            tw_l[(2, 0)] = (m[(2, 0)]) * tw_inv[0];
+            let tw_pivot = m[(1, 1)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(1, 1)] = tw_root;
+            tw_inv[1] = 1.0 / tw_root;
+            let tw_pivot = m[(2, 2)] - tw_l[(2, 0)] * tw_l[(2, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(2, 2)] = tw_root;
+            tw_inv[2] = 1.0 / tw_root;
+            Ok(MassFactor { l: tw_l, inv: tw_inv })
+        }
+        /// Solves m·X = B for X, column by column.
+        #[inline]
+        pub fn solve<const C: usize>(
+            &self,
+            b: &SMatrix<f32, NK, C>,
+        ) -> SMatrix<f32, NK, C> {
+            let mut tw_x = *b;
+            for tw_c in 0..C {
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)]) * self.inv[0];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)]) * self.inv[1];
+                tw_x[(2, tw_c)] = (tw_x[(2, tw_c)] - self.l[(2, 0)] * tw_x[(0, tw_c)])
+                    * self.inv[2];
+                tw_x[(2, tw_c)] = (tw_x[(2, tw_c)]) * self.inv[2];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)]) * self.inv[1];
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)] - self.l[(2, 0)] * tw_x[(2, tw_c)])
+                    * self.inv[0];
+            }
+            tw_x
+        }
+    }
+    impl From<&super::Params> for Params {
+        fn from(p: &super::Params) -> Self {
+            Params {
+                m_b: p.m_b as f32,
+                m_w: p.m_w as f32,
+                h_b: p.h_b as f32,
+                l_b: p.l_b as f32,
+                r_w: p.r_w as f32,
+                g: p.g as f32,
+                f_roll: p.f_roll as f32,
+                j_bxx: p.j_bxx as f32,
+                j_byy: p.j_byy as f32,
+                j_bzz: p.j_bzz as f32,
+                j_wxx: p.j_wxx as f32,
+                j_wyy: p.j_wyy as f32,
+                j_wzz: p.j_wzz as f32,
+            }
+        }
+    }
+    crate::glue::model_glue!(single);
+}
 /// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
 /// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[

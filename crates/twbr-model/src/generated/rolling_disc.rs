@@ -832,6 +832,741 @@ impl MassFactor {
     }
 }
 crate::glue::model_glue!();
+/// The same functions in single precision (f32), for an FPU without doubles
+/// (Cortex-M4F, M7): the IR's constants rounded to f32, every operation in f32.
+pub mod single {
+    pub use super::{INFO, NK, NP, NQ, NU, NX};
+    use crate::{math::single as math, ModelError};
+    use nalgebra::{SMatrix, SVector};
+    type Energy = crate::Energy<f32>;
+    /// Physical parameters (SI units). `Params::default()` gives the documented defaults.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Params {
+        /// mass of the disc [kg], default 0.1.
+        pub mass: f32,
+        /// radius of the disc [m], default 0.05.
+        pub radius: f32,
+        /// acceleration of gravity [m/s^2], default 9.8.
+        pub g: f32,
+        /// inertia of the disc about its x axis (thin uniform disc) [kg*m^2], default 0.00006250000000000001.
+        pub j_dxx: f32,
+        /// inertia of the disc about its y axis (thin uniform disc) [kg*m^2], default 0.00012500000000000003.
+        pub j_dyy: f32,
+        /// inertia of the disc about its z axis (thin uniform disc) [kg*m^2], default 0.00006250000000000001.
+        pub j_dzz: f32,
+    }
+    impl Default for Params {
+        fn default() -> Self {
+            Params {
+                mass: 0.1,
+                radius: 0.05,
+                g: 9.8,
+                j_dxx: 0.00006250000000000001,
+                j_dyy: 0.00012500000000000003,
+                j_dzz: 0.00006250000000000001,
+            }
+        }
+    }
+    impl Params {
+        /// From a vector in the order of [`INFO`]`.parameters`.
+        pub fn from_vector(p: &SVector<f32, NP>) -> Self {
+            Params {
+                mass: p[0],
+                radius: p[1],
+                g: p[2],
+                j_dxx: p[3],
+                j_dyy: p[4],
+                j_dzz: p[5],
+            }
+        }
+        /// To a vector in the order of [`INFO`]`.parameters`.
+        pub fn to_vector(&self) -> SVector<f32, NP> {
+            SVector::<
+                f32,
+                NP,
+            >::from([self.mass, self.radius, self.g, self.j_dxx, self.j_dyy, self.j_dzz])
+        }
+    }
+    /// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
+    #[inline]
+    pub fn mass_matrix(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NK, NK> {
+        let t0 = p.radius * p.radius;
+        let t1 = p.mass * t0;
+        let t2 = t1 + p.j_dyy;
+        let t3 = t2 - p.j_dzz;
+        let t4 = p.j_dxx - p.j_dzz;
+        let phi = q[4];
+        let (t5, t6) = math::sin_cos(phi);
+        let t7 = t4 * t5;
+        let t8 = t5 * t7;
+        let t9 = t3 - t8;
+        let theta = q[3];
+        let (t10, t11) = math::sin_cos(theta);
+        let t12 = t9 * t10;
+        let t13 = t10 * t12;
+        let t14 = p.j_dzz + t8;
+        let t15 = t13 + t14;
+        let t16 = t4 * t6;
+        let t17 = t5 * t16;
+        let t18 = t17 * t11;
+        let t19 = -t18;
+        let t20 = t2 * t10;
+        let t21 = t1 + p.j_dxx;
+        let t22 = t21 - t8;
+        let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = t15; // m11
+        tw_out0[(1, 0)] = t19; // m21
+        tw_out0[(2, 0)] = t20; // m31
+        tw_out0[(0, 1)] = t19; // m12
+        tw_out0[(1, 1)] = t22; // m22
+        tw_out0[(0, 2)] = t20; // m13
+        tw_out0[(2, 2)] = t2; // m33
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
+    #[inline]
+    pub fn forces(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> SVector<f32, NK> {
+        let t0 = p.radius * p.radius;
+        let t1 = p.mass * t0;
+        let t2 = t1 + p.j_dyy;
+        let t3 = t2 - p.j_dzz;
+        let t4 = p.j_dxx - p.j_dzz;
+        let phi = q[4];
+        let (t5, t6) = math::sin_cos(phi);
+        let t7 = t4 * t5;
+        let t8 = t5 * t7;
+        let t9 = t3 - t8;
+        let theta = q[3];
+        let (t10, t11) = math::sin_cos(theta);
+        let t12 = t9 * t10;
+        let t13 = 2.0 * t12;
+        let psi_dot = qr_dot[0];
+        let t14 = t13 * psi_dot;
+        let t15 = p.j_dxx - p.j_dyy;
+        let t16 = t15 - p.j_dzz;
+        let t17 = 2.0 * t7;
+        let t18 = t5 * t17;
+        let t19 = t16 - t18;
+        let phi_dot = qr_dot[2];
+        let t20 = t19 * phi_dot;
+        let t21 = t14 - t20;
+        let t22 = t21 * t11;
+        let t23 = t4 * t6;
+        let t24 = t5 * t23;
+        let t25 = t10 * t24;
+        let theta_dot = qr_dot[1];
+        let t26 = t25 * theta_dot;
+        let t27 = t22 + t26;
+        let t28 = theta_dot * t27;
+        let t29 = t4 * t10;
+        let t30 = t10 * t29;
+        let t31 = t30 - t4;
+        let t32 = t6 * t31;
+        let t33 = t5 * t32;
+        let t34 = phi_dot * t33;
+        let t35 = psi_dot * t34;
+        let t36 = 2.0 * t35;
+        let t37 = t28 - t36;
+        let t38 = -t37;
+        let t39 = t1 + p.j_dxx;
+        let t40 = p.j_dyy + t39;
+        let t41 = t40 - p.j_dzz;
+        let t42 = t41 - t18;
+        let t43 = phi_dot * t42;
+        let t44 = t12 * psi_dot;
+        let t45 = t43 + t44;
+        let t46 = t11 * t45;
+        let t47 = psi_dot * t46;
+        let t48 = phi_dot * t24;
+        let t49 = 2.0 * t48;
+        let t50 = theta_dot * t49;
+        let t51 = p.mass * p.radius;
+        let t52 = t51 * p.g;
+        let t53 = t10 * t52;
+        let t54 = t50 + t53;
+        let t55 = t47 + t54;
+        let t56 = 2.0 * t1;
+        let t57 = p.j_dxx + t56;
+        let t58 = p.j_dyy + t57;
+        let t59 = t58 - p.j_dzz;
+        let t60 = t59 - t18;
+        let t61 = t11 * t60;
+        let t62 = theta_dot * t61;
+        let t63 = psi_dot * t33;
+        let t64 = t62 + t63;
+        let t65 = psi_dot * t64;
+        let t66 = t24 * theta_dot;
+        let t67 = theta_dot * t66;
+        let t68 = t65 + t67;
+        let t69 = -t68;
+        let mut tw_out0 = <SVector<f32, NK>>::zeros();
+        tw_out0[(0, 0)] = t38; // f1
+        tw_out0[(1, 0)] = t55; // f2
+        tw_out0[(2, 0)] = t69; // f3
+        tw_out0
+    }
+    /// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
+    #[inline]
+    pub fn input_matrix(_q: &SVector<f32, NQ>, _p: &Params) -> SMatrix<f32, NK, NU> {
+        <SMatrix<f32, NK, NU>>::zeros()
+    }
+    /// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix
+    /// A(q).
+    #[inline]
+    pub fn velocity_map(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NQ, NK> {
+        let psi = q[2];
+        let (t0, t1) = math::sin_cos(psi);
+        let t2 = p.radius * t1;
+        let theta = q[3];
+        let (t3, t4) = math::sin_cos(theta);
+        let t5 = t2 * t3;
+        let t6 = p.radius * t0;
+        let t7 = t3 * t6;
+        let t8 = t6 * t4;
+        let t9 = t2 * t4;
+        let t10 = -t9;
+        let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = t5; // st11
+        tw_out0[(1, 0)] = t7; // st21
+        tw_out0[(2, 0)] = 1.0; // st31
+        tw_out0[(0, 1)] = t8; // st12
+        tw_out0[(1, 1)] = t10; // st22
+        tw_out0[(3, 1)] = 1.0; // st42
+        tw_out0[(0, 2)] = t2; // st13
+        tw_out0[(1, 2)] = t6; // st23
+        tw_out0[(4, 2)] = 1.0; // st53
+        tw_out0
+    }
+    /// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the
+    /// dissipation function D, at q̇ = Sᵀ q̇r.
+    #[inline]
+    pub fn energy(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> Energy {
+        let t0 = p.j_dxx - p.j_dzz;
+        let phi = q[4];
+        let (t1, t2) = math::sin_cos(phi);
+        let t3 = t0 * t2;
+        let t4 = t3 * t1;
+        let theta = q[3];
+        let (t5, t6) = math::sin_cos(theta);
+        let t7 = t4 * t6;
+        let theta_dot = qr_dot[1];
+        let t8 = t7 * theta_dot;
+        let t9 = p.radius * p.radius;
+        let t10 = p.mass * t9;
+        let t11 = t10 + p.j_dyy;
+        let t12 = t11 * t5;
+        let phi_dot = qr_dot[2];
+        let t13 = t12 * phi_dot;
+        let t14 = t8 - t13;
+        let t15 = 2.0 * t14;
+        let t16 = t11 - p.j_dzz;
+        let t17 = t0 * t1;
+        let t18 = t1 * t17;
+        let t19 = t16 - t18;
+        let t20 = t5 * t19;
+        let t21 = t5 * t20;
+        let t22 = p.j_dzz + t18;
+        let t23 = t21 + t22;
+        let psi_dot = qr_dot[0];
+        let t24 = t23 * psi_dot;
+        let t25 = t15 - t24;
+        let t26 = psi_dot * t25;
+        let t27 = p.j_dxx + t10;
+        let t28 = t27 - t18;
+        let t29 = theta_dot * t28;
+        let t30 = theta_dot * t29;
+        let t31 = t11 * phi_dot;
+        let t32 = phi_dot * t31;
+        let t33 = t30 + t32;
+        let t34 = t26 - t33;
+        let t35 = 0.5 * t34;
+        let t36 = -t35;
+        let t37 = p.mass * p.radius;
+        let t38 = t37 * p.g;
+        let t39 = t6 * t38;
+        Energy {
+            kinetic: t36,
+            potential: t39,
+            dissipation: 0.0,
+        }
+    }
+    /// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u −
+    /// m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f +
+    /// SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+    #[inline]
+    pub fn residual_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        qr_ddot: &SVector<f32, NK>,
+        _u: &SVector<f32, NU>,
+        p: &Params,
+    ) -> (SMatrix<f32, NK, NQ>, SMatrix<f32, NK, NK>) {
+        let theta_dot = qr_dot[1];
+        let theta = q[3];
+        let (t0, t1) = math::sin_cos(theta);
+        let psi_dot = qr_dot[0];
+        let t2 = p.radius * p.radius;
+        let t3 = p.mass * t2;
+        let t4 = t3 + p.j_dyy;
+        let t5 = t4 - p.j_dzz;
+        let t6 = p.j_dxx - p.j_dzz;
+        let phi = q[4];
+        let (t7, t8) = math::sin_cos(phi);
+        let t9 = t6 * t7;
+        let t10 = t7 * t9;
+        let t11 = t5 - t10;
+        let t12 = t1 * t11;
+        let t13 = 2.0 * t12;
+        let t14 = psi_dot * t13;
+        let t15 = t1 * t14;
+        let t16 = t11 * t0;
+        let t17 = 2.0 * t16;
+        let t18 = psi_dot * t17;
+        let t19 = p.j_dxx - p.j_dyy;
+        let t20 = t19 - p.j_dzz;
+        let t21 = 2.0 * t9;
+        let t22 = t7 * t21;
+        let t23 = t20 - t22;
+        let phi_dot = qr_dot[2];
+        let t24 = t23 * phi_dot;
+        let t25 = t18 - t24;
+        let t26 = t0 * t25;
+        let t27 = t15 - t26;
+        let t28 = t6 * t8;
+        let t29 = t7 * t28;
+        let t30 = t1 * t29;
+        let t31 = theta_dot * t30;
+        let t32 = t27 + t31;
+        let t33 = theta_dot * t32;
+        let t34 = t1 * t6;
+        let t35 = t0 * t34;
+        let t36 = t6 * t0;
+        let t37 = t1 * t36;
+        let t38 = t35 + t37;
+        let t39 = t8 * t38;
+        let t40 = t7 * t39;
+        let t41 = phi_dot * t40;
+        let t42 = psi_dot * t41;
+        let t43 = 2.0 * t42;
+        let t44 = t33 - t43;
+        let t45 = t12 * t0;
+        let t46 = t1 * t16;
+        let t47 = t45 + t46;
+        let t48 = qr_ddot[0] * t47;
+        let t49 = t0 * t29;
+        let t50 = qr_ddot[1] * t49;
+        let t51 = t48 + t50;
+        let t52 = t1 * t4;
+        let t53 = qr_ddot[2] * t52;
+        let t54 = t51 + t53;
+        let t55 = t44 + t54;
+        let t56 = -t55;
+        let t57 = psi_dot * t12;
+        let t58 = t1 * t57;
+        let t59 = t3 + p.j_dxx;
+        let t60 = p.j_dyy + t59;
+        let t61 = t60 - p.j_dzz;
+        let t62 = t61 - t22;
+        let t63 = phi_dot * t62;
+        let t64 = psi_dot * t16;
+        let t65 = t63 + t64;
+        let t66 = t0 * t65;
+        let t67 = t58 - t66;
+        let t68 = psi_dot * t67;
+        let t69 = p.mass * p.radius;
+        let t70 = t69 * p.g;
+        let t71 = t1 * t70;
+        let t72 = t68 + t71;
+        let t73 = qr_ddot[0] * t49;
+        let t74 = t72 - t73;
+        let t75 = psi_dot * t40;
+        let t76 = 2.0 * t3;
+        let t77 = p.j_dxx + t76;
+        let t78 = p.j_dyy + t77;
+        let t79 = t78 - p.j_dzz;
+        let t80 = t79 - t22;
+        let t81 = t0 * t80;
+        let t82 = theta_dot * t81;
+        let t83 = t75 - t82;
+        let t84 = psi_dot * t83;
+        let t85 = qr_ddot[0] * t52;
+        let t86 = t84 + t85;
+        let t87 = -t86;
+        let t88 = t9 * t8;
+        let t89 = t29 + t88;
+        let t90 = t0 * t89;
+        let t91 = -t90;
+        let t92 = 2.0 * t91;
+        let t93 = psi_dot * t92;
+        let t94 = 2.0 * t28;
+        let t95 = t7 * t94;
+        let t96 = t21 * t8;
+        let t97 = t95 + t96;
+        let t98 = phi_dot * t97;
+        let t99 = t93 + t98;
+        let t100 = t1 * t99;
+        let t101 = t8 * t28;
+        let t102 = t101 - t10;
+        let t103 = t0 * t102;
+        let t104 = theta_dot * t103;
+        let t105 = t100 + t104;
+        let t106 = theta_dot * t105;
+        let t107 = t0 * t36;
+        let t108 = t107 - t6;
+        let t109 = t8 * t108;
+        let t110 = t8 * t109;
+        let t111 = t7 * t108;
+        let t112 = t7 * t111;
+        let t113 = t110 - t112;
+        let t114 = phi_dot * t113;
+        let t115 = psi_dot * t114;
+        let t116 = 2.0 * t115;
+        let t117 = t106 - t116;
+        let t118 = t0 * t90;
+        let t119 = t89 - t118;
+        let t120 = qr_ddot[0] * t119;
+        let t121 = t1 * t102;
+        let t122 = qr_ddot[1] * t121;
+        let t123 = t120 - t122;
+        let t124 = t117 + t123;
+        let t125 = -t124;
+        let t126 = phi_dot * t102;
+        let t127 = 2.0 * t126;
+        let t128 = theta_dot * t127;
+        let t129 = psi_dot * t90;
+        let t130 = t98 + t129;
+        let t131 = t1 * t130;
+        let t132 = psi_dot * t131;
+        let t133 = t128 - t132;
+        let t134 = qr_ddot[1] * t89;
+        let t135 = qr_ddot[0] * t121;
+        let t136 = t134 + t135;
+        let t137 = t133 + t136;
+        let t138 = psi_dot * t113;
+        let t139 = t1 * t97;
+        let t140 = theta_dot * t139;
+        let t141 = t138 - t140;
+        let t142 = psi_dot * t141;
+        let t143 = theta_dot * t102;
+        let t144 = theta_dot * t143;
+        let t145 = t142 + t144;
+        let t146 = -t145;
+        let t147 = t1 * t17;
+        let t148 = theta_dot * t147;
+        let t149 = t7 * t109;
+        let t150 = phi_dot * t149;
+        let t151 = 2.0 * t150;
+        let t152 = t148 - t151;
+        let t153 = -t152;
+        let t154 = psi_dot * t46;
+        let t155 = t1 * t65;
+        let t156 = t154 + t155;
+        let t157 = psi_dot * t149;
+        let t158 = t1 * t80;
+        let t159 = theta_dot * t158;
+        let t160 = t157 + t159;
+        let t161 = t157 + t160;
+        let t162 = -t161;
+        let t163 = theta_dot * t49;
+        let t164 = t1 * t25;
+        let t165 = t163 + t164;
+        let t166 = t163 + t165;
+        let t167 = -t166;
+        let t168 = phi_dot * t29;
+        let t169 = 2.0 * t168;
+        let t170 = psi_dot * t158;
+        let t171 = theta_dot * t29;
+        let t172 = 2.0 * t171;
+        let t173 = t170 + t172;
+        let t174 = -t173;
+        let t175 = t1 * t23;
+        let t176 = theta_dot * t175;
+        let t177 = 2.0 * t157;
+        let t178 = t176 + t177;
+        let t179 = t1 * t62;
+        let t180 = psi_dot * t179;
+        let t181 = 2.0 * t29;
+        let t182 = theta_dot * t181;
+        let t183 = t180 + t182;
+        let mut tw_out0 = <SMatrix<f32, NK, NQ>>::zeros();
+        tw_out0[(0, 3)] = t56; // dr1/dtheta
+        tw_out0[(1, 3)] = t74; // dr2/dtheta
+        tw_out0[(2, 3)] = t87; // dr3/dtheta
+        tw_out0[(0, 4)] = t125; // dr1/dphi
+        tw_out0[(1, 4)] = t137; // dr2/dphi
+        tw_out0[(2, 4)] = t146; // dr3/dphi
+        let mut tw_out1 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out1[(0, 0)] = t153; // dr1/dpsi_dot
+        tw_out1[(1, 0)] = t156; // dr2/dpsi_dot
+        tw_out1[(2, 0)] = t162; // dr3/dpsi_dot
+        tw_out1[(0, 1)] = t167; // dr1/dtheta_dot
+        tw_out1[(1, 1)] = t169; // dr2/dtheta_dot
+        tw_out1[(2, 1)] = t174; // dr3/dtheta_dot
+        tw_out1[(0, 2)] = t178; // dr1/dphi_dot
+        tw_out1[(1, 2)] = t183; // dr2/dphi_dot
+        (tw_out0, tw_out1)
+    }
+    /// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
+    #[inline]
+    pub fn velocity_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> SMatrix<f32, NQ, NQ> {
+        let theta_dot = qr_dot[1];
+        let theta = q[3];
+        let (t0, t1) = math::sin_cos(theta);
+        let psi = q[2];
+        let (t2, t3) = math::sin_cos(psi);
+        let t4 = p.radius * t3;
+        let t5 = t1 * t4;
+        let t6 = theta_dot * t5;
+        let psi_dot = qr_dot[0];
+        let t7 = p.radius * t2;
+        let t8 = t0 * t7;
+        let t9 = psi_dot * t8;
+        let t10 = t6 - t9;
+        let phi_dot = qr_dot[2];
+        let t11 = t7 * phi_dot;
+        let t12 = t10 - t11;
+        let t13 = t4 * t0;
+        let t14 = psi_dot * t13;
+        let t15 = t1 * t7;
+        let t16 = theta_dot * t15;
+        let t17 = t14 + t16;
+        let t18 = t4 * phi_dot;
+        let t19 = t17 + t18;
+        let t20 = t5 * psi_dot;
+        let t21 = theta_dot * t8;
+        let t22 = t20 - t21;
+        let t23 = psi_dot * t15;
+        let t24 = theta_dot * t13;
+        let t25 = t23 + t24;
+        let mut tw_out0 = <SMatrix<f32, NQ, NQ>>::zeros();
+        tw_out0[(0, 2)] = t12; // dqdot1/dpsi
+        tw_out0[(1, 2)] = t19; // dqdot2/dpsi
+        tw_out0[(0, 3)] = t22; // dqdot1/dtheta
+        tw_out0[(1, 3)] = t25; // dqdot2/dtheta
+        tw_out0
+    }
+    /// Number of parameter-only quantities in [`Coefficients`].
+    pub const NC: usize = 10;
+    impl Coefficients {
+        /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
+        #[inline]
+        pub fn new(p: &Params) -> Self {
+            let _ = p;
+            let t0 = p.radius * p.radius;
+            let t1 = p.mass * t0;
+            let t2 = t1 + p.j_dyy;
+            let t3 = t2 - p.j_dzz;
+            let t4 = p.j_dxx - p.j_dzz;
+            let t5 = t1 + p.j_dxx;
+            let t6 = p.j_dxx - p.j_dyy;
+            let t7 = t6 - p.j_dzz;
+            let t8 = p.j_dyy + t5;
+            let t9 = t8 - p.j_dzz;
+            let t10 = p.mass * p.radius;
+            let t11 = t10 * p.g;
+            let t12 = 2.0 * t1;
+            let t13 = p.j_dxx + t12;
+            let t14 = p.j_dyy + t13;
+            let t15 = t14 - p.j_dzz;
+            Coefficients {
+                k: [p.radius, t2, p.j_dzz, t3, t4, t5, t7, t9, t11, t15],
+            }
+        }
+    }
+    /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
+    /// ones read from `coefficients` (divisions by them as multiplications by hoisted
+    /// reciprocals), and sin/cos of 2x and x ± y by the double-angle and addition
+    /// theorems from one `sin_cos` per coordinate: the values of
+    /// [`mass_matrix`], [`forces`], [`input_matrix`] and [`velocity_map`] up to
+    /// rounding.
+    #[inline]
+    pub fn dynamics(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        coefficients: &Coefficients,
+    ) -> Dynamics {
+        let _ = coefficients;
+        let phi = q[4];
+        let (t0, t1) = math::sin_cos(phi);
+        let t2 = coefficients.k[4] * t0;
+        let t3 = t0 * t2;
+        let t4 = coefficients.k[3] - t3;
+        let theta = q[3];
+        let (t5, t6) = math::sin_cos(theta);
+        let t7 = t4 * t5;
+        let t8 = t5 * t7;
+        let t9 = coefficients.k[2] + t3;
+        let t10 = t8 + t9;
+        let t11 = coefficients.k[4] * t1;
+        let t12 = t0 * t11;
+        let t13 = t12 * t6;
+        let t14 = -t13;
+        let t15 = coefficients.k[1] * t5;
+        let t16 = coefficients.k[5] - t3;
+        let t17 = 2.0 * t7;
+        let psi_dot = qr_dot[0];
+        let t18 = t17 * psi_dot;
+        let t19 = 2.0 * t2;
+        let t20 = t0 * t19;
+        let t21 = coefficients.k[6] - t20;
+        let phi_dot = qr_dot[2];
+        let t22 = t21 * phi_dot;
+        let t23 = t18 - t22;
+        let t24 = t6 * t23;
+        let t25 = t5 * t12;
+        let theta_dot = qr_dot[1];
+        let t26 = t25 * theta_dot;
+        let t27 = t24 + t26;
+        let t28 = theta_dot * t27;
+        let t29 = coefficients.k[4] * t5;
+        let t30 = t5 * t29;
+        let t31 = t30 - coefficients.k[4];
+        let t32 = t1 * t31;
+        let t33 = t0 * t32;
+        let t34 = phi_dot * t33;
+        let t35 = psi_dot * t34;
+        let t36 = 2.0 * t35;
+        let t37 = t28 - t36;
+        let t38 = -t37;
+        let t39 = coefficients.k[7] - t20;
+        let t40 = phi_dot * t39;
+        let t41 = t7 * psi_dot;
+        let t42 = t40 + t41;
+        let t43 = t6 * t42;
+        let t44 = psi_dot * t43;
+        let t45 = t12 * phi_dot;
+        let t46 = 2.0 * t45;
+        let t47 = theta_dot * t46;
+        let t48 = t5 * coefficients.k[8];
+        let t49 = t47 + t48;
+        let t50 = t44 + t49;
+        let t51 = coefficients.k[9] - t20;
+        let t52 = t6 * t51;
+        let t53 = theta_dot * t52;
+        let t54 = psi_dot * t33;
+        let t55 = t53 + t54;
+        let t56 = psi_dot * t55;
+        let t57 = t12 * theta_dot;
+        let t58 = theta_dot * t57;
+        let t59 = t56 + t58;
+        let t60 = -t59;
+        let psi = q[2];
+        let (t61, t62) = math::sin_cos(psi);
+        let t63 = coefficients.k[0] * t62;
+        let t64 = t5 * t63;
+        let t65 = coefficients.k[0] * t61;
+        let t66 = t5 * t65;
+        let t67 = t6 * t65;
+        let t68 = t6 * t63;
+        let t69 = -t68;
+        let mut tw_d = Dynamics {
+            m: SMatrix::zeros(),
+            f: SVector::zeros(),
+            se: SMatrix::zeros(),
+            s_t: SMatrix::zeros(),
+        };
+        tw_d.m[(0, 0)] = t10; // m11
+        tw_d.m[(1, 0)] = t14; // m21
+        tw_d.m[(2, 0)] = t15; // m31
+        tw_d.m[(0, 1)] = t14; // m12
+        tw_d.m[(1, 1)] = t16; // m22
+        tw_d.m[(0, 2)] = t15; // m13
+        tw_d.m[(2, 2)] = coefficients.k[1]; // m33
+        tw_d.f[(0, 0)] = t38; // f1
+        tw_d.f[(1, 0)] = t50; // f2
+        tw_d.f[(2, 0)] = t60; // f3
+        tw_d.s_t[(0, 0)] = t64; // st11
+        tw_d.s_t[(1, 0)] = t66; // st21
+        tw_d.s_t[(2, 0)] = 1.0; // st31
+        tw_d.s_t[(0, 1)] = t67; // st12
+        tw_d.s_t[(1, 1)] = t69; // st22
+        tw_d.s_t[(3, 1)] = 1.0; // st42
+        tw_d.s_t[(0, 2)] = t63; // st13
+        tw_d.s_t[(1, 2)] = t65; // st23
+        tw_d.s_t[(4, 2)] = 1.0; // st53
+        tw_d
+    }
+    impl MassFactor {
+        /// Factorises m; an error when m is not positive definite (or not finite).
+        #[inline]
+        pub fn new(m: &SMatrix<f32, NK, NK>) -> Result<Self, ModelError> {
+            let mut tw_l = SMatrix::<f32, NK, NK>::zeros();
+            let mut tw_inv = SVector::<f32, NK>::zeros();
+            let tw_pivot = m[(0, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(0, 0)] = tw_root;
+            tw_inv[0] = 1.0 / tw_root;
+            tw_l[(1, 0)] = (m[(1, 0)]) * tw_inv[0];
+            tw_l[(2, 0)] = (m[(2, 0)]) * tw_inv[0];
+            let tw_pivot = m[(1, 1)] - tw_l[(1, 0)] * tw_l[(1, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(1, 1)] = tw_root;
+            tw_inv[1] = 1.0 / tw_root;
+            tw_l[(2, 1)] = (0.0 - tw_l[(2, 0)] * tw_l[(1, 0)]) * tw_inv[1];
+            let tw_pivot = m[(2, 2)] - tw_l[(2, 0)] * tw_l[(2, 0)]
+                - tw_l[(2, 1)] * tw_l[(2, 1)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(2, 2)] = tw_root;
+            tw_inv[2] = 1.0 / tw_root;
+            Ok(MassFactor { l: tw_l, inv: tw_inv })
+        }
+        /// Solves m·X = B for X, column by column.
+        #[inline]
+        pub fn solve<const C: usize>(
+            &self,
+            b: &SMatrix<f32, NK, C>,
+        ) -> SMatrix<f32, NK, C> {
+            let mut tw_x = *b;
+            for tw_c in 0..C {
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)]) * self.inv[0];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)] - self.l[(1, 0)] * tw_x[(0, tw_c)])
+                    * self.inv[1];
+                tw_x[(2, tw_c)] = (tw_x[(2, tw_c)] - self.l[(2, 0)] * tw_x[(0, tw_c)]
+                    - self.l[(2, 1)] * tw_x[(1, tw_c)]) * self.inv[2];
+                tw_x[(2, tw_c)] = (tw_x[(2, tw_c)]) * self.inv[2];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)] - self.l[(2, 1)] * tw_x[(2, tw_c)])
+                    * self.inv[1];
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)] - self.l[(1, 0)] * tw_x[(1, tw_c)]
+                    - self.l[(2, 0)] * tw_x[(2, tw_c)]) * self.inv[0];
+            }
+            tw_x
+        }
+    }
+    impl From<&super::Params> for Params {
+        fn from(p: &super::Params) -> Self {
+            Params {
+                mass: p.mass as f32,
+                radius: p.radius as f32,
+                g: p.g as f32,
+                j_dxx: p.j_dxx as f32,
+                j_dyy: p.j_dyy as f32,
+                j_dzz: p.j_dzz as f32,
+            }
+        }
+    }
+    crate::glue::model_glue!(single);
+}
 /// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
 /// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[

@@ -2454,6 +2454,2200 @@ impl MassFactor {
     }
 }
 crate::glue::model_glue!();
+/// The same functions in single precision (f32), for an FPU without doubles
+/// (Cortex-M4F, M7): the IR's constants rounded to f32, every operation in f32.
+pub mod single {
+    pub use super::{INFO, NK, NP, NQ, NU, NX};
+    use crate::{math::single as math, ModelError};
+    use nalgebra::{SMatrix, SVector};
+    type Energy = crate::Energy<f32>;
+    /// Physical parameters (SI units). `Params::default()` gives the documented defaults.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Params {
+        /// mass of body1, the chassis (Table 1) [kg], default 10.
+        pub m_b1: f32,
+        /// mass of trunk segment 1 (Table 1 m_b2/2) [kg], default 5.
+        pub m_b2: f32,
+        /// mass of trunk segment 2 (Table 1 m_b2/2) [kg], default 5.
+        pub m_b3: f32,
+        /// mass of one wheel (Table 1) [kg], default 1.5.
+        pub m_w: f32,
+        /// height of body1 (Table 1) [m], default 0.4.
+        pub h_b1: f32,
+        /// height of trunk segment 1 (Table 1 h_b2/2) [m], default 0.125.
+        pub h_b2: f32,
+        /// height of trunk segment 2 (Table 1 h_b2/2) [m], default 0.125.
+        pub h_b3: f32,
+        /// length of the chassis = wheel track (Table 1) [m], default 0.4.
+        pub l_b1: f32,
+        /// wheel radius (Table 1) [m], default 0.15.
+        pub r_w: f32,
+        /// bending stiffness of joint 1 (Table 1 k × 2) [N*m/rad], default 50.
+        pub k: f32,
+        /// bending stiffness of joint 2 (Table 1 k × 2) [N*m/rad], default 50.
+        pub k_2: f32,
+        /// bending damping of joint 1 (Table 1 d × 2) [N*m*s/rad], default 2.
+        pub c: f32,
+        /// bending damping of joint 2 (Table 1 d × 2) [N*m*s/rad], default 2.
+        pub c_2: f32,
+        /// acceleration of gravity (Table 1) [m/s^2], default 9.8.
+        pub g: f32,
+        /// roll friction force between wheel and ground (Table 1 'F') [N], default 5.
+        pub f_roll: f32,
+        /// inertia of body1 about its x axis (solid cuboid 0.1 m × L_b1 × H_b1) [kg*m^2], default 0.2666666666666667.
+        pub j_b1xx: f32,
+        /// inertia of body1 about its y axis (solid cuboid 0.1 m × L_b1 × H_b1) [kg*m^2], default 0.1416666666666667.
+        pub j_b1yy: f32,
+        /// inertia of body1 about its z axis (solid cuboid 0.1 m × L_b1 × H_b1) [kg*m^2], default 0.1416666666666667.
+        pub j_b1zz: f32,
+        /// inertia of trunk segment 1 about its x axis (solid cuboid 0.1 m × L_b1 × H_b2) [kg*m^2], default 0.07317708333333335.
+        pub j_b2xx: f32,
+        /// inertia of trunk segment 1 about its y axis (solid cuboid 0.1 m × L_b1 × H_b2) [kg*m^2], default 0.010677083333333335.
+        pub j_b2yy: f32,
+        /// inertia of trunk segment 1 about its z axis (solid cuboid 0.1 m × L_b1 × H_b2) [kg*m^2], default 0.07083333333333335.
+        pub j_b2zz: f32,
+        /// inertia of trunk segment 2 about its x axis (solid cuboid 0.1 m × L_b1 × H_b3) [kg*m^2], default 0.07317708333333335.
+        pub j_b3xx: f32,
+        /// inertia of trunk segment 2 about its y axis (solid cuboid 0.1 m × L_b1 × H_b3) [kg*m^2], default 0.010677083333333335.
+        pub j_b3yy: f32,
+        /// inertia of trunk segment 2 about its z axis (solid cuboid 0.1 m × L_b1 × H_b3) [kg*m^2], default 0.07083333333333335.
+        pub j_b3zz: f32,
+        /// inertia of a wheel about its x axis (solid disc of radius R_w) [kg*m^2], default 0.0084375.
+        pub j_wxx: f32,
+        /// inertia of a wheel about its y axis (solid disc of radius R_w) [kg*m^2], default 0.016875.
+        pub j_wyy: f32,
+        /// inertia of a wheel about its z axis (solid disc of radius R_w) [kg*m^2], default 0.0084375.
+        pub j_wzz: f32,
+    }
+    impl Default for Params {
+        fn default() -> Self {
+            Params {
+                m_b1: 10.0,
+                m_b2: 5.0,
+                m_b3: 5.0,
+                m_w: 1.5,
+                h_b1: 0.4,
+                h_b2: 0.125,
+                h_b3: 0.125,
+                l_b1: 0.4,
+                r_w: 0.15,
+                k: 50.0,
+                k_2: 50.0,
+                c: 2.0,
+                c_2: 2.0,
+                g: 9.8,
+                f_roll: 5.0,
+                j_b1xx: 0.2666666666666667,
+                j_b1yy: 0.1416666666666667,
+                j_b1zz: 0.1416666666666667,
+                j_b2xx: 0.07317708333333335,
+                j_b2yy: 0.010677083333333335,
+                j_b2zz: 0.07083333333333335,
+                j_b3xx: 0.07317708333333335,
+                j_b3yy: 0.010677083333333335,
+                j_b3zz: 0.07083333333333335,
+                j_wxx: 0.0084375,
+                j_wyy: 0.016875,
+                j_wzz: 0.0084375,
+            }
+        }
+    }
+    impl Params {
+        /// From a vector in the order of [`INFO`]`.parameters`.
+        pub fn from_vector(p: &SVector<f32, NP>) -> Self {
+            Params {
+                m_b1: p[0],
+                m_b2: p[1],
+                m_b3: p[2],
+                m_w: p[3],
+                h_b1: p[4],
+                h_b2: p[5],
+                h_b3: p[6],
+                l_b1: p[7],
+                r_w: p[8],
+                k: p[9],
+                k_2: p[10],
+                c: p[11],
+                c_2: p[12],
+                g: p[13],
+                f_roll: p[14],
+                j_b1xx: p[15],
+                j_b1yy: p[16],
+                j_b1zz: p[17],
+                j_b2xx: p[18],
+                j_b2yy: p[19],
+                j_b2zz: p[20],
+                j_b3xx: p[21],
+                j_b3yy: p[22],
+                j_b3zz: p[23],
+                j_wxx: p[24],
+                j_wyy: p[25],
+                j_wzz: p[26],
+            }
+        }
+        /// To a vector in the order of [`INFO`]`.parameters`.
+        pub fn to_vector(&self) -> SVector<f32, NP> {
+            SVector::<
+                f32,
+                NP,
+            >::from([
+                self.m_b1,
+                self.m_b2,
+                self.m_b3,
+                self.m_w,
+                self.h_b1,
+                self.h_b2,
+                self.h_b3,
+                self.l_b1,
+                self.r_w,
+                self.k,
+                self.k_2,
+                self.c,
+                self.c_2,
+                self.g,
+                self.f_roll,
+                self.j_b1xx,
+                self.j_b1yy,
+                self.j_b1zz,
+                self.j_b2xx,
+                self.j_b2yy,
+                self.j_b2zz,
+                self.j_b3xx,
+                self.j_b3yy,
+                self.j_b3zz,
+                self.j_wxx,
+                self.j_wyy,
+                self.j_wzz,
+            ])
+        }
+    }
+    /// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
+    #[inline]
+    pub fn mass_matrix(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NK, NK> {
+        let t0 = p.m_b1 + p.m_b2;
+        let t1 = t0 + p.m_b3;
+        let t2 = 2.0 * p.m_w;
+        let t3 = t1 + t2;
+        let t4 = p.r_w * p.r_w;
+        let t5 = p.j_wyy / t4;
+        let t6 = 2.0 * t5;
+        let t7 = t3 + t6;
+        let t8 = 2.0 * p.m_b2;
+        let t9 = p.m_b1 + t8;
+        let t10 = 2.0 * p.m_b3;
+        let t11 = t9 + t10;
+        let t12 = t11 * p.h_b1;
+        let theta_b1 = q[3];
+        let (t13, t14) = math::sin_cos(theta_b1);
+        let t15 = t12 * t14;
+        let t16 = 0.5 * t15;
+        let t17 = p.m_b2 + t10;
+        let t18 = t17 * p.h_b2;
+        let theta_b2 = q[4];
+        let (t19, t20) = math::sin_cos(theta_b2);
+        let t21 = t18 * t20;
+        let t22 = 0.5 * t21;
+        let t23 = p.m_b3 * p.h_b3;
+        let theta_b3 = q[5];
+        let (t24, t25) = math::sin_cos(theta_b3);
+        let t26 = t23 * t25;
+        let t27 = 0.5 * t26;
+        let t28 = p.m_b2 * 4.0;
+        let t29 = p.m_b1 + t28;
+        let t30 = p.m_b3 * 4.0;
+        let t31 = t29 + t30;
+        let t32 = p.h_b1 * t31;
+        let t33 = p.h_b1 * t32;
+        let t34 = p.j_b1xx - p.j_b1zz;
+        let t35 = 4.0 * t34;
+        let t36 = t33 + t35;
+        let t37 = t36 * t13;
+        let t38 = p.h_b1 * t18;
+        let t39 = t38 * t19;
+        let t40 = p.m_b3 * p.h_b1;
+        let t41 = p.h_b3 * t40;
+        let t42 = t41 * t24;
+        let t43 = t39 + t42;
+        let t44 = 4.0 * t43;
+        let t45 = t37 + t44;
+        let t46 = t13 * t45;
+        let t47 = p.m_b2 + t30;
+        let t48 = p.h_b2 * t47;
+        let t49 = p.h_b2 * t48;
+        let t50 = p.j_b2xx - p.j_b2zz;
+        let t51 = 4.0 * t50;
+        let t52 = t49 + t51;
+        let t53 = t19 * t52;
+        let t54 = p.m_b3 * p.h_b2;
+        let t55 = p.h_b3 * t54;
+        let t56 = t24 * t55;
+        let t57 = 4.0 * t56;
+        let t58 = t53 + t57;
+        let t59 = t19 * t58;
+        let t60 = p.h_b3 * p.h_b3;
+        let t61 = p.m_b3 * t60;
+        let t62 = 4.0 * p.j_b3xx;
+        let t63 = t61 + t62;
+        let t64 = 4.0 * p.j_b3zz;
+        let t65 = t63 - t64;
+        let t66 = t24 * t65;
+        let t67 = t24 * t66;
+        let t68 = p.j_wxx - p.j_wzz;
+        let phi_r = q[7];
+        let t69 = math::sin(phi_r);
+        let t70 = t68 * t69;
+        let t71 = 2.0 * t70;
+        let t72 = t69 * t71;
+        let phi_l = q[6];
+        let t73 = math::sin(phi_l);
+        let t74 = t68 * t73;
+        let t75 = 2.0 * t74;
+        let t76 = t73 * t75;
+        let t77 = p.m_w + t5;
+        let t78 = t77 * p.l_b1;
+        let t79 = p.l_b1 * t78;
+        let t80 = p.j_b1zz + p.j_b2zz;
+        let t81 = p.j_b3zz + t80;
+        let t82 = 2.0 * p.j_wzz;
+        let t83 = t81 + t82;
+        let t84 = 2.0 * t83;
+        let t85 = t79 + t84;
+        let t86 = t76 + t85;
+        let t87 = t72 + t86;
+        let t88 = 2.0 * t87;
+        let t89 = t67 + t88;
+        let t90 = t59 + t89;
+        let t91 = t46 + t90;
+        let t92 = 0.25 * t91;
+        let t93 = 4.0 * p.j_b1yy;
+        let t94 = t33 + t93;
+        let t95 = 0.25 * t94;
+        let t96 = t13 * t38;
+        let t97 = t19 * t96;
+        let t98 = t14 * t38;
+        let t99 = t20 * t98;
+        let t100 = t97 + t99;
+        let t101 = 0.5 * t100;
+        let t102 = t13 * t24;
+        let t103 = t14 * t25;
+        let t104 = t102 + t103;
+        let t105 = p.h_b3 * t104;
+        let t106 = p.h_b1 * t105;
+        let t107 = p.m_b3 * t106;
+        let t108 = 0.5 * t107;
+        let t109 = 4.0 * p.j_b2yy;
+        let t110 = t49 + t109;
+        let t111 = 0.25 * t110;
+        let t112 = t19 * t24;
+        let t113 = t20 * t25;
+        let t114 = t112 + t113;
+        let t115 = p.h_b3 * t114;
+        let t116 = p.h_b2 * t115;
+        let t117 = p.m_b3 * t116;
+        let t118 = 0.5 * t117;
+        let t119 = 4.0 * p.j_b3yy;
+        let t120 = t61 + t119;
+        let t121 = 0.25 * t120;
+        let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = t7; // m11
+        tw_out0[(2, 0)] = t16; // m31
+        tw_out0[(3, 0)] = t22; // m41
+        tw_out0[(4, 0)] = t27; // m51
+        tw_out0[(1, 1)] = t92; // m22
+        tw_out0[(0, 2)] = t16; // m13
+        tw_out0[(2, 2)] = t95; // m33
+        tw_out0[(3, 2)] = t101; // m43
+        tw_out0[(4, 2)] = t108; // m53
+        tw_out0[(0, 3)] = t22; // m14
+        tw_out0[(2, 3)] = t101; // m34
+        tw_out0[(3, 3)] = t111; // m44
+        tw_out0[(4, 3)] = t118; // m54
+        tw_out0[(0, 4)] = t27; // m15
+        tw_out0[(2, 4)] = t108; // m35
+        tw_out0[(3, 4)] = t118; // m45
+        tw_out0[(4, 4)] = t121; // m55
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
+    #[inline]
+    pub fn forces(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> SVector<f32, NK> {
+        let t0 = 2.0 * p.m_b2;
+        let t1 = p.m_b1 + t0;
+        let t2 = 2.0 * p.m_b3;
+        let t3 = t1 + t2;
+        let t4 = t3 * p.h_b1;
+        let theta_b1 = q[3];
+        let (t5, t6) = math::sin_cos(theta_b1);
+        let t7 = t4 * t5;
+        let t8 = p.m_b2 + t2;
+        let t9 = t8 * p.h_b2;
+        let theta_b2 = q[4];
+        let (t10, t11) = math::sin_cos(theta_b2);
+        let t12 = t9 * t10;
+        let t13 = p.j_wxx - p.j_wzz;
+        let t14 = t13 / p.r_w;
+        let phi_r = q[7];
+        let (t15, t16) = math::sin_cos(phi_r);
+        let t17 = t14 * t16;
+        let t18 = 2.0 * t17;
+        let t19 = t18 * t15;
+        let phi_l = q[6];
+        let (t20, t21) = math::sin_cos(phi_l);
+        let t22 = t14 * t21;
+        let t23 = 2.0 * t22;
+        let t24 = t23 * t20;
+        let t25 = p.m_b3 * p.h_b3;
+        let theta_b3 = q[5];
+        let (t26, t27) = math::sin_cos(theta_b3);
+        let t28 = t25 * t26;
+        let t29 = t24 + t28;
+        let t30 = t19 + t29;
+        let t31 = t12 + t30;
+        let t32 = t7 + t31;
+        let alpha_dot = qr_dot[1];
+        let t33 = t32 * alpha_dot;
+        let t34 = alpha_dot * t33;
+        let theta_b1_dot = qr_dot[2];
+        let t35 = t7 * theta_b1_dot;
+        let t36 = theta_b1_dot * t35;
+        let theta_b2_dot = qr_dot[3];
+        let t37 = t12 * theta_b2_dot;
+        let t38 = theta_b2_dot * t37;
+        let theta_b3_dot = qr_dot[4];
+        let t39 = theta_b3_dot * theta_b3_dot;
+        let t40 = p.m_b3 * t39;
+        let t41 = p.h_b3 * t40;
+        let t42 = t26 * t41;
+        let t43 = 4.0 * p.f_roll;
+        let t44 = t42 - t43;
+        let t45 = t38 + t44;
+        let t46 = t36 + t45;
+        let t47 = t34 + t46;
+        let t48 = 0.5 * t47;
+        let t49 = p.m_b2 * 4.0;
+        let t50 = p.m_b1 + t49;
+        let t51 = p.m_b3 * 4.0;
+        let t52 = t50 + t51;
+        let t53 = p.h_b1 * t52;
+        let t54 = p.h_b1 * t53;
+        let t55 = p.j_b1xx - p.j_b1zz;
+        let t56 = 4.0 * t55;
+        let t57 = t54 + t56;
+        let t58 = t57 * t6;
+        let t59 = theta_b1_dot * t58;
+        let r0_dot = qr_dot[0];
+        let t60 = t4 * r0_dot;
+        let t61 = p.h_b1 * t9;
+        let t62 = t61 * t11;
+        let t63 = theta_b2_dot * t62;
+        let t64 = p.m_b3 * theta_b3_dot;
+        let t65 = p.h_b1 * t64;
+        let t66 = p.h_b3 * t65;
+        let t67 = t66 * t27;
+        let t68 = t63 + t67;
+        let t69 = 2.0 * t68;
+        let t70 = t60 + t69;
+        let t71 = t59 + t70;
+        let t72 = t5 * t71;
+        let t73 = p.m_b2 + t51;
+        let t74 = p.h_b2 * t73;
+        let t75 = p.h_b2 * t74;
+        let t76 = p.j_b2xx - p.j_b2zz;
+        let t77 = 4.0 * t76;
+        let t78 = t75 + t77;
+        let t79 = t11 * t78;
+        let t80 = theta_b2_dot * t79;
+        let t81 = t9 * r0_dot;
+        let t82 = t6 * t61;
+        let t83 = theta_b1_dot * t82;
+        let t84 = p.h_b2 * t64;
+        let t85 = p.h_b3 * t84;
+        let t86 = t27 * t85;
+        let t87 = t83 + t86;
+        let t88 = 2.0 * t87;
+        let t89 = t81 + t88;
+        let t90 = t80 + t89;
+        let t91 = t10 * t90;
+        let t92 = p.h_b3 * p.h_b3;
+        let t93 = p.m_b3 * t92;
+        let t94 = 4.0 * p.j_b3xx;
+        let t95 = t93 + t94;
+        let t96 = 4.0 * p.j_b3zz;
+        let t97 = t95 - t96;
+        let t98 = t27 * t97;
+        let t99 = theta_b3_dot * t98;
+        let t100 = p.h_b1 * theta_b1_dot;
+        let t101 = t6 * t100;
+        let t102 = 2.0 * t101;
+        let t103 = r0_dot + t102;
+        let t104 = p.h_b2 * theta_b2_dot;
+        let t105 = t11 * t104;
+        let t106 = 2.0 * t105;
+        let t107 = t103 + t106;
+        let t108 = p.h_b3 * t107;
+        let t109 = p.m_b3 * t108;
+        let t110 = t99 + t109;
+        let t111 = t26 * t110;
+        let t112 = t17 * t15;
+        let t113 = t22 * t20;
+        let t114 = t112 + t113;
+        let t115 = 4.0 * t114;
+        let t116 = r0_dot * t115;
+        let t117 = t14 * p.l_b1;
+        let t118 = t16 * t117;
+        let t119 = t15 * t118;
+        let t120 = t21 * t117;
+        let t121 = t20 * t120;
+        let t122 = t119 - t121;
+        let t123 = alpha_dot * t122;
+        let t124 = t116 - t123;
+        let t125 = t111 + t124;
+        let t126 = t91 + t125;
+        let t127 = t72 + t126;
+        let t128 = alpha_dot * t127;
+        let t129 = 0.5 * t128;
+        let t130 = -t129;
+        let t131 = theta_b1 - theta_b2;
+        let t132 = t131 * p.k;
+        let t133 = theta_b1_dot - theta_b2_dot;
+        let t134 = t133 * p.c;
+        let t135 = t132 + t134;
+        let t136 = 2.0 * t135;
+        let t137 = alpha_dot * t61;
+        let t138 = alpha_dot * t137;
+        let t139 = theta_b2_dot * t61;
+        let t140 = theta_b2_dot * t139;
+        let t141 = t138 + t140;
+        let t142 = t10 * t141;
+        let t143 = alpha_dot * alpha_dot;
+        let t144 = t39 + t143;
+        let t145 = p.h_b3 * t144;
+        let t146 = p.h_b1 * t145;
+        let t147 = p.m_b3 * t146;
+        let t148 = t26 * t147;
+        let t149 = t142 + t148;
+        let t150 = t6 * t149;
+        let t151 = t136 - t150;
+        let t152 = 2.0 * t151;
+        let t153 = alpha_dot * t58;
+        let t154 = alpha_dot * t153;
+        let t155 = theta_b2_dot * t63;
+        let t156 = t41 * t27;
+        let t157 = t3 * p.g;
+        let t158 = t156 - t157;
+        let t159 = p.h_b1 * t158;
+        let t160 = t155 + t159;
+        let t161 = 2.0 * t160;
+        let t162 = t154 - t161;
+        let t163 = t5 * t162;
+        let t164 = t152 - t163;
+        let t165 = 0.25 * t164;
+        let t166 = -t165;
+        let t167 = t10 * t78;
+        let t168 = t5 * t61;
+        let t169 = p.m_b3 * p.h_b2;
+        let t170 = p.h_b3 * t169;
+        let t171 = t26 * t170;
+        let t172 = t168 + t171;
+        let t173 = 2.0 * t172;
+        let t174 = t167 + t173;
+        let t175 = alpha_dot * t174;
+        let t176 = alpha_dot * t175;
+        let t177 = theta_b1_dot * t168;
+        let t178 = theta_b1_dot * t177;
+        let t179 = p.h_b2 * t40;
+        let t180 = p.h_b3 * t179;
+        let t181 = t26 * t180;
+        let t182 = t178 + t181;
+        let t183 = 2.0 * t182;
+        let t184 = t176 + t183;
+        let t185 = t11 * t184;
+        let t186 = theta_b1 * p.k;
+        let t187 = theta_b3 * p.k_2;
+        let t188 = t186 + t187;
+        let t189 = theta_b1_dot * p.c;
+        let t190 = t188 + t189;
+        let t191 = theta_b3_dot * p.c_2;
+        let t192 = t190 + t191;
+        let t193 = p.c + p.c_2;
+        let t194 = theta_b2_dot * t193;
+        let t195 = t192 - t194;
+        let t196 = p.k + p.k_2;
+        let t197 = theta_b2 * t196;
+        let t198 = t195 - t197;
+        let t199 = 2.0 * t198;
+        let t200 = theta_b1_dot * t83;
+        let t201 = p.h_b3 * t39;
+        let t202 = t27 * t201;
+        let t203 = 2.0 * p.g;
+        let t204 = t202 - t203;
+        let t205 = p.m_b3 * t204;
+        let t206 = p.m_b2 * p.g;
+        let t207 = t205 - t206;
+        let t208 = p.h_b2 * t207;
+        let t209 = t200 + t208;
+        let t210 = t10 * t209;
+        let t211 = t199 - t210;
+        let t212 = 2.0 * t211;
+        let t213 = t185 + t212;
+        let t214 = 0.25 * t213;
+        let t215 = t26 * t97;
+        let t216 = p.h_b1 * t5;
+        let t217 = p.h_b2 * t10;
+        let t218 = t216 + t217;
+        let t219 = p.h_b3 * t218;
+        let t220 = p.m_b3 * t219;
+        let t221 = 2.0 * t220;
+        let t222 = t215 + t221;
+        let t223 = alpha_dot * t222;
+        let t224 = alpha_dot * t223;
+        let t225 = theta_b1_dot * theta_b1_dot;
+        let t226 = p.h_b1 * t225;
+        let t227 = t5 * t226;
+        let t228 = theta_b2_dot * theta_b2_dot;
+        let t229 = p.h_b2 * t228;
+        let t230 = t10 * t229;
+        let t231 = t227 + t230;
+        let t232 = p.h_b3 * t231;
+        let t233 = p.m_b3 * t232;
+        let t234 = 2.0 * t233;
+        let t235 = t224 + t234;
+        let t236 = t27 * t235;
+        let t237 = theta_b2 - theta_b3;
+        let t238 = p.k_2 * t237;
+        let t239 = theta_b2_dot - theta_b3_dot;
+        let t240 = p.c_2 * t239;
+        let t241 = t238 + t240;
+        let t242 = 2.0 * t241;
+        let t243 = t6 * t226;
+        let t244 = t11 * t229;
+        let t245 = t243 + t244;
+        let t246 = t245 - p.g;
+        let t247 = p.h_b3 * t246;
+        let t248 = p.m_b3 * t247;
+        let t249 = t26 * t248;
+        let t250 = t242 - t249;
+        let t251 = 2.0 * t250;
+        let t252 = t236 + t251;
+        let t253 = 0.25 * t252;
+        let mut tw_out0 = <SVector<f32, NK>>::zeros();
+        tw_out0[(0, 0)] = t48; // f1
+        tw_out0[(1, 0)] = t130; // f2
+        tw_out0[(2, 0)] = t166; // f3
+        tw_out0[(3, 0)] = t214; // f4
+        tw_out0[(4, 0)] = t253; // f5
+        tw_out0
+    }
+    /// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
+    #[inline]
+    pub fn input_matrix(_q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NK, NU> {
+        let t0 = 1.0 / p.r_w;
+        let t1 = p.l_b1 / p.r_w;
+        let t2 = 0.5 * t1;
+        let t3 = -t2;
+        let mut tw_out0 = <SMatrix<f32, NK, NU>>::zeros();
+        tw_out0[(0, 0)] = t0; // se11
+        tw_out0[(1, 0)] = t2; // se21
+        tw_out0[(2, 0)] = -1.0; // se31
+        tw_out0[(0, 1)] = t0; // se12
+        tw_out0[(1, 1)] = t3; // se22
+        tw_out0[(2, 1)] = -1.0; // se32
+        tw_out0
+    }
+    /// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix
+    /// A(q).
+    #[inline]
+    pub fn velocity_map(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NQ, NK> {
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let t2 = 1.0 / p.r_w;
+        let t3 = p.l_b1 / p.r_w;
+        let t4 = 0.5 * t3;
+        let t5 = -t4;
+        let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = t1; // st11
+        tw_out0[(1, 0)] = t0; // st21
+        tw_out0[(6, 0)] = t2; // st71
+        tw_out0[(7, 0)] = t2; // st81
+        tw_out0[(2, 1)] = 1.0; // st32
+        tw_out0[(6, 1)] = t4; // st72
+        tw_out0[(7, 1)] = t5; // st82
+        tw_out0[(3, 2)] = 1.0; // st43
+        tw_out0[(4, 3)] = 1.0; // st54
+        tw_out0[(5, 4)] = 1.0; // st65
+        tw_out0
+    }
+    /// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the
+    /// dissipation function D, at q̇ = Sᵀ q̇r.
+    #[inline]
+    pub fn energy(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> Energy {
+        let t0 = 4.0 * p.m_b2;
+        let t1 = p.m_b1 + t0;
+        let t2 = 4.0 * p.m_b3;
+        let t3 = t1 + t2;
+        let t4 = t3 * p.h_b1;
+        let t5 = p.h_b1 * t4;
+        let t6 = p.j_b1xx - p.j_b1zz;
+        let t7 = 4.0 * t6;
+        let t8 = t5 + t7;
+        let theta_b1 = q[3];
+        let (t9, t10) = math::sin_cos(theta_b1);
+        let t11 = t8 * t9;
+        let t12 = 2.0 * p.m_b3;
+        let t13 = p.m_b2 + t12;
+        let t14 = t13 * p.h_b2;
+        let t15 = p.h_b1 * t14;
+        let theta_b2 = q[4];
+        let (t16, t17) = math::sin_cos(theta_b2);
+        let t18 = t15 * t16;
+        let t19 = p.m_b3 * p.h_b1;
+        let t20 = t19 * p.h_b3;
+        let theta_b3 = q[5];
+        let (t21, t22) = math::sin_cos(theta_b3);
+        let t23 = t20 * t21;
+        let t24 = t18 + t23;
+        let t25 = 4.0 * t24;
+        let t26 = t11 + t25;
+        let t27 = t9 * t26;
+        let t28 = p.m_b2 + t2;
+        let t29 = p.h_b2 * t28;
+        let t30 = p.h_b2 * t29;
+        let t31 = p.j_b2xx - p.j_b2zz;
+        let t32 = 4.0 * t31;
+        let t33 = t30 + t32;
+        let t34 = t16 * t33;
+        let t35 = p.m_b3 * p.h_b2;
+        let t36 = p.h_b3 * t35;
+        let t37 = t21 * t36;
+        let t38 = 4.0 * t37;
+        let t39 = t34 + t38;
+        let t40 = t16 * t39;
+        let t41 = p.h_b3 * p.h_b3;
+        let t42 = p.m_b3 * t41;
+        let t43 = 4.0 * p.j_b3xx;
+        let t44 = t42 + t43;
+        let t45 = 4.0 * p.j_b3zz;
+        let t46 = t44 - t45;
+        let t47 = t21 * t46;
+        let t48 = t21 * t47;
+        let t49 = p.j_wxx - p.j_wzz;
+        let phi_r = q[7];
+        let t50 = math::sin(phi_r);
+        let t51 = t49 * t50;
+        let t52 = 2.0 * t51;
+        let t53 = t50 * t52;
+        let phi_l = q[6];
+        let t54 = math::sin(phi_l);
+        let t55 = t49 * t54;
+        let t56 = 2.0 * t55;
+        let t57 = t54 * t56;
+        let t58 = p.r_w * p.r_w;
+        let t59 = p.j_wyy / t58;
+        let t60 = p.m_w + t59;
+        let t61 = t60 * p.l_b1;
+        let t62 = p.l_b1 * t61;
+        let t63 = p.j_b1zz + p.j_b2zz;
+        let t64 = p.j_b3zz + t63;
+        let t65 = 2.0 * p.j_wzz;
+        let t66 = t64 + t65;
+        let t67 = 2.0 * t66;
+        let t68 = t62 + t67;
+        let t69 = t57 + t68;
+        let t70 = t53 + t69;
+        let t71 = 2.0 * t70;
+        let t72 = t48 + t71;
+        let t73 = t40 + t72;
+        let t74 = t27 + t73;
+        let alpha_dot = qr_dot[1];
+        let t75 = t74 * alpha_dot;
+        let t76 = alpha_dot * t75;
+        let t77 = 2.0 * p.m_b2;
+        let t78 = p.m_b1 + t77;
+        let t79 = t12 + t78;
+        let t80 = p.h_b1 * t79;
+        let r0_dot = qr_dot[0];
+        let t81 = t80 * r0_dot;
+        let t82 = t15 * t17;
+        let theta_b2_dot = qr_dot[3];
+        let t83 = t82 * theta_b2_dot;
+        let theta_b3_dot = qr_dot[4];
+        let t84 = p.m_b3 * theta_b3_dot;
+        let t85 = p.h_b1 * t84;
+        let t86 = p.h_b3 * t85;
+        let t87 = t86 * t22;
+        let t88 = t83 + t87;
+        let t89 = t81 + t88;
+        let t90 = 4.0 * t89;
+        let t91 = t90 * t10;
+        let t92 = 4.0 * p.j_b1yy;
+        let t93 = t5 + t92;
+        let theta_b1_dot = qr_dot[2];
+        let t94 = t93 * theta_b1_dot;
+        let t95 = t18 * theta_b2_dot;
+        let t96 = t21 * t86;
+        let t97 = t95 + t96;
+        let t98 = t9 * t97;
+        let t99 = 4.0 * t98;
+        let t100 = t94 + t99;
+        let t101 = t91 + t100;
+        let t102 = theta_b1_dot * t101;
+        let t103 = p.m_b1 + p.m_b2;
+        let t104 = p.m_b3 + t103;
+        let t105 = 2.0 * p.m_w;
+        let t106 = t104 + t105;
+        let t107 = 2.0 * t59;
+        let t108 = t106 + t107;
+        let t109 = r0_dot * t108;
+        let t110 = t14 * t17;
+        let t111 = theta_b2_dot * t110;
+        let t112 = p.h_b3 * t84;
+        let t113 = t22 * t112;
+        let t114 = t111 + t113;
+        let t115 = t109 + t114;
+        let t116 = 4.0 * t115;
+        let t117 = r0_dot * t116;
+        let t118 = 4.0 * p.j_b2yy;
+        let t119 = t30 + t118;
+        let t120 = theta_b2_dot * t119;
+        let t121 = t16 * t21;
+        let t122 = t17 * t22;
+        let t123 = t121 + t122;
+        let t124 = p.h_b3 * t123;
+        let t125 = p.h_b2 * t124;
+        let t126 = p.m_b3 * t125;
+        let t127 = theta_b3_dot * t126;
+        let t128 = 4.0 * t127;
+        let t129 = t120 + t128;
+        let t130 = theta_b2_dot * t129;
+        let t131 = 4.0 * p.j_b3yy;
+        let t132 = t42 + t131;
+        let t133 = theta_b3_dot * t132;
+        let t134 = theta_b3_dot * t133;
+        let t135 = t130 + t134;
+        let t136 = t117 + t135;
+        let t137 = t102 + t136;
+        let t138 = t76 + t137;
+        let t139 = 0.125 * t138;
+        let t140 = theta_b1 * p.k;
+        let t141 = theta_b3 * p.k_2;
+        let t142 = t140 + t141;
+        let t143 = 2.0 * t142;
+        let t144 = p.k + p.k_2;
+        let t145 = theta_b2 * t144;
+        let t146 = t143 - t145;
+        let t147 = theta_b2 * t146;
+        let t148 = theta_b1 * theta_b1;
+        let t149 = p.k * t148;
+        let t150 = theta_b3 * theta_b3;
+        let t151 = p.k_2 * t150;
+        let t152 = t149 + t151;
+        let t153 = t147 - t152;
+        let t154 = p.h_b1 * t10;
+        let t155 = 2.0 * t154;
+        let t156 = p.h_b2 * t17;
+        let t157 = 2.0 * t156;
+        let t158 = t155 + t157;
+        let t159 = p.h_b3 * t22;
+        let t160 = t158 + t159;
+        let t161 = p.m_b3 * t160;
+        let t162 = t155 + t156;
+        let t163 = p.m_b2 * t162;
+        let t164 = p.m_b1 * p.h_b1;
+        let t165 = t10 * t164;
+        let t166 = t163 + t165;
+        let t167 = t161 + t166;
+        let t168 = t167 * p.g;
+        let t169 = t153 - t168;
+        let t170 = 0.5 * t169;
+        let t171 = -t170;
+        let t172 = r0_dot * p.f_roll;
+        let t173 = 2.0 * t172;
+        let t174 = theta_b1_dot * theta_b1_dot;
+        let t175 = t174 * p.c;
+        let t176 = t173 + t175;
+        let t177 = theta_b3_dot * theta_b3_dot;
+        let t178 = t177 * p.c_2;
+        let t179 = t176 + t178;
+        let t180 = theta_b1_dot * p.c;
+        let t181 = theta_b3_dot * p.c_2;
+        let t182 = t180 + t181;
+        let t183 = 2.0 * t182;
+        let t184 = p.c + p.c_2;
+        let t185 = theta_b2_dot * t184;
+        let t186 = t183 - t185;
+        let t187 = theta_b2_dot * t186;
+        let t188 = t179 - t187;
+        Energy {
+            kinetic: t139,
+            potential: t171,
+            dissipation: t188,
+        }
+    }
+    /// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u −
+    /// m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f +
+    /// SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+    #[inline]
+    pub fn residual_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        qr_ddot: &SVector<f32, NK>,
+        _u: &SVector<f32, NU>,
+        p: &Params,
+    ) -> (SMatrix<f32, NK, NQ>, SMatrix<f32, NK, NK>) {
+        let alpha_dot = qr_dot[1];
+        let t0 = 2.0 * p.m_b2;
+        let t1 = p.m_b1 + t0;
+        let t2 = 2.0 * p.m_b3;
+        let t3 = t1 + t2;
+        let t4 = t3 * p.h_b1;
+        let theta_b1 = q[3];
+        let (t5, t6) = math::sin_cos(theta_b1);
+        let t7 = t4 * t6;
+        let t8 = alpha_dot * t7;
+        let t9 = alpha_dot * t8;
+        let theta_b1_dot = qr_dot[2];
+        let t10 = t7 * theta_b1_dot;
+        let t11 = theta_b1_dot * t10;
+        let t12 = t9 + t11;
+        let t13 = 0.5 * t12;
+        let t14 = t4 * t5;
+        let t15 = 0.5 * t14;
+        let t16 = qr_ddot[2] * t15;
+        let t17 = t13 + t16;
+        let t18 = p.m_b2 * 4.0;
+        let t19 = p.m_b1 + t18;
+        let t20 = p.m_b3 * 4.0;
+        let t21 = t19 + t20;
+        let t22 = p.h_b1 * t21;
+        let t23 = p.h_b1 * t22;
+        let t24 = p.j_b1xx - p.j_b1zz;
+        let t25 = 4.0 * t24;
+        let t26 = t23 + t25;
+        let t27 = t6 * t26;
+        let t28 = theta_b1_dot * t27;
+        let r0_dot = qr_dot[0];
+        let t29 = t4 * r0_dot;
+        let t30 = p.m_b2 + t2;
+        let t31 = t30 * p.h_b2;
+        let t32 = p.h_b1 * t31;
+        let theta_b2 = q[4];
+        let (t33, t34) = math::sin_cos(theta_b2);
+        let t35 = t32 * t34;
+        let theta_b2_dot = qr_dot[3];
+        let t36 = t35 * theta_b2_dot;
+        let theta_b3_dot = qr_dot[4];
+        let t37 = p.m_b3 * theta_b3_dot;
+        let t38 = p.h_b1 * t37;
+        let t39 = t38 * p.h_b3;
+        let theta_b3 = q[5];
+        let (t40, t41) = math::sin_cos(theta_b3);
+        let t42 = t39 * t41;
+        let t43 = t36 + t42;
+        let t44 = 2.0 * t43;
+        let t45 = t29 + t44;
+        let t46 = t28 + t45;
+        let t47 = t6 * t46;
+        let t48 = t5 * t26;
+        let t49 = theta_b1_dot * t48;
+        let t50 = t5 * t49;
+        let t51 = t47 - t50;
+        let t52 = t5 * t32;
+        let t53 = theta_b1_dot * t52;
+        let t54 = -t53;
+        let t55 = 2.0 * t54;
+        let t56 = t33 * t55;
+        let t57 = p.h_b1 * theta_b1_dot;
+        let t58 = t5 * t57;
+        let t59 = -t58;
+        let t60 = 2.0 * t59;
+        let t61 = p.h_b3 * t60;
+        let t62 = p.m_b3 * t61;
+        let t63 = t40 * t62;
+        let t64 = t56 + t63;
+        let t65 = t51 + t64;
+        let t66 = alpha_dot * t65;
+        let t67 = 0.5 * t66;
+        let t68 = t5 * t27;
+        let t69 = t32 * t33;
+        let t70 = p.m_b3 * p.h_b1;
+        let t71 = p.h_b3 * t70;
+        let t72 = t40 * t71;
+        let t73 = t69 + t72;
+        let t74 = 4.0 * t73;
+        let t75 = t48 + t74;
+        let t76 = t6 * t75;
+        let t77 = t68 + t76;
+        let t78 = 0.25 * t77;
+        let t79 = qr_ddot[1] * t78;
+        let t80 = t67 + t79;
+        let t81 = -t80;
+        let t82 = 2.0 * p.k;
+        let t83 = alpha_dot * t32;
+        let t84 = alpha_dot * t83;
+        let t85 = t32 * theta_b2_dot;
+        let t86 = theta_b2_dot * t85;
+        let t87 = t84 + t86;
+        let t88 = t33 * t87;
+        let t89 = alpha_dot * alpha_dot;
+        let t90 = theta_b3_dot * theta_b3_dot;
+        let t91 = t89 + t90;
+        let t92 = p.h_b3 * t91;
+        let t93 = p.h_b1 * t92;
+        let t94 = p.m_b3 * t93;
+        let t95 = t40 * t94;
+        let t96 = t88 + t95;
+        let t97 = t5 * t96;
+        let t98 = t82 + t97;
+        let t99 = 2.0 * t98;
+        let t100 = alpha_dot * t27;
+        let t101 = alpha_dot * t100;
+        let t102 = theta_b2_dot * t36;
+        let t103 = p.m_b3 * t90;
+        let t104 = p.h_b3 * t103;
+        let t105 = t41 * t104;
+        let t106 = t3 * p.g;
+        let t107 = t105 - t106;
+        let t108 = p.h_b1 * t107;
+        let t109 = t102 + t108;
+        let t110 = 2.0 * t109;
+        let t111 = t101 - t110;
+        let t112 = t6 * t111;
+        let t113 = alpha_dot * t48;
+        let t114 = alpha_dot * t113;
+        let t115 = t5 * t114;
+        let t116 = t112 - t115;
+        let t117 = t99 - t116;
+        let t118 = 0.25 * t117;
+        let t119 = t6 * t32;
+        let t120 = t33 * t119;
+        let t121 = t34 * t52;
+        let t122 = t120 - t121;
+        let t123 = 0.5 * t122;
+        let t124 = qr_ddot[3] * t123;
+        let t125 = t15 * qr_ddot[0];
+        let t126 = t124 - t125;
+        let t127 = t6 * t40;
+        let t128 = t5 * t41;
+        let t129 = t127 - t128;
+        let t130 = p.h_b3 * t129;
+        let t131 = p.h_b1 * t130;
+        let t132 = p.m_b3 * t131;
+        let t133 = 0.5 * t132;
+        let t134 = qr_ddot[4] * t133;
+        let t135 = t126 + t134;
+        let t136 = t118 + t135;
+        let t137 = -t136;
+        let t138 = 2.0 * t119;
+        let t139 = alpha_dot * t138;
+        let t140 = alpha_dot * t139;
+        let t141 = theta_b1_dot * t119;
+        let t142 = theta_b1_dot * t141;
+        let t143 = 2.0 * t142;
+        let t144 = t140 + t143;
+        let t145 = t34 * t144;
+        let t146 = theta_b1_dot * t53;
+        let t147 = t33 * t146;
+        let t148 = t82 + t147;
+        let t149 = 2.0 * t148;
+        let t150 = t145 + t149;
+        let t151 = 0.25 * t150;
+        let t152 = qr_ddot[2] * t123;
+        let t153 = t151 - t152;
+        let t154 = p.h_b1 * t6;
+        let t155 = p.h_b3 * t154;
+        let t156 = p.m_b3 * t155;
+        let t157 = 2.0 * t156;
+        let t158 = alpha_dot * t157;
+        let t159 = alpha_dot * t158;
+        let t160 = theta_b1_dot * theta_b1_dot;
+        let t161 = p.h_b1 * t160;
+        let t162 = t6 * t161;
+        let t163 = p.h_b3 * t162;
+        let t164 = p.m_b3 * t163;
+        let t165 = 2.0 * t164;
+        let t166 = t159 + t165;
+        let t167 = t41 * t166;
+        let t168 = t5 * t161;
+        let t169 = p.h_b3 * t168;
+        let t170 = p.m_b3 * t169;
+        let t171 = t40 * t170;
+        let t172 = 2.0 * t171;
+        let t173 = t167 + t172;
+        let t174 = 0.25 * t173;
+        let t175 = qr_ddot[2] * t133;
+        let t176 = t174 - t175;
+        let t177 = t31 * t34;
+        let t178 = alpha_dot * t177;
+        let t179 = alpha_dot * t178;
+        let t180 = theta_b2_dot * t177;
+        let t181 = theta_b2_dot * t180;
+        let t182 = t179 + t181;
+        let t183 = 0.5 * t182;
+        let t184 = t31 * t33;
+        let t185 = 0.5 * t184;
+        let t186 = qr_ddot[3] * t185;
+        let t187 = t183 + t186;
+        let t188 = theta_b2_dot * t69;
+        let t189 = -t188;
+        let t190 = 2.0 * t189;
+        let t191 = t5 * t190;
+        let t192 = p.m_b2 + t20;
+        let t193 = p.h_b2 * t192;
+        let t194 = p.h_b2 * t193;
+        let t195 = p.j_b2xx - p.j_b2zz;
+        let t196 = 4.0 * t195;
+        let t197 = t194 + t196;
+        let t198 = t34 * t197;
+        let t199 = theta_b2_dot * t198;
+        let t200 = r0_dot * t31;
+        let t201 = p.h_b2 * t37;
+        let t202 = p.h_b3 * t201;
+        let t203 = t41 * t202;
+        let t204 = t141 + t203;
+        let t205 = 2.0 * t204;
+        let t206 = t200 + t205;
+        let t207 = t199 + t206;
+        let t208 = t34 * t207;
+        let t209 = t33 * t197;
+        let t210 = theta_b2_dot * t209;
+        let t211 = t33 * t210;
+        let t212 = t208 - t211;
+        let t213 = p.h_b2 * theta_b2_dot;
+        let t214 = t33 * t213;
+        let t215 = -t214;
+        let t216 = 2.0 * t215;
+        let t217 = p.h_b3 * t216;
+        let t218 = p.m_b3 * t217;
+        let t219 = t40 * t218;
+        let t220 = t212 + t219;
+        let t221 = t191 + t220;
+        let t222 = alpha_dot * t221;
+        let t223 = 0.5 * t222;
+        let t224 = 4.0 * t35;
+        let t225 = t5 * t224;
+        let t226 = t33 * t198;
+        let t227 = p.m_b3 * p.h_b2;
+        let t228 = p.h_b3 * t227;
+        let t229 = t40 * t228;
+        let t230 = 4.0 * t229;
+        let t231 = t209 + t230;
+        let t232 = t34 * t231;
+        let t233 = t226 + t232;
+        let t234 = t225 + t233;
+        let t235 = 0.25 * t234;
+        let t236 = qr_ddot[1] * t235;
+        let t237 = t223 + t236;
+        let t238 = -t237;
+        let t239 = -p.k;
+        let t240 = 2.0 * t239;
+        let t241 = t34 * t87;
+        let t242 = t6 * t241;
+        let t243 = t240 - t242;
+        let t244 = 2.0 * t243;
+        let t245 = theta_b2_dot * t188;
+        let t246 = -t245;
+        let t247 = 2.0 * t246;
+        let t248 = t5 * t247;
+        let t249 = t244 + t248;
+        let t250 = 0.25 * t249;
+        let t251 = t121 - t120;
+        let t252 = 0.5 * t251;
+        let t253 = qr_ddot[3] * t252;
+        let t254 = t250 + t253;
+        let t255 = -t254;
+        let t256 = alpha_dot * t198;
+        let t257 = alpha_dot * t256;
+        let t258 = t34 * t257;
+        let t259 = t52 + t229;
+        let t260 = 2.0 * t259;
+        let t261 = t209 + t260;
+        let t262 = alpha_dot * t261;
+        let t263 = alpha_dot * t262;
+        let t264 = p.h_b2 * t103;
+        let t265 = p.h_b3 * t264;
+        let t266 = t40 * t265;
+        let t267 = t146 + t266;
+        let t268 = 2.0 * t267;
+        let t269 = t263 + t268;
+        let t270 = t33 * t269;
+        let t271 = t258 - t270;
+        let t272 = p.k + p.k_2;
+        let t273 = -t272;
+        let t274 = 2.0 * t273;
+        let t275 = p.h_b3 * t90;
+        let t276 = t41 * t275;
+        let t277 = 2.0 * p.g;
+        let t278 = t276 - t277;
+        let t279 = p.m_b3 * t278;
+        let t280 = p.m_b2 * p.g;
+        let t281 = t279 - t280;
+        let t282 = p.h_b2 * t281;
+        let t283 = t142 + t282;
+        let t284 = t34 * t283;
+        let t285 = t274 - t284;
+        let t286 = 2.0 * t285;
+        let t287 = t271 + t286;
+        let t288 = 0.25 * t287;
+        let t289 = qr_ddot[2] * t252;
+        let t290 = qr_ddot[0] * t185;
+        let t291 = t289 - t290;
+        let t292 = t34 * t40;
+        let t293 = t41 * t33;
+        let t294 = t292 - t293;
+        let t295 = p.h_b3 * t294;
+        let t296 = p.h_b2 * t295;
+        let t297 = p.m_b3 * t296;
+        let t298 = 0.5 * t297;
+        let t299 = qr_ddot[4] * t298;
+        let t300 = t291 + t299;
+        let t301 = t288 - t300;
+        let t302 = p.h_b2 * t34;
+        let t303 = p.h_b3 * t302;
+        let t304 = p.m_b3 * t303;
+        let t305 = 2.0 * t304;
+        let t306 = alpha_dot * t305;
+        let t307 = alpha_dot * t306;
+        let t308 = theta_b2_dot * theta_b2_dot;
+        let t309 = p.h_b2 * t308;
+        let t310 = t34 * t309;
+        let t311 = p.h_b3 * t310;
+        let t312 = p.m_b3 * t311;
+        let t313 = 2.0 * t312;
+        let t314 = t307 + t313;
+        let t315 = t41 * t314;
+        let t316 = 2.0 * p.k_2;
+        let t317 = t33 * t309;
+        let t318 = p.h_b3 * t317;
+        let t319 = p.m_b3 * t318;
+        let t320 = t40 * t319;
+        let t321 = t316 + t320;
+        let t322 = 2.0 * t321;
+        let t323 = t315 + t322;
+        let t324 = 0.25 * t323;
+        let t325 = qr_ddot[3] * t298;
+        let t326 = t324 - t325;
+        let t327 = p.m_b3 * p.h_b3;
+        let t328 = t41 * t327;
+        let t329 = alpha_dot * t328;
+        let t330 = alpha_dot * t329;
+        let t331 = t105 + t330;
+        let t332 = 0.5 * t331;
+        let t333 = t40 * t327;
+        let t334 = 0.5 * t333;
+        let t335 = qr_ddot[4] * t334;
+        let t336 = t332 + t335;
+        let t337 = t39 * t40;
+        let t338 = -t337;
+        let t339 = 2.0 * t338;
+        let t340 = t5 * t339;
+        let t341 = t40 * t202;
+        let t342 = -t341;
+        let t343 = 2.0 * t342;
+        let t344 = t33 * t343;
+        let t345 = p.h_b3 * p.h_b3;
+        let t346 = p.m_b3 * t345;
+        let t347 = 4.0 * p.j_b3xx;
+        let t348 = t346 + t347;
+        let t349 = 4.0 * p.j_b3zz;
+        let t350 = t348 - t349;
+        let t351 = t41 * t350;
+        let t352 = theta_b3_dot * t351;
+        let t353 = t6 * t57;
+        let t354 = 2.0 * t353;
+        let t355 = r0_dot + t354;
+        let t356 = t34 * t213;
+        let t357 = 2.0 * t356;
+        let t358 = t355 + t357;
+        let t359 = p.h_b3 * t358;
+        let t360 = p.m_b3 * t359;
+        let t361 = t352 + t360;
+        let t362 = t41 * t361;
+        let t363 = t40 * t350;
+        let t364 = theta_b3_dot * t363;
+        let t365 = t40 * t364;
+        let t366 = t362 - t365;
+        let t367 = t344 + t366;
+        let t368 = t340 + t367;
+        let t369 = alpha_dot * t368;
+        let t370 = 0.5 * t369;
+        let t371 = t41 * t71;
+        let t372 = 4.0 * t371;
+        let t373 = t5 * t372;
+        let t374 = t41 * t228;
+        let t375 = 4.0 * t374;
+        let t376 = t33 * t375;
+        let t377 = t40 * t351;
+        let t378 = t41 * t363;
+        let t379 = t377 + t378;
+        let t380 = t376 + t379;
+        let t381 = t373 + t380;
+        let t382 = 0.25 * t381;
+        let t383 = qr_ddot[1] * t382;
+        let t384 = t370 + t383;
+        let t385 = -t384;
+        let t386 = t41 * t94;
+        let t387 = t6 * t386;
+        let t388 = -t387;
+        let t389 = 2.0 * t388;
+        let t390 = t40 * t104;
+        let t391 = p.h_b1 * t390;
+        let t392 = -t391;
+        let t393 = 2.0 * t392;
+        let t394 = t5 * t393;
+        let t395 = t389 + t394;
+        let t396 = 0.25 * t395;
+        let t397 = t128 - t127;
+        let t398 = p.h_b3 * t397;
+        let t399 = p.h_b1 * t398;
+        let t400 = p.m_b3 * t399;
+        let t401 = 0.5 * t400;
+        let t402 = qr_ddot[4] * t401;
+        let t403 = t396 + t402;
+        let t404 = -t403;
+        let t405 = 2.0 * t374;
+        let t406 = alpha_dot * t405;
+        let t407 = alpha_dot * t406;
+        let t408 = t41 * t265;
+        let t409 = 2.0 * t408;
+        let t410 = t407 + t409;
+        let t411 = t34 * t410;
+        let t412 = t40 * t275;
+        let t413 = p.m_b3 * t412;
+        let t414 = p.h_b2 * t413;
+        let t415 = t33 * t414;
+        let t416 = t316 + t415;
+        let t417 = 2.0 * t416;
+        let t418 = t411 + t417;
+        let t419 = 0.25 * t418;
+        let t420 = t293 - t292;
+        let t421 = p.h_b3 * t420;
+        let t422 = p.h_b2 * t421;
+        let t423 = p.m_b3 * t422;
+        let t424 = 0.5 * t423;
+        let t425 = qr_ddot[4] * t424;
+        let t426 = t419 - t425;
+        let t427 = alpha_dot * t351;
+        let t428 = alpha_dot * t427;
+        let t429 = t41 * t428;
+        let t430 = p.h_b1 * t5;
+        let t431 = p.h_b2 * t33;
+        let t432 = t430 + t431;
+        let t433 = p.h_b3 * t432;
+        let t434 = p.m_b3 * t433;
+        let t435 = 2.0 * t434;
+        let t436 = t363 + t435;
+        let t437 = alpha_dot * t436;
+        let t438 = alpha_dot * t437;
+        let t439 = t168 + t317;
+        let t440 = p.h_b3 * t439;
+        let t441 = p.m_b3 * t440;
+        let t442 = 2.0 * t441;
+        let t443 = t438 + t442;
+        let t444 = t40 * t443;
+        let t445 = t429 - t444;
+        let t446 = -p.k_2;
+        let t447 = 2.0 * t446;
+        let t448 = t162 + t310;
+        let t449 = t448 - p.g;
+        let t450 = p.h_b3 * t449;
+        let t451 = p.m_b3 * t450;
+        let t452 = t41 * t451;
+        let t453 = t447 - t452;
+        let t454 = 2.0 * t453;
+        let t455 = t445 + t454;
+        let t456 = 0.25 * t455;
+        let t457 = qr_ddot[2] * t401;
+        let t458 = qr_ddot[0] * t334;
+        let t459 = t457 - t458;
+        let t460 = qr_ddot[3] * t424;
+        let t461 = t459 + t460;
+        let t462 = t456 - t461;
+        let phi_l = q[6];
+        let (t463, t464) = math::sin_cos(phi_l);
+        let t465 = p.j_wxx - p.j_wzz;
+        let t466 = t465 / p.r_w;
+        let t467 = t463 * t466;
+        let t468 = -t467;
+        let t469 = 2.0 * t468;
+        let t470 = t463 * t469;
+        let t471 = t466 * t464;
+        let t472 = 2.0 * t471;
+        let t473 = t464 * t472;
+        let t474 = t470 + t473;
+        let t475 = alpha_dot * t474;
+        let t476 = alpha_dot * t475;
+        let t477 = 0.5 * t476;
+        let t478 = t464 * t471;
+        let t479 = t463 * t467;
+        let t480 = t478 - t479;
+        let t481 = 4.0 * t480;
+        let t482 = r0_dot * t481;
+        let t483 = t466 * p.l_b1;
+        let t484 = t464 * t483;
+        let t485 = t464 * t484;
+        let t486 = t463 * t483;
+        let t487 = t463 * t486;
+        let t488 = t485 - t487;
+        let t489 = alpha_dot * t488;
+        let t490 = t482 + t489;
+        let t491 = alpha_dot * t490;
+        let t492 = 0.5 * t491;
+        let t493 = t465 * t464;
+        let t494 = 2.0 * t493;
+        let t495 = t463 * t494;
+        let t496 = t463 * t465;
+        let t497 = 2.0 * t496;
+        let t498 = t464 * t497;
+        let t499 = t495 + t498;
+        let t500 = 0.5 * t499;
+        let t501 = qr_ddot[1] * t500;
+        let t502 = t492 + t501;
+        let t503 = -t502;
+        let phi_r = q[7];
+        let (t504, t505) = math::sin_cos(phi_r);
+        let t506 = t466 * t504;
+        let t507 = -t506;
+        let t508 = 2.0 * t507;
+        let t509 = t504 * t508;
+        let t510 = t466 * t505;
+        let t511 = 2.0 * t510;
+        let t512 = t505 * t511;
+        let t513 = t509 + t512;
+        let t514 = alpha_dot * t513;
+        let t515 = alpha_dot * t514;
+        let t516 = 0.5 * t515;
+        let t517 = t505 * t510;
+        let t518 = t504 * t506;
+        let t519 = t517 - t518;
+        let t520 = 4.0 * t519;
+        let t521 = r0_dot * t520;
+        let t522 = t483 * t505;
+        let t523 = t505 * t522;
+        let t524 = t483 * t504;
+        let t525 = t504 * t524;
+        let t526 = t523 - t525;
+        let t527 = alpha_dot * t526;
+        let t528 = t521 - t527;
+        let t529 = alpha_dot * t528;
+        let t530 = 0.5 * t529;
+        let t531 = t465 * t505;
+        let t532 = 2.0 * t531;
+        let t533 = t504 * t532;
+        let t534 = t465 * t504;
+        let t535 = 2.0 * t534;
+        let t536 = t505 * t535;
+        let t537 = t533 + t536;
+        let t538 = 0.5 * t537;
+        let t539 = qr_ddot[1] * t538;
+        let t540 = t530 + t539;
+        let t541 = -t540;
+        let t542 = t504 * t510;
+        let t543 = t463 * t471;
+        let t544 = t542 + t543;
+        let t545 = 4.0 * t544;
+        let t546 = t333 + t545;
+        let t547 = t184 + t546;
+        let t548 = t14 + t547;
+        let t549 = alpha_dot * t548;
+        let t550 = 0.5 * t549;
+        let t551 = -t550;
+        let t552 = t504 * t511;
+        let t553 = t463 * t472;
+        let t554 = t333 + t553;
+        let t555 = t552 + t554;
+        let t556 = t184 + t555;
+        let t557 = t14 + t556;
+        let t558 = alpha_dot * t557;
+        let t559 = t5 * t46;
+        let t560 = t33 * t207;
+        let t561 = t40 * t361;
+        let t562 = r0_dot * t545;
+        let t563 = t504 * t522;
+        let t564 = t463 * t484;
+        let t565 = t563 - t564;
+        let t566 = alpha_dot * t565;
+        let t567 = t562 - t566;
+        let t568 = t561 + t567;
+        let t569 = t560 + t568;
+        let t570 = t559 + t569;
+        let t571 = t570 - t566;
+        let t572 = 0.5 * t571;
+        let t573 = -t572;
+        let t574 = 2.0 * t83;
+        let t575 = t33 * t574;
+        let t576 = 2.0 * alpha_dot;
+        let t577 = p.h_b3 * t576;
+        let t578 = p.h_b1 * t577;
+        let t579 = p.m_b3 * t578;
+        let t580 = t40 * t579;
+        let t581 = t575 + t580;
+        let t582 = t6 * t581;
+        let t583 = -t582;
+        let t584 = 2.0 * t583;
+        let t585 = 2.0 * t100;
+        let t586 = t5 * t585;
+        let t587 = t584 - t586;
+        let t588 = 0.25 * t587;
+        let t589 = -t588;
+        let t590 = 2.0 * t262;
+        let t591 = t34 * t590;
+        let t592 = 0.25 * t591;
+        let t593 = 2.0 * t437;
+        let t594 = t41 * t593;
+        let t595 = 0.25 * t594;
+        let t596 = theta_b1_dot * t14;
+        let t597 = t33 * t138;
+        let t598 = 2.0 * t154;
+        let t599 = p.h_b3 * t598;
+        let t600 = p.m_b3 * t599;
+        let t601 = t40 * t600;
+        let t602 = t597 + t601;
+        let t603 = t68 + t602;
+        let t604 = alpha_dot * t603;
+        let t605 = 0.5 * t604;
+        let t606 = -t605;
+        let t607 = -p.c;
+        let t608 = 4.0 * t53;
+        let t609 = t34 * t608;
+        let t610 = 2.0 * p.c;
+        let t611 = 2.0 * t141;
+        let t612 = t33 * t611;
+        let t613 = t610 - t612;
+        let t614 = 2.0 * t613;
+        let t615 = t609 + t614;
+        let t616 = 0.25 * t615;
+        let t617 = 2.0 * theta_b1_dot;
+        let t618 = p.h_b1 * t617;
+        let t619 = t5 * t618;
+        let t620 = p.h_b3 * t619;
+        let t621 = p.m_b3 * t620;
+        let t622 = 2.0 * t621;
+        let t623 = t41 * t622;
+        let t624 = t6 * t618;
+        let t625 = p.h_b3 * t624;
+        let t626 = p.m_b3 * t625;
+        let t627 = t40 * t626;
+        let t628 = -t627;
+        let t629 = 2.0 * t628;
+        let t630 = t623 + t629;
+        let t631 = 0.25 * t630;
+        let t632 = theta_b2_dot * t184;
+        let t633 = 2.0 * t35;
+        let t634 = t5 * t633;
+        let t635 = 2.0 * t302;
+        let t636 = p.h_b3 * t635;
+        let t637 = p.m_b3 * t636;
+        let t638 = t40 * t637;
+        let t639 = t226 + t638;
+        let t640 = t634 + t639;
+        let t641 = alpha_dot * t640;
+        let t642 = 0.5 * t641;
+        let t643 = -t642;
+        let t644 = 2.0 * t607;
+        let t645 = 2.0 * t85;
+        let t646 = t33 * t645;
+        let t647 = t6 * t646;
+        let t648 = t644 - t647;
+        let t649 = 2.0 * t648;
+        let t650 = 4.0 * t36;
+        let t651 = t5 * t650;
+        let t652 = t649 + t651;
+        let t653 = 0.25 * t652;
+        let t654 = -t653;
+        let t655 = p.c + p.c_2;
+        let t656 = -t655;
+        let t657 = 2.0 * theta_b2_dot;
+        let t658 = p.h_b2 * t657;
+        let t659 = t33 * t658;
+        let t660 = p.h_b3 * t659;
+        let t661 = p.m_b3 * t660;
+        let t662 = 2.0 * t661;
+        let t663 = t41 * t662;
+        let t664 = 2.0 * p.c_2;
+        let t665 = t34 * t658;
+        let t666 = p.h_b3 * t665;
+        let t667 = p.m_b3 * t666;
+        let t668 = t40 * t667;
+        let t669 = t664 - t668;
+        let t670 = 2.0 * t669;
+        let t671 = t663 + t670;
+        let t672 = 0.25 * t671;
+        let t673 = 2.0 * theta_b3_dot;
+        let t674 = p.m_b3 * t673;
+        let t675 = p.h_b3 * t674;
+        let t676 = t40 * t675;
+        let t677 = 0.5 * t676;
+        let t678 = 2.0 * t371;
+        let t679 = t5 * t678;
+        let t680 = t33 * t405;
+        let t681 = t377 + t680;
+        let t682 = t679 + t681;
+        let t683 = alpha_dot * t682;
+        let t684 = 0.5 * t683;
+        let t685 = -t684;
+        let t686 = p.h_b3 * t673;
+        let t687 = p.h_b1 * t686;
+        let t688 = p.m_b3 * t687;
+        let t689 = t40 * t688;
+        let t690 = t6 * t689;
+        let t691 = -t690;
+        let t692 = 2.0 * t691;
+        let t693 = t41 * t675;
+        let t694 = p.h_b1 * t693;
+        let t695 = 2.0 * t694;
+        let t696 = t5 * t695;
+        let t697 = t692 + t696;
+        let t698 = 0.25 * t697;
+        let t699 = -t698;
+        let t700 = p.h_b2 * t674;
+        let t701 = p.h_b3 * t700;
+        let t702 = t40 * t701;
+        let t703 = 2.0 * t702;
+        let t704 = t34 * t703;
+        let t705 = t41 * t686;
+        let t706 = p.m_b3 * t705;
+        let t707 = p.h_b2 * t706;
+        let t708 = t33 * t707;
+        let t709 = t664 - t708;
+        let t710 = 2.0 * t709;
+        let t711 = t704 + t710;
+        let t712 = 0.25 * t711;
+        let t713 = -p.c_2;
+        let mut tw_out0 = <SMatrix<f32, NK, NQ>>::zeros();
+        tw_out0[(0, 3)] = t17; // dr1/dtheta_b1
+        tw_out0[(1, 3)] = t81; // dr2/dtheta_b1
+        tw_out0[(2, 3)] = t137; // dr3/dtheta_b1
+        tw_out0[(3, 3)] = t153; // dr4/dtheta_b1
+        tw_out0[(4, 3)] = t176; // dr5/dtheta_b1
+        tw_out0[(0, 4)] = t187; // dr1/dtheta_b2
+        tw_out0[(1, 4)] = t238; // dr2/dtheta_b2
+        tw_out0[(2, 4)] = t255; // dr3/dtheta_b2
+        tw_out0[(3, 4)] = t301; // dr4/dtheta_b2
+        tw_out0[(4, 4)] = t326; // dr5/dtheta_b2
+        tw_out0[(0, 5)] = t336; // dr1/dtheta_b3
+        tw_out0[(1, 5)] = t385; // dr2/dtheta_b3
+        tw_out0[(2, 5)] = t404; // dr3/dtheta_b3
+        tw_out0[(3, 5)] = t426; // dr4/dtheta_b3
+        tw_out0[(4, 5)] = t462; // dr5/dtheta_b3
+        tw_out0[(0, 6)] = t477; // dr1/dphi_l
+        tw_out0[(1, 6)] = t503; // dr2/dphi_l
+        tw_out0[(0, 7)] = t516; // dr1/dphi_r
+        tw_out0[(1, 7)] = t541; // dr2/dphi_r
+        let mut tw_out1 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out1[(1, 0)] = t551; // dr2/dr0_dot
+        tw_out1[(0, 1)] = t558; // dr1/dalpha_dot
+        tw_out1[(1, 1)] = t573; // dr2/dalpha_dot
+        tw_out1[(2, 1)] = t589; // dr3/dalpha_dot
+        tw_out1[(3, 1)] = t592; // dr4/dalpha_dot
+        tw_out1[(4, 1)] = t595; // dr5/dalpha_dot
+        tw_out1[(0, 2)] = t596; // dr1/dtheta_b1_dot
+        tw_out1[(1, 2)] = t606; // dr2/dtheta_b1_dot
+        tw_out1[(2, 2)] = t607; // dr3/dtheta_b1_dot
+        tw_out1[(3, 2)] = t616; // dr4/dtheta_b1_dot
+        tw_out1[(4, 2)] = t631; // dr5/dtheta_b1_dot
+        tw_out1[(0, 3)] = t632; // dr1/dtheta_b2_dot
+        tw_out1[(1, 3)] = t643; // dr2/dtheta_b2_dot
+        tw_out1[(2, 3)] = t654; // dr3/dtheta_b2_dot
+        tw_out1[(3, 3)] = t656; // dr4/dtheta_b2_dot
+        tw_out1[(4, 3)] = t672; // dr5/dtheta_b2_dot
+        tw_out1[(0, 4)] = t677; // dr1/dtheta_b3_dot
+        tw_out1[(1, 4)] = t685; // dr2/dtheta_b3_dot
+        tw_out1[(2, 4)] = t699; // dr3/dtheta_b3_dot
+        tw_out1[(3, 4)] = t712; // dr4/dtheta_b3_dot
+        tw_out1[(4, 4)] = t713; // dr5/dtheta_b3_dot
+        (tw_out0, tw_out1)
+    }
+    /// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
+    #[inline]
+    pub fn velocity_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        _p: &Params,
+    ) -> SMatrix<f32, NQ, NQ> {
+        let r0_dot = qr_dot[0];
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let t2 = r0_dot * t0;
+        let t3 = -t2;
+        let t4 = r0_dot * t1;
+        let mut tw_out0 = <SMatrix<f32, NQ, NQ>>::zeros();
+        tw_out0[(0, 2)] = t3; // dqdot1/dalpha
+        tw_out0[(1, 2)] = t4; // dqdot2/dalpha
+        tw_out0
+    }
+    /// Number of parameter-only quantities in [`Coefficients`].
+    pub const NC: usize = 35;
+    impl Coefficients {
+        /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
+        #[inline]
+        pub fn new(p: &Params) -> Self {
+            let _ = p;
+            let t0 = p.m_b1 + p.m_b2;
+            let t1 = t0 + p.m_b3;
+            let t2 = 2.0 * p.m_w;
+            let t3 = t1 + t2;
+            let t4 = p.r_w * p.r_w;
+            let t5 = p.j_wyy / t4;
+            let t6 = 2.0 * t5;
+            let t7 = t3 + t6;
+            let t8 = 2.0 * p.m_b2;
+            let t9 = p.m_b1 + t8;
+            let t10 = 2.0 * p.m_b3;
+            let t11 = t9 + t10;
+            let t12 = t11 * p.h_b1;
+            let t13 = p.m_b2 + t10;
+            let t14 = t13 * p.h_b2;
+            let t15 = p.m_b3 * p.h_b3;
+            let t16 = p.m_b2 * 4.0;
+            let t17 = p.m_b1 + t16;
+            let t18 = p.m_b3 * 4.0;
+            let t19 = t17 + t18;
+            let t20 = p.h_b1 * t19;
+            let t21 = p.h_b1 * t20;
+            let t22 = p.j_b1xx - p.j_b1zz;
+            let t23 = 4.0 * t22;
+            let t24 = t21 + t23;
+            let t25 = p.h_b1 * t14;
+            let t26 = p.m_b3 * p.h_b1;
+            let t27 = p.h_b3 * t26;
+            let t28 = p.m_b2 + t18;
+            let t29 = p.h_b2 * t28;
+            let t30 = p.h_b2 * t29;
+            let t31 = p.j_b2xx - p.j_b2zz;
+            let t32 = 4.0 * t31;
+            let t33 = t30 + t32;
+            let t34 = p.m_b3 * p.h_b2;
+            let t35 = p.h_b3 * t34;
+            let t36 = p.h_b3 * p.h_b3;
+            let t37 = p.m_b3 * t36;
+            let t38 = 4.0 * p.j_b3xx;
+            let t39 = t37 + t38;
+            let t40 = 4.0 * p.j_b3zz;
+            let t41 = t39 - t40;
+            let t42 = p.j_wxx - p.j_wzz;
+            let t43 = p.m_w + t5;
+            let t44 = t43 * p.l_b1;
+            let t45 = p.l_b1 * t44;
+            let t46 = p.j_b1zz + p.j_b2zz;
+            let t47 = p.j_b3zz + t46;
+            let t48 = 2.0 * p.j_wzz;
+            let t49 = t47 + t48;
+            let t50 = 2.0 * t49;
+            let t51 = t45 + t50;
+            let t52 = 4.0 * p.j_b1yy;
+            let t53 = t21 + t52;
+            let t54 = 0.25 * t53;
+            let t55 = 4.0 * p.j_b2yy;
+            let t56 = t30 + t55;
+            let t57 = 0.25 * t56;
+            let t58 = 4.0 * p.j_b3yy;
+            let t59 = t37 + t58;
+            let t60 = 0.25 * t59;
+            let t61 = t42 / p.r_w;
+            let t62 = 4.0 * p.f_roll;
+            let t63 = p.l_b1 * t61;
+            let t64 = t11 * p.g;
+            let t65 = p.c + p.c_2;
+            let t66 = p.k + p.k_2;
+            let t67 = 2.0 * p.g;
+            let t68 = p.m_b2 * p.g;
+            let t69 = 1.0 / p.r_w;
+            let t70 = p.l_b1 / p.r_w;
+            let t71 = 0.5 * t70;
+            let t72 = -t71;
+            Coefficients {
+                k: [
+                    p.m_b3,
+                    t7,
+                    p.h_b1,
+                    t12,
+                    p.h_b2,
+                    t14,
+                    p.h_b3,
+                    t15,
+                    t24,
+                    t25,
+                    t27,
+                    t33,
+                    t35,
+                    t41,
+                    t42,
+                    t51,
+                    t54,
+                    t57,
+                    t60,
+                    t61,
+                    t62,
+                    t63,
+                    p.k,
+                    p.c,
+                    p.g,
+                    t64,
+                    p.k_2,
+                    p.c_2,
+                    t65,
+                    t66,
+                    t67,
+                    t68,
+                    t69,
+                    t71,
+                    t72,
+                ],
+            }
+        }
+    }
+    /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
+    /// ones read from `coefficients` (divisions by them as multiplications by hoisted
+    /// reciprocals), and sin/cos of 2x and x ± y by the double-angle and addition
+    /// theorems from one `sin_cos` per coordinate: the values of
+    /// [`mass_matrix`], [`forces`], [`input_matrix`] and [`velocity_map`] up to
+    /// rounding.
+    #[inline]
+    pub fn dynamics(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        coefficients: &Coefficients,
+    ) -> Dynamics {
+        let _ = coefficients;
+        let theta_b1 = q[3];
+        let (t0, t1) = math::sin_cos(theta_b1);
+        let t2 = coefficients.k[3] * t1;
+        let t3 = 0.5 * t2;
+        let theta_b2 = q[4];
+        let (t4, t5) = math::sin_cos(theta_b2);
+        let t6 = coefficients.k[5] * t5;
+        let t7 = 0.5 * t6;
+        let theta_b3 = q[5];
+        let (t8, t9) = math::sin_cos(theta_b3);
+        let t10 = coefficients.k[7] * t9;
+        let t11 = 0.5 * t10;
+        let t12 = coefficients.k[8] * t0;
+        let t13 = coefficients.k[9] * t4;
+        let t14 = coefficients.k[10] * t8;
+        let t15 = t13 + t14;
+        let t16 = 4.0 * t15;
+        let t17 = t12 + t16;
+        let t18 = t0 * t17;
+        let t19 = t4 * coefficients.k[11];
+        let t20 = t8 * coefficients.k[12];
+        let t21 = 4.0 * t20;
+        let t22 = t19 + t21;
+        let t23 = t4 * t22;
+        let t24 = t8 * coefficients.k[13];
+        let t25 = t8 * t24;
+        let phi_r = q[7];
+        let (t26, t27) = math::sin_cos(phi_r);
+        let t28 = coefficients.k[14] * t26;
+        let t29 = 2.0 * t28;
+        let t30 = t26 * t29;
+        let phi_l = q[6];
+        let (t31, t32) = math::sin_cos(phi_l);
+        let t33 = coefficients.k[14] * t31;
+        let t34 = 2.0 * t33;
+        let t35 = t31 * t34;
+        let t36 = t35 + coefficients.k[15];
+        let t37 = t30 + t36;
+        let t38 = 2.0 * t37;
+        let t39 = t25 + t38;
+        let t40 = t23 + t39;
+        let t41 = t18 + t40;
+        let t42 = 0.25 * t41;
+        let t43 = t0 * coefficients.k[9];
+        let t44 = t4 * t43;
+        let t45 = t1 * coefficients.k[9];
+        let t46 = t5 * t45;
+        let t47 = t44 + t46;
+        let t48 = 0.5 * t47;
+        let t49 = t0 * t8;
+        let t50 = t1 * t9;
+        let t51 = t49 + t50;
+        let t52 = coefficients.k[6] * t51;
+        let t53 = coefficients.k[2] * t52;
+        let t54 = coefficients.k[0] * t53;
+        let t55 = 0.5 * t54;
+        let t56 = t4 * t8;
+        let t57 = t5 * t9;
+        let t58 = t56 + t57;
+        let t59 = coefficients.k[6] * t58;
+        let t60 = coefficients.k[4] * t59;
+        let t61 = coefficients.k[0] * t60;
+        let t62 = 0.5 * t61;
+        let t63 = coefficients.k[3] * t0;
+        let t64 = coefficients.k[5] * t4;
+        let t65 = coefficients.k[19] * t27;
+        let t66 = 2.0 * t65;
+        let t67 = t26 * t66;
+        let t68 = coefficients.k[19] * t32;
+        let t69 = 2.0 * t68;
+        let t70 = t31 * t69;
+        let t71 = coefficients.k[7] * t8;
+        let t72 = t70 + t71;
+        let t73 = t67 + t72;
+        let t74 = t64 + t73;
+        let t75 = t63 + t74;
+        let alpha_dot = qr_dot[1];
+        let t76 = t75 * alpha_dot;
+        let t77 = alpha_dot * t76;
+        let theta_b1_dot = qr_dot[2];
+        let t78 = t63 * theta_b1_dot;
+        let t79 = theta_b1_dot * t78;
+        let theta_b2_dot = qr_dot[3];
+        let t80 = t64 * theta_b2_dot;
+        let t81 = theta_b2_dot * t80;
+        let theta_b3_dot = qr_dot[4];
+        let t82 = theta_b3_dot * theta_b3_dot;
+        let t83 = coefficients.k[0] * t82;
+        let t84 = coefficients.k[6] * t83;
+        let t85 = t8 * t84;
+        let t86 = t85 - coefficients.k[20];
+        let t87 = t81 + t86;
+        let t88 = t79 + t87;
+        let t89 = t77 + t88;
+        let t90 = 0.5 * t89;
+        let t91 = t1 * coefficients.k[8];
+        let t92 = theta_b1_dot * t91;
+        let r0_dot = qr_dot[0];
+        let t93 = coefficients.k[3] * r0_dot;
+        let t94 = t5 * coefficients.k[9];
+        let t95 = theta_b2_dot * t94;
+        let t96 = coefficients.k[0] * theta_b3_dot;
+        let t97 = coefficients.k[2] * t96;
+        let t98 = coefficients.k[6] * t97;
+        let t99 = t9 * t98;
+        let t100 = t95 + t99;
+        let t101 = 2.0 * t100;
+        let t102 = t93 + t101;
+        let t103 = t92 + t102;
+        let t104 = t0 * t103;
+        let t105 = t5 * coefficients.k[11];
+        let t106 = theta_b2_dot * t105;
+        let t107 = coefficients.k[5] * r0_dot;
+        let t108 = t45 * theta_b1_dot;
+        let t109 = coefficients.k[4] * t96;
+        let t110 = coefficients.k[6] * t109;
+        let t111 = t9 * t110;
+        let t112 = t108 + t111;
+        let t113 = 2.0 * t112;
+        let t114 = t107 + t113;
+        let t115 = t106 + t114;
+        let t116 = t4 * t115;
+        let t117 = t9 * coefficients.k[13];
+        let t118 = theta_b3_dot * t117;
+        let t119 = coefficients.k[2] * theta_b1_dot;
+        let t120 = t1 * t119;
+        let t121 = 2.0 * t120;
+        let t122 = r0_dot + t121;
+        let t123 = coefficients.k[4] * theta_b2_dot;
+        let t124 = t5 * t123;
+        let t125 = 2.0 * t124;
+        let t126 = t122 + t125;
+        let t127 = coefficients.k[6] * t126;
+        let t128 = coefficients.k[0] * t127;
+        let t129 = t118 + t128;
+        let t130 = t8 * t129;
+        let t131 = t26 * t65;
+        let t132 = t31 * t68;
+        let t133 = t131 + t132;
+        let t134 = 4.0 * t133;
+        let t135 = r0_dot * t134;
+        let t136 = t27 * coefficients.k[21];
+        let t137 = t26 * t136;
+        let t138 = t32 * coefficients.k[21];
+        let t139 = t31 * t138;
+        let t140 = t137 - t139;
+        let t141 = alpha_dot * t140;
+        let t142 = t135 - t141;
+        let t143 = t130 + t142;
+        let t144 = t116 + t143;
+        let t145 = t104 + t144;
+        let t146 = alpha_dot * t145;
+        let t147 = 0.5 * t146;
+        let t148 = -t147;
+        let t149 = theta_b1 - theta_b2;
+        let t150 = t149 * coefficients.k[22];
+        let t151 = theta_b1_dot - theta_b2_dot;
+        let t152 = t151 * coefficients.k[23];
+        let t153 = t150 + t152;
+        let t154 = 2.0 * t153;
+        let t155 = coefficients.k[9] * alpha_dot;
+        let t156 = alpha_dot * t155;
+        let t157 = coefficients.k[9] * theta_b2_dot;
+        let t158 = theta_b2_dot * t157;
+        let t159 = t156 + t158;
+        let t160 = t4 * t159;
+        let t161 = alpha_dot * alpha_dot;
+        let t162 = t82 + t161;
+        let t163 = coefficients.k[6] * t162;
+        let t164 = coefficients.k[2] * t163;
+        let t165 = coefficients.k[0] * t164;
+        let t166 = t8 * t165;
+        let t167 = t160 + t166;
+        let t168 = t1 * t167;
+        let t169 = t154 - t168;
+        let t170 = 2.0 * t169;
+        let t171 = alpha_dot * t91;
+        let t172 = alpha_dot * t171;
+        let t173 = theta_b2_dot * t95;
+        let t174 = t9 * t84;
+        let t175 = t174 - coefficients.k[25];
+        let t176 = coefficients.k[2] * t175;
+        let t177 = t173 + t176;
+        let t178 = 2.0 * t177;
+        let t179 = t172 - t178;
+        let t180 = t0 * t179;
+        let t181 = t170 - t180;
+        let t182 = 0.25 * t181;
+        let t183 = -t182;
+        let t184 = t20 + t43;
+        let t185 = 2.0 * t184;
+        let t186 = t19 + t185;
+        let t187 = alpha_dot * t186;
+        let t188 = alpha_dot * t187;
+        let t189 = t43 * theta_b1_dot;
+        let t190 = theta_b1_dot * t189;
+        let t191 = coefficients.k[4] * t83;
+        let t192 = coefficients.k[6] * t191;
+        let t193 = t8 * t192;
+        let t194 = t190 + t193;
+        let t195 = 2.0 * t194;
+        let t196 = t188 + t195;
+        let t197 = t5 * t196;
+        let t198 = theta_b1 * coefficients.k[22];
+        let t199 = theta_b3 * coefficients.k[26];
+        let t200 = t198 + t199;
+        let t201 = theta_b1_dot * coefficients.k[23];
+        let t202 = t200 + t201;
+        let t203 = theta_b3_dot * coefficients.k[27];
+        let t204 = t202 + t203;
+        let t205 = theta_b2_dot * coefficients.k[28];
+        let t206 = t204 - t205;
+        let t207 = theta_b2 * coefficients.k[29];
+        let t208 = t206 - t207;
+        let t209 = 2.0 * t208;
+        let t210 = theta_b1_dot * t108;
+        let t211 = coefficients.k[6] * t82;
+        let t212 = t9 * t211;
+        let t213 = t212 - coefficients.k[30];
+        let t214 = coefficients.k[0] * t213;
+        let t215 = t214 - coefficients.k[31];
+        let t216 = coefficients.k[4] * t215;
+        let t217 = t210 + t216;
+        let t218 = t4 * t217;
+        let t219 = t209 - t218;
+        let t220 = 2.0 * t219;
+        let t221 = t197 + t220;
+        let t222 = 0.25 * t221;
+        let t223 = coefficients.k[2] * t0;
+        let t224 = coefficients.k[4] * t4;
+        let t225 = t223 + t224;
+        let t226 = coefficients.k[6] * t225;
+        let t227 = coefficients.k[0] * t226;
+        let t228 = 2.0 * t227;
+        let t229 = t24 + t228;
+        let t230 = alpha_dot * t229;
+        let t231 = alpha_dot * t230;
+        let t232 = theta_b1_dot * theta_b1_dot;
+        let t233 = coefficients.k[2] * t232;
+        let t234 = t0 * t233;
+        let t235 = theta_b2_dot * theta_b2_dot;
+        let t236 = coefficients.k[4] * t235;
+        let t237 = t4 * t236;
+        let t238 = t234 + t237;
+        let t239 = coefficients.k[6] * t238;
+        let t240 = coefficients.k[0] * t239;
+        let t241 = 2.0 * t240;
+        let t242 = t231 + t241;
+        let t243 = t9 * t242;
+        let t244 = theta_b2 - theta_b3;
+        let t245 = coefficients.k[26] * t244;
+        let t246 = theta_b2_dot - theta_b3_dot;
+        let t247 = coefficients.k[27] * t246;
+        let t248 = t245 + t247;
+        let t249 = 2.0 * t248;
+        let t250 = t1 * t233;
+        let t251 = t5 * t236;
+        let t252 = t250 + t251;
+        let t253 = t252 - coefficients.k[24];
+        let t254 = coefficients.k[6] * t253;
+        let t255 = coefficients.k[0] * t254;
+        let t256 = t8 * t255;
+        let t257 = t249 - t256;
+        let t258 = 2.0 * t257;
+        let t259 = t243 + t258;
+        let t260 = 0.25 * t259;
+        let alpha = q[2];
+        let (t261, t262) = math::sin_cos(alpha);
+        let mut tw_d = Dynamics {
+            m: SMatrix::zeros(),
+            f: SVector::zeros(),
+            se: SMatrix::zeros(),
+            s_t: SMatrix::zeros(),
+        };
+        tw_d.m[(0, 0)] = coefficients.k[1]; // m11
+        tw_d.m[(2, 0)] = t3; // m31
+        tw_d.m[(3, 0)] = t7; // m41
+        tw_d.m[(4, 0)] = t11; // m51
+        tw_d.m[(1, 1)] = t42; // m22
+        tw_d.m[(0, 2)] = t3; // m13
+        tw_d.m[(2, 2)] = coefficients.k[16]; // m33
+        tw_d.m[(3, 2)] = t48; // m43
+        tw_d.m[(4, 2)] = t55; // m53
+        tw_d.m[(0, 3)] = t7; // m14
+        tw_d.m[(2, 3)] = t48; // m34
+        tw_d.m[(3, 3)] = coefficients.k[17]; // m44
+        tw_d.m[(4, 3)] = t62; // m54
+        tw_d.m[(0, 4)] = t11; // m15
+        tw_d.m[(2, 4)] = t55; // m35
+        tw_d.m[(3, 4)] = t62; // m45
+        tw_d.m[(4, 4)] = coefficients.k[18]; // m55
+        tw_d.f[(0, 0)] = t90; // f1
+        tw_d.f[(1, 0)] = t148; // f2
+        tw_d.f[(2, 0)] = t183; // f3
+        tw_d.f[(3, 0)] = t222; // f4
+        tw_d.f[(4, 0)] = t260; // f5
+        tw_d.se[(0, 0)] = coefficients.k[32]; // se11
+        tw_d.se[(1, 0)] = coefficients.k[33]; // se21
+        tw_d.se[(2, 0)] = -1.0; // se31
+        tw_d.se[(0, 1)] = coefficients.k[32]; // se12
+        tw_d.se[(1, 1)] = coefficients.k[34]; // se22
+        tw_d.se[(2, 1)] = -1.0; // se32
+        tw_d.s_t[(0, 0)] = t262; // st11
+        tw_d.s_t[(1, 0)] = t261; // st21
+        tw_d.s_t[(6, 0)] = coefficients.k[32]; // st71
+        tw_d.s_t[(7, 0)] = coefficients.k[32]; // st81
+        tw_d.s_t[(2, 1)] = 1.0; // st32
+        tw_d.s_t[(6, 1)] = coefficients.k[33]; // st72
+        tw_d.s_t[(7, 1)] = coefficients.k[34]; // st82
+        tw_d.s_t[(3, 2)] = 1.0; // st43
+        tw_d.s_t[(4, 3)] = 1.0; // st54
+        tw_d.s_t[(5, 4)] = 1.0; // st65
+        tw_d
+    }
+    impl MassFactor {
+        /// Factorises m; an error when m is not positive definite (or not finite).
+        #[inline]
+        pub fn new(m: &SMatrix<f32, NK, NK>) -> Result<Self, ModelError> {
+            let mut tw_l = SMatrix::<f32, NK, NK>::zeros();
+            let mut tw_inv = SVector::<f32, NK>::zeros();
+            let tw_pivot = m[(0, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(0, 0)] = tw_root;
+            tw_inv[0] = 1.0 / tw_root;
+            tw_l[(2, 0)] = (m[(2, 0)]) * tw_inv[0];
+            tw_l[(3, 0)] = (m[(3, 0)]) * tw_inv[0];
+            tw_l[(4, 0)] = (m[(4, 0)]) * tw_inv[0];
+            let tw_pivot = m[(1, 1)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(1, 1)] = tw_root;
+            tw_inv[1] = 1.0 / tw_root;
+            let tw_pivot = m[(2, 2)] - tw_l[(2, 0)] * tw_l[(2, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(2, 2)] = tw_root;
+            tw_inv[2] = 1.0 / tw_root;
+            tw_l[(3, 2)] = (m[(3, 2)] - tw_l[(3, 0)] * tw_l[(2, 0)]) * tw_inv[2];
+            tw_l[(4, 2)] = (m[(4, 2)] - tw_l[(4, 0)] * tw_l[(2, 0)]) * tw_inv[2];
+            let tw_pivot = m[(3, 3)] - tw_l[(3, 0)] * tw_l[(3, 0)]
+                - tw_l[(3, 2)] * tw_l[(3, 2)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(3, 3)] = tw_root;
+            tw_inv[3] = 1.0 / tw_root;
+            tw_l[(4, 3)] = (m[(4, 3)] - tw_l[(4, 0)] * tw_l[(3, 0)]
+                - tw_l[(4, 2)] * tw_l[(3, 2)]) * tw_inv[3];
+            let tw_pivot = m[(4, 4)] - tw_l[(4, 0)] * tw_l[(4, 0)]
+                - tw_l[(4, 2)] * tw_l[(4, 2)] - tw_l[(4, 3)] * tw_l[(4, 3)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(4, 4)] = tw_root;
+            tw_inv[4] = 1.0 / tw_root;
+            Ok(MassFactor { l: tw_l, inv: tw_inv })
+        }
+        /// Solves m·X = B for X, column by column.
+        #[inline]
+        pub fn solve<const C: usize>(
+            &self,
+            b: &SMatrix<f32, NK, C>,
+        ) -> SMatrix<f32, NK, C> {
+            let mut tw_x = *b;
+            for tw_c in 0..C {
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)]) * self.inv[0];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)]) * self.inv[1];
+                tw_x[(2, tw_c)] = (tw_x[(2, tw_c)] - self.l[(2, 0)] * tw_x[(0, tw_c)])
+                    * self.inv[2];
+                tw_x[(3, tw_c)] = (tw_x[(3, tw_c)] - self.l[(3, 0)] * tw_x[(0, tw_c)]
+                    - self.l[(3, 2)] * tw_x[(2, tw_c)]) * self.inv[3];
+                tw_x[(4, tw_c)] = (tw_x[(4, tw_c)] - self.l[(4, 0)] * tw_x[(0, tw_c)]
+                    - self.l[(4, 2)] * tw_x[(2, tw_c)]
+                    - self.l[(4, 3)] * tw_x[(3, tw_c)]) * self.inv[4];
+                tw_x[(4, tw_c)] = (tw_x[(4, tw_c)]) * self.inv[4];
+                tw_x[(3, tw_c)] = (tw_x[(3, tw_c)] - self.l[(4, 3)] * tw_x[(4, tw_c)])
+                    * self.inv[3];
+                tw_x[(2, tw_c)] = (tw_x[(2, tw_c)] - self.l[(3, 2)] * tw_x[(3, tw_c)]
+                    - self.l[(4, 2)] * tw_x[(4, tw_c)]) * self.inv[2];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)]) * self.inv[1];
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)] - self.l[(2, 0)] * tw_x[(2, tw_c)]
+                    - self.l[(3, 0)] * tw_x[(3, tw_c)]
+                    - self.l[(4, 0)] * tw_x[(4, tw_c)]) * self.inv[0];
+            }
+            tw_x
+        }
+    }
+    impl From<&super::Params> for Params {
+        fn from(p: &super::Params) -> Self {
+            Params {
+                m_b1: p.m_b1 as f32,
+                m_b2: p.m_b2 as f32,
+                m_b3: p.m_b3 as f32,
+                m_w: p.m_w as f32,
+                h_b1: p.h_b1 as f32,
+                h_b2: p.h_b2 as f32,
+                h_b3: p.h_b3 as f32,
+                l_b1: p.l_b1 as f32,
+                r_w: p.r_w as f32,
+                k: p.k as f32,
+                k_2: p.k_2 as f32,
+                c: p.c as f32,
+                c_2: p.c_2 as f32,
+                g: p.g as f32,
+                f_roll: p.f_roll as f32,
+                j_b1xx: p.j_b1xx as f32,
+                j_b1yy: p.j_b1yy as f32,
+                j_b1zz: p.j_b1zz as f32,
+                j_b2xx: p.j_b2xx as f32,
+                j_b2yy: p.j_b2yy as f32,
+                j_b2zz: p.j_b2zz as f32,
+                j_b3xx: p.j_b3xx as f32,
+                j_b3yy: p.j_b3yy as f32,
+                j_b3zz: p.j_b3zz as f32,
+                j_wxx: p.j_wxx as f32,
+                j_wyy: p.j_wyy as f32,
+                j_wzz: p.j_wzz as f32,
+            }
+        }
+    }
+    crate::glue::model_glue!(single);
+}
 /// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
 /// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[

@@ -4524,6 +4524,4166 @@ impl MassFactor {
     }
 }
 crate::glue::model_glue!();
+/// The same functions in single precision (f32), for an FPU without doubles
+/// (Cortex-M4F, M7): the IR's constants rounded to f32, every operation in f32.
+pub mod single {
+    pub use super::{INFO, NK, NP, NQ, NU, NX};
+    use crate::{math::single as math, ModelError};
+    use nalgebra::{SMatrix, SVector};
+    type Energy = crate::Energy<f32>;
+    /// Physical parameters (SI units). `Params::default()` gives the documented defaults.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Params {
+        /// mass of body1, the chassis (Table 1) [kg], default 10.
+        pub m_b1: f32,
+        /// mass of trunk segment 1 (Table 1 m_b2/4) [kg], default 2.5.
+        pub m_b2: f32,
+        /// mass of trunk segment 2 (Table 1 m_b2/4) [kg], default 2.5.
+        pub m_b3: f32,
+        /// mass of trunk segment 3 (Table 1 m_b2/4) [kg], default 2.5.
+        pub m_b4: f32,
+        /// mass of trunk segment 4 (Table 1 m_b2/4) [kg], default 2.5.
+        pub m_b5: f32,
+        /// mass of one wheel (Table 1) [kg], default 1.5.
+        pub m_w: f32,
+        /// height of body1 (Table 1) [m], default 0.4.
+        pub h_b1: f32,
+        /// height of trunk segment 1 (Table 1 h_b2/4) [m], default 0.0625.
+        pub h_b2: f32,
+        /// height of trunk segment 2 (Table 1 h_b2/4) [m], default 0.0625.
+        pub h_b3: f32,
+        /// height of trunk segment 3 (Table 1 h_b2/4) [m], default 0.0625.
+        pub h_b4: f32,
+        /// height of trunk segment 4 (Table 1 h_b2/4) [m], default 0.0625.
+        pub h_b5: f32,
+        /// length of the chassis = wheel track (Table 1) [m], default 0.4.
+        pub l_b1: f32,
+        /// wheel radius (Table 1) [m], default 0.15.
+        pub r_w: f32,
+        /// bending stiffness of joint 1 (Table 1 k × 4) [N*m/rad], default 100.
+        pub k: f32,
+        /// bending stiffness of joint 2 (Table 1 k × 4) [N*m/rad], default 100.
+        pub k_2: f32,
+        /// bending stiffness of joint 3 (Table 1 k × 4) [N*m/rad], default 100.
+        pub k_3: f32,
+        /// bending stiffness of joint 4 (Table 1 k × 4) [N*m/rad], default 100.
+        pub k_4: f32,
+        /// bending damping of joint 1 (Table 1 d × 4) [N*m*s/rad], default 4.
+        pub c: f32,
+        /// bending damping of joint 2 (Table 1 d × 4) [N*m*s/rad], default 4.
+        pub c_2: f32,
+        /// bending damping of joint 3 (Table 1 d × 4) [N*m*s/rad], default 4.
+        pub c_3: f32,
+        /// bending damping of joint 4 (Table 1 d × 4) [N*m*s/rad], default 4.
+        pub c_4: f32,
+        /// acceleration of gravity (Table 1) [m/s^2], default 9.8.
+        pub g: f32,
+        /// roll friction force between wheel and ground (Table 1 'F') [N], default 5.
+        pub f_roll: f32,
+        /// inertia of body1 about its x axis (solid cuboid 0.1 m × L_b1 × H_b1) [kg*m^2], default 0.2666666666666667.
+        pub j_b1xx: f32,
+        /// inertia of body1 about its y axis (solid cuboid 0.1 m × L_b1 × H_b1) [kg*m^2], default 0.1416666666666667.
+        pub j_b1yy: f32,
+        /// inertia of body1 about its z axis (solid cuboid 0.1 m × L_b1 × H_b1) [kg*m^2], default 0.1416666666666667.
+        pub j_b1zz: f32,
+        /// inertia of trunk segment 1 about its x axis (solid cuboid 0.1 m × L_b1 × H_b2) [kg*m^2], default 0.034147135416666675.
+        pub j_b2xx: f32,
+        /// inertia of trunk segment 1 about its y axis (solid cuboid 0.1 m × L_b1 × H_b2) [kg*m^2], default 0.002897135416666667.
+        pub j_b2yy: f32,
+        /// inertia of trunk segment 1 about its z axis (solid cuboid 0.1 m × L_b1 × H_b2) [kg*m^2], default 0.03541666666666667.
+        pub j_b2zz: f32,
+        /// inertia of trunk segment 2 about its x axis (solid cuboid 0.1 m × L_b1 × H_b3) [kg*m^2], default 0.034147135416666675.
+        pub j_b3xx: f32,
+        /// inertia of trunk segment 2 about its y axis (solid cuboid 0.1 m × L_b1 × H_b3) [kg*m^2], default 0.002897135416666667.
+        pub j_b3yy: f32,
+        /// inertia of trunk segment 2 about its z axis (solid cuboid 0.1 m × L_b1 × H_b3) [kg*m^2], default 0.03541666666666667.
+        pub j_b3zz: f32,
+        /// inertia of trunk segment 3 about its x axis (solid cuboid 0.1 m × L_b1 × H_b4) [kg*m^2], default 0.034147135416666675.
+        pub j_b4xx: f32,
+        /// inertia of trunk segment 3 about its y axis (solid cuboid 0.1 m × L_b1 × H_b4) [kg*m^2], default 0.002897135416666667.
+        pub j_b4yy: f32,
+        /// inertia of trunk segment 3 about its z axis (solid cuboid 0.1 m × L_b1 × H_b4) [kg*m^2], default 0.03541666666666667.
+        pub j_b4zz: f32,
+        /// inertia of trunk segment 4 about its x axis (solid cuboid 0.1 m × L_b1 × H_b5) [kg*m^2], default 0.034147135416666675.
+        pub j_b5xx: f32,
+        /// inertia of trunk segment 4 about its y axis (solid cuboid 0.1 m × L_b1 × H_b5) [kg*m^2], default 0.002897135416666667.
+        pub j_b5yy: f32,
+        /// inertia of trunk segment 4 about its z axis (solid cuboid 0.1 m × L_b1 × H_b5) [kg*m^2], default 0.03541666666666667.
+        pub j_b5zz: f32,
+        /// inertia of a wheel about its x axis (solid disc of radius R_w) [kg*m^2], default 0.0084375.
+        pub j_wxx: f32,
+        /// inertia of a wheel about its y axis (solid disc of radius R_w) [kg*m^2], default 0.016875.
+        pub j_wyy: f32,
+        /// inertia of a wheel about its z axis (solid disc of radius R_w) [kg*m^2], default 0.0084375.
+        pub j_wzz: f32,
+    }
+    impl Default for Params {
+        fn default() -> Self {
+            Params {
+                m_b1: 10.0,
+                m_b2: 2.5,
+                m_b3: 2.5,
+                m_b4: 2.5,
+                m_b5: 2.5,
+                m_w: 1.5,
+                h_b1: 0.4,
+                h_b2: 0.0625,
+                h_b3: 0.0625,
+                h_b4: 0.0625,
+                h_b5: 0.0625,
+                l_b1: 0.4,
+                r_w: 0.15,
+                k: 100.0,
+                k_2: 100.0,
+                k_3: 100.0,
+                k_4: 100.0,
+                c: 4.0,
+                c_2: 4.0,
+                c_3: 4.0,
+                c_4: 4.0,
+                g: 9.8,
+                f_roll: 5.0,
+                j_b1xx: 0.2666666666666667,
+                j_b1yy: 0.1416666666666667,
+                j_b1zz: 0.1416666666666667,
+                j_b2xx: 0.034147135416666675,
+                j_b2yy: 0.002897135416666667,
+                j_b2zz: 0.03541666666666667,
+                j_b3xx: 0.034147135416666675,
+                j_b3yy: 0.002897135416666667,
+                j_b3zz: 0.03541666666666667,
+                j_b4xx: 0.034147135416666675,
+                j_b4yy: 0.002897135416666667,
+                j_b4zz: 0.03541666666666667,
+                j_b5xx: 0.034147135416666675,
+                j_b5yy: 0.002897135416666667,
+                j_b5zz: 0.03541666666666667,
+                j_wxx: 0.0084375,
+                j_wyy: 0.016875,
+                j_wzz: 0.0084375,
+            }
+        }
+    }
+    impl Params {
+        /// From a vector in the order of [`INFO`]`.parameters`.
+        pub fn from_vector(p: &SVector<f32, NP>) -> Self {
+            Params {
+                m_b1: p[0],
+                m_b2: p[1],
+                m_b3: p[2],
+                m_b4: p[3],
+                m_b5: p[4],
+                m_w: p[5],
+                h_b1: p[6],
+                h_b2: p[7],
+                h_b3: p[8],
+                h_b4: p[9],
+                h_b5: p[10],
+                l_b1: p[11],
+                r_w: p[12],
+                k: p[13],
+                k_2: p[14],
+                k_3: p[15],
+                k_4: p[16],
+                c: p[17],
+                c_2: p[18],
+                c_3: p[19],
+                c_4: p[20],
+                g: p[21],
+                f_roll: p[22],
+                j_b1xx: p[23],
+                j_b1yy: p[24],
+                j_b1zz: p[25],
+                j_b2xx: p[26],
+                j_b2yy: p[27],
+                j_b2zz: p[28],
+                j_b3xx: p[29],
+                j_b3yy: p[30],
+                j_b3zz: p[31],
+                j_b4xx: p[32],
+                j_b4yy: p[33],
+                j_b4zz: p[34],
+                j_b5xx: p[35],
+                j_b5yy: p[36],
+                j_b5zz: p[37],
+                j_wxx: p[38],
+                j_wyy: p[39],
+                j_wzz: p[40],
+            }
+        }
+        /// To a vector in the order of [`INFO`]`.parameters`.
+        pub fn to_vector(&self) -> SVector<f32, NP> {
+            SVector::<
+                f32,
+                NP,
+            >::from([
+                self.m_b1,
+                self.m_b2,
+                self.m_b3,
+                self.m_b4,
+                self.m_b5,
+                self.m_w,
+                self.h_b1,
+                self.h_b2,
+                self.h_b3,
+                self.h_b4,
+                self.h_b5,
+                self.l_b1,
+                self.r_w,
+                self.k,
+                self.k_2,
+                self.k_3,
+                self.k_4,
+                self.c,
+                self.c_2,
+                self.c_3,
+                self.c_4,
+                self.g,
+                self.f_roll,
+                self.j_b1xx,
+                self.j_b1yy,
+                self.j_b1zz,
+                self.j_b2xx,
+                self.j_b2yy,
+                self.j_b2zz,
+                self.j_b3xx,
+                self.j_b3yy,
+                self.j_b3zz,
+                self.j_b4xx,
+                self.j_b4yy,
+                self.j_b4zz,
+                self.j_b5xx,
+                self.j_b5yy,
+                self.j_b5zz,
+                self.j_wxx,
+                self.j_wyy,
+                self.j_wzz,
+            ])
+        }
+    }
+    /// The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.
+    #[inline]
+    pub fn mass_matrix(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NK, NK> {
+        let t0 = p.m_b1 + p.m_b2;
+        let t1 = t0 + p.m_b3;
+        let t2 = t1 + p.m_b4;
+        let t3 = t2 + p.m_b5;
+        let t4 = 2.0 * p.m_w;
+        let t5 = t3 + t4;
+        let t6 = p.r_w * p.r_w;
+        let t7 = p.j_wyy / t6;
+        let t8 = 2.0 * t7;
+        let t9 = t5 + t8;
+        let t10 = 2.0 * p.m_b2;
+        let t11 = p.m_b1 + t10;
+        let t12 = 2.0 * p.m_b3;
+        let t13 = t11 + t12;
+        let t14 = 2.0 * p.m_b4;
+        let t15 = t13 + t14;
+        let t16 = 2.0 * p.m_b5;
+        let t17 = t15 + t16;
+        let t18 = t17 * p.h_b1;
+        let theta_b1 = q[3];
+        let (t19, t20) = math::sin_cos(theta_b1);
+        let t21 = t18 * t20;
+        let t22 = 0.5 * t21;
+        let t23 = p.m_b2 + t12;
+        let t24 = t14 + t23;
+        let t25 = t16 + t24;
+        let t26 = t25 * p.h_b2;
+        let theta_b2 = q[4];
+        let (t27, t28) = math::sin_cos(theta_b2);
+        let t29 = t26 * t28;
+        let t30 = 0.5 * t29;
+        let t31 = p.m_b3 + t14;
+        let t32 = t16 + t31;
+        let t33 = t32 * p.h_b3;
+        let theta_b3 = q[5];
+        let (t34, t35) = math::sin_cos(theta_b3);
+        let t36 = t33 * t35;
+        let t37 = 0.5 * t36;
+        let t38 = p.m_b4 + t16;
+        let t39 = t38 * p.h_b4;
+        let theta_b4 = q[6];
+        let (t40, t41) = math::sin_cos(theta_b4);
+        let t42 = t39 * t41;
+        let t43 = 0.5 * t42;
+        let t44 = p.m_b5 * p.h_b5;
+        let theta_b5 = q[7];
+        let (t45, t46) = math::sin_cos(theta_b5);
+        let t47 = t44 * t46;
+        let t48 = 0.5 * t47;
+        let t49 = p.m_b2 * 4.0;
+        let t50 = p.m_b1 + t49;
+        let t51 = p.m_b3 * 4.0;
+        let t52 = t50 + t51;
+        let t53 = p.m_b4 * 4.0;
+        let t54 = t52 + t53;
+        let t55 = p.m_b5 * 4.0;
+        let t56 = t54 + t55;
+        let t57 = p.h_b1 * t56;
+        let t58 = p.h_b1 * t57;
+        let t59 = p.j_b1xx - p.j_b1zz;
+        let t60 = 4.0 * t59;
+        let t61 = t58 + t60;
+        let t62 = t61 * t19;
+        let t63 = p.h_b1 * t26;
+        let t64 = t63 * t27;
+        let t65 = p.h_b1 * t33;
+        let t66 = t65 * t34;
+        let t67 = p.h_b1 * t39;
+        let t68 = t67 * t40;
+        let t69 = p.m_b5 * p.h_b1;
+        let t70 = p.h_b5 * t69;
+        let t71 = t70 * t45;
+        let t72 = t68 + t71;
+        let t73 = t66 + t72;
+        let t74 = t64 + t73;
+        let t75 = 4.0 * t74;
+        let t76 = t62 + t75;
+        let t77 = t19 * t76;
+        let t78 = p.m_b2 + t51;
+        let t79 = t53 + t78;
+        let t80 = t55 + t79;
+        let t81 = p.h_b2 * t80;
+        let t82 = p.h_b2 * t81;
+        let t83 = p.j_b2xx - p.j_b2zz;
+        let t84 = 4.0 * t83;
+        let t85 = t82 + t84;
+        let t86 = t27 * t85;
+        let t87 = p.h_b2 * t33;
+        let t88 = t34 * t87;
+        let t89 = p.h_b2 * t39;
+        let t90 = t40 * t89;
+        let t91 = p.m_b5 * p.h_b2;
+        let t92 = p.h_b5 * t91;
+        let t93 = t45 * t92;
+        let t94 = t90 + t93;
+        let t95 = t88 + t94;
+        let t96 = 4.0 * t95;
+        let t97 = t86 + t96;
+        let t98 = t27 * t97;
+        let t99 = p.m_b3 + t53;
+        let t100 = t55 + t99;
+        let t101 = p.h_b3 * t100;
+        let t102 = p.h_b3 * t101;
+        let t103 = p.j_b3xx - p.j_b3zz;
+        let t104 = 4.0 * t103;
+        let t105 = t102 + t104;
+        let t106 = t34 * t105;
+        let t107 = p.h_b3 * t39;
+        let t108 = t40 * t107;
+        let t109 = p.m_b5 * p.h_b3;
+        let t110 = p.h_b5 * t109;
+        let t111 = t45 * t110;
+        let t112 = t108 + t111;
+        let t113 = 4.0 * t112;
+        let t114 = t106 + t113;
+        let t115 = t34 * t114;
+        let t116 = p.m_b4 + t55;
+        let t117 = p.h_b4 * t116;
+        let t118 = p.h_b4 * t117;
+        let t119 = p.j_b4xx - p.j_b4zz;
+        let t120 = 4.0 * t119;
+        let t121 = t118 + t120;
+        let t122 = t40 * t121;
+        let t123 = p.m_b5 * p.h_b4;
+        let t124 = p.h_b5 * t123;
+        let t125 = t45 * t124;
+        let t126 = 4.0 * t125;
+        let t127 = t122 + t126;
+        let t128 = t40 * t127;
+        let t129 = p.h_b5 * p.h_b5;
+        let t130 = p.m_b5 * t129;
+        let t131 = 4.0 * p.j_b5xx;
+        let t132 = t130 + t131;
+        let t133 = 4.0 * p.j_b5zz;
+        let t134 = t132 - t133;
+        let t135 = t45 * t134;
+        let t136 = t45 * t135;
+        let t137 = p.j_wxx - p.j_wzz;
+        let phi_r = q[9];
+        let t138 = math::sin(phi_r);
+        let t139 = t137 * t138;
+        let t140 = 2.0 * t139;
+        let t141 = t138 * t140;
+        let phi_l = q[8];
+        let t142 = math::sin(phi_l);
+        let t143 = t137 * t142;
+        let t144 = 2.0 * t143;
+        let t145 = t142 * t144;
+        let t146 = p.m_w + t7;
+        let t147 = t146 * p.l_b1;
+        let t148 = p.l_b1 * t147;
+        let t149 = p.j_b1zz + p.j_b2zz;
+        let t150 = p.j_b3zz + t149;
+        let t151 = p.j_b4zz + t150;
+        let t152 = p.j_b5zz + t151;
+        let t153 = 2.0 * p.j_wzz;
+        let t154 = t152 + t153;
+        let t155 = 2.0 * t154;
+        let t156 = t148 + t155;
+        let t157 = t145 + t156;
+        let t158 = t141 + t157;
+        let t159 = 2.0 * t158;
+        let t160 = t136 + t159;
+        let t161 = t128 + t160;
+        let t162 = t115 + t161;
+        let t163 = t98 + t162;
+        let t164 = t77 + t163;
+        let t165 = 0.25 * t164;
+        let t166 = 4.0 * p.j_b1yy;
+        let t167 = t58 + t166;
+        let t168 = 0.25 * t167;
+        let t169 = t19 * t63;
+        let t170 = t27 * t169;
+        let t171 = t20 * t63;
+        let t172 = t28 * t171;
+        let t173 = t170 + t172;
+        let t174 = 0.5 * t173;
+        let t175 = t19 * t65;
+        let t176 = t34 * t175;
+        let t177 = t20 * t65;
+        let t178 = t35 * t177;
+        let t179 = t176 + t178;
+        let t180 = 0.5 * t179;
+        let t181 = t19 * t67;
+        let t182 = t40 * t181;
+        let t183 = t20 * t67;
+        let t184 = t41 * t183;
+        let t185 = t182 + t184;
+        let t186 = 0.5 * t185;
+        let t187 = t19 * t45;
+        let t188 = t20 * t46;
+        let t189 = t187 + t188;
+        let t190 = p.h_b5 * t189;
+        let t191 = p.h_b1 * t190;
+        let t192 = p.m_b5 * t191;
+        let t193 = 0.5 * t192;
+        let t194 = 4.0 * p.j_b2yy;
+        let t195 = t82 + t194;
+        let t196 = 0.25 * t195;
+        let t197 = t27 * t87;
+        let t198 = t34 * t197;
+        let t199 = t28 * t87;
+        let t200 = t35 * t199;
+        let t201 = t198 + t200;
+        let t202 = 0.5 * t201;
+        let t203 = t27 * t89;
+        let t204 = t40 * t203;
+        let t205 = t28 * t89;
+        let t206 = t41 * t205;
+        let t207 = t204 + t206;
+        let t208 = 0.5 * t207;
+        let t209 = t27 * t45;
+        let t210 = t28 * t46;
+        let t211 = t209 + t210;
+        let t212 = p.h_b5 * t211;
+        let t213 = p.h_b2 * t212;
+        let t214 = p.m_b5 * t213;
+        let t215 = 0.5 * t214;
+        let t216 = 4.0 * p.j_b3yy;
+        let t217 = t102 + t216;
+        let t218 = 0.25 * t217;
+        let t219 = t34 * t107;
+        let t220 = t40 * t219;
+        let t221 = t35 * t107;
+        let t222 = t41 * t221;
+        let t223 = t220 + t222;
+        let t224 = 0.5 * t223;
+        let t225 = t34 * t45;
+        let t226 = t35 * t46;
+        let t227 = t225 + t226;
+        let t228 = p.h_b5 * t227;
+        let t229 = p.h_b3 * t228;
+        let t230 = p.m_b5 * t229;
+        let t231 = 0.5 * t230;
+        let t232 = 4.0 * p.j_b4yy;
+        let t233 = t118 + t232;
+        let t234 = 0.25 * t233;
+        let t235 = t40 * t45;
+        let t236 = t41 * t46;
+        let t237 = t235 + t236;
+        let t238 = p.h_b5 * t237;
+        let t239 = p.h_b4 * t238;
+        let t240 = p.m_b5 * t239;
+        let t241 = 0.5 * t240;
+        let t242 = 4.0 * p.j_b5yy;
+        let t243 = t130 + t242;
+        let t244 = 0.25 * t243;
+        let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = t9; // m11
+        tw_out0[(2, 0)] = t22; // m31
+        tw_out0[(3, 0)] = t30; // m41
+        tw_out0[(4, 0)] = t37; // m51
+        tw_out0[(5, 0)] = t43; // m61
+        tw_out0[(6, 0)] = t48; // m71
+        tw_out0[(1, 1)] = t165; // m22
+        tw_out0[(0, 2)] = t22; // m13
+        tw_out0[(2, 2)] = t168; // m33
+        tw_out0[(3, 2)] = t174; // m43
+        tw_out0[(4, 2)] = t180; // m53
+        tw_out0[(5, 2)] = t186; // m63
+        tw_out0[(6, 2)] = t193; // m73
+        tw_out0[(0, 3)] = t30; // m14
+        tw_out0[(2, 3)] = t174; // m34
+        tw_out0[(3, 3)] = t196; // m44
+        tw_out0[(4, 3)] = t202; // m54
+        tw_out0[(5, 3)] = t208; // m64
+        tw_out0[(6, 3)] = t215; // m74
+        tw_out0[(0, 4)] = t37; // m15
+        tw_out0[(2, 4)] = t180; // m35
+        tw_out0[(3, 4)] = t202; // m45
+        tw_out0[(4, 4)] = t218; // m55
+        tw_out0[(5, 4)] = t224; // m65
+        tw_out0[(6, 4)] = t231; // m75
+        tw_out0[(0, 5)] = t43; // m16
+        tw_out0[(2, 5)] = t186; // m36
+        tw_out0[(3, 5)] = t208; // m46
+        tw_out0[(4, 5)] = t224; // m56
+        tw_out0[(5, 5)] = t234; // m66
+        tw_out0[(6, 5)] = t241; // m76
+        tw_out0[(0, 6)] = t48; // m17
+        tw_out0[(2, 6)] = t193; // m37
+        tw_out0[(3, 6)] = t215; // m47
+        tw_out0[(4, 6)] = t231; // m57
+        tw_out0[(5, 6)] = t241; // m67
+        tw_out0[(6, 6)] = t244; // m77
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) = −S(M Ṡᵀ q̇r + V(q, q̇)), with q̇ = Sᵀ q̇r.
+    #[inline]
+    pub fn forces(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> SVector<f32, NK> {
+        let t0 = 2.0 * p.m_b2;
+        let t1 = p.m_b1 + t0;
+        let t2 = 2.0 * p.m_b3;
+        let t3 = t1 + t2;
+        let t4 = 2.0 * p.m_b4;
+        let t5 = t3 + t4;
+        let t6 = 2.0 * p.m_b5;
+        let t7 = t5 + t6;
+        let t8 = t7 * p.h_b1;
+        let theta_b1 = q[3];
+        let (t9, t10) = math::sin_cos(theta_b1);
+        let t11 = t8 * t9;
+        let t12 = p.m_b2 + t2;
+        let t13 = t4 + t12;
+        let t14 = t6 + t13;
+        let t15 = t14 * p.h_b2;
+        let theta_b2 = q[4];
+        let (t16, t17) = math::sin_cos(theta_b2);
+        let t18 = t15 * t16;
+        let t19 = p.m_b3 + t4;
+        let t20 = t6 + t19;
+        let t21 = t20 * p.h_b3;
+        let theta_b3 = q[5];
+        let (t22, t23) = math::sin_cos(theta_b3);
+        let t24 = t21 * t22;
+        let t25 = p.m_b4 + t6;
+        let t26 = t25 * p.h_b4;
+        let theta_b4 = q[6];
+        let (t27, t28) = math::sin_cos(theta_b4);
+        let t29 = t26 * t27;
+        let t30 = p.j_wxx - p.j_wzz;
+        let t31 = t30 / p.r_w;
+        let phi_r = q[9];
+        let (t32, t33) = math::sin_cos(phi_r);
+        let t34 = t31 * t33;
+        let t35 = 2.0 * t34;
+        let t36 = t35 * t32;
+        let phi_l = q[8];
+        let (t37, t38) = math::sin_cos(phi_l);
+        let t39 = t31 * t38;
+        let t40 = 2.0 * t39;
+        let t41 = t40 * t37;
+        let t42 = p.m_b5 * p.h_b5;
+        let theta_b5 = q[7];
+        let (t43, t44) = math::sin_cos(theta_b5);
+        let t45 = t42 * t43;
+        let t46 = t41 + t45;
+        let t47 = t36 + t46;
+        let t48 = t29 + t47;
+        let t49 = t24 + t48;
+        let t50 = t18 + t49;
+        let t51 = t11 + t50;
+        let alpha_dot = qr_dot[1];
+        let t52 = t51 * alpha_dot;
+        let t53 = alpha_dot * t52;
+        let theta_b1_dot = qr_dot[2];
+        let t54 = t11 * theta_b1_dot;
+        let t55 = theta_b1_dot * t54;
+        let theta_b2_dot = qr_dot[3];
+        let t56 = t18 * theta_b2_dot;
+        let t57 = theta_b2_dot * t56;
+        let theta_b3_dot = qr_dot[4];
+        let t58 = t24 * theta_b3_dot;
+        let t59 = theta_b3_dot * t58;
+        let theta_b4_dot = qr_dot[5];
+        let t60 = t29 * theta_b4_dot;
+        let t61 = theta_b4_dot * t60;
+        let theta_b5_dot = qr_dot[6];
+        let t62 = theta_b5_dot * theta_b5_dot;
+        let t63 = p.m_b5 * t62;
+        let t64 = p.h_b5 * t63;
+        let t65 = t43 * t64;
+        let t66 = 4.0 * p.f_roll;
+        let t67 = t65 - t66;
+        let t68 = t61 + t67;
+        let t69 = t59 + t68;
+        let t70 = t57 + t69;
+        let t71 = t55 + t70;
+        let t72 = t53 + t71;
+        let t73 = 0.5 * t72;
+        let t74 = p.m_b2 * 4.0;
+        let t75 = p.m_b1 + t74;
+        let t76 = p.m_b3 * 4.0;
+        let t77 = t75 + t76;
+        let t78 = p.m_b4 * 4.0;
+        let t79 = t77 + t78;
+        let t80 = p.m_b5 * 4.0;
+        let t81 = t79 + t80;
+        let t82 = p.h_b1 * t81;
+        let t83 = p.h_b1 * t82;
+        let t84 = p.j_b1xx - p.j_b1zz;
+        let t85 = 4.0 * t84;
+        let t86 = t83 + t85;
+        let t87 = t86 * t10;
+        let t88 = theta_b1_dot * t87;
+        let r0_dot = qr_dot[0];
+        let t89 = t8 * r0_dot;
+        let t90 = p.h_b1 * t15;
+        let t91 = t90 * t17;
+        let t92 = theta_b2_dot * t91;
+        let t93 = p.h_b1 * t21;
+        let t94 = t93 * t23;
+        let t95 = theta_b3_dot * t94;
+        let t96 = p.h_b1 * t26;
+        let t97 = t96 * t28;
+        let t98 = theta_b4_dot * t97;
+        let t99 = p.m_b5 * theta_b5_dot;
+        let t100 = p.h_b1 * t99;
+        let t101 = p.h_b5 * t100;
+        let t102 = t101 * t44;
+        let t103 = t98 + t102;
+        let t104 = t95 + t103;
+        let t105 = t92 + t104;
+        let t106 = 2.0 * t105;
+        let t107 = t89 + t106;
+        let t108 = t88 + t107;
+        let t109 = t9 * t108;
+        let t110 = p.m_b2 + t76;
+        let t111 = t78 + t110;
+        let t112 = t80 + t111;
+        let t113 = p.h_b2 * t112;
+        let t114 = p.h_b2 * t113;
+        let t115 = p.j_b2xx - p.j_b2zz;
+        let t116 = 4.0 * t115;
+        let t117 = t114 + t116;
+        let t118 = t17 * t117;
+        let t119 = theta_b2_dot * t118;
+        let t120 = t15 * r0_dot;
+        let t121 = t10 * t90;
+        let t122 = theta_b1_dot * t121;
+        let t123 = p.h_b2 * t21;
+        let t124 = t23 * t123;
+        let t125 = theta_b3_dot * t124;
+        let t126 = p.h_b2 * t26;
+        let t127 = t28 * t126;
+        let t128 = theta_b4_dot * t127;
+        let t129 = p.h_b2 * t99;
+        let t130 = p.h_b5 * t129;
+        let t131 = t44 * t130;
+        let t132 = t128 + t131;
+        let t133 = t125 + t132;
+        let t134 = t122 + t133;
+        let t135 = 2.0 * t134;
+        let t136 = t120 + t135;
+        let t137 = t119 + t136;
+        let t138 = t16 * t137;
+        let t139 = p.m_b3 + t78;
+        let t140 = t80 + t139;
+        let t141 = p.h_b3 * t140;
+        let t142 = p.h_b3 * t141;
+        let t143 = p.j_b3xx - p.j_b3zz;
+        let t144 = 4.0 * t143;
+        let t145 = t142 + t144;
+        let t146 = t23 * t145;
+        let t147 = theta_b3_dot * t146;
+        let t148 = t21 * r0_dot;
+        let t149 = t10 * t93;
+        let t150 = theta_b1_dot * t149;
+        let t151 = t17 * t123;
+        let t152 = theta_b2_dot * t151;
+        let t153 = p.h_b3 * t26;
+        let t154 = t28 * t153;
+        let t155 = theta_b4_dot * t154;
+        let t156 = p.h_b3 * t99;
+        let t157 = p.h_b5 * t156;
+        let t158 = t44 * t157;
+        let t159 = t155 + t158;
+        let t160 = t152 + t159;
+        let t161 = t150 + t160;
+        let t162 = 2.0 * t161;
+        let t163 = t148 + t162;
+        let t164 = t147 + t163;
+        let t165 = t22 * t164;
+        let t166 = p.m_b4 + t80;
+        let t167 = p.h_b4 * t166;
+        let t168 = p.h_b4 * t167;
+        let t169 = p.j_b4xx - p.j_b4zz;
+        let t170 = 4.0 * t169;
+        let t171 = t168 + t170;
+        let t172 = t28 * t171;
+        let t173 = theta_b4_dot * t172;
+        let t174 = t26 * r0_dot;
+        let t175 = t10 * t96;
+        let t176 = theta_b1_dot * t175;
+        let t177 = t17 * t126;
+        let t178 = theta_b2_dot * t177;
+        let t179 = t23 * t153;
+        let t180 = theta_b3_dot * t179;
+        let t181 = p.h_b4 * t99;
+        let t182 = p.h_b5 * t181;
+        let t183 = t44 * t182;
+        let t184 = t180 + t183;
+        let t185 = t178 + t184;
+        let t186 = t176 + t185;
+        let t187 = 2.0 * t186;
+        let t188 = t174 + t187;
+        let t189 = t173 + t188;
+        let t190 = t27 * t189;
+        let t191 = p.h_b5 * p.h_b5;
+        let t192 = p.m_b5 * t191;
+        let t193 = 4.0 * p.j_b5xx;
+        let t194 = t192 + t193;
+        let t195 = 4.0 * p.j_b5zz;
+        let t196 = t194 - t195;
+        let t197 = t44 * t196;
+        let t198 = theta_b5_dot * t197;
+        let t199 = p.h_b1 * theta_b1_dot;
+        let t200 = t10 * t199;
+        let t201 = 2.0 * t200;
+        let t202 = r0_dot + t201;
+        let t203 = p.h_b2 * theta_b2_dot;
+        let t204 = t17 * t203;
+        let t205 = 2.0 * t204;
+        let t206 = t202 + t205;
+        let t207 = p.h_b3 * theta_b3_dot;
+        let t208 = t23 * t207;
+        let t209 = 2.0 * t208;
+        let t210 = t206 + t209;
+        let t211 = p.h_b4 * theta_b4_dot;
+        let t212 = t28 * t211;
+        let t213 = 2.0 * t212;
+        let t214 = t210 + t213;
+        let t215 = p.h_b5 * t214;
+        let t216 = p.m_b5 * t215;
+        let t217 = t198 + t216;
+        let t218 = t43 * t217;
+        let t219 = t34 * t32;
+        let t220 = t39 * t37;
+        let t221 = t219 + t220;
+        let t222 = 4.0 * t221;
+        let t223 = r0_dot * t222;
+        let t224 = t31 * p.l_b1;
+        let t225 = t33 * t224;
+        let t226 = t32 * t225;
+        let t227 = t38 * t224;
+        let t228 = t37 * t227;
+        let t229 = t226 - t228;
+        let t230 = alpha_dot * t229;
+        let t231 = t223 - t230;
+        let t232 = t218 + t231;
+        let t233 = t190 + t232;
+        let t234 = t165 + t233;
+        let t235 = t138 + t234;
+        let t236 = t109 + t235;
+        let t237 = alpha_dot * t236;
+        let t238 = 0.5 * t237;
+        let t239 = -t238;
+        let t240 = theta_b2_dot * t92;
+        let t241 = theta_b3_dot * t95;
+        let t242 = theta_b4_dot * t98;
+        let t243 = t64 * t44;
+        let t244 = t7 * p.g;
+        let t245 = t243 - t244;
+        let t246 = p.h_b1 * t245;
+        let t247 = t242 + t246;
+        let t248 = t241 + t247;
+        let t249 = t240 + t248;
+        let t250 = t9 * t249;
+        let t251 = theta_b1 - theta_b2;
+        let t252 = t251 * p.k;
+        let t253 = theta_b1_dot - theta_b2_dot;
+        let t254 = t253 * p.c;
+        let t255 = t252 + t254;
+        let t256 = 2.0 * t255;
+        let t257 = t250 + t256;
+        let t258 = 2.0 * t257;
+        let t259 = t9 * t86;
+        let t260 = t16 * t90;
+        let t261 = t22 * t93;
+        let t262 = t27 * t96;
+        let t263 = p.m_b5 * p.h_b1;
+        let t264 = p.h_b5 * t263;
+        let t265 = t43 * t264;
+        let t266 = t262 + t265;
+        let t267 = t261 + t266;
+        let t268 = t260 + t267;
+        let t269 = 2.0 * t268;
+        let t270 = t259 + t269;
+        let t271 = alpha_dot * t270;
+        let t272 = alpha_dot * t271;
+        let t273 = theta_b2_dot * t260;
+        let t274 = theta_b2_dot * t273;
+        let t275 = theta_b3_dot * t261;
+        let t276 = theta_b3_dot * t275;
+        let t277 = theta_b4_dot * t262;
+        let t278 = theta_b4_dot * t277;
+        let t279 = p.h_b1 * t63;
+        let t280 = p.h_b5 * t279;
+        let t281 = t43 * t280;
+        let t282 = t278 + t281;
+        let t283 = t276 + t282;
+        let t284 = t274 + t283;
+        let t285 = 2.0 * t284;
+        let t286 = t272 + t285;
+        let t287 = t10 * t286;
+        let t288 = t258 - t287;
+        let t289 = 0.25 * t288;
+        let t290 = -t289;
+        let t291 = t16 * t117;
+        let t292 = t9 * t90;
+        let t293 = t22 * t123;
+        let t294 = t27 * t126;
+        let t295 = p.m_b5 * p.h_b2;
+        let t296 = p.h_b5 * t295;
+        let t297 = t43 * t296;
+        let t298 = t294 + t297;
+        let t299 = t293 + t298;
+        let t300 = t292 + t299;
+        let t301 = 2.0 * t300;
+        let t302 = t291 + t301;
+        let t303 = alpha_dot * t302;
+        let t304 = alpha_dot * t303;
+        let t305 = theta_b1_dot * t292;
+        let t306 = theta_b1_dot * t305;
+        let t307 = theta_b3_dot * t293;
+        let t308 = theta_b3_dot * t307;
+        let t309 = theta_b4_dot * t294;
+        let t310 = theta_b4_dot * t309;
+        let t311 = p.h_b2 * t63;
+        let t312 = p.h_b5 * t311;
+        let t313 = t43 * t312;
+        let t314 = t310 + t313;
+        let t315 = t308 + t314;
+        let t316 = t306 + t315;
+        let t317 = 2.0 * t316;
+        let t318 = t304 + t317;
+        let t319 = t17 * t318;
+        let t320 = theta_b1 * p.k;
+        let t321 = theta_b3 * p.k_2;
+        let t322 = t320 + t321;
+        let t323 = theta_b1_dot * p.c;
+        let t324 = t322 + t323;
+        let t325 = theta_b3_dot * p.c_2;
+        let t326 = t324 + t325;
+        let t327 = p.c + p.c_2;
+        let t328 = theta_b2_dot * t327;
+        let t329 = t326 - t328;
+        let t330 = p.k + p.k_2;
+        let t331 = theta_b2 * t330;
+        let t332 = t329 - t331;
+        let t333 = 2.0 * t332;
+        let t334 = theta_b1_dot * t122;
+        let t335 = theta_b3_dot * t125;
+        let t336 = theta_b4_dot * t128;
+        let t337 = t14 * p.g;
+        let t338 = t243 - t337;
+        let t339 = p.h_b2 * t338;
+        let t340 = t336 + t339;
+        let t341 = t335 + t340;
+        let t342 = t334 + t341;
+        let t343 = t16 * t342;
+        let t344 = t333 - t343;
+        let t345 = 2.0 * t344;
+        let t346 = t319 + t345;
+        let t347 = 0.25 * t346;
+        let t348 = t22 * t145;
+        let t349 = t16 * t123;
+        let t350 = t9 * t93;
+        let t351 = t27 * t153;
+        let t352 = p.m_b5 * p.h_b3;
+        let t353 = p.h_b5 * t352;
+        let t354 = t43 * t353;
+        let t355 = t351 + t354;
+        let t356 = t350 + t355;
+        let t357 = t349 + t356;
+        let t358 = 2.0 * t357;
+        let t359 = t348 + t358;
+        let t360 = alpha_dot * t359;
+        let t361 = alpha_dot * t360;
+        let t362 = theta_b1_dot * t350;
+        let t363 = theta_b1_dot * t362;
+        let t364 = theta_b2_dot * t349;
+        let t365 = theta_b2_dot * t364;
+        let t366 = theta_b4_dot * t351;
+        let t367 = theta_b4_dot * t366;
+        let t368 = p.h_b3 * t63;
+        let t369 = p.h_b5 * t368;
+        let t370 = t43 * t369;
+        let t371 = t367 + t370;
+        let t372 = t365 + t371;
+        let t373 = t363 + t372;
+        let t374 = 2.0 * t373;
+        let t375 = t361 + t374;
+        let t376 = t23 * t375;
+        let t377 = theta_b2 * p.k_2;
+        let t378 = theta_b4 * p.k_3;
+        let t379 = t377 + t378;
+        let t380 = theta_b2_dot * p.c_2;
+        let t381 = t379 + t380;
+        let t382 = theta_b4_dot * p.c_3;
+        let t383 = t381 + t382;
+        let t384 = p.c_2 + p.c_3;
+        let t385 = theta_b3_dot * t384;
+        let t386 = t383 - t385;
+        let t387 = p.k_2 + p.k_3;
+        let t388 = theta_b3 * t387;
+        let t389 = t386 - t388;
+        let t390 = 2.0 * t389;
+        let t391 = theta_b1_dot * t150;
+        let t392 = theta_b2_dot * t152;
+        let t393 = theta_b4_dot * t155;
+        let t394 = t20 * p.g;
+        let t395 = t243 - t394;
+        let t396 = p.h_b3 * t395;
+        let t397 = t393 + t396;
+        let t398 = t392 + t397;
+        let t399 = t391 + t398;
+        let t400 = t22 * t399;
+        let t401 = t390 - t400;
+        let t402 = 2.0 * t401;
+        let t403 = t376 + t402;
+        let t404 = 0.25 * t403;
+        let t405 = t27 * t171;
+        let t406 = t22 * t153;
+        let t407 = t16 * t126;
+        let t408 = t9 * t96;
+        let t409 = p.m_b5 * p.h_b4;
+        let t410 = p.h_b5 * t409;
+        let t411 = t43 * t410;
+        let t412 = t408 + t411;
+        let t413 = t407 + t412;
+        let t414 = t406 + t413;
+        let t415 = 2.0 * t414;
+        let t416 = t405 + t415;
+        let t417 = alpha_dot * t416;
+        let t418 = alpha_dot * t417;
+        let t419 = theta_b1_dot * t408;
+        let t420 = theta_b1_dot * t419;
+        let t421 = theta_b2_dot * t407;
+        let t422 = theta_b2_dot * t421;
+        let t423 = theta_b3_dot * t406;
+        let t424 = theta_b3_dot * t423;
+        let t425 = p.h_b4 * t63;
+        let t426 = p.h_b5 * t425;
+        let t427 = t43 * t426;
+        let t428 = t424 + t427;
+        let t429 = t422 + t428;
+        let t430 = t420 + t429;
+        let t431 = 2.0 * t430;
+        let t432 = t418 + t431;
+        let t433 = t28 * t432;
+        let t434 = theta_b3 * p.k_3;
+        let t435 = theta_b5 * p.k_4;
+        let t436 = t434 + t435;
+        let t437 = theta_b3_dot * p.c_3;
+        let t438 = t436 + t437;
+        let t439 = theta_b5_dot * p.c_4;
+        let t440 = t438 + t439;
+        let t441 = p.c_3 + p.c_4;
+        let t442 = theta_b4_dot * t441;
+        let t443 = t440 - t442;
+        let t444 = p.k_3 + p.k_4;
+        let t445 = theta_b4 * t444;
+        let t446 = t443 - t445;
+        let t447 = 2.0 * t446;
+        let t448 = theta_b1_dot * t176;
+        let t449 = theta_b2_dot * t178;
+        let t450 = theta_b3_dot * t180;
+        let t451 = p.h_b5 * t62;
+        let t452 = t44 * t451;
+        let t453 = 2.0 * p.g;
+        let t454 = t452 - t453;
+        let t455 = p.m_b5 * t454;
+        let t456 = p.m_b4 * p.g;
+        let t457 = t455 - t456;
+        let t458 = p.h_b4 * t457;
+        let t459 = t450 + t458;
+        let t460 = t449 + t459;
+        let t461 = t448 + t460;
+        let t462 = t27 * t461;
+        let t463 = t447 - t462;
+        let t464 = 2.0 * t463;
+        let t465 = t433 + t464;
+        let t466 = 0.25 * t465;
+        let t467 = t43 * t196;
+        let t468 = p.h_b1 * t9;
+        let t469 = p.h_b2 * t16;
+        let t470 = t468 + t469;
+        let t471 = p.h_b3 * t22;
+        let t472 = t470 + t471;
+        let t473 = p.h_b4 * t27;
+        let t474 = t472 + t473;
+        let t475 = p.h_b5 * t474;
+        let t476 = p.m_b5 * t475;
+        let t477 = 2.0 * t476;
+        let t478 = t467 + t477;
+        let t479 = alpha_dot * t478;
+        let t480 = alpha_dot * t479;
+        let t481 = theta_b1_dot * theta_b1_dot;
+        let t482 = p.h_b1 * t481;
+        let t483 = t9 * t482;
+        let t484 = theta_b2_dot * theta_b2_dot;
+        let t485 = p.h_b2 * t484;
+        let t486 = t16 * t485;
+        let t487 = t483 + t486;
+        let t488 = theta_b3_dot * theta_b3_dot;
+        let t489 = p.h_b3 * t488;
+        let t490 = t22 * t489;
+        let t491 = t487 + t490;
+        let t492 = theta_b4_dot * theta_b4_dot;
+        let t493 = p.h_b4 * t492;
+        let t494 = t27 * t493;
+        let t495 = t491 + t494;
+        let t496 = p.h_b5 * t495;
+        let t497 = p.m_b5 * t496;
+        let t498 = 2.0 * t497;
+        let t499 = t480 + t498;
+        let t500 = t44 * t499;
+        let t501 = theta_b4 - theta_b5;
+        let t502 = p.k_4 * t501;
+        let t503 = theta_b4_dot - theta_b5_dot;
+        let t504 = p.c_4 * t503;
+        let t505 = t502 + t504;
+        let t506 = 2.0 * t505;
+        let t507 = t10 * t482;
+        let t508 = t17 * t485;
+        let t509 = t507 + t508;
+        let t510 = t23 * t489;
+        let t511 = t509 + t510;
+        let t512 = t28 * t493;
+        let t513 = t511 + t512;
+        let t514 = t513 - p.g;
+        let t515 = p.h_b5 * t514;
+        let t516 = p.m_b5 * t515;
+        let t517 = t43 * t516;
+        let t518 = t506 - t517;
+        let t519 = 2.0 * t518;
+        let t520 = t500 + t519;
+        let t521 = 0.25 * t520;
+        let mut tw_out0 = <SVector<f32, NK>>::zeros();
+        tw_out0[(0, 0)] = t73; // f1
+        tw_out0[(1, 0)] = t239; // f2
+        tw_out0[(2, 0)] = t290; // f3
+        tw_out0[(3, 0)] = t347; // f4
+        tw_out0[(4, 0)] = t404; // f5
+        tw_out0[(5, 0)] = t466; // f6
+        tw_out0[(6, 0)] = t521; // f7
+        tw_out0
+    }
+    /// The input matrix SE(q): column j is the effect of input u_j on m q̈r.
+    #[inline]
+    pub fn input_matrix(_q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NK, NU> {
+        let t0 = 1.0 / p.r_w;
+        let t1 = p.l_b1 / p.r_w;
+        let t2 = 0.5 * t1;
+        let t3 = -t2;
+        let mut tw_out0 = <SMatrix<f32, NK, NU>>::zeros();
+        tw_out0[(0, 0)] = t0; // se11
+        tw_out0[(1, 0)] = t2; // se21
+        tw_out0[(2, 0)] = -1.0; // se31
+        tw_out0[(0, 1)] = t0; // se12
+        tw_out0[(1, 1)] = t3; // se22
+        tw_out0[(2, 1)] = -1.0; // se32
+        tw_out0
+    }
+    /// The velocity map Sᵀ(q): q̇ = Sᵀ(q) q̇r; S spans the null space of the constraint matrix
+    /// A(q).
+    #[inline]
+    pub fn velocity_map(q: &SVector<f32, NQ>, p: &Params) -> SMatrix<f32, NQ, NK> {
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let t2 = 1.0 / p.r_w;
+        let t3 = p.l_b1 / p.r_w;
+        let t4 = 0.5 * t3;
+        let t5 = -t4;
+        let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = t1; // st1_1
+        tw_out0[(1, 0)] = t0; // st2_1
+        tw_out0[(8, 0)] = t2; // st9_1
+        tw_out0[(9, 0)] = t2; // st10_1
+        tw_out0[(2, 1)] = 1.0; // st3_2
+        tw_out0[(8, 1)] = t4; // st9_2
+        tw_out0[(9, 1)] = t5; // st10_2
+        tw_out0[(3, 2)] = 1.0; // st4_3
+        tw_out0[(4, 3)] = 1.0; // st5_4
+        tw_out0[(5, 4)] = 1.0; // st6_5
+        tw_out0[(6, 5)] = 1.0; // st7_6
+        tw_out0[(7, 6)] = 1.0; // st8_7
+        tw_out0
+    }
+    /// Kinetic energy T, potential energy U and the dissipated power q̇ᵀ ∂D/∂q̇ of the
+    /// dissipation function D, at q̇ = Sᵀ q̇r.
+    #[inline]
+    pub fn energy(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        p: &Params,
+    ) -> Energy {
+        let t0 = 4.0 * p.m_b2;
+        let t1 = p.m_b1 + t0;
+        let t2 = 4.0 * p.m_b3;
+        let t3 = t1 + t2;
+        let t4 = 4.0 * p.m_b4;
+        let t5 = t3 + t4;
+        let t6 = 4.0 * p.m_b5;
+        let t7 = t5 + t6;
+        let t8 = t7 * p.h_b1;
+        let t9 = p.h_b1 * t8;
+        let t10 = p.j_b1xx - p.j_b1zz;
+        let t11 = 4.0 * t10;
+        let t12 = t9 + t11;
+        let theta_b1 = q[3];
+        let (t13, t14) = math::sin_cos(theta_b1);
+        let t15 = t12 * t13;
+        let t16 = 2.0 * p.m_b3;
+        let t17 = p.m_b2 + t16;
+        let t18 = 2.0 * p.m_b4;
+        let t19 = t17 + t18;
+        let t20 = 2.0 * p.m_b5;
+        let t21 = t19 + t20;
+        let t22 = t21 * p.h_b2;
+        let t23 = p.h_b1 * t22;
+        let theta_b2 = q[4];
+        let (t24, t25) = math::sin_cos(theta_b2);
+        let t26 = t23 * t24;
+        let t27 = p.m_b3 + t18;
+        let t28 = t20 + t27;
+        let t29 = t28 * p.h_b3;
+        let t30 = p.h_b1 * t29;
+        let theta_b3 = q[5];
+        let (t31, t32) = math::sin_cos(theta_b3);
+        let t33 = t30 * t31;
+        let t34 = p.m_b4 + t20;
+        let t35 = t34 * p.h_b4;
+        let t36 = p.h_b1 * t35;
+        let theta_b4 = q[6];
+        let (t37, t38) = math::sin_cos(theta_b4);
+        let t39 = t36 * t37;
+        let t40 = p.m_b5 * p.h_b1;
+        let t41 = t40 * p.h_b5;
+        let theta_b5 = q[7];
+        let (t42, t43) = math::sin_cos(theta_b5);
+        let t44 = t41 * t42;
+        let t45 = t39 + t44;
+        let t46 = t33 + t45;
+        let t47 = t26 + t46;
+        let t48 = 4.0 * t47;
+        let t49 = t15 + t48;
+        let t50 = t13 * t49;
+        let t51 = p.m_b2 + t2;
+        let t52 = t4 + t51;
+        let t53 = t6 + t52;
+        let t54 = p.h_b2 * t53;
+        let t55 = p.h_b2 * t54;
+        let t56 = p.j_b2xx - p.j_b2zz;
+        let t57 = 4.0 * t56;
+        let t58 = t55 + t57;
+        let t59 = t24 * t58;
+        let t60 = p.h_b2 * t29;
+        let t61 = t31 * t60;
+        let t62 = p.h_b2 * t35;
+        let t63 = t37 * t62;
+        let t64 = p.m_b5 * p.h_b2;
+        let t65 = p.h_b5 * t64;
+        let t66 = t42 * t65;
+        let t67 = t63 + t66;
+        let t68 = t61 + t67;
+        let t69 = 4.0 * t68;
+        let t70 = t59 + t69;
+        let t71 = t24 * t70;
+        let t72 = p.m_b3 + t4;
+        let t73 = t6 + t72;
+        let t74 = p.h_b3 * t73;
+        let t75 = p.h_b3 * t74;
+        let t76 = p.j_b3xx - p.j_b3zz;
+        let t77 = 4.0 * t76;
+        let t78 = t75 + t77;
+        let t79 = t31 * t78;
+        let t80 = p.h_b3 * t35;
+        let t81 = t37 * t80;
+        let t82 = p.m_b5 * p.h_b3;
+        let t83 = p.h_b5 * t82;
+        let t84 = t42 * t83;
+        let t85 = t81 + t84;
+        let t86 = 4.0 * t85;
+        let t87 = t79 + t86;
+        let t88 = t31 * t87;
+        let t89 = p.m_b4 + t6;
+        let t90 = p.h_b4 * t89;
+        let t91 = p.h_b4 * t90;
+        let t92 = p.j_b4xx - p.j_b4zz;
+        let t93 = 4.0 * t92;
+        let t94 = t91 + t93;
+        let t95 = t37 * t94;
+        let t96 = p.m_b5 * p.h_b4;
+        let t97 = p.h_b5 * t96;
+        let t98 = t42 * t97;
+        let t99 = 4.0 * t98;
+        let t100 = t95 + t99;
+        let t101 = t37 * t100;
+        let t102 = p.h_b5 * p.h_b5;
+        let t103 = p.m_b5 * t102;
+        let t104 = 4.0 * p.j_b5xx;
+        let t105 = t103 + t104;
+        let t106 = 4.0 * p.j_b5zz;
+        let t107 = t105 - t106;
+        let t108 = t42 * t107;
+        let t109 = t42 * t108;
+        let t110 = p.j_wxx - p.j_wzz;
+        let phi_r = q[9];
+        let t111 = math::sin(phi_r);
+        let t112 = t110 * t111;
+        let t113 = 2.0 * t112;
+        let t114 = t111 * t113;
+        let phi_l = q[8];
+        let t115 = math::sin(phi_l);
+        let t116 = t110 * t115;
+        let t117 = 2.0 * t116;
+        let t118 = t115 * t117;
+        let t119 = p.r_w * p.r_w;
+        let t120 = p.j_wyy / t119;
+        let t121 = p.m_w + t120;
+        let t122 = t121 * p.l_b1;
+        let t123 = p.l_b1 * t122;
+        let t124 = p.j_b1zz + p.j_b2zz;
+        let t125 = p.j_b3zz + t124;
+        let t126 = p.j_b4zz + t125;
+        let t127 = p.j_b5zz + t126;
+        let t128 = 2.0 * p.j_wzz;
+        let t129 = t127 + t128;
+        let t130 = 2.0 * t129;
+        let t131 = t123 + t130;
+        let t132 = t118 + t131;
+        let t133 = t114 + t132;
+        let t134 = 2.0 * t133;
+        let t135 = t109 + t134;
+        let t136 = t101 + t135;
+        let t137 = t88 + t136;
+        let t138 = t71 + t137;
+        let t139 = t50 + t138;
+        let alpha_dot = qr_dot[1];
+        let t140 = t139 * alpha_dot;
+        let t141 = alpha_dot * t140;
+        let t142 = 2.0 * p.m_b2;
+        let t143 = p.m_b1 + t142;
+        let t144 = t16 + t143;
+        let t145 = t18 + t144;
+        let t146 = t20 + t145;
+        let t147 = p.h_b1 * t146;
+        let r0_dot = qr_dot[0];
+        let t148 = t147 * r0_dot;
+        let t149 = t23 * t25;
+        let theta_b2_dot = qr_dot[3];
+        let t150 = t149 * theta_b2_dot;
+        let t151 = t30 * t32;
+        let theta_b3_dot = qr_dot[4];
+        let t152 = t151 * theta_b3_dot;
+        let t153 = t36 * t38;
+        let theta_b4_dot = qr_dot[5];
+        let t154 = t153 * theta_b4_dot;
+        let theta_b5_dot = qr_dot[6];
+        let t155 = p.m_b5 * theta_b5_dot;
+        let t156 = p.h_b1 * t155;
+        let t157 = p.h_b5 * t156;
+        let t158 = t157 * t43;
+        let t159 = t154 + t158;
+        let t160 = t152 + t159;
+        let t161 = t150 + t160;
+        let t162 = t148 + t161;
+        let t163 = 4.0 * t162;
+        let t164 = t163 * t14;
+        let t165 = t26 * theta_b2_dot;
+        let t166 = t33 * theta_b3_dot;
+        let t167 = t39 * theta_b4_dot;
+        let t168 = t42 * t157;
+        let t169 = t167 + t168;
+        let t170 = t166 + t169;
+        let t171 = t165 + t170;
+        let t172 = 4.0 * t171;
+        let t173 = t13 * t172;
+        let t174 = 4.0 * p.j_b1yy;
+        let t175 = t9 + t174;
+        let theta_b1_dot = qr_dot[2];
+        let t176 = t175 * theta_b1_dot;
+        let t177 = t173 + t176;
+        let t178 = t164 + t177;
+        let t179 = theta_b1_dot * t178;
+        let t180 = t22 * r0_dot;
+        let t181 = t60 * t32;
+        let t182 = theta_b3_dot * t181;
+        let t183 = t62 * t38;
+        let t184 = theta_b4_dot * t183;
+        let t185 = p.h_b2 * t155;
+        let t186 = p.h_b5 * t185;
+        let t187 = t43 * t186;
+        let t188 = t184 + t187;
+        let t189 = t182 + t188;
+        let t190 = t180 + t189;
+        let t191 = 4.0 * t190;
+        let t192 = t25 * t191;
+        let t193 = t61 * theta_b3_dot;
+        let t194 = t63 * theta_b4_dot;
+        let t195 = t42 * t186;
+        let t196 = t194 + t195;
+        let t197 = t193 + t196;
+        let t198 = 4.0 * t197;
+        let t199 = t24 * t198;
+        let t200 = 4.0 * p.j_b2yy;
+        let t201 = t55 + t200;
+        let t202 = theta_b2_dot * t201;
+        let t203 = t199 + t202;
+        let t204 = t192 + t203;
+        let t205 = theta_b2_dot * t204;
+        let t206 = p.m_b1 + p.m_b2;
+        let t207 = p.m_b3 + t206;
+        let t208 = p.m_b4 + t207;
+        let t209 = p.m_b5 + t208;
+        let t210 = 2.0 * p.m_w;
+        let t211 = t209 + t210;
+        let t212 = 2.0 * t120;
+        let t213 = t211 + t212;
+        let t214 = r0_dot * t213;
+        let t215 = t29 * t32;
+        let t216 = theta_b3_dot * t215;
+        let t217 = t35 * t38;
+        let t218 = theta_b4_dot * t217;
+        let t219 = p.h_b5 * t155;
+        let t220 = t43 * t219;
+        let t221 = t218 + t220;
+        let t222 = t216 + t221;
+        let t223 = t214 + t222;
+        let t224 = 4.0 * t223;
+        let t225 = r0_dot * t224;
+        let t226 = 4.0 * p.j_b3yy;
+        let t227 = t75 + t226;
+        let t228 = theta_b3_dot * t227;
+        let t229 = t31 * t80;
+        let t230 = t37 * t229;
+        let t231 = t80 * t32;
+        let t232 = t38 * t231;
+        let t233 = t230 + t232;
+        let t234 = theta_b4_dot * t233;
+        let t235 = t31 * t42;
+        let t236 = t32 * t43;
+        let t237 = t235 + t236;
+        let t238 = p.h_b5 * t237;
+        let t239 = p.h_b3 * t238;
+        let t240 = p.m_b5 * t239;
+        let t241 = theta_b5_dot * t240;
+        let t242 = t234 + t241;
+        let t243 = 4.0 * t242;
+        let t244 = t228 + t243;
+        let t245 = theta_b3_dot * t244;
+        let t246 = 4.0 * p.j_b4yy;
+        let t247 = t91 + t246;
+        let t248 = theta_b4_dot * t247;
+        let t249 = t37 * t42;
+        let t250 = t38 * t43;
+        let t251 = t249 + t250;
+        let t252 = p.h_b5 * t251;
+        let t253 = p.h_b4 * t252;
+        let t254 = p.m_b5 * t253;
+        let t255 = theta_b5_dot * t254;
+        let t256 = 4.0 * t255;
+        let t257 = t248 + t256;
+        let t258 = theta_b4_dot * t257;
+        let t259 = 4.0 * p.j_b5yy;
+        let t260 = t103 + t259;
+        let t261 = theta_b5_dot * t260;
+        let t262 = theta_b5_dot * t261;
+        let t263 = t258 + t262;
+        let t264 = t245 + t263;
+        let t265 = t225 + t264;
+        let t266 = t205 + t265;
+        let t267 = t179 + t266;
+        let t268 = t141 + t267;
+        let t269 = 0.125 * t268;
+        let t270 = theta_b1 * p.k;
+        let t271 = theta_b3 * p.k_2;
+        let t272 = t270 + t271;
+        let t273 = 2.0 * t272;
+        let t274 = p.k + p.k_2;
+        let t275 = theta_b2 * t274;
+        let t276 = t273 - t275;
+        let t277 = theta_b2 * t276;
+        let t278 = p.k_2 + p.k_3;
+        let t279 = theta_b3 * t278;
+        let t280 = theta_b3 * t279;
+        let t281 = theta_b1 * theta_b1;
+        let t282 = p.k * t281;
+        let t283 = theta_b5 * theta_b5;
+        let t284 = t283 * p.k_4;
+        let t285 = t282 + t284;
+        let t286 = t280 + t285;
+        let t287 = theta_b3 * p.k_3;
+        let t288 = theta_b5 * p.k_4;
+        let t289 = t287 + t288;
+        let t290 = 2.0 * t289;
+        let t291 = p.k_3 + p.k_4;
+        let t292 = theta_b4 * t291;
+        let t293 = t290 - t292;
+        let t294 = theta_b4 * t293;
+        let t295 = t286 - t294;
+        let t296 = t277 - t295;
+        let t297 = p.h_b1 * t14;
+        let t298 = 2.0 * t297;
+        let t299 = p.h_b2 * t25;
+        let t300 = 2.0 * t299;
+        let t301 = t298 + t300;
+        let t302 = p.h_b3 * t32;
+        let t303 = 2.0 * t302;
+        let t304 = t301 + t303;
+        let t305 = p.h_b4 * t38;
+        let t306 = 2.0 * t305;
+        let t307 = t304 + t306;
+        let t308 = p.h_b5 * t43;
+        let t309 = t307 + t308;
+        let t310 = p.m_b5 * t309;
+        let t311 = t304 + t305;
+        let t312 = p.m_b4 * t311;
+        let t313 = t301 + t302;
+        let t314 = p.m_b3 * t313;
+        let t315 = t298 + t299;
+        let t316 = p.m_b2 * t315;
+        let t317 = p.m_b1 * p.h_b1;
+        let t318 = t14 * t317;
+        let t319 = t316 + t318;
+        let t320 = t314 + t319;
+        let t321 = t312 + t320;
+        let t322 = t310 + t321;
+        let t323 = t322 * p.g;
+        let t324 = t296 - t323;
+        let t325 = 0.5 * t324;
+        let t326 = -t325;
+        let t327 = p.c_2 + p.c_3;
+        let t328 = theta_b3_dot * t327;
+        let t329 = theta_b3_dot * t328;
+        let t330 = r0_dot * p.f_roll;
+        let t331 = 2.0 * t330;
+        let t332 = theta_b1_dot * theta_b1_dot;
+        let t333 = t332 * p.c;
+        let t334 = t331 + t333;
+        let t335 = theta_b5_dot * theta_b5_dot;
+        let t336 = t335 * p.c_4;
+        let t337 = t334 + t336;
+        let t338 = t329 + t337;
+        let t339 = theta_b3_dot * p.c_3;
+        let t340 = theta_b5_dot * p.c_4;
+        let t341 = t339 + t340;
+        let t342 = 2.0 * t341;
+        let t343 = p.c_3 + p.c_4;
+        let t344 = theta_b4_dot * t343;
+        let t345 = t342 - t344;
+        let t346 = theta_b4_dot * t345;
+        let t347 = t338 - t346;
+        let t348 = theta_b1_dot * p.c;
+        let t349 = theta_b3_dot * p.c_2;
+        let t350 = t348 + t349;
+        let t351 = 2.0 * t350;
+        let t352 = p.c_2 + p.c;
+        let t353 = theta_b2_dot * t352;
+        let t354 = t351 - t353;
+        let t355 = theta_b2_dot * t354;
+        let t356 = t347 - t355;
+        Energy {
+            kinetic: t269,
+            potential: t326,
+            dissipation: t356,
+        }
+    }
+    /// Jacobians (∂r/∂q, ∂r/∂q̇r) of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u −
+    /// m(q)·q̈r, by automatic differentiation of the derived expressions. At q̈r = m⁻¹(f +
+    /// SE·u) they give ∂q̈r/∂q = m⁻¹·∂r/∂q and ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
+    #[inline]
+    pub fn residual_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        qr_ddot: &SVector<f32, NK>,
+        _u: &SVector<f32, NU>,
+        p: &Params,
+    ) -> (SMatrix<f32, NK, NQ>, SMatrix<f32, NK, NK>) {
+        let alpha_dot = qr_dot[1];
+        let t0 = 2.0 * p.m_b2;
+        let t1 = p.m_b1 + t0;
+        let t2 = 2.0 * p.m_b3;
+        let t3 = t1 + t2;
+        let t4 = 2.0 * p.m_b4;
+        let t5 = t3 + t4;
+        let t6 = 2.0 * p.m_b5;
+        let t7 = t5 + t6;
+        let t8 = t7 * p.h_b1;
+        let theta_b1 = q[3];
+        let (t9, t10) = math::sin_cos(theta_b1);
+        let t11 = t8 * t10;
+        let t12 = alpha_dot * t11;
+        let t13 = alpha_dot * t12;
+        let theta_b1_dot = qr_dot[2];
+        let t14 = t11 * theta_b1_dot;
+        let t15 = theta_b1_dot * t14;
+        let t16 = t13 + t15;
+        let t17 = 0.5 * t16;
+        let t18 = t8 * t9;
+        let t19 = 0.5 * t18;
+        let t20 = qr_ddot[2] * t19;
+        let t21 = t17 + t20;
+        let t22 = p.m_b2 * 4.0;
+        let t23 = p.m_b1 + t22;
+        let t24 = p.m_b3 * 4.0;
+        let t25 = t23 + t24;
+        let t26 = p.m_b4 * 4.0;
+        let t27 = t25 + t26;
+        let t28 = p.m_b5 * 4.0;
+        let t29 = t27 + t28;
+        let t30 = p.h_b1 * t29;
+        let t31 = p.h_b1 * t30;
+        let t32 = p.j_b1xx - p.j_b1zz;
+        let t33 = 4.0 * t32;
+        let t34 = t31 + t33;
+        let t35 = t10 * t34;
+        let t36 = theta_b1_dot * t35;
+        let r0_dot = qr_dot[0];
+        let t37 = t8 * r0_dot;
+        let t38 = p.m_b2 + t2;
+        let t39 = t4 + t38;
+        let t40 = t6 + t39;
+        let t41 = t40 * p.h_b2;
+        let t42 = p.h_b1 * t41;
+        let theta_b2 = q[4];
+        let (t43, t44) = math::sin_cos(theta_b2);
+        let t45 = t42 * t44;
+        let theta_b2_dot = qr_dot[3];
+        let t46 = t45 * theta_b2_dot;
+        let t47 = p.m_b3 + t4;
+        let t48 = t6 + t47;
+        let t49 = t48 * p.h_b3;
+        let t50 = p.h_b1 * t49;
+        let theta_b3 = q[5];
+        let (t51, t52) = math::sin_cos(theta_b3);
+        let t53 = t50 * t52;
+        let theta_b3_dot = qr_dot[4];
+        let t54 = t53 * theta_b3_dot;
+        let t55 = p.m_b4 + t6;
+        let t56 = t55 * p.h_b4;
+        let t57 = p.h_b1 * t56;
+        let theta_b4 = q[6];
+        let (t58, t59) = math::sin_cos(theta_b4);
+        let t60 = t57 * t59;
+        let theta_b4_dot = qr_dot[5];
+        let t61 = t60 * theta_b4_dot;
+        let theta_b5_dot = qr_dot[6];
+        let t62 = p.m_b5 * theta_b5_dot;
+        let t63 = p.h_b1 * t62;
+        let t64 = t63 * p.h_b5;
+        let theta_b5 = q[7];
+        let (t65, t66) = math::sin_cos(theta_b5);
+        let t67 = t64 * t66;
+        let t68 = t61 + t67;
+        let t69 = t54 + t68;
+        let t70 = t46 + t69;
+        let t71 = 2.0 * t70;
+        let t72 = t37 + t71;
+        let t73 = t36 + t72;
+        let t74 = t10 * t73;
+        let t75 = t9 * t34;
+        let t76 = theta_b1_dot * t75;
+        let t77 = t9 * t76;
+        let t78 = t74 - t77;
+        let t79 = t9 * t42;
+        let t80 = theta_b1_dot * t79;
+        let t81 = -t80;
+        let t82 = 2.0 * t81;
+        let t83 = t43 * t82;
+        let t84 = t9 * t50;
+        let t85 = theta_b1_dot * t84;
+        let t86 = -t85;
+        let t87 = 2.0 * t86;
+        let t88 = t51 * t87;
+        let t89 = t9 * t57;
+        let t90 = theta_b1_dot * t89;
+        let t91 = -t90;
+        let t92 = 2.0 * t91;
+        let t93 = t58 * t92;
+        let t94 = p.h_b1 * theta_b1_dot;
+        let t95 = t9 * t94;
+        let t96 = -t95;
+        let t97 = 2.0 * t96;
+        let t98 = p.h_b5 * t97;
+        let t99 = p.m_b5 * t98;
+        let t100 = t65 * t99;
+        let t101 = t93 + t100;
+        let t102 = t88 + t101;
+        let t103 = t83 + t102;
+        let t104 = t78 + t103;
+        let t105 = alpha_dot * t104;
+        let t106 = 0.5 * t105;
+        let t107 = t9 * t35;
+        let t108 = t42 * t43;
+        let t109 = t50 * t51;
+        let t110 = t57 * t58;
+        let t111 = p.m_b5 * p.h_b1;
+        let t112 = p.h_b5 * t111;
+        let t113 = t65 * t112;
+        let t114 = t110 + t113;
+        let t115 = t109 + t114;
+        let t116 = t108 + t115;
+        let t117 = 4.0 * t116;
+        let t118 = t75 + t117;
+        let t119 = t10 * t118;
+        let t120 = t107 + t119;
+        let t121 = 0.25 * t120;
+        let t122 = qr_ddot[1] * t121;
+        let t123 = t106 + t122;
+        let t124 = -t123;
+        let t125 = theta_b2_dot * t46;
+        let t126 = theta_b3_dot * t54;
+        let t127 = theta_b4_dot * t61;
+        let t128 = theta_b5_dot * theta_b5_dot;
+        let t129 = p.m_b5 * t128;
+        let t130 = p.h_b5 * t129;
+        let t131 = t66 * t130;
+        let t132 = t7 * p.g;
+        let t133 = t131 - t132;
+        let t134 = p.h_b1 * t133;
+        let t135 = t127 + t134;
+        let t136 = t126 + t135;
+        let t137 = t125 + t136;
+        let t138 = t10 * t137;
+        let t139 = 2.0 * p.k;
+        let t140 = t138 + t139;
+        let t141 = 2.0 * t140;
+        let t142 = alpha_dot * t35;
+        let t143 = alpha_dot * t142;
+        let t144 = t10 * t143;
+        let t145 = 2.0 * t116;
+        let t146 = t75 + t145;
+        let t147 = alpha_dot * t146;
+        let t148 = alpha_dot * t147;
+        let t149 = theta_b2_dot * t108;
+        let t150 = theta_b2_dot * t149;
+        let t151 = theta_b3_dot * t109;
+        let t152 = theta_b3_dot * t151;
+        let t153 = theta_b4_dot * t110;
+        let t154 = theta_b4_dot * t153;
+        let t155 = p.h_b1 * t129;
+        let t156 = p.h_b5 * t155;
+        let t157 = t65 * t156;
+        let t158 = t154 + t157;
+        let t159 = t152 + t158;
+        let t160 = t150 + t159;
+        let t161 = 2.0 * t160;
+        let t162 = t148 + t161;
+        let t163 = t9 * t162;
+        let t164 = t144 - t163;
+        let t165 = t141 - t164;
+        let t166 = 0.25 * t165;
+        let t167 = t10 * t42;
+        let t168 = t43 * t167;
+        let t169 = t44 * t79;
+        let t170 = t168 - t169;
+        let t171 = 0.5 * t170;
+        let t172 = qr_ddot[3] * t171;
+        let t173 = t19 * qr_ddot[0];
+        let t174 = t172 - t173;
+        let t175 = t10 * t50;
+        let t176 = t51 * t175;
+        let t177 = t52 * t84;
+        let t178 = t176 - t177;
+        let t179 = 0.5 * t178;
+        let t180 = qr_ddot[4] * t179;
+        let t181 = t174 + t180;
+        let t182 = t10 * t57;
+        let t183 = t58 * t182;
+        let t184 = t59 * t89;
+        let t185 = t183 - t184;
+        let t186 = 0.5 * t185;
+        let t187 = qr_ddot[5] * t186;
+        let t188 = t181 + t187;
+        let t189 = t10 * t65;
+        let t190 = t9 * t66;
+        let t191 = t189 - t190;
+        let t192 = p.h_b5 * t191;
+        let t193 = p.h_b1 * t192;
+        let t194 = p.m_b5 * t193;
+        let t195 = 0.5 * t194;
+        let t196 = qr_ddot[6] * t195;
+        let t197 = t188 + t196;
+        let t198 = t166 + t197;
+        let t199 = -t198;
+        let t200 = 2.0 * t167;
+        let t201 = alpha_dot * t200;
+        let t202 = alpha_dot * t201;
+        let t203 = theta_b1_dot * t167;
+        let t204 = theta_b1_dot * t203;
+        let t205 = 2.0 * t204;
+        let t206 = t202 + t205;
+        let t207 = t44 * t206;
+        let t208 = theta_b1_dot * t80;
+        let t209 = t43 * t208;
+        let t210 = t139 + t209;
+        let t211 = 2.0 * t210;
+        let t212 = t207 + t211;
+        let t213 = 0.25 * t212;
+        let t214 = qr_ddot[2] * t171;
+        let t215 = t213 - t214;
+        let t216 = 2.0 * t175;
+        let t217 = alpha_dot * t216;
+        let t218 = alpha_dot * t217;
+        let t219 = theta_b1_dot * t175;
+        let t220 = theta_b1_dot * t219;
+        let t221 = 2.0 * t220;
+        let t222 = t218 + t221;
+        let t223 = t52 * t222;
+        let t224 = theta_b1_dot * t85;
+        let t225 = t51 * t224;
+        let t226 = 2.0 * t225;
+        let t227 = t223 + t226;
+        let t228 = 0.25 * t227;
+        let t229 = qr_ddot[2] * t179;
+        let t230 = t228 - t229;
+        let t231 = 2.0 * t182;
+        let t232 = alpha_dot * t231;
+        let t233 = alpha_dot * t232;
+        let t234 = theta_b1_dot * t182;
+        let t235 = theta_b1_dot * t234;
+        let t236 = 2.0 * t235;
+        let t237 = t233 + t236;
+        let t238 = t59 * t237;
+        let t239 = theta_b1_dot * t90;
+        let t240 = t58 * t239;
+        let t241 = 2.0 * t240;
+        let t242 = t238 + t241;
+        let t243 = 0.25 * t242;
+        let t244 = qr_ddot[2] * t186;
+        let t245 = t243 - t244;
+        let t246 = p.h_b1 * t10;
+        let t247 = p.h_b5 * t246;
+        let t248 = p.m_b5 * t247;
+        let t249 = 2.0 * t248;
+        let t250 = alpha_dot * t249;
+        let t251 = alpha_dot * t250;
+        let t252 = theta_b1_dot * theta_b1_dot;
+        let t253 = p.h_b1 * t252;
+        let t254 = t10 * t253;
+        let t255 = p.h_b5 * t254;
+        let t256 = p.m_b5 * t255;
+        let t257 = 2.0 * t256;
+        let t258 = t251 + t257;
+        let t259 = t66 * t258;
+        let t260 = t9 * t253;
+        let t261 = p.h_b5 * t260;
+        let t262 = p.m_b5 * t261;
+        let t263 = t65 * t262;
+        let t264 = 2.0 * t263;
+        let t265 = t259 + t264;
+        let t266 = 0.25 * t265;
+        let t267 = qr_ddot[2] * t195;
+        let t268 = t266 - t267;
+        let t269 = t41 * t44;
+        let t270 = alpha_dot * t269;
+        let t271 = alpha_dot * t270;
+        let t272 = theta_b2_dot * t269;
+        let t273 = theta_b2_dot * t272;
+        let t274 = t271 + t273;
+        let t275 = 0.5 * t274;
+        let t276 = t41 * t43;
+        let t277 = 0.5 * t276;
+        let t278 = qr_ddot[3] * t277;
+        let t279 = t275 + t278;
+        let t280 = -t149;
+        let t281 = 2.0 * t280;
+        let t282 = t9 * t281;
+        let t283 = p.m_b2 + t24;
+        let t284 = t26 + t283;
+        let t285 = t28 + t284;
+        let t286 = p.h_b2 * t285;
+        let t287 = p.h_b2 * t286;
+        let t288 = p.j_b2xx - p.j_b2zz;
+        let t289 = 4.0 * t288;
+        let t290 = t287 + t289;
+        let t291 = t44 * t290;
+        let t292 = theta_b2_dot * t291;
+        let t293 = r0_dot * t41;
+        let t294 = p.h_b2 * t49;
+        let t295 = t52 * t294;
+        let t296 = theta_b3_dot * t295;
+        let t297 = p.h_b2 * t56;
+        let t298 = t59 * t297;
+        let t299 = theta_b4_dot * t298;
+        let t300 = p.h_b2 * t62;
+        let t301 = p.h_b5 * t300;
+        let t302 = t66 * t301;
+        let t303 = t299 + t302;
+        let t304 = t296 + t303;
+        let t305 = t203 + t304;
+        let t306 = 2.0 * t305;
+        let t307 = t293 + t306;
+        let t308 = t292 + t307;
+        let t309 = t44 * t308;
+        let t310 = t43 * t290;
+        let t311 = theta_b2_dot * t310;
+        let t312 = t43 * t311;
+        let t313 = t309 - t312;
+        let t314 = t43 * t294;
+        let t315 = theta_b2_dot * t314;
+        let t316 = -t315;
+        let t317 = 2.0 * t316;
+        let t318 = t51 * t317;
+        let t319 = t43 * t297;
+        let t320 = theta_b2_dot * t319;
+        let t321 = -t320;
+        let t322 = 2.0 * t321;
+        let t323 = t58 * t322;
+        let t324 = p.h_b2 * theta_b2_dot;
+        let t325 = t43 * t324;
+        let t326 = -t325;
+        let t327 = 2.0 * t326;
+        let t328 = p.h_b5 * t327;
+        let t329 = p.m_b5 * t328;
+        let t330 = t65 * t329;
+        let t331 = t323 + t330;
+        let t332 = t318 + t331;
+        let t333 = t313 + t332;
+        let t334 = t282 + t333;
+        let t335 = alpha_dot * t334;
+        let t336 = 0.5 * t335;
+        let t337 = 4.0 * t45;
+        let t338 = t9 * t337;
+        let t339 = t43 * t291;
+        let t340 = t51 * t294;
+        let t341 = t58 * t297;
+        let t342 = p.m_b5 * p.h_b2;
+        let t343 = p.h_b5 * t342;
+        let t344 = t65 * t343;
+        let t345 = t341 + t344;
+        let t346 = t340 + t345;
+        let t347 = 4.0 * t346;
+        let t348 = t310 + t347;
+        let t349 = t44 * t348;
+        let t350 = t339 + t349;
+        let t351 = t338 + t350;
+        let t352 = 0.25 * t351;
+        let t353 = qr_ddot[1] * t352;
+        let t354 = t336 + t353;
+        let t355 = -t354;
+        let t356 = -p.k;
+        let t357 = 2.0 * t356;
+        let t358 = t9 * t150;
+        let t359 = t357 - t358;
+        let t360 = 2.0 * t359;
+        let t361 = 2.0 * t45;
+        let t362 = alpha_dot * t361;
+        let t363 = alpha_dot * t362;
+        let t364 = 2.0 * t125;
+        let t365 = t363 + t364;
+        let t366 = t10 * t365;
+        let t367 = t360 - t366;
+        let t368 = 0.25 * t367;
+        let t369 = t169 - t168;
+        let t370 = 0.5 * t369;
+        let t371 = qr_ddot[3] * t370;
+        let t372 = t368 + t371;
+        let t373 = -t372;
+        let t374 = alpha_dot * t291;
+        let t375 = alpha_dot * t374;
+        let t376 = t44 * t375;
+        let t377 = t79 + t346;
+        let t378 = 2.0 * t377;
+        let t379 = t310 + t378;
+        let t380 = alpha_dot * t379;
+        let t381 = alpha_dot * t380;
+        let t382 = theta_b3_dot * t340;
+        let t383 = theta_b3_dot * t382;
+        let t384 = theta_b4_dot * t341;
+        let t385 = theta_b4_dot * t384;
+        let t386 = p.h_b2 * t129;
+        let t387 = p.h_b5 * t386;
+        let t388 = t65 * t387;
+        let t389 = t385 + t388;
+        let t390 = t383 + t389;
+        let t391 = t208 + t390;
+        let t392 = 2.0 * t391;
+        let t393 = t381 + t392;
+        let t394 = t43 * t393;
+        let t395 = t376 - t394;
+        let t396 = p.k + p.k_2;
+        let t397 = -t396;
+        let t398 = 2.0 * t397;
+        let t399 = theta_b3_dot * t296;
+        let t400 = theta_b4_dot * t299;
+        let t401 = t40 * p.g;
+        let t402 = t131 - t401;
+        let t403 = p.h_b2 * t402;
+        let t404 = t400 + t403;
+        let t405 = t399 + t404;
+        let t406 = t204 + t405;
+        let t407 = t44 * t406;
+        let t408 = t398 - t407;
+        let t409 = 2.0 * t408;
+        let t410 = t395 + t409;
+        let t411 = 0.25 * t410;
+        let t412 = qr_ddot[2] * t370;
+        let t413 = qr_ddot[0] * t277;
+        let t414 = t412 - t413;
+        let t415 = t44 * t294;
+        let t416 = t51 * t415;
+        let t417 = t52 * t314;
+        let t418 = t416 - t417;
+        let t419 = 0.5 * t418;
+        let t420 = qr_ddot[4] * t419;
+        let t421 = t414 + t420;
+        let t422 = t44 * t297;
+        let t423 = t58 * t422;
+        let t424 = t59 * t319;
+        let t425 = t423 - t424;
+        let t426 = 0.5 * t425;
+        let t427 = qr_ddot[5] * t426;
+        let t428 = t421 + t427;
+        let t429 = t44 * t65;
+        let t430 = t66 * t43;
+        let t431 = t429 - t430;
+        let t432 = p.h_b5 * t431;
+        let t433 = p.h_b2 * t432;
+        let t434 = p.m_b5 * t433;
+        let t435 = 0.5 * t434;
+        let t436 = qr_ddot[6] * t435;
+        let t437 = t428 + t436;
+        let t438 = t411 - t437;
+        let t439 = 2.0 * t415;
+        let t440 = alpha_dot * t439;
+        let t441 = alpha_dot * t440;
+        let t442 = theta_b2_dot * t415;
+        let t443 = theta_b2_dot * t442;
+        let t444 = 2.0 * t443;
+        let t445 = t441 + t444;
+        let t446 = t52 * t445;
+        let t447 = 2.0 * p.k_2;
+        let t448 = theta_b2_dot * t315;
+        let t449 = t51 * t448;
+        let t450 = t447 + t449;
+        let t451 = 2.0 * t450;
+        let t452 = t446 + t451;
+        let t453 = 0.25 * t452;
+        let t454 = qr_ddot[3] * t419;
+        let t455 = t453 - t454;
+        let t456 = 2.0 * t422;
+        let t457 = alpha_dot * t456;
+        let t458 = alpha_dot * t457;
+        let t459 = theta_b2_dot * t422;
+        let t460 = theta_b2_dot * t459;
+        let t461 = 2.0 * t460;
+        let t462 = t458 + t461;
+        let t463 = t59 * t462;
+        let t464 = theta_b2_dot * t320;
+        let t465 = t58 * t464;
+        let t466 = 2.0 * t465;
+        let t467 = t463 + t466;
+        let t468 = 0.25 * t467;
+        let t469 = qr_ddot[3] * t426;
+        let t470 = t468 - t469;
+        let t471 = p.h_b2 * t44;
+        let t472 = p.h_b5 * t471;
+        let t473 = p.m_b5 * t472;
+        let t474 = 2.0 * t473;
+        let t475 = alpha_dot * t474;
+        let t476 = alpha_dot * t475;
+        let t477 = theta_b2_dot * theta_b2_dot;
+        let t478 = p.h_b2 * t477;
+        let t479 = t44 * t478;
+        let t480 = p.h_b5 * t479;
+        let t481 = p.m_b5 * t480;
+        let t482 = 2.0 * t481;
+        let t483 = t476 + t482;
+        let t484 = t66 * t483;
+        let t485 = t43 * t478;
+        let t486 = p.h_b5 * t485;
+        let t487 = p.m_b5 * t486;
+        let t488 = t65 * t487;
+        let t489 = 2.0 * t488;
+        let t490 = t484 + t489;
+        let t491 = 0.25 * t490;
+        let t492 = qr_ddot[3] * t435;
+        let t493 = t491 - t492;
+        let t494 = t49 * t52;
+        let t495 = alpha_dot * t494;
+        let t496 = alpha_dot * t495;
+        let t497 = theta_b3_dot * t494;
+        let t498 = theta_b3_dot * t497;
+        let t499 = t496 + t498;
+        let t500 = 0.5 * t499;
+        let t501 = t49 * t51;
+        let t502 = 0.5 * t501;
+        let t503 = qr_ddot[4] * t502;
+        let t504 = t500 + t503;
+        let t505 = -t151;
+        let t506 = 2.0 * t505;
+        let t507 = t9 * t506;
+        let t508 = -t382;
+        let t509 = 2.0 * t508;
+        let t510 = t43 * t509;
+        let t511 = p.m_b3 + t26;
+        let t512 = t28 + t511;
+        let t513 = p.h_b3 * t512;
+        let t514 = p.h_b3 * t513;
+        let t515 = p.j_b3xx - p.j_b3zz;
+        let t516 = 4.0 * t515;
+        let t517 = t514 + t516;
+        let t518 = t52 * t517;
+        let t519 = theta_b3_dot * t518;
+        let t520 = r0_dot * t49;
+        let t521 = p.h_b3 * t56;
+        let t522 = t59 * t521;
+        let t523 = theta_b4_dot * t522;
+        let t524 = p.h_b3 * t62;
+        let t525 = p.h_b5 * t524;
+        let t526 = t66 * t525;
+        let t527 = t523 + t526;
+        let t528 = t442 + t527;
+        let t529 = t219 + t528;
+        let t530 = 2.0 * t529;
+        let t531 = t520 + t530;
+        let t532 = t519 + t531;
+        let t533 = t52 * t532;
+        let t534 = t51 * t517;
+        let t535 = theta_b3_dot * t534;
+        let t536 = t51 * t535;
+        let t537 = t533 - t536;
+        let t538 = t51 * t521;
+        let t539 = theta_b3_dot * t538;
+        let t540 = -t539;
+        let t541 = 2.0 * t540;
+        let t542 = t58 * t541;
+        let t543 = p.h_b3 * theta_b3_dot;
+        let t544 = t51 * t543;
+        let t545 = -t544;
+        let t546 = 2.0 * t545;
+        let t547 = p.h_b5 * t546;
+        let t548 = p.m_b5 * t547;
+        let t549 = t65 * t548;
+        let t550 = t542 + t549;
+        let t551 = t537 + t550;
+        let t552 = t510 + t551;
+        let t553 = t507 + t552;
+        let t554 = alpha_dot * t553;
+        let t555 = 0.5 * t554;
+        let t556 = 4.0 * t53;
+        let t557 = t9 * t556;
+        let t558 = 4.0 * t295;
+        let t559 = t43 * t558;
+        let t560 = t51 * t518;
+        let t561 = t58 * t521;
+        let t562 = p.m_b5 * p.h_b3;
+        let t563 = p.h_b5 * t562;
+        let t564 = t65 * t563;
+        let t565 = t561 + t564;
+        let t566 = 4.0 * t565;
+        let t567 = t534 + t566;
+        let t568 = t52 * t567;
+        let t569 = t560 + t568;
+        let t570 = t559 + t569;
+        let t571 = t557 + t570;
+        let t572 = 0.25 * t571;
+        let t573 = qr_ddot[1] * t572;
+        let t574 = t555 + t573;
+        let t575 = -t574;
+        let t576 = t9 * t152;
+        let t577 = -t576;
+        let t578 = 2.0 * t577;
+        let t579 = 2.0 * t53;
+        let t580 = alpha_dot * t579;
+        let t581 = alpha_dot * t580;
+        let t582 = 2.0 * t126;
+        let t583 = t581 + t582;
+        let t584 = t10 * t583;
+        let t585 = t578 - t584;
+        let t586 = 0.25 * t585;
+        let t587 = t177 - t176;
+        let t588 = 0.5 * t587;
+        let t589 = qr_ddot[4] * t588;
+        let t590 = t586 + t589;
+        let t591 = -t590;
+        let t592 = 2.0 * t295;
+        let t593 = alpha_dot * t592;
+        let t594 = alpha_dot * t593;
+        let t595 = 2.0 * t399;
+        let t596 = t594 + t595;
+        let t597 = t44 * t596;
+        let t598 = t43 * t383;
+        let t599 = t447 + t598;
+        let t600 = 2.0 * t599;
+        let t601 = t597 + t600;
+        let t602 = 0.25 * t601;
+        let t603 = t417 - t416;
+        let t604 = 0.5 * t603;
+        let t605 = qr_ddot[4] * t604;
+        let t606 = t602 - t605;
+        let t607 = alpha_dot * t518;
+        let t608 = alpha_dot * t607;
+        let t609 = t52 * t608;
+        let t610 = t84 + t565;
+        let t611 = t314 + t610;
+        let t612 = 2.0 * t611;
+        let t613 = t534 + t612;
+        let t614 = alpha_dot * t613;
+        let t615 = alpha_dot * t614;
+        let t616 = theta_b4_dot * t561;
+        let t617 = theta_b4_dot * t616;
+        let t618 = p.h_b3 * t129;
+        let t619 = p.h_b5 * t618;
+        let t620 = t65 * t619;
+        let t621 = t617 + t620;
+        let t622 = t448 + t621;
+        let t623 = t224 + t622;
+        let t624 = 2.0 * t623;
+        let t625 = t615 + t624;
+        let t626 = t51 * t625;
+        let t627 = t609 - t626;
+        let t628 = p.k_2 + p.k_3;
+        let t629 = -t628;
+        let t630 = 2.0 * t629;
+        let t631 = theta_b4_dot * t523;
+        let t632 = t48 * p.g;
+        let t633 = t131 - t632;
+        let t634 = p.h_b3 * t633;
+        let t635 = t631 + t634;
+        let t636 = t443 + t635;
+        let t637 = t220 + t636;
+        let t638 = t52 * t637;
+        let t639 = t630 - t638;
+        let t640 = 2.0 * t639;
+        let t641 = t627 + t640;
+        let t642 = 0.25 * t641;
+        let t643 = qr_ddot[2] * t588;
+        let t644 = qr_ddot[0] * t502;
+        let t645 = t643 - t644;
+        let t646 = qr_ddot[3] * t604;
+        let t647 = t645 + t646;
+        let t648 = t52 * t521;
+        let t649 = t58 * t648;
+        let t650 = t59 * t538;
+        let t651 = t649 - t650;
+        let t652 = 0.5 * t651;
+        let t653 = qr_ddot[5] * t652;
+        let t654 = t647 + t653;
+        let t655 = t52 * t65;
+        let t656 = t66 * t51;
+        let t657 = t655 - t656;
+        let t658 = p.h_b5 * t657;
+        let t659 = p.h_b3 * t658;
+        let t660 = p.m_b5 * t659;
+        let t661 = 0.5 * t660;
+        let t662 = qr_ddot[6] * t661;
+        let t663 = t654 + t662;
+        let t664 = t642 - t663;
+        let t665 = 2.0 * t648;
+        let t666 = alpha_dot * t665;
+        let t667 = alpha_dot * t666;
+        let t668 = theta_b3_dot * t648;
+        let t669 = theta_b3_dot * t668;
+        let t670 = 2.0 * t669;
+        let t671 = t667 + t670;
+        let t672 = t59 * t671;
+        let t673 = 2.0 * p.k_3;
+        let t674 = theta_b3_dot * t539;
+        let t675 = t58 * t674;
+        let t676 = t673 + t675;
+        let t677 = 2.0 * t676;
+        let t678 = t672 + t677;
+        let t679 = 0.25 * t678;
+        let t680 = qr_ddot[4] * t652;
+        let t681 = t679 - t680;
+        let t682 = p.h_b3 * t52;
+        let t683 = p.h_b5 * t682;
+        let t684 = p.m_b5 * t683;
+        let t685 = 2.0 * t684;
+        let t686 = alpha_dot * t685;
+        let t687 = alpha_dot * t686;
+        let t688 = theta_b3_dot * theta_b3_dot;
+        let t689 = p.h_b3 * t688;
+        let t690 = t52 * t689;
+        let t691 = p.h_b5 * t690;
+        let t692 = p.m_b5 * t691;
+        let t693 = 2.0 * t692;
+        let t694 = t687 + t693;
+        let t695 = t66 * t694;
+        let t696 = t51 * t689;
+        let t697 = p.h_b5 * t696;
+        let t698 = p.m_b5 * t697;
+        let t699 = t65 * t698;
+        let t700 = 2.0 * t699;
+        let t701 = t695 + t700;
+        let t702 = 0.25 * t701;
+        let t703 = qr_ddot[4] * t661;
+        let t704 = t702 - t703;
+        let t705 = t56 * t59;
+        let t706 = alpha_dot * t705;
+        let t707 = alpha_dot * t706;
+        let t708 = theta_b4_dot * t705;
+        let t709 = theta_b4_dot * t708;
+        let t710 = t707 + t709;
+        let t711 = 0.5 * t710;
+        let t712 = t56 * t58;
+        let t713 = 0.5 * t712;
+        let t714 = qr_ddot[5] * t713;
+        let t715 = t711 + t714;
+        let t716 = -t153;
+        let t717 = 2.0 * t716;
+        let t718 = t9 * t717;
+        let t719 = -t384;
+        let t720 = 2.0 * t719;
+        let t721 = t43 * t720;
+        let t722 = -t616;
+        let t723 = 2.0 * t722;
+        let t724 = t51 * t723;
+        let t725 = p.m_b4 + t28;
+        let t726 = p.h_b4 * t725;
+        let t727 = p.h_b4 * t726;
+        let t728 = p.j_b4xx - p.j_b4zz;
+        let t729 = 4.0 * t728;
+        let t730 = t727 + t729;
+        let t731 = t59 * t730;
+        let t732 = theta_b4_dot * t731;
+        let t733 = r0_dot * t56;
+        let t734 = p.h_b4 * t62;
+        let t735 = p.h_b5 * t734;
+        let t736 = t66 * t735;
+        let t737 = t668 + t736;
+        let t738 = t459 + t737;
+        let t739 = t234 + t738;
+        let t740 = 2.0 * t739;
+        let t741 = t733 + t740;
+        let t742 = t732 + t741;
+        let t743 = t59 * t742;
+        let t744 = t58 * t730;
+        let t745 = theta_b4_dot * t744;
+        let t746 = t58 * t745;
+        let t747 = t743 - t746;
+        let t748 = p.h_b4 * theta_b4_dot;
+        let t749 = t58 * t748;
+        let t750 = -t749;
+        let t751 = 2.0 * t750;
+        let t752 = p.h_b5 * t751;
+        let t753 = p.m_b5 * t752;
+        let t754 = t65 * t753;
+        let t755 = t747 + t754;
+        let t756 = t724 + t755;
+        let t757 = t721 + t756;
+        let t758 = t718 + t757;
+        let t759 = alpha_dot * t758;
+        let t760 = 0.5 * t759;
+        let t761 = 4.0 * t60;
+        let t762 = t9 * t761;
+        let t763 = 4.0 * t298;
+        let t764 = t43 * t763;
+        let t765 = 4.0 * t522;
+        let t766 = t51 * t765;
+        let t767 = t58 * t731;
+        let t768 = p.m_b5 * p.h_b4;
+        let t769 = p.h_b5 * t768;
+        let t770 = t65 * t769;
+        let t771 = 4.0 * t770;
+        let t772 = t744 + t771;
+        let t773 = t59 * t772;
+        let t774 = t767 + t773;
+        let t775 = t766 + t774;
+        let t776 = t764 + t775;
+        let t777 = t762 + t776;
+        let t778 = 0.25 * t777;
+        let t779 = qr_ddot[1] * t778;
+        let t780 = t760 + t779;
+        let t781 = -t780;
+        let t782 = t9 * t154;
+        let t783 = -t782;
+        let t784 = 2.0 * t783;
+        let t785 = 2.0 * t60;
+        let t786 = alpha_dot * t785;
+        let t787 = alpha_dot * t786;
+        let t788 = 2.0 * t127;
+        let t789 = t787 + t788;
+        let t790 = t10 * t789;
+        let t791 = t784 - t790;
+        let t792 = 0.25 * t791;
+        let t793 = t184 - t183;
+        let t794 = 0.5 * t793;
+        let t795 = qr_ddot[5] * t794;
+        let t796 = t792 + t795;
+        let t797 = -t796;
+        let t798 = 2.0 * t298;
+        let t799 = alpha_dot * t798;
+        let t800 = alpha_dot * t799;
+        let t801 = 2.0 * t400;
+        let t802 = t800 + t801;
+        let t803 = t44 * t802;
+        let t804 = t43 * t385;
+        let t805 = 2.0 * t804;
+        let t806 = t803 + t805;
+        let t807 = 0.25 * t806;
+        let t808 = t424 - t423;
+        let t809 = 0.5 * t808;
+        let t810 = qr_ddot[5] * t809;
+        let t811 = t807 - t810;
+        let t812 = 2.0 * t522;
+        let t813 = alpha_dot * t812;
+        let t814 = alpha_dot * t813;
+        let t815 = 2.0 * t631;
+        let t816 = t814 + t815;
+        let t817 = t52 * t816;
+        let t818 = t51 * t617;
+        let t819 = t673 + t818;
+        let t820 = 2.0 * t819;
+        let t821 = t817 + t820;
+        let t822 = 0.25 * t821;
+        let t823 = t650 - t649;
+        let t824 = 0.5 * t823;
+        let t825 = qr_ddot[5] * t824;
+        let t826 = t822 - t825;
+        let t827 = alpha_dot * t731;
+        let t828 = alpha_dot * t827;
+        let t829 = t59 * t828;
+        let t830 = t89 + t770;
+        let t831 = t319 + t830;
+        let t832 = t538 + t831;
+        let t833 = 2.0 * t832;
+        let t834 = t744 + t833;
+        let t835 = alpha_dot * t834;
+        let t836 = alpha_dot * t835;
+        let t837 = p.h_b4 * t129;
+        let t838 = p.h_b5 * t837;
+        let t839 = t65 * t838;
+        let t840 = t674 + t839;
+        let t841 = t464 + t840;
+        let t842 = t239 + t841;
+        let t843 = 2.0 * t842;
+        let t844 = t836 + t843;
+        let t845 = t58 * t844;
+        let t846 = t829 - t845;
+        let t847 = p.k_3 + p.k_4;
+        let t848 = -t847;
+        let t849 = 2.0 * t848;
+        let t850 = p.h_b5 * t128;
+        let t851 = t66 * t850;
+        let t852 = 2.0 * p.g;
+        let t853 = t851 - t852;
+        let t854 = p.m_b5 * t853;
+        let t855 = p.m_b4 * p.g;
+        let t856 = t854 - t855;
+        let t857 = p.h_b4 * t856;
+        let t858 = t669 + t857;
+        let t859 = t460 + t858;
+        let t860 = t235 + t859;
+        let t861 = t59 * t860;
+        let t862 = t849 - t861;
+        let t863 = 2.0 * t862;
+        let t864 = t846 + t863;
+        let t865 = 0.25 * t864;
+        let t866 = qr_ddot[2] * t794;
+        let t867 = qr_ddot[0] * t713;
+        let t868 = t866 - t867;
+        let t869 = qr_ddot[3] * t809;
+        let t870 = t868 + t869;
+        let t871 = qr_ddot[4] * t824;
+        let t872 = t870 + t871;
+        let t873 = t59 * t65;
+        let t874 = t66 * t58;
+        let t875 = t873 - t874;
+        let t876 = p.h_b5 * t875;
+        let t877 = p.h_b4 * t876;
+        let t878 = p.m_b5 * t877;
+        let t879 = 0.5 * t878;
+        let t880 = qr_ddot[6] * t879;
+        let t881 = t872 + t880;
+        let t882 = t865 - t881;
+        let t883 = p.h_b4 * t59;
+        let t884 = p.h_b5 * t883;
+        let t885 = p.m_b5 * t884;
+        let t886 = 2.0 * t885;
+        let t887 = alpha_dot * t886;
+        let t888 = alpha_dot * t887;
+        let t889 = theta_b4_dot * theta_b4_dot;
+        let t890 = p.h_b4 * t889;
+        let t891 = t59 * t890;
+        let t892 = p.h_b5 * t891;
+        let t893 = p.m_b5 * t892;
+        let t894 = 2.0 * t893;
+        let t895 = t888 + t894;
+        let t896 = t66 * t895;
+        let t897 = 2.0 * p.k_4;
+        let t898 = t58 * t890;
+        let t899 = p.h_b5 * t898;
+        let t900 = p.m_b5 * t899;
+        let t901 = t65 * t900;
+        let t902 = t897 + t901;
+        let t903 = 2.0 * t902;
+        let t904 = t896 + t903;
+        let t905 = 0.25 * t904;
+        let t906 = qr_ddot[5] * t879;
+        let t907 = t905 - t906;
+        let t908 = p.m_b5 * p.h_b5;
+        let t909 = t66 * t908;
+        let t910 = alpha_dot * t909;
+        let t911 = alpha_dot * t910;
+        let t912 = t131 + t911;
+        let t913 = 0.5 * t912;
+        let t914 = t65 * t908;
+        let t915 = 0.5 * t914;
+        let t916 = qr_ddot[6] * t915;
+        let t917 = t913 + t916;
+        let t918 = t64 * t65;
+        let t919 = -t918;
+        let t920 = 2.0 * t919;
+        let t921 = t9 * t920;
+        let t922 = t65 * t301;
+        let t923 = -t922;
+        let t924 = 2.0 * t923;
+        let t925 = t43 * t924;
+        let t926 = t65 * t525;
+        let t927 = -t926;
+        let t928 = 2.0 * t927;
+        let t929 = t51 * t928;
+        let t930 = t65 * t735;
+        let t931 = -t930;
+        let t932 = 2.0 * t931;
+        let t933 = t58 * t932;
+        let t934 = p.h_b5 * p.h_b5;
+        let t935 = p.m_b5 * t934;
+        let t936 = 4.0 * p.j_b5xx;
+        let t937 = t935 + t936;
+        let t938 = 4.0 * p.j_b5zz;
+        let t939 = t937 - t938;
+        let t940 = t66 * t939;
+        let t941 = theta_b5_dot * t940;
+        let t942 = t10 * t94;
+        let t943 = 2.0 * t942;
+        let t944 = r0_dot + t943;
+        let t945 = t44 * t324;
+        let t946 = 2.0 * t945;
+        let t947 = t944 + t946;
+        let t948 = t52 * t543;
+        let t949 = 2.0 * t948;
+        let t950 = t947 + t949;
+        let t951 = t59 * t748;
+        let t952 = 2.0 * t951;
+        let t953 = t950 + t952;
+        let t954 = p.h_b5 * t953;
+        let t955 = p.m_b5 * t954;
+        let t956 = t941 + t955;
+        let t957 = t66 * t956;
+        let t958 = t65 * t939;
+        let t959 = theta_b5_dot * t958;
+        let t960 = t65 * t959;
+        let t961 = t957 - t960;
+        let t962 = t933 + t961;
+        let t963 = t929 + t962;
+        let t964 = t925 + t963;
+        let t965 = t921 + t964;
+        let t966 = alpha_dot * t965;
+        let t967 = 0.5 * t966;
+        let t968 = t66 * t112;
+        let t969 = 4.0 * t968;
+        let t970 = t9 * t969;
+        let t971 = t66 * t343;
+        let t972 = 4.0 * t971;
+        let t973 = t43 * t972;
+        let t974 = t66 * t563;
+        let t975 = 4.0 * t974;
+        let t976 = t51 * t975;
+        let t977 = t66 * t769;
+        let t978 = 4.0 * t977;
+        let t979 = t58 * t978;
+        let t980 = t65 * t940;
+        let t981 = t66 * t958;
+        let t982 = t980 + t981;
+        let t983 = t979 + t982;
+        let t984 = t976 + t983;
+        let t985 = t973 + t984;
+        let t986 = t970 + t985;
+        let t987 = 0.25 * t986;
+        let t988 = qr_ddot[1] * t987;
+        let t989 = t967 + t988;
+        let t990 = -t989;
+        let t991 = t65 * t130;
+        let t992 = p.h_b1 * t991;
+        let t993 = t9 * t992;
+        let t994 = -t993;
+        let t995 = 2.0 * t994;
+        let t996 = 2.0 * t968;
+        let t997 = alpha_dot * t996;
+        let t998 = alpha_dot * t997;
+        let t999 = t66 * t156;
+        let t1000 = 2.0 * t999;
+        let t1001 = t998 + t1000;
+        let t1002 = t10 * t1001;
+        let t1003 = t995 - t1002;
+        let t1004 = 0.25 * t1003;
+        let t1005 = t190 - t189;
+        let t1006 = p.h_b5 * t1005;
+        let t1007 = p.h_b1 * t1006;
+        let t1008 = p.m_b5 * t1007;
+        let t1009 = 0.5 * t1008;
+        let t1010 = qr_ddot[6] * t1009;
+        let t1011 = t1004 + t1010;
+        let t1012 = -t1011;
+        let t1013 = 2.0 * t971;
+        let t1014 = alpha_dot * t1013;
+        let t1015 = alpha_dot * t1014;
+        let t1016 = t66 * t387;
+        let t1017 = 2.0 * t1016;
+        let t1018 = t1015 + t1017;
+        let t1019 = t44 * t1018;
+        let t1020 = p.h_b2 * t991;
+        let t1021 = t43 * t1020;
+        let t1022 = 2.0 * t1021;
+        let t1023 = t1019 + t1022;
+        let t1024 = 0.25 * t1023;
+        let t1025 = t430 - t429;
+        let t1026 = p.h_b5 * t1025;
+        let t1027 = p.h_b2 * t1026;
+        let t1028 = p.m_b5 * t1027;
+        let t1029 = 0.5 * t1028;
+        let t1030 = qr_ddot[6] * t1029;
+        let t1031 = t1024 - t1030;
+        let t1032 = 2.0 * t974;
+        let t1033 = alpha_dot * t1032;
+        let t1034 = alpha_dot * t1033;
+        let t1035 = t66 * t619;
+        let t1036 = 2.0 * t1035;
+        let t1037 = t1034 + t1036;
+        let t1038 = t52 * t1037;
+        let t1039 = p.h_b3 * t991;
+        let t1040 = t51 * t1039;
+        let t1041 = 2.0 * t1040;
+        let t1042 = t1038 + t1041;
+        let t1043 = 0.25 * t1042;
+        let t1044 = t656 - t655;
+        let t1045 = p.h_b5 * t1044;
+        let t1046 = p.h_b3 * t1045;
+        let t1047 = p.m_b5 * t1046;
+        let t1048 = 0.5 * t1047;
+        let t1049 = qr_ddot[6] * t1048;
+        let t1050 = t1043 - t1049;
+        let t1051 = 2.0 * t977;
+        let t1052 = alpha_dot * t1051;
+        let t1053 = alpha_dot * t1052;
+        let t1054 = t66 * t838;
+        let t1055 = 2.0 * t1054;
+        let t1056 = t1053 + t1055;
+        let t1057 = t59 * t1056;
+        let t1058 = t65 * t850;
+        let t1059 = p.m_b5 * t1058;
+        let t1060 = p.h_b4 * t1059;
+        let t1061 = t58 * t1060;
+        let t1062 = t897 + t1061;
+        let t1063 = 2.0 * t1062;
+        let t1064 = t1057 + t1063;
+        let t1065 = 0.25 * t1064;
+        let t1066 = t874 - t873;
+        let t1067 = p.h_b5 * t1066;
+        let t1068 = p.h_b4 * t1067;
+        let t1069 = p.m_b5 * t1068;
+        let t1070 = 0.5 * t1069;
+        let t1071 = qr_ddot[6] * t1070;
+        let t1072 = t1065 - t1071;
+        let t1073 = alpha_dot * t940;
+        let t1074 = alpha_dot * t1073;
+        let t1075 = t66 * t1074;
+        let t1076 = p.h_b1 * t9;
+        let t1077 = p.h_b2 * t43;
+        let t1078 = t1076 + t1077;
+        let t1079 = p.h_b3 * t51;
+        let t1080 = t1078 + t1079;
+        let t1081 = p.h_b4 * t58;
+        let t1082 = t1080 + t1081;
+        let t1083 = p.h_b5 * t1082;
+        let t1084 = p.m_b5 * t1083;
+        let t1085 = 2.0 * t1084;
+        let t1086 = t958 + t1085;
+        let t1087 = alpha_dot * t1086;
+        let t1088 = alpha_dot * t1087;
+        let t1089 = t260 + t485;
+        let t1090 = t696 + t1089;
+        let t1091 = t898 + t1090;
+        let t1092 = p.h_b5 * t1091;
+        let t1093 = p.m_b5 * t1092;
+        let t1094 = 2.0 * t1093;
+        let t1095 = t1088 + t1094;
+        let t1096 = t65 * t1095;
+        let t1097 = t1075 - t1096;
+        let t1098 = -p.k_4;
+        let t1099 = 2.0 * t1098;
+        let t1100 = t254 + t479;
+        let t1101 = t690 + t1100;
+        let t1102 = t891 + t1101;
+        let t1103 = t1102 - p.g;
+        let t1104 = p.h_b5 * t1103;
+        let t1105 = p.m_b5 * t1104;
+        let t1106 = t66 * t1105;
+        let t1107 = t1099 - t1106;
+        let t1108 = 2.0 * t1107;
+        let t1109 = t1097 + t1108;
+        let t1110 = 0.25 * t1109;
+        let t1111 = qr_ddot[2] * t1009;
+        let t1112 = qr_ddot[0] * t915;
+        let t1113 = t1111 - t1112;
+        let t1114 = qr_ddot[3] * t1029;
+        let t1115 = t1113 + t1114;
+        let t1116 = qr_ddot[4] * t1048;
+        let t1117 = t1115 + t1116;
+        let t1118 = qr_ddot[5] * t1070;
+        let t1119 = t1117 + t1118;
+        let t1120 = t1110 - t1119;
+        let phi_l = q[8];
+        let (t1121, t1122) = math::sin_cos(phi_l);
+        let t1123 = p.j_wxx - p.j_wzz;
+        let t1124 = t1123 / p.r_w;
+        let t1125 = t1121 * t1124;
+        let t1126 = -t1125;
+        let t1127 = 2.0 * t1126;
+        let t1128 = t1121 * t1127;
+        let t1129 = t1124 * t1122;
+        let t1130 = 2.0 * t1129;
+        let t1131 = t1122 * t1130;
+        let t1132 = t1128 + t1131;
+        let t1133 = alpha_dot * t1132;
+        let t1134 = alpha_dot * t1133;
+        let t1135 = 0.5 * t1134;
+        let t1136 = t1122 * t1129;
+        let t1137 = t1121 * t1125;
+        let t1138 = t1136 - t1137;
+        let t1139 = 4.0 * t1138;
+        let t1140 = r0_dot * t1139;
+        let t1141 = t1124 * p.l_b1;
+        let t1142 = t1122 * t1141;
+        let t1143 = t1122 * t1142;
+        let t1144 = t1121 * t1141;
+        let t1145 = t1121 * t1144;
+        let t1146 = t1143 - t1145;
+        let t1147 = alpha_dot * t1146;
+        let t1148 = t1140 + t1147;
+        let t1149 = alpha_dot * t1148;
+        let t1150 = 0.5 * t1149;
+        let t1151 = t1123 * t1122;
+        let t1152 = 2.0 * t1151;
+        let t1153 = t1121 * t1152;
+        let t1154 = t1121 * t1123;
+        let t1155 = 2.0 * t1154;
+        let t1156 = t1122 * t1155;
+        let t1157 = t1153 + t1156;
+        let t1158 = 0.5 * t1157;
+        let t1159 = qr_ddot[1] * t1158;
+        let t1160 = t1150 + t1159;
+        let t1161 = -t1160;
+        let phi_r = q[9];
+        let (t1162, t1163) = math::sin_cos(phi_r);
+        let t1164 = t1124 * t1162;
+        let t1165 = -t1164;
+        let t1166 = 2.0 * t1165;
+        let t1167 = t1162 * t1166;
+        let t1168 = t1124 * t1163;
+        let t1169 = 2.0 * t1168;
+        let t1170 = t1163 * t1169;
+        let t1171 = t1167 + t1170;
+        let t1172 = alpha_dot * t1171;
+        let t1173 = alpha_dot * t1172;
+        let t1174 = 0.5 * t1173;
+        let t1175 = t1163 * t1168;
+        let t1176 = t1162 * t1164;
+        let t1177 = t1175 - t1176;
+        let t1178 = 4.0 * t1177;
+        let t1179 = r0_dot * t1178;
+        let t1180 = t1141 * t1163;
+        let t1181 = t1163 * t1180;
+        let t1182 = t1141 * t1162;
+        let t1183 = t1162 * t1182;
+        let t1184 = t1181 - t1183;
+        let t1185 = alpha_dot * t1184;
+        let t1186 = t1179 - t1185;
+        let t1187 = alpha_dot * t1186;
+        let t1188 = 0.5 * t1187;
+        let t1189 = t1123 * t1163;
+        let t1190 = 2.0 * t1189;
+        let t1191 = t1162 * t1190;
+        let t1192 = t1123 * t1162;
+        let t1193 = 2.0 * t1192;
+        let t1194 = t1163 * t1193;
+        let t1195 = t1191 + t1194;
+        let t1196 = 0.5 * t1195;
+        let t1197 = qr_ddot[1] * t1196;
+        let t1198 = t1188 + t1197;
+        let t1199 = -t1198;
+        let t1200 = t1162 * t1168;
+        let t1201 = t1121 * t1129;
+        let t1202 = t1200 + t1201;
+        let t1203 = 4.0 * t1202;
+        let t1204 = t914 + t1203;
+        let t1205 = t712 + t1204;
+        let t1206 = t501 + t1205;
+        let t1207 = t276 + t1206;
+        let t1208 = t18 + t1207;
+        let t1209 = alpha_dot * t1208;
+        let t1210 = 0.5 * t1209;
+        let t1211 = -t1210;
+        let t1212 = t1162 * t1169;
+        let t1213 = t1121 * t1130;
+        let t1214 = t914 + t1213;
+        let t1215 = t1212 + t1214;
+        let t1216 = t712 + t1215;
+        let t1217 = t501 + t1216;
+        let t1218 = t276 + t1217;
+        let t1219 = t18 + t1218;
+        let t1220 = alpha_dot * t1219;
+        let t1221 = t9 * t73;
+        let t1222 = t43 * t308;
+        let t1223 = t51 * t532;
+        let t1224 = t58 * t742;
+        let t1225 = t65 * t956;
+        let t1226 = r0_dot * t1203;
+        let t1227 = t1162 * t1180;
+        let t1228 = t1121 * t1142;
+        let t1229 = t1227 - t1228;
+        let t1230 = alpha_dot * t1229;
+        let t1231 = t1226 - t1230;
+        let t1232 = t1225 + t1231;
+        let t1233 = t1224 + t1232;
+        let t1234 = t1223 + t1233;
+        let t1235 = t1222 + t1234;
+        let t1236 = t1221 + t1235;
+        let t1237 = t1236 - t1230;
+        let t1238 = 0.5 * t1237;
+        let t1239 = -t1238;
+        let t1240 = 2.0 * t147;
+        let t1241 = t10 * t1240;
+        let t1242 = 0.25 * t1241;
+        let t1243 = 2.0 * t380;
+        let t1244 = t44 * t1243;
+        let t1245 = 0.25 * t1244;
+        let t1246 = 2.0 * t614;
+        let t1247 = t52 * t1246;
+        let t1248 = 0.25 * t1247;
+        let t1249 = 2.0 * t835;
+        let t1250 = t59 * t1249;
+        let t1251 = 0.25 * t1250;
+        let t1252 = 2.0 * t1087;
+        let t1253 = t66 * t1252;
+        let t1254 = 0.25 * t1253;
+        let t1255 = theta_b1_dot * t18;
+        let t1256 = t43 * t200;
+        let t1257 = t51 * t216;
+        let t1258 = t58 * t231;
+        let t1259 = 2.0 * t246;
+        let t1260 = p.h_b5 * t1259;
+        let t1261 = p.m_b5 * t1260;
+        let t1262 = t65 * t1261;
+        let t1263 = t1258 + t1262;
+        let t1264 = t1257 + t1263;
+        let t1265 = t1256 + t1264;
+        let t1266 = t107 + t1265;
+        let t1267 = alpha_dot * t1266;
+        let t1268 = 0.5 * t1267;
+        let t1269 = -t1268;
+        let t1270 = -p.c;
+        let t1271 = 4.0 * t80;
+        let t1272 = t44 * t1271;
+        let t1273 = 2.0 * p.c;
+        let t1274 = 2.0 * t203;
+        let t1275 = t43 * t1274;
+        let t1276 = t1273 - t1275;
+        let t1277 = 2.0 * t1276;
+        let t1278 = t1272 + t1277;
+        let t1279 = 0.25 * t1278;
+        let t1280 = 4.0 * t85;
+        let t1281 = t52 * t1280;
+        let t1282 = 2.0 * t219;
+        let t1283 = t51 * t1282;
+        let t1284 = -t1283;
+        let t1285 = 2.0 * t1284;
+        let t1286 = t1281 + t1285;
+        let t1287 = 0.25 * t1286;
+        let t1288 = 4.0 * t90;
+        let t1289 = t59 * t1288;
+        let t1290 = 2.0 * t234;
+        let t1291 = t58 * t1290;
+        let t1292 = -t1291;
+        let t1293 = 2.0 * t1292;
+        let t1294 = t1289 + t1293;
+        let t1295 = 0.25 * t1294;
+        let t1296 = 2.0 * theta_b1_dot;
+        let t1297 = p.h_b1 * t1296;
+        let t1298 = t9 * t1297;
+        let t1299 = p.h_b5 * t1298;
+        let t1300 = p.m_b5 * t1299;
+        let t1301 = 2.0 * t1300;
+        let t1302 = t66 * t1301;
+        let t1303 = t10 * t1297;
+        let t1304 = p.h_b5 * t1303;
+        let t1305 = p.m_b5 * t1304;
+        let t1306 = t65 * t1305;
+        let t1307 = -t1306;
+        let t1308 = 2.0 * t1307;
+        let t1309 = t1302 + t1308;
+        let t1310 = 0.25 * t1309;
+        let t1311 = theta_b2_dot * t276;
+        let t1312 = t9 * t361;
+        let t1313 = t51 * t439;
+        let t1314 = t58 * t456;
+        let t1315 = 2.0 * t471;
+        let t1316 = p.h_b5 * t1315;
+        let t1317 = p.m_b5 * t1316;
+        let t1318 = t65 * t1317;
+        let t1319 = t1314 + t1318;
+        let t1320 = t1313 + t1319;
+        let t1321 = t339 + t1320;
+        let t1322 = t1312 + t1321;
+        let t1323 = alpha_dot * t1322;
+        let t1324 = 0.5 * t1323;
+        let t1325 = -t1324;
+        let t1326 = 2.0 * t46;
+        let t1327 = t9 * t1326;
+        let t1328 = 2.0 * t1270;
+        let t1329 = t1327 + t1328;
+        let t1330 = 2.0 * t1329;
+        let t1331 = 4.0 * t149;
+        let t1332 = t10 * t1331;
+        let t1333 = t1330 - t1332;
+        let t1334 = 0.25 * t1333;
+        let t1335 = -t1334;
+        let t1336 = p.c + p.c_2;
+        let t1337 = -t1336;
+        let t1338 = 4.0 * t315;
+        let t1339 = t52 * t1338;
+        let t1340 = 2.0 * p.c_2;
+        let t1341 = 2.0 * t442;
+        let t1342 = t51 * t1341;
+        let t1343 = t1340 - t1342;
+        let t1344 = 2.0 * t1343;
+        let t1345 = t1339 + t1344;
+        let t1346 = 0.25 * t1345;
+        let t1347 = 4.0 * t320;
+        let t1348 = t59 * t1347;
+        let t1349 = 2.0 * t459;
+        let t1350 = t58 * t1349;
+        let t1351 = -t1350;
+        let t1352 = 2.0 * t1351;
+        let t1353 = t1348 + t1352;
+        let t1354 = 0.25 * t1353;
+        let t1355 = 2.0 * theta_b2_dot;
+        let t1356 = p.h_b2 * t1355;
+        let t1357 = t43 * t1356;
+        let t1358 = p.h_b5 * t1357;
+        let t1359 = p.m_b5 * t1358;
+        let t1360 = 2.0 * t1359;
+        let t1361 = t66 * t1360;
+        let t1362 = t44 * t1356;
+        let t1363 = p.h_b5 * t1362;
+        let t1364 = p.m_b5 * t1363;
+        let t1365 = t65 * t1364;
+        let t1366 = -t1365;
+        let t1367 = 2.0 * t1366;
+        let t1368 = t1361 + t1367;
+        let t1369 = 0.25 * t1368;
+        let t1370 = theta_b3_dot * t501;
+        let t1371 = t9 * t579;
+        let t1372 = t43 * t592;
+        let t1373 = t58 * t665;
+        let t1374 = 2.0 * t682;
+        let t1375 = p.h_b5 * t1374;
+        let t1376 = p.m_b5 * t1375;
+        let t1377 = t65 * t1376;
+        let t1378 = t1373 + t1377;
+        let t1379 = t560 + t1378;
+        let t1380 = t1372 + t1379;
+        let t1381 = t1371 + t1380;
+        let t1382 = alpha_dot * t1381;
+        let t1383 = 0.5 * t1382;
+        let t1384 = -t1383;
+        let t1385 = 2.0 * t54;
+        let t1386 = t9 * t1385;
+        let t1387 = 2.0 * t1386;
+        let t1388 = 4.0 * t151;
+        let t1389 = t10 * t1388;
+        let t1390 = t1387 - t1389;
+        let t1391 = 0.25 * t1390;
+        let t1392 = -t1391;
+        let t1393 = 4.0 * t382;
+        let t1394 = t44 * t1393;
+        let t1395 = 2.0 * t296;
+        let t1396 = t43 * t1395;
+        let t1397 = t1340 - t1396;
+        let t1398 = 2.0 * t1397;
+        let t1399 = t1394 + t1398;
+        let t1400 = 0.25 * t1399;
+        let t1401 = p.c_2 + p.c_3;
+        let t1402 = -t1401;
+        let t1403 = 4.0 * t539;
+        let t1404 = t59 * t1403;
+        let t1405 = 2.0 * p.c_3;
+        let t1406 = 2.0 * t668;
+        let t1407 = t58 * t1406;
+        let t1408 = t1405 - t1407;
+        let t1409 = 2.0 * t1408;
+        let t1410 = t1404 + t1409;
+        let t1411 = 0.25 * t1410;
+        let t1412 = 2.0 * theta_b3_dot;
+        let t1413 = p.h_b3 * t1412;
+        let t1414 = t51 * t1413;
+        let t1415 = p.h_b5 * t1414;
+        let t1416 = p.m_b5 * t1415;
+        let t1417 = 2.0 * t1416;
+        let t1418 = t66 * t1417;
+        let t1419 = t52 * t1413;
+        let t1420 = p.h_b5 * t1419;
+        let t1421 = p.m_b5 * t1420;
+        let t1422 = t65 * t1421;
+        let t1423 = -t1422;
+        let t1424 = 2.0 * t1423;
+        let t1425 = t1418 + t1424;
+        let t1426 = 0.25 * t1425;
+        let t1427 = theta_b4_dot * t712;
+        let t1428 = t9 * t785;
+        let t1429 = t43 * t798;
+        let t1430 = t51 * t812;
+        let t1431 = 2.0 * t883;
+        let t1432 = p.h_b5 * t1431;
+        let t1433 = p.m_b5 * t1432;
+        let t1434 = t65 * t1433;
+        let t1435 = t767 + t1434;
+        let t1436 = t1430 + t1435;
+        let t1437 = t1429 + t1436;
+        let t1438 = t1428 + t1437;
+        let t1439 = alpha_dot * t1438;
+        let t1440 = 0.5 * t1439;
+        let t1441 = -t1440;
+        let t1442 = 2.0 * t61;
+        let t1443 = t9 * t1442;
+        let t1444 = 2.0 * t1443;
+        let t1445 = 4.0 * t153;
+        let t1446 = t10 * t1445;
+        let t1447 = t1444 - t1446;
+        let t1448 = 0.25 * t1447;
+        let t1449 = -t1448;
+        let t1450 = 4.0 * t384;
+        let t1451 = t44 * t1450;
+        let t1452 = 2.0 * t299;
+        let t1453 = t43 * t1452;
+        let t1454 = -t1453;
+        let t1455 = 2.0 * t1454;
+        let t1456 = t1451 + t1455;
+        let t1457 = 0.25 * t1456;
+        let t1458 = 4.0 * t616;
+        let t1459 = t52 * t1458;
+        let t1460 = 2.0 * t523;
+        let t1461 = t51 * t1460;
+        let t1462 = t1405 - t1461;
+        let t1463 = 2.0 * t1462;
+        let t1464 = t1459 + t1463;
+        let t1465 = 0.25 * t1464;
+        let t1466 = p.c_3 + p.c_4;
+        let t1467 = -t1466;
+        let t1468 = 2.0 * theta_b4_dot;
+        let t1469 = p.h_b4 * t1468;
+        let t1470 = t58 * t1469;
+        let t1471 = p.h_b5 * t1470;
+        let t1472 = p.m_b5 * t1471;
+        let t1473 = 2.0 * t1472;
+        let t1474 = t66 * t1473;
+        let t1475 = 2.0 * p.c_4;
+        let t1476 = t59 * t1469;
+        let t1477 = p.h_b5 * t1476;
+        let t1478 = p.m_b5 * t1477;
+        let t1479 = t65 * t1478;
+        let t1480 = t1475 - t1479;
+        let t1481 = 2.0 * t1480;
+        let t1482 = t1474 + t1481;
+        let t1483 = 0.25 * t1482;
+        let t1484 = 2.0 * theta_b5_dot;
+        let t1485 = p.m_b5 * t1484;
+        let t1486 = p.h_b5 * t1485;
+        let t1487 = t65 * t1486;
+        let t1488 = 0.5 * t1487;
+        let t1489 = t9 * t996;
+        let t1490 = t43 * t1013;
+        let t1491 = t51 * t1032;
+        let t1492 = t58 * t1051;
+        let t1493 = t980 + t1492;
+        let t1494 = t1491 + t1493;
+        let t1495 = t1490 + t1494;
+        let t1496 = t1489 + t1495;
+        let t1497 = alpha_dot * t1496;
+        let t1498 = 0.5 * t1497;
+        let t1499 = -t1498;
+        let t1500 = t66 * t1486;
+        let t1501 = p.h_b1 * t1500;
+        let t1502 = t9 * t1501;
+        let t1503 = 2.0 * t1502;
+        let t1504 = p.h_b1 * t1485;
+        let t1505 = p.h_b5 * t1504;
+        let t1506 = t65 * t1505;
+        let t1507 = 2.0 * t1506;
+        let t1508 = t10 * t1507;
+        let t1509 = t1503 - t1508;
+        let t1510 = 0.25 * t1509;
+        let t1511 = -t1510;
+        let t1512 = p.h_b2 * t1485;
+        let t1513 = p.h_b5 * t1512;
+        let t1514 = t65 * t1513;
+        let t1515 = 2.0 * t1514;
+        let t1516 = t44 * t1515;
+        let t1517 = p.h_b2 * t1500;
+        let t1518 = t43 * t1517;
+        let t1519 = -t1518;
+        let t1520 = 2.0 * t1519;
+        let t1521 = t1516 + t1520;
+        let t1522 = 0.25 * t1521;
+        let t1523 = p.h_b3 * t1485;
+        let t1524 = p.h_b5 * t1523;
+        let t1525 = t65 * t1524;
+        let t1526 = 2.0 * t1525;
+        let t1527 = t52 * t1526;
+        let t1528 = p.h_b3 * t1500;
+        let t1529 = t51 * t1528;
+        let t1530 = -t1529;
+        let t1531 = 2.0 * t1530;
+        let t1532 = t1527 + t1531;
+        let t1533 = 0.25 * t1532;
+        let t1534 = p.h_b4 * t1485;
+        let t1535 = p.h_b5 * t1534;
+        let t1536 = t65 * t1535;
+        let t1537 = 2.0 * t1536;
+        let t1538 = t59 * t1537;
+        let t1539 = p.h_b5 * t1484;
+        let t1540 = t66 * t1539;
+        let t1541 = p.m_b5 * t1540;
+        let t1542 = p.h_b4 * t1541;
+        let t1543 = t58 * t1542;
+        let t1544 = t1475 - t1543;
+        let t1545 = 2.0 * t1544;
+        let t1546 = t1538 + t1545;
+        let t1547 = 0.25 * t1546;
+        let t1548 = -p.c_4;
+        let mut tw_out0 = <SMatrix<f32, NK, NQ>>::zeros();
+        tw_out0[(0, 3)] = t21; // dr1/dtheta_b1
+        tw_out0[(1, 3)] = t124; // dr2/dtheta_b1
+        tw_out0[(2, 3)] = t199; // dr3/dtheta_b1
+        tw_out0[(3, 3)] = t215; // dr4/dtheta_b1
+        tw_out0[(4, 3)] = t230; // dr5/dtheta_b1
+        tw_out0[(5, 3)] = t245; // dr6/dtheta_b1
+        tw_out0[(6, 3)] = t268; // dr7/dtheta_b1
+        tw_out0[(0, 4)] = t279; // dr1/dtheta_b2
+        tw_out0[(1, 4)] = t355; // dr2/dtheta_b2
+        tw_out0[(2, 4)] = t373; // dr3/dtheta_b2
+        tw_out0[(3, 4)] = t438; // dr4/dtheta_b2
+        tw_out0[(4, 4)] = t455; // dr5/dtheta_b2
+        tw_out0[(5, 4)] = t470; // dr6/dtheta_b2
+        tw_out0[(6, 4)] = t493; // dr7/dtheta_b2
+        tw_out0[(0, 5)] = t504; // dr1/dtheta_b3
+        tw_out0[(1, 5)] = t575; // dr2/dtheta_b3
+        tw_out0[(2, 5)] = t591; // dr3/dtheta_b3
+        tw_out0[(3, 5)] = t606; // dr4/dtheta_b3
+        tw_out0[(4, 5)] = t664; // dr5/dtheta_b3
+        tw_out0[(5, 5)] = t681; // dr6/dtheta_b3
+        tw_out0[(6, 5)] = t704; // dr7/dtheta_b3
+        tw_out0[(0, 6)] = t715; // dr1/dtheta_b4
+        tw_out0[(1, 6)] = t781; // dr2/dtheta_b4
+        tw_out0[(2, 6)] = t797; // dr3/dtheta_b4
+        tw_out0[(3, 6)] = t811; // dr4/dtheta_b4
+        tw_out0[(4, 6)] = t826; // dr5/dtheta_b4
+        tw_out0[(5, 6)] = t882; // dr6/dtheta_b4
+        tw_out0[(6, 6)] = t907; // dr7/dtheta_b4
+        tw_out0[(0, 7)] = t917; // dr1/dtheta_b5
+        tw_out0[(1, 7)] = t990; // dr2/dtheta_b5
+        tw_out0[(2, 7)] = t1012; // dr3/dtheta_b5
+        tw_out0[(3, 7)] = t1031; // dr4/dtheta_b5
+        tw_out0[(4, 7)] = t1050; // dr5/dtheta_b5
+        tw_out0[(5, 7)] = t1072; // dr6/dtheta_b5
+        tw_out0[(6, 7)] = t1120; // dr7/dtheta_b5
+        tw_out0[(0, 8)] = t1135; // dr1/dphi_l
+        tw_out0[(1, 8)] = t1161; // dr2/dphi_l
+        tw_out0[(0, 9)] = t1174; // dr1/dphi_r
+        tw_out0[(1, 9)] = t1199; // dr2/dphi_r
+        let mut tw_out1 = <SMatrix<f32, NK, NK>>::zeros();
+        tw_out1[(1, 0)] = t1211; // dr2/dr0_dot
+        tw_out1[(0, 1)] = t1220; // dr1/dalpha_dot
+        tw_out1[(1, 1)] = t1239; // dr2/dalpha_dot
+        tw_out1[(2, 1)] = t1242; // dr3/dalpha_dot
+        tw_out1[(3, 1)] = t1245; // dr4/dalpha_dot
+        tw_out1[(4, 1)] = t1248; // dr5/dalpha_dot
+        tw_out1[(5, 1)] = t1251; // dr6/dalpha_dot
+        tw_out1[(6, 1)] = t1254; // dr7/dalpha_dot
+        tw_out1[(0, 2)] = t1255; // dr1/dtheta_b1_dot
+        tw_out1[(1, 2)] = t1269; // dr2/dtheta_b1_dot
+        tw_out1[(2, 2)] = t1270; // dr3/dtheta_b1_dot
+        tw_out1[(3, 2)] = t1279; // dr4/dtheta_b1_dot
+        tw_out1[(4, 2)] = t1287; // dr5/dtheta_b1_dot
+        tw_out1[(5, 2)] = t1295; // dr6/dtheta_b1_dot
+        tw_out1[(6, 2)] = t1310; // dr7/dtheta_b1_dot
+        tw_out1[(0, 3)] = t1311; // dr1/dtheta_b2_dot
+        tw_out1[(1, 3)] = t1325; // dr2/dtheta_b2_dot
+        tw_out1[(2, 3)] = t1335; // dr3/dtheta_b2_dot
+        tw_out1[(3, 3)] = t1337; // dr4/dtheta_b2_dot
+        tw_out1[(4, 3)] = t1346; // dr5/dtheta_b2_dot
+        tw_out1[(5, 3)] = t1354; // dr6/dtheta_b2_dot
+        tw_out1[(6, 3)] = t1369; // dr7/dtheta_b2_dot
+        tw_out1[(0, 4)] = t1370; // dr1/dtheta_b3_dot
+        tw_out1[(1, 4)] = t1384; // dr2/dtheta_b3_dot
+        tw_out1[(2, 4)] = t1392; // dr3/dtheta_b3_dot
+        tw_out1[(3, 4)] = t1400; // dr4/dtheta_b3_dot
+        tw_out1[(4, 4)] = t1402; // dr5/dtheta_b3_dot
+        tw_out1[(5, 4)] = t1411; // dr6/dtheta_b3_dot
+        tw_out1[(6, 4)] = t1426; // dr7/dtheta_b3_dot
+        tw_out1[(0, 5)] = t1427; // dr1/dtheta_b4_dot
+        tw_out1[(1, 5)] = t1441; // dr2/dtheta_b4_dot
+        tw_out1[(2, 5)] = t1449; // dr3/dtheta_b4_dot
+        tw_out1[(3, 5)] = t1457; // dr4/dtheta_b4_dot
+        tw_out1[(4, 5)] = t1465; // dr5/dtheta_b4_dot
+        tw_out1[(5, 5)] = t1467; // dr6/dtheta_b4_dot
+        tw_out1[(6, 5)] = t1483; // dr7/dtheta_b4_dot
+        tw_out1[(0, 6)] = t1488; // dr1/dtheta_b5_dot
+        tw_out1[(1, 6)] = t1499; // dr2/dtheta_b5_dot
+        tw_out1[(2, 6)] = t1511; // dr3/dtheta_b5_dot
+        tw_out1[(3, 6)] = t1522; // dr4/dtheta_b5_dot
+        tw_out1[(4, 6)] = t1533; // dr5/dtheta_b5_dot
+        tw_out1[(5, 6)] = t1547; // dr6/dtheta_b5_dot
+        tw_out1[(6, 6)] = t1548; // dr7/dtheta_b5_dot
+        (tw_out0, tw_out1)
+    }
+    /// Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.
+    #[inline]
+    pub fn velocity_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        _p: &Params,
+    ) -> SMatrix<f32, NQ, NQ> {
+        let r0_dot = qr_dot[0];
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let t2 = r0_dot * t0;
+        let t3 = -t2;
+        let t4 = r0_dot * t1;
+        let mut tw_out0 = <SMatrix<f32, NQ, NQ>>::zeros();
+        tw_out0[(0, 2)] = t3; // dqdot1/dalpha
+        tw_out0[(1, 2)] = t4; // dqdot2/dalpha
+        tw_out0
+    }
+    /// Number of parameter-only quantities in [`Coefficients`].
+    pub const NC: usize = 60;
+    impl Coefficients {
+        /// Evaluates the parameter-only subexpressions of m, f, SE and Sᵀ at `p`.
+        #[inline]
+        pub fn new(p: &Params) -> Self {
+            let _ = p;
+            let t0 = p.m_b1 + p.m_b2;
+            let t1 = t0 + p.m_b3;
+            let t2 = t1 + p.m_b4;
+            let t3 = t2 + p.m_b5;
+            let t4 = 2.0 * p.m_w;
+            let t5 = t3 + t4;
+            let t6 = p.r_w * p.r_w;
+            let t7 = p.j_wyy / t6;
+            let t8 = 2.0 * t7;
+            let t9 = t5 + t8;
+            let t10 = 2.0 * p.m_b2;
+            let t11 = p.m_b1 + t10;
+            let t12 = 2.0 * p.m_b3;
+            let t13 = t11 + t12;
+            let t14 = 2.0 * p.m_b4;
+            let t15 = t13 + t14;
+            let t16 = 2.0 * p.m_b5;
+            let t17 = t15 + t16;
+            let t18 = t17 * p.h_b1;
+            let t19 = p.m_b2 + t12;
+            let t20 = t14 + t19;
+            let t21 = t16 + t20;
+            let t22 = t21 * p.h_b2;
+            let t23 = p.m_b3 + t14;
+            let t24 = t16 + t23;
+            let t25 = t24 * p.h_b3;
+            let t26 = p.m_b4 + t16;
+            let t27 = t26 * p.h_b4;
+            let t28 = p.m_b5 * p.h_b5;
+            let t29 = p.m_b2 * 4.0;
+            let t30 = p.m_b1 + t29;
+            let t31 = p.m_b3 * 4.0;
+            let t32 = t30 + t31;
+            let t33 = p.m_b4 * 4.0;
+            let t34 = t32 + t33;
+            let t35 = p.m_b5 * 4.0;
+            let t36 = t34 + t35;
+            let t37 = p.h_b1 * t36;
+            let t38 = p.h_b1 * t37;
+            let t39 = p.j_b1xx - p.j_b1zz;
+            let t40 = 4.0 * t39;
+            let t41 = t38 + t40;
+            let t42 = p.h_b1 * t22;
+            let t43 = p.h_b1 * t25;
+            let t44 = p.h_b1 * t27;
+            let t45 = p.m_b5 * p.h_b1;
+            let t46 = p.h_b5 * t45;
+            let t47 = p.m_b2 + t31;
+            let t48 = t33 + t47;
+            let t49 = t35 + t48;
+            let t50 = p.h_b2 * t49;
+            let t51 = p.h_b2 * t50;
+            let t52 = p.j_b2xx - p.j_b2zz;
+            let t53 = 4.0 * t52;
+            let t54 = t51 + t53;
+            let t55 = p.h_b2 * t25;
+            let t56 = p.h_b2 * t27;
+            let t57 = p.m_b5 * p.h_b2;
+            let t58 = p.h_b5 * t57;
+            let t59 = p.m_b3 + t33;
+            let t60 = t35 + t59;
+            let t61 = p.h_b3 * t60;
+            let t62 = p.h_b3 * t61;
+            let t63 = p.j_b3xx - p.j_b3zz;
+            let t64 = 4.0 * t63;
+            let t65 = t62 + t64;
+            let t66 = p.h_b3 * t27;
+            let t67 = p.m_b5 * p.h_b3;
+            let t68 = p.h_b5 * t67;
+            let t69 = p.m_b4 + t35;
+            let t70 = p.h_b4 * t69;
+            let t71 = p.h_b4 * t70;
+            let t72 = p.j_b4xx - p.j_b4zz;
+            let t73 = 4.0 * t72;
+            let t74 = t71 + t73;
+            let t75 = p.m_b5 * p.h_b4;
+            let t76 = p.h_b5 * t75;
+            let t77 = p.h_b5 * p.h_b5;
+            let t78 = p.m_b5 * t77;
+            let t79 = 4.0 * p.j_b5xx;
+            let t80 = t78 + t79;
+            let t81 = 4.0 * p.j_b5zz;
+            let t82 = t80 - t81;
+            let t83 = p.j_wxx - p.j_wzz;
+            let t84 = p.m_w + t7;
+            let t85 = t84 * p.l_b1;
+            let t86 = p.l_b1 * t85;
+            let t87 = p.j_b1zz + p.j_b2zz;
+            let t88 = p.j_b3zz + t87;
+            let t89 = p.j_b4zz + t88;
+            let t90 = p.j_b5zz + t89;
+            let t91 = 2.0 * p.j_wzz;
+            let t92 = t90 + t91;
+            let t93 = 2.0 * t92;
+            let t94 = t86 + t93;
+            let t95 = 4.0 * p.j_b1yy;
+            let t96 = t38 + t95;
+            let t97 = 0.25 * t96;
+            let t98 = 4.0 * p.j_b2yy;
+            let t99 = t51 + t98;
+            let t100 = 0.25 * t99;
+            let t101 = 4.0 * p.j_b3yy;
+            let t102 = t62 + t101;
+            let t103 = 0.25 * t102;
+            let t104 = 4.0 * p.j_b4yy;
+            let t105 = t71 + t104;
+            let t106 = 0.25 * t105;
+            let t107 = 4.0 * p.j_b5yy;
+            let t108 = t78 + t107;
+            let t109 = 0.25 * t108;
+            let t110 = t83 / p.r_w;
+            let t111 = 4.0 * p.f_roll;
+            let t112 = p.l_b1 * t110;
+            let t113 = t17 * p.g;
+            let t114 = p.c + p.c_2;
+            let t115 = p.k + p.k_2;
+            let t116 = t21 * p.g;
+            let t117 = p.c_2 + p.c_3;
+            let t118 = p.k_2 + p.k_3;
+            let t119 = t24 * p.g;
+            let t120 = p.c_3 + p.c_4;
+            let t121 = p.k_3 + p.k_4;
+            let t122 = 2.0 * p.g;
+            let t123 = p.m_b4 * p.g;
+            let t124 = 1.0 / p.r_w;
+            let t125 = p.l_b1 / p.r_w;
+            let t126 = 0.5 * t125;
+            let t127 = -t126;
+            Coefficients {
+                k: [
+                    p.m_b5,
+                    t9,
+                    p.h_b1,
+                    t18,
+                    p.h_b2,
+                    t22,
+                    p.h_b3,
+                    t25,
+                    p.h_b4,
+                    t27,
+                    p.h_b5,
+                    t28,
+                    t41,
+                    t42,
+                    t43,
+                    t44,
+                    t46,
+                    t54,
+                    t55,
+                    t56,
+                    t58,
+                    t65,
+                    t66,
+                    t68,
+                    t74,
+                    t76,
+                    t82,
+                    t83,
+                    t94,
+                    t97,
+                    t100,
+                    t103,
+                    t106,
+                    t109,
+                    t110,
+                    t111,
+                    t112,
+                    p.g,
+                    t113,
+                    p.k,
+                    p.c,
+                    p.k_2,
+                    p.c_2,
+                    t114,
+                    t115,
+                    t116,
+                    p.k_3,
+                    p.c_3,
+                    t117,
+                    t118,
+                    t119,
+                    p.k_4,
+                    p.c_4,
+                    t120,
+                    t121,
+                    t122,
+                    t123,
+                    t124,
+                    t126,
+                    t127,
+                ],
+            }
+        }
+    }
+    /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
+    /// ones read from `coefficients` (divisions by them as multiplications by hoisted
+    /// reciprocals), and sin/cos of 2x and x ± y by the double-angle and addition
+    /// theorems from one `sin_cos` per coordinate: the values of
+    /// [`mass_matrix`], [`forces`], [`input_matrix`] and [`velocity_map`] up to
+    /// rounding.
+    #[inline]
+    pub fn dynamics(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        coefficients: &Coefficients,
+    ) -> Dynamics {
+        let _ = coefficients;
+        let theta_b1 = q[3];
+        let (t0, t1) = math::sin_cos(theta_b1);
+        let t2 = coefficients.k[3] * t1;
+        let t3 = 0.5 * t2;
+        let theta_b2 = q[4];
+        let (t4, t5) = math::sin_cos(theta_b2);
+        let t6 = coefficients.k[5] * t5;
+        let t7 = 0.5 * t6;
+        let theta_b3 = q[5];
+        let (t8, t9) = math::sin_cos(theta_b3);
+        let t10 = coefficients.k[7] * t9;
+        let t11 = 0.5 * t10;
+        let theta_b4 = q[6];
+        let (t12, t13) = math::sin_cos(theta_b4);
+        let t14 = coefficients.k[9] * t13;
+        let t15 = 0.5 * t14;
+        let theta_b5 = q[7];
+        let (t16, t17) = math::sin_cos(theta_b5);
+        let t18 = coefficients.k[11] * t17;
+        let t19 = 0.5 * t18;
+        let t20 = coefficients.k[12] * t0;
+        let t21 = coefficients.k[13] * t4;
+        let t22 = coefficients.k[14] * t8;
+        let t23 = coefficients.k[15] * t12;
+        let t24 = coefficients.k[16] * t16;
+        let t25 = t23 + t24;
+        let t26 = t22 + t25;
+        let t27 = t21 + t26;
+        let t28 = 4.0 * t27;
+        let t29 = t20 + t28;
+        let t30 = t0 * t29;
+        let t31 = t4 * coefficients.k[17];
+        let t32 = t8 * coefficients.k[18];
+        let t33 = t12 * coefficients.k[19];
+        let t34 = t16 * coefficients.k[20];
+        let t35 = t33 + t34;
+        let t36 = t32 + t35;
+        let t37 = 4.0 * t36;
+        let t38 = t31 + t37;
+        let t39 = t4 * t38;
+        let t40 = t8 * coefficients.k[21];
+        let t41 = t12 * coefficients.k[22];
+        let t42 = t16 * coefficients.k[23];
+        let t43 = t41 + t42;
+        let t44 = 4.0 * t43;
+        let t45 = t40 + t44;
+        let t46 = t8 * t45;
+        let t47 = t12 * coefficients.k[24];
+        let t48 = t16 * coefficients.k[25];
+        let t49 = 4.0 * t48;
+        let t50 = t47 + t49;
+        let t51 = t12 * t50;
+        let t52 = t16 * coefficients.k[26];
+        let t53 = t16 * t52;
+        let phi_r = q[9];
+        let (t54, t55) = math::sin_cos(phi_r);
+        let t56 = coefficients.k[27] * t54;
+        let t57 = 2.0 * t56;
+        let t58 = t54 * t57;
+        let phi_l = q[8];
+        let (t59, t60) = math::sin_cos(phi_l);
+        let t61 = coefficients.k[27] * t59;
+        let t62 = 2.0 * t61;
+        let t63 = t59 * t62;
+        let t64 = t63 + coefficients.k[28];
+        let t65 = t58 + t64;
+        let t66 = 2.0 * t65;
+        let t67 = t53 + t66;
+        let t68 = t51 + t67;
+        let t69 = t46 + t68;
+        let t70 = t39 + t69;
+        let t71 = t30 + t70;
+        let t72 = 0.25 * t71;
+        let t73 = t0 * coefficients.k[13];
+        let t74 = t4 * t73;
+        let t75 = t1 * coefficients.k[13];
+        let t76 = t5 * t75;
+        let t77 = t74 + t76;
+        let t78 = 0.5 * t77;
+        let t79 = t0 * coefficients.k[14];
+        let t80 = t8 * t79;
+        let t81 = t1 * coefficients.k[14];
+        let t82 = t9 * t81;
+        let t83 = t80 + t82;
+        let t84 = 0.5 * t83;
+        let t85 = t0 * coefficients.k[15];
+        let t86 = t12 * t85;
+        let t87 = t1 * coefficients.k[15];
+        let t88 = t13 * t87;
+        let t89 = t86 + t88;
+        let t90 = 0.5 * t89;
+        let t91 = t0 * t16;
+        let t92 = t1 * t17;
+        let t93 = t91 + t92;
+        let t94 = coefficients.k[10] * t93;
+        let t95 = coefficients.k[2] * t94;
+        let t96 = coefficients.k[0] * t95;
+        let t97 = 0.5 * t96;
+        let t98 = t4 * coefficients.k[18];
+        let t99 = t8 * t98;
+        let t100 = t5 * coefficients.k[18];
+        let t101 = t9 * t100;
+        let t102 = t99 + t101;
+        let t103 = 0.5 * t102;
+        let t104 = t4 * coefficients.k[19];
+        let t105 = t12 * t104;
+        let t106 = t5 * coefficients.k[19];
+        let t107 = t13 * t106;
+        let t108 = t105 + t107;
+        let t109 = 0.5 * t108;
+        let t110 = t4 * t16;
+        let t111 = t5 * t17;
+        let t112 = t110 + t111;
+        let t113 = coefficients.k[10] * t112;
+        let t114 = coefficients.k[4] * t113;
+        let t115 = coefficients.k[0] * t114;
+        let t116 = 0.5 * t115;
+        let t117 = t8 * coefficients.k[22];
+        let t118 = t12 * t117;
+        let t119 = t9 * coefficients.k[22];
+        let t120 = t13 * t119;
+        let t121 = t118 + t120;
+        let t122 = 0.5 * t121;
+        let t123 = t8 * t16;
+        let t124 = t9 * t17;
+        let t125 = t123 + t124;
+        let t126 = coefficients.k[10] * t125;
+        let t127 = coefficients.k[6] * t126;
+        let t128 = coefficients.k[0] * t127;
+        let t129 = 0.5 * t128;
+        let t130 = t12 * t16;
+        let t131 = t13 * t17;
+        let t132 = t130 + t131;
+        let t133 = coefficients.k[10] * t132;
+        let t134 = coefficients.k[8] * t133;
+        let t135 = coefficients.k[0] * t134;
+        let t136 = 0.5 * t135;
+        let t137 = coefficients.k[3] * t0;
+        let t138 = coefficients.k[5] * t4;
+        let t139 = coefficients.k[7] * t8;
+        let t140 = coefficients.k[9] * t12;
+        let t141 = coefficients.k[34] * t55;
+        let t142 = 2.0 * t141;
+        let t143 = t54 * t142;
+        let t144 = coefficients.k[34] * t60;
+        let t145 = 2.0 * t144;
+        let t146 = t59 * t145;
+        let t147 = coefficients.k[11] * t16;
+        let t148 = t146 + t147;
+        let t149 = t143 + t148;
+        let t150 = t140 + t149;
+        let t151 = t139 + t150;
+        let t152 = t138 + t151;
+        let t153 = t137 + t152;
+        let alpha_dot = qr_dot[1];
+        let t154 = t153 * alpha_dot;
+        let t155 = alpha_dot * t154;
+        let theta_b1_dot = qr_dot[2];
+        let t156 = t137 * theta_b1_dot;
+        let t157 = theta_b1_dot * t156;
+        let theta_b2_dot = qr_dot[3];
+        let t158 = t138 * theta_b2_dot;
+        let t159 = theta_b2_dot * t158;
+        let theta_b3_dot = qr_dot[4];
+        let t160 = t139 * theta_b3_dot;
+        let t161 = theta_b3_dot * t160;
+        let theta_b4_dot = qr_dot[5];
+        let t162 = t140 * theta_b4_dot;
+        let t163 = theta_b4_dot * t162;
+        let theta_b5_dot = qr_dot[6];
+        let t164 = theta_b5_dot * theta_b5_dot;
+        let t165 = coefficients.k[0] * t164;
+        let t166 = coefficients.k[10] * t165;
+        let t167 = t16 * t166;
+        let t168 = t167 - coefficients.k[35];
+        let t169 = t163 + t168;
+        let t170 = t161 + t169;
+        let t171 = t159 + t170;
+        let t172 = t157 + t171;
+        let t173 = t155 + t172;
+        let t174 = 0.5 * t173;
+        let t175 = t1 * coefficients.k[12];
+        let t176 = theta_b1_dot * t175;
+        let r0_dot = qr_dot[0];
+        let t177 = coefficients.k[3] * r0_dot;
+        let t178 = t5 * coefficients.k[13];
+        let t179 = theta_b2_dot * t178;
+        let t180 = t9 * coefficients.k[14];
+        let t181 = theta_b3_dot * t180;
+        let t182 = t13 * coefficients.k[15];
+        let t183 = theta_b4_dot * t182;
+        let t184 = coefficients.k[0] * theta_b5_dot;
+        let t185 = coefficients.k[2] * t184;
+        let t186 = coefficients.k[10] * t185;
+        let t187 = t17 * t186;
+        let t188 = t183 + t187;
+        let t189 = t181 + t188;
+        let t190 = t179 + t189;
+        let t191 = 2.0 * t190;
+        let t192 = t177 + t191;
+        let t193 = t176 + t192;
+        let t194 = t0 * t193;
+        let t195 = t5 * coefficients.k[17];
+        let t196 = theta_b2_dot * t195;
+        let t197 = coefficients.k[5] * r0_dot;
+        let t198 = t75 * theta_b1_dot;
+        let t199 = t9 * coefficients.k[18];
+        let t200 = theta_b3_dot * t199;
+        let t201 = t13 * coefficients.k[19];
+        let t202 = theta_b4_dot * t201;
+        let t203 = coefficients.k[4] * t184;
+        let t204 = coefficients.k[10] * t203;
+        let t205 = t17 * t204;
+        let t206 = t202 + t205;
+        let t207 = t200 + t206;
+        let t208 = t198 + t207;
+        let t209 = 2.0 * t208;
+        let t210 = t197 + t209;
+        let t211 = t196 + t210;
+        let t212 = t4 * t211;
+        let t213 = t9 * coefficients.k[21];
+        let t214 = theta_b3_dot * t213;
+        let t215 = coefficients.k[7] * r0_dot;
+        let t216 = t81 * theta_b1_dot;
+        let t217 = t100 * theta_b2_dot;
+        let t218 = t13 * coefficients.k[22];
+        let t219 = theta_b4_dot * t218;
+        let t220 = coefficients.k[6] * t184;
+        let t221 = coefficients.k[10] * t220;
+        let t222 = t17 * t221;
+        let t223 = t219 + t222;
+        let t224 = t217 + t223;
+        let t225 = t216 + t224;
+        let t226 = 2.0 * t225;
+        let t227 = t215 + t226;
+        let t228 = t214 + t227;
+        let t229 = t8 * t228;
+        let t230 = t13 * coefficients.k[24];
+        let t231 = theta_b4_dot * t230;
+        let t232 = coefficients.k[9] * r0_dot;
+        let t233 = t87 * theta_b1_dot;
+        let t234 = t106 * theta_b2_dot;
+        let t235 = t119 * theta_b3_dot;
+        let t236 = coefficients.k[8] * t184;
+        let t237 = coefficients.k[10] * t236;
+        let t238 = t17 * t237;
+        let t239 = t235 + t238;
+        let t240 = t234 + t239;
+        let t241 = t233 + t240;
+        let t242 = 2.0 * t241;
+        let t243 = t232 + t242;
+        let t244 = t231 + t243;
+        let t245 = t12 * t244;
+        let t246 = t17 * coefficients.k[26];
+        let t247 = theta_b5_dot * t246;
+        let t248 = coefficients.k[2] * theta_b1_dot;
+        let t249 = t1 * t248;
+        let t250 = 2.0 * t249;
+        let t251 = r0_dot + t250;
+        let t252 = coefficients.k[4] * theta_b2_dot;
+        let t253 = t5 * t252;
+        let t254 = 2.0 * t253;
+        let t255 = t251 + t254;
+        let t256 = coefficients.k[6] * theta_b3_dot;
+        let t257 = t9 * t256;
+        let t258 = 2.0 * t257;
+        let t259 = t255 + t258;
+        let t260 = coefficients.k[8] * theta_b4_dot;
+        let t261 = t13 * t260;
+        let t262 = 2.0 * t261;
+        let t263 = t259 + t262;
+        let t264 = coefficients.k[10] * t263;
+        let t265 = coefficients.k[0] * t264;
+        let t266 = t247 + t265;
+        let t267 = t16 * t266;
+        let t268 = t54 * t141;
+        let t269 = t59 * t144;
+        let t270 = t268 + t269;
+        let t271 = 4.0 * t270;
+        let t272 = r0_dot * t271;
+        let t273 = t55 * coefficients.k[36];
+        let t274 = t54 * t273;
+        let t275 = t60 * coefficients.k[36];
+        let t276 = t59 * t275;
+        let t277 = t274 - t276;
+        let t278 = alpha_dot * t277;
+        let t279 = t272 - t278;
+        let t280 = t267 + t279;
+        let t281 = t245 + t280;
+        let t282 = t229 + t281;
+        let t283 = t212 + t282;
+        let t284 = t194 + t283;
+        let t285 = alpha_dot * t284;
+        let t286 = 0.5 * t285;
+        let t287 = -t286;
+        let t288 = theta_b2_dot * t179;
+        let t289 = theta_b3_dot * t181;
+        let t290 = theta_b4_dot * t183;
+        let t291 = t17 * t166;
+        let t292 = t291 - coefficients.k[38];
+        let t293 = coefficients.k[2] * t292;
+        let t294 = t290 + t293;
+        let t295 = t289 + t294;
+        let t296 = t288 + t295;
+        let t297 = t0 * t296;
+        let t298 = theta_b1 - theta_b2;
+        let t299 = t298 * coefficients.k[39];
+        let t300 = theta_b1_dot - theta_b2_dot;
+        let t301 = t300 * coefficients.k[40];
+        let t302 = t299 + t301;
+        let t303 = 2.0 * t302;
+        let t304 = t297 + t303;
+        let t305 = 2.0 * t304;
+        let t306 = 2.0 * t27;
+        let t307 = t20 + t306;
+        let t308 = alpha_dot * t307;
+        let t309 = alpha_dot * t308;
+        let t310 = t21 * theta_b2_dot;
+        let t311 = theta_b2_dot * t310;
+        let t312 = t22 * theta_b3_dot;
+        let t313 = theta_b3_dot * t312;
+        let t314 = t23 * theta_b4_dot;
+        let t315 = theta_b4_dot * t314;
+        let t316 = coefficients.k[2] * t165;
+        let t317 = coefficients.k[10] * t316;
+        let t318 = t16 * t317;
+        let t319 = t315 + t318;
+        let t320 = t313 + t319;
+        let t321 = t311 + t320;
+        let t322 = 2.0 * t321;
+        let t323 = t309 + t322;
+        let t324 = t1 * t323;
+        let t325 = t305 - t324;
+        let t326 = 0.25 * t325;
+        let t327 = -t326;
+        let t328 = t36 + t73;
+        let t329 = 2.0 * t328;
+        let t330 = t31 + t329;
+        let t331 = alpha_dot * t330;
+        let t332 = alpha_dot * t331;
+        let t333 = t73 * theta_b1_dot;
+        let t334 = theta_b1_dot * t333;
+        let t335 = t32 * theta_b3_dot;
+        let t336 = theta_b3_dot * t335;
+        let t337 = t33 * theta_b4_dot;
+        let t338 = theta_b4_dot * t337;
+        let t339 = coefficients.k[4] * t165;
+        let t340 = coefficients.k[10] * t339;
+        let t341 = t16 * t340;
+        let t342 = t338 + t341;
+        let t343 = t336 + t342;
+        let t344 = t334 + t343;
+        let t345 = 2.0 * t344;
+        let t346 = t332 + t345;
+        let t347 = t5 * t346;
+        let t348 = theta_b1 * coefficients.k[39];
+        let t349 = theta_b3 * coefficients.k[41];
+        let t350 = t348 + t349;
+        let t351 = theta_b1_dot * coefficients.k[40];
+        let t352 = t350 + t351;
+        let t353 = theta_b3_dot * coefficients.k[42];
+        let t354 = t352 + t353;
+        let t355 = theta_b2_dot * coefficients.k[43];
+        let t356 = t354 - t355;
+        let t357 = theta_b2 * coefficients.k[44];
+        let t358 = t356 - t357;
+        let t359 = 2.0 * t358;
+        let t360 = theta_b1_dot * t198;
+        let t361 = theta_b3_dot * t200;
+        let t362 = theta_b4_dot * t202;
+        let t363 = t291 - coefficients.k[45];
+        let t364 = coefficients.k[4] * t363;
+        let t365 = t362 + t364;
+        let t366 = t361 + t365;
+        let t367 = t360 + t366;
+        let t368 = t4 * t367;
+        let t369 = t359 - t368;
+        let t370 = 2.0 * t369;
+        let t371 = t347 + t370;
+        let t372 = 0.25 * t371;
+        let t373 = t43 + t79;
+        let t374 = t98 + t373;
+        let t375 = 2.0 * t374;
+        let t376 = t40 + t375;
+        let t377 = alpha_dot * t376;
+        let t378 = alpha_dot * t377;
+        let t379 = t79 * theta_b1_dot;
+        let t380 = theta_b1_dot * t379;
+        let t381 = t98 * theta_b2_dot;
+        let t382 = theta_b2_dot * t381;
+        let t383 = t41 * theta_b4_dot;
+        let t384 = theta_b4_dot * t383;
+        let t385 = coefficients.k[6] * t165;
+        let t386 = coefficients.k[10] * t385;
+        let t387 = t16 * t386;
+        let t388 = t384 + t387;
+        let t389 = t382 + t388;
+        let t390 = t380 + t389;
+        let t391 = 2.0 * t390;
+        let t392 = t378 + t391;
+        let t393 = t9 * t392;
+        let t394 = theta_b2 * coefficients.k[41];
+        let t395 = theta_b4 * coefficients.k[46];
+        let t396 = t394 + t395;
+        let t397 = theta_b2_dot * coefficients.k[42];
+        let t398 = t396 + t397;
+        let t399 = theta_b4_dot * coefficients.k[47];
+        let t400 = t398 + t399;
+        let t401 = theta_b3_dot * coefficients.k[48];
+        let t402 = t400 - t401;
+        let t403 = theta_b3 * coefficients.k[49];
+        let t404 = t402 - t403;
+        let t405 = 2.0 * t404;
+        let t406 = theta_b1_dot * t216;
+        let t407 = theta_b2_dot * t217;
+        let t408 = theta_b4_dot * t219;
+        let t409 = t291 - coefficients.k[50];
+        let t410 = coefficients.k[6] * t409;
+        let t411 = t408 + t410;
+        let t412 = t407 + t411;
+        let t413 = t406 + t412;
+        let t414 = t8 * t413;
+        let t415 = t405 - t414;
+        let t416 = 2.0 * t415;
+        let t417 = t393 + t416;
+        let t418 = 0.25 * t417;
+        let t419 = t48 + t85;
+        let t420 = t104 + t419;
+        let t421 = t117 + t420;
+        let t422 = 2.0 * t421;
+        let t423 = t47 + t422;
+        let t424 = alpha_dot * t423;
+        let t425 = alpha_dot * t424;
+        let t426 = t85 * theta_b1_dot;
+        let t427 = theta_b1_dot * t426;
+        let t428 = t104 * theta_b2_dot;
+        let t429 = theta_b2_dot * t428;
+        let t430 = t117 * theta_b3_dot;
+        let t431 = theta_b3_dot * t430;
+        let t432 = coefficients.k[8] * t165;
+        let t433 = coefficients.k[10] * t432;
+        let t434 = t16 * t433;
+        let t435 = t431 + t434;
+        let t436 = t429 + t435;
+        let t437 = t427 + t436;
+        let t438 = 2.0 * t437;
+        let t439 = t425 + t438;
+        let t440 = t13 * t439;
+        let t441 = theta_b3 * coefficients.k[46];
+        let t442 = theta_b5 * coefficients.k[51];
+        let t443 = t441 + t442;
+        let t444 = theta_b3_dot * coefficients.k[47];
+        let t445 = t443 + t444;
+        let t446 = theta_b5_dot * coefficients.k[52];
+        let t447 = t445 + t446;
+        let t448 = theta_b4_dot * coefficients.k[53];
+        let t449 = t447 - t448;
+        let t450 = theta_b4 * coefficients.k[54];
+        let t451 = t449 - t450;
+        let t452 = 2.0 * t451;
+        let t453 = theta_b1_dot * t233;
+        let t454 = theta_b2_dot * t234;
+        let t455 = theta_b3_dot * t235;
+        let t456 = coefficients.k[10] * t164;
+        let t457 = t17 * t456;
+        let t458 = t457 - coefficients.k[55];
+        let t459 = coefficients.k[0] * t458;
+        let t460 = t459 - coefficients.k[56];
+        let t461 = coefficients.k[8] * t460;
+        let t462 = t455 + t461;
+        let t463 = t454 + t462;
+        let t464 = t453 + t463;
+        let t465 = t12 * t464;
+        let t466 = t452 - t465;
+        let t467 = 2.0 * t466;
+        let t468 = t440 + t467;
+        let t469 = 0.25 * t468;
+        let t470 = coefficients.k[2] * t0;
+        let t471 = coefficients.k[4] * t4;
+        let t472 = t470 + t471;
+        let t473 = coefficients.k[6] * t8;
+        let t474 = t472 + t473;
+        let t475 = coefficients.k[8] * t12;
+        let t476 = t474 + t475;
+        let t477 = coefficients.k[10] * t476;
+        let t478 = coefficients.k[0] * t477;
+        let t479 = 2.0 * t478;
+        let t480 = t52 + t479;
+        let t481 = alpha_dot * t480;
+        let t482 = alpha_dot * t481;
+        let t483 = theta_b1_dot * theta_b1_dot;
+        let t484 = coefficients.k[2] * t483;
+        let t485 = t0 * t484;
+        let t486 = theta_b2_dot * theta_b2_dot;
+        let t487 = coefficients.k[4] * t486;
+        let t488 = t4 * t487;
+        let t489 = t485 + t488;
+        let t490 = theta_b3_dot * theta_b3_dot;
+        let t491 = coefficients.k[6] * t490;
+        let t492 = t8 * t491;
+        let t493 = t489 + t492;
+        let t494 = theta_b4_dot * theta_b4_dot;
+        let t495 = coefficients.k[8] * t494;
+        let t496 = t12 * t495;
+        let t497 = t493 + t496;
+        let t498 = coefficients.k[10] * t497;
+        let t499 = coefficients.k[0] * t498;
+        let t500 = 2.0 * t499;
+        let t501 = t482 + t500;
+        let t502 = t17 * t501;
+        let t503 = theta_b4 - theta_b5;
+        let t504 = coefficients.k[51] * t503;
+        let t505 = theta_b4_dot - theta_b5_dot;
+        let t506 = coefficients.k[52] * t505;
+        let t507 = t504 + t506;
+        let t508 = 2.0 * t507;
+        let t509 = t1 * t484;
+        let t510 = t5 * t487;
+        let t511 = t509 + t510;
+        let t512 = t9 * t491;
+        let t513 = t511 + t512;
+        let t514 = t13 * t495;
+        let t515 = t513 + t514;
+        let t516 = t515 - coefficients.k[37];
+        let t517 = coefficients.k[10] * t516;
+        let t518 = coefficients.k[0] * t517;
+        let t519 = t16 * t518;
+        let t520 = t508 - t519;
+        let t521 = 2.0 * t520;
+        let t522 = t502 + t521;
+        let t523 = 0.25 * t522;
+        let alpha = q[2];
+        let (t524, t525) = math::sin_cos(alpha);
+        let mut tw_d = Dynamics {
+            m: SMatrix::zeros(),
+            f: SVector::zeros(),
+            se: SMatrix::zeros(),
+            s_t: SMatrix::zeros(),
+        };
+        tw_d.m[(0, 0)] = coefficients.k[1]; // m11
+        tw_d.m[(2, 0)] = t3; // m31
+        tw_d.m[(3, 0)] = t7; // m41
+        tw_d.m[(4, 0)] = t11; // m51
+        tw_d.m[(5, 0)] = t15; // m61
+        tw_d.m[(6, 0)] = t19; // m71
+        tw_d.m[(1, 1)] = t72; // m22
+        tw_d.m[(0, 2)] = t3; // m13
+        tw_d.m[(2, 2)] = coefficients.k[29]; // m33
+        tw_d.m[(3, 2)] = t78; // m43
+        tw_d.m[(4, 2)] = t84; // m53
+        tw_d.m[(5, 2)] = t90; // m63
+        tw_d.m[(6, 2)] = t97; // m73
+        tw_d.m[(0, 3)] = t7; // m14
+        tw_d.m[(2, 3)] = t78; // m34
+        tw_d.m[(3, 3)] = coefficients.k[30]; // m44
+        tw_d.m[(4, 3)] = t103; // m54
+        tw_d.m[(5, 3)] = t109; // m64
+        tw_d.m[(6, 3)] = t116; // m74
+        tw_d.m[(0, 4)] = t11; // m15
+        tw_d.m[(2, 4)] = t84; // m35
+        tw_d.m[(3, 4)] = t103; // m45
+        tw_d.m[(4, 4)] = coefficients.k[31]; // m55
+        tw_d.m[(5, 4)] = t122; // m65
+        tw_d.m[(6, 4)] = t129; // m75
+        tw_d.m[(0, 5)] = t15; // m16
+        tw_d.m[(2, 5)] = t90; // m36
+        tw_d.m[(3, 5)] = t109; // m46
+        tw_d.m[(4, 5)] = t122; // m56
+        tw_d.m[(5, 5)] = coefficients.k[32]; // m66
+        tw_d.m[(6, 5)] = t136; // m76
+        tw_d.m[(0, 6)] = t19; // m17
+        tw_d.m[(2, 6)] = t97; // m37
+        tw_d.m[(3, 6)] = t116; // m47
+        tw_d.m[(4, 6)] = t129; // m57
+        tw_d.m[(5, 6)] = t136; // m67
+        tw_d.m[(6, 6)] = coefficients.k[33]; // m77
+        tw_d.f[(0, 0)] = t174; // f1
+        tw_d.f[(1, 0)] = t287; // f2
+        tw_d.f[(2, 0)] = t327; // f3
+        tw_d.f[(3, 0)] = t372; // f4
+        tw_d.f[(4, 0)] = t418; // f5
+        tw_d.f[(5, 0)] = t469; // f6
+        tw_d.f[(6, 0)] = t523; // f7
+        tw_d.se[(0, 0)] = coefficients.k[57]; // se11
+        tw_d.se[(1, 0)] = coefficients.k[58]; // se21
+        tw_d.se[(2, 0)] = -1.0; // se31
+        tw_d.se[(0, 1)] = coefficients.k[57]; // se12
+        tw_d.se[(1, 1)] = coefficients.k[59]; // se22
+        tw_d.se[(2, 1)] = -1.0; // se32
+        tw_d.s_t[(0, 0)] = t525; // st1_1
+        tw_d.s_t[(1, 0)] = t524; // st2_1
+        tw_d.s_t[(8, 0)] = coefficients.k[57]; // st9_1
+        tw_d.s_t[(9, 0)] = coefficients.k[57]; // st10_1
+        tw_d.s_t[(2, 1)] = 1.0; // st3_2
+        tw_d.s_t[(8, 1)] = coefficients.k[58]; // st9_2
+        tw_d.s_t[(9, 1)] = coefficients.k[59]; // st10_2
+        tw_d.s_t[(3, 2)] = 1.0; // st4_3
+        tw_d.s_t[(4, 3)] = 1.0; // st5_4
+        tw_d.s_t[(5, 4)] = 1.0; // st6_5
+        tw_d.s_t[(6, 5)] = 1.0; // st7_6
+        tw_d.s_t[(7, 6)] = 1.0; // st8_7
+        tw_d
+    }
+    impl MassFactor {
+        /// Factorises m; an error when m is not positive definite (or not finite).
+        #[inline]
+        pub fn new(m: &SMatrix<f32, NK, NK>) -> Result<Self, ModelError> {
+            let mut tw_l = SMatrix::<f32, NK, NK>::zeros();
+            let mut tw_inv = SVector::<f32, NK>::zeros();
+            let tw_pivot = m[(0, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(0, 0)] = tw_root;
+            tw_inv[0] = 1.0 / tw_root;
+            tw_l[(2, 0)] = (m[(2, 0)]) * tw_inv[0];
+            tw_l[(3, 0)] = (m[(3, 0)]) * tw_inv[0];
+            tw_l[(4, 0)] = (m[(4, 0)]) * tw_inv[0];
+            tw_l[(5, 0)] = (m[(5, 0)]) * tw_inv[0];
+            tw_l[(6, 0)] = (m[(6, 0)]) * tw_inv[0];
+            let tw_pivot = m[(1, 1)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(1, 1)] = tw_root;
+            tw_inv[1] = 1.0 / tw_root;
+            let tw_pivot = m[(2, 2)] - tw_l[(2, 0)] * tw_l[(2, 0)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(2, 2)] = tw_root;
+            tw_inv[2] = 1.0 / tw_root;
+            tw_l[(3, 2)] = (m[(3, 2)] - tw_l[(3, 0)] * tw_l[(2, 0)]) * tw_inv[2];
+            tw_l[(4, 2)] = (m[(4, 2)] - tw_l[(4, 0)] * tw_l[(2, 0)]) * tw_inv[2];
+            tw_l[(5, 2)] = (m[(5, 2)] - tw_l[(5, 0)] * tw_l[(2, 0)]) * tw_inv[2];
+            tw_l[(6, 2)] = (m[(6, 2)] - tw_l[(6, 0)] * tw_l[(2, 0)]) * tw_inv[2];
+            let tw_pivot = m[(3, 3)] - tw_l[(3, 0)] * tw_l[(3, 0)]
+                - tw_l[(3, 2)] * tw_l[(3, 2)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(3, 3)] = tw_root;
+            tw_inv[3] = 1.0 / tw_root;
+            tw_l[(4, 3)] = (m[(4, 3)] - tw_l[(4, 0)] * tw_l[(3, 0)]
+                - tw_l[(4, 2)] * tw_l[(3, 2)]) * tw_inv[3];
+            tw_l[(5, 3)] = (m[(5, 3)] - tw_l[(5, 0)] * tw_l[(3, 0)]
+                - tw_l[(5, 2)] * tw_l[(3, 2)]) * tw_inv[3];
+            tw_l[(6, 3)] = (m[(6, 3)] - tw_l[(6, 0)] * tw_l[(3, 0)]
+                - tw_l[(6, 2)] * tw_l[(3, 2)]) * tw_inv[3];
+            let tw_pivot = m[(4, 4)] - tw_l[(4, 0)] * tw_l[(4, 0)]
+                - tw_l[(4, 2)] * tw_l[(4, 2)] - tw_l[(4, 3)] * tw_l[(4, 3)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(4, 4)] = tw_root;
+            tw_inv[4] = 1.0 / tw_root;
+            tw_l[(5, 4)] = (m[(5, 4)] - tw_l[(5, 0)] * tw_l[(4, 0)]
+                - tw_l[(5, 2)] * tw_l[(4, 2)] - tw_l[(5, 3)] * tw_l[(4, 3)]) * tw_inv[4];
+            tw_l[(6, 4)] = (m[(6, 4)] - tw_l[(6, 0)] * tw_l[(4, 0)]
+                - tw_l[(6, 2)] * tw_l[(4, 2)] - tw_l[(6, 3)] * tw_l[(4, 3)]) * tw_inv[4];
+            let tw_pivot = m[(5, 5)] - tw_l[(5, 0)] * tw_l[(5, 0)]
+                - tw_l[(5, 2)] * tw_l[(5, 2)] - tw_l[(5, 3)] * tw_l[(5, 3)]
+                - tw_l[(5, 4)] * tw_l[(5, 4)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(5, 5)] = tw_root;
+            tw_inv[5] = 1.0 / tw_root;
+            tw_l[(6, 5)] = (m[(6, 5)] - tw_l[(6, 0)] * tw_l[(5, 0)]
+                - tw_l[(6, 2)] * tw_l[(5, 2)] - tw_l[(6, 3)] * tw_l[(5, 3)]
+                - tw_l[(6, 4)] * tw_l[(5, 4)]) * tw_inv[5];
+            let tw_pivot = m[(6, 6)] - tw_l[(6, 0)] * tw_l[(6, 0)]
+                - tw_l[(6, 2)] * tw_l[(6, 2)] - tw_l[(6, 3)] * tw_l[(6, 3)]
+                - tw_l[(6, 4)] * tw_l[(6, 4)] - tw_l[(6, 5)] * tw_l[(6, 5)];
+            if !(tw_pivot > 0.0 && tw_pivot.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            let tw_root = math::sqrt(tw_pivot);
+            tw_l[(6, 6)] = tw_root;
+            tw_inv[6] = 1.0 / tw_root;
+            Ok(MassFactor { l: tw_l, inv: tw_inv })
+        }
+        /// Solves m·X = B for X, column by column.
+        #[inline]
+        pub fn solve<const C: usize>(
+            &self,
+            b: &SMatrix<f32, NK, C>,
+        ) -> SMatrix<f32, NK, C> {
+            let mut tw_x = *b;
+            for tw_c in 0..C {
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)]) * self.inv[0];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)]) * self.inv[1];
+                tw_x[(2, tw_c)] = (tw_x[(2, tw_c)] - self.l[(2, 0)] * tw_x[(0, tw_c)])
+                    * self.inv[2];
+                tw_x[(3, tw_c)] = (tw_x[(3, tw_c)] - self.l[(3, 0)] * tw_x[(0, tw_c)]
+                    - self.l[(3, 2)] * tw_x[(2, tw_c)]) * self.inv[3];
+                tw_x[(4, tw_c)] = (tw_x[(4, tw_c)] - self.l[(4, 0)] * tw_x[(0, tw_c)]
+                    - self.l[(4, 2)] * tw_x[(2, tw_c)]
+                    - self.l[(4, 3)] * tw_x[(3, tw_c)]) * self.inv[4];
+                tw_x[(5, tw_c)] = (tw_x[(5, tw_c)] - self.l[(5, 0)] * tw_x[(0, tw_c)]
+                    - self.l[(5, 2)] * tw_x[(2, tw_c)] - self.l[(5, 3)] * tw_x[(3, tw_c)]
+                    - self.l[(5, 4)] * tw_x[(4, tw_c)]) * self.inv[5];
+                tw_x[(6, tw_c)] = (tw_x[(6, tw_c)] - self.l[(6, 0)] * tw_x[(0, tw_c)]
+                    - self.l[(6, 2)] * tw_x[(2, tw_c)] - self.l[(6, 3)] * tw_x[(3, tw_c)]
+                    - self.l[(6, 4)] * tw_x[(4, tw_c)]
+                    - self.l[(6, 5)] * tw_x[(5, tw_c)]) * self.inv[6];
+                tw_x[(6, tw_c)] = (tw_x[(6, tw_c)]) * self.inv[6];
+                tw_x[(5, tw_c)] = (tw_x[(5, tw_c)] - self.l[(6, 5)] * tw_x[(6, tw_c)])
+                    * self.inv[5];
+                tw_x[(4, tw_c)] = (tw_x[(4, tw_c)] - self.l[(5, 4)] * tw_x[(5, tw_c)]
+                    - self.l[(6, 4)] * tw_x[(6, tw_c)]) * self.inv[4];
+                tw_x[(3, tw_c)] = (tw_x[(3, tw_c)] - self.l[(4, 3)] * tw_x[(4, tw_c)]
+                    - self.l[(5, 3)] * tw_x[(5, tw_c)]
+                    - self.l[(6, 3)] * tw_x[(6, tw_c)]) * self.inv[3];
+                tw_x[(2, tw_c)] = (tw_x[(2, tw_c)] - self.l[(3, 2)] * tw_x[(3, tw_c)]
+                    - self.l[(4, 2)] * tw_x[(4, tw_c)] - self.l[(5, 2)] * tw_x[(5, tw_c)]
+                    - self.l[(6, 2)] * tw_x[(6, tw_c)]) * self.inv[2];
+                tw_x[(1, tw_c)] = (tw_x[(1, tw_c)]) * self.inv[1];
+                tw_x[(0, tw_c)] = (tw_x[(0, tw_c)] - self.l[(2, 0)] * tw_x[(2, tw_c)]
+                    - self.l[(3, 0)] * tw_x[(3, tw_c)] - self.l[(4, 0)] * tw_x[(4, tw_c)]
+                    - self.l[(5, 0)] * tw_x[(5, tw_c)]
+                    - self.l[(6, 0)] * tw_x[(6, tw_c)]) * self.inv[0];
+            }
+            tw_x
+        }
+    }
+    impl From<&super::Params> for Params {
+        fn from(p: &super::Params) -> Self {
+            Params {
+                m_b1: p.m_b1 as f32,
+                m_b2: p.m_b2 as f32,
+                m_b3: p.m_b3 as f32,
+                m_b4: p.m_b4 as f32,
+                m_b5: p.m_b5 as f32,
+                m_w: p.m_w as f32,
+                h_b1: p.h_b1 as f32,
+                h_b2: p.h_b2 as f32,
+                h_b3: p.h_b3 as f32,
+                h_b4: p.h_b4 as f32,
+                h_b5: p.h_b5 as f32,
+                l_b1: p.l_b1 as f32,
+                r_w: p.r_w as f32,
+                k: p.k as f32,
+                k_2: p.k_2 as f32,
+                k_3: p.k_3 as f32,
+                k_4: p.k_4 as f32,
+                c: p.c as f32,
+                c_2: p.c_2 as f32,
+                c_3: p.c_3 as f32,
+                c_4: p.c_4 as f32,
+                g: p.g as f32,
+                f_roll: p.f_roll as f32,
+                j_b1xx: p.j_b1xx as f32,
+                j_b1yy: p.j_b1yy as f32,
+                j_b1zz: p.j_b1zz as f32,
+                j_b2xx: p.j_b2xx as f32,
+                j_b2yy: p.j_b2yy as f32,
+                j_b2zz: p.j_b2zz as f32,
+                j_b3xx: p.j_b3xx as f32,
+                j_b3yy: p.j_b3yy as f32,
+                j_b3zz: p.j_b3zz as f32,
+                j_b4xx: p.j_b4xx as f32,
+                j_b4yy: p.j_b4yy as f32,
+                j_b4zz: p.j_b4zz as f32,
+                j_b5xx: p.j_b5xx as f32,
+                j_b5yy: p.j_b5yy as f32,
+                j_b5zz: p.j_b5zz as f32,
+                j_wxx: p.j_wxx as f32,
+                j_wyy: p.j_wyy as f32,
+                j_wzz: p.j_wzz as f32,
+            }
+        }
+    }
+    crate::glue::model_glue!(single);
+}
 /// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
 /// and `se1`… (row i of SE·u).
 pub static DERIVED_LATEX: &[(&str, &str)] = &[
