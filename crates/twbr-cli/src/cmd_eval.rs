@@ -36,6 +36,39 @@ pub struct EvalArgs {
     /// Read JSON Lines {"q": [..], "qr_dot": [..], "params": {..}} on stdin; one result line each.
     #[arg(long)]
     batch: bool,
+    /// Evaluate the generated code in double precision, or its single-precision version
+    /// (the model's `single` module: states and parameters rounded to f32, every
+    /// operation in f32).
+    #[arg(long, value_enum, default_value_t = Precision::F64)]
+    precision: Precision,
+}
+
+/// The scalar type of the generated code `twbr eval` runs.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// f64, the generated model's own functions.
+    F64,
+    /// f32, its `single` module.
+    F32,
+}
+
+/// The generated model in the precision asked for; printed equations come in f64 only.
+fn in_precision(model: &'static dyn DynModel, a: &EvalArgs) -> CliResult<&'static dyn DynModel> {
+    if a.precision == Precision::F64 {
+        return Ok(model);
+    }
+    if a.claims.is_some() || a.source == Source::Paper {
+        return Err(CliError::usage(
+            "--precision f32 evaluates the generated code; printed equations (--claims, \
+             --source paper) are evaluated in f64 only",
+        ));
+    }
+    model.single_precision().ok_or_else(|| {
+        CliError::usage(format!(
+            "--precision f32: model {} has no single-precision code",
+            model.info().name
+        ))
+    })
 }
 
 /// Evaluates one state: derived, or the claims' printed equations. An entry
@@ -112,6 +145,7 @@ fn claims_of(
 pub fn run(a: EvalArgs) -> CliResult {
     let model = find_model(&a.model)?;
     let claims = claims_of(model, &a)?;
+    let model = in_precision(model, &a)?;
     let info = model.info();
     let base = ParamSet::from_flags(info, a.params.as_deref(), &a.set)?;
     let q_names: Vec<&str> = info.coordinates.iter().map(|s| s.name).collect();
