@@ -360,3 +360,61 @@ fn models_lists_one_model_with_model() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown model 'segway'"));
 }
+
+/// Every number of a JSON value, in order (nulls skipped).
+fn numbers(v: &Value, out: &mut Vec<f64>) {
+    match v {
+        Value::Number(n) => out.push(n.as_f64().unwrap()),
+        Value::Array(a) => a.iter().for_each(|x| numbers(x, out)),
+        Value::Object(o) => o.values().for_each(|x| numbers(x, out)),
+        _ => {}
+    }
+}
+
+#[test]
+fn eval_in_single_precision_is_within_1e_4_of_double() {
+    // Ordinary states of two models: each entry within 1e-4 of the output's scale, and
+    // not bit-equal (the f32 code ran).
+    let cases = [
+        ("flexible_twbr", Q, QR),
+        ("rigid_twbr", "0.2,-0.1,0.5,-0.3,0.4,0.1", "0.3,-0.6,0.8"),
+        ("double_pendulum", "0.7,-1.2", "0.4,2.0"),
+    ];
+    for (model, q, qr) in cases {
+        let args = ["eval", "--model", model, "--q", q, "--qr-dot", qr];
+        let double = json(&twbr(&args, None));
+        let single = json(&twbr(&[&args[..], &["--precision", "f32"]].concat(), None));
+        for key in ["m", "f", "se"] {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            numbers(&double[key], &mut a);
+            numbers(&single[key], &mut b);
+            assert_eq!(a.len(), b.len(), "{model} {key}");
+            let scale = a.iter().fold(1e-300f64, |s, x| s.max(x.abs()));
+            for (x, y) in a.iter().zip(&b) {
+                assert!(
+                    (x - y).abs() <= 1e-4 * scale,
+                    "{model} {key}: {x} against {y}"
+                );
+            }
+            if key != "se" {
+                assert_ne!(a, b, "{model} {key}: f32 gave the f64 bits");
+            }
+        }
+    }
+    let o = twbr(
+        &[
+            "eval",
+            "--source",
+            "paper",
+            "--q",
+            Q,
+            "--qr-dot",
+            QR,
+            "--precision",
+            "f32",
+        ],
+        None,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--precision f32"));
+}

@@ -32,6 +32,10 @@ pub const BENCHES: &[Bench] = &[
         name: "segments",
     },
     Bench {
+        package: "twbr-model",
+        name: "precision",
+    },
+    Bench {
         package: "twbr-sim",
         name: "stiff",
     },
@@ -159,6 +163,27 @@ const TABLES: &[Table] = &[
             row("segments/state_derivative/2", "N = 2"),
             row("segments/state_derivative/4", "N = 4"),
             row("segments/state_derivative/8", "N = 8"),
+        ],
+    },
+    Table {
+        title: "Single against double precision",
+        bench: "precision",
+        about: "`flexible_twbr::single` against `flexible_twbr` on this (x86-64) host: \
+                1,024 random states per iteration, coefficients precomputed from opaque \
+                parameters, outputs checked close first. On a Cortex-M4F the f64 code is \
+                software floating point; this table shows what the f32 code costs where \
+                both precisions are in hardware.",
+        rows: &[
+            reference("precision_m_f_se/f64", "m, f, SE (`dynamics`): f64"),
+            row("precision_m_f_se/f32", "m, f, SE (`dynamics`): f32"),
+            reference(
+                "precision_state_derivative/f64",
+                "`state_derivative_with`: f64",
+            ),
+            row(
+                "precision_state_derivative/f32",
+                "`state_derivative_with`: f32",
+            ),
         ],
     },
     Table {

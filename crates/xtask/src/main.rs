@@ -58,7 +58,8 @@ enum Cmd {
         /// Only read the last results in target/criterion and rewrite the page.
         #[arg(long)]
         no_run: bool,
-        /// Run only this bench (repeatable): vs_handwritten, linearize, segments, stiff, simulate.
+        /// Run only this bench (repeatable): vs_handwritten, linearize, segments,
+        /// precision, stiff, simulate.
         #[arg(long = "bench", value_name = "NAME")]
         only: Vec<String>,
         /// Short measurements that check the plumbing; the page says its figures are not
