@@ -86,31 +86,6 @@ fn check_out(path: &str) -> CliResult {
     Ok(())
 }
 
-/// Writes `text` to `path` via a temporary file in the same directory and a
-/// rename, so a reader never sees a partial report.
-fn write_atomically(path: &str, text: &str) -> CliResult {
-    let p = Path::new(path);
-    let dir = p
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = p
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .ok_or_else(|| CliError::usage(format!("--out {path}: not a file name")))?;
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(text.as_bytes())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, p)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        CliError::usage(format!("--out {path}: cannot write: {e}"))
-    })
-}
-
 /// Runs `twbr audit`.
 pub fn run(a: AuditArgs) -> CliResult {
     let claims = claims_of(a.claims.as_deref(), a.model.as_deref())?;
@@ -119,7 +94,7 @@ pub fn run(a: AuditArgs) -> CliResult {
     }
     let text = render(claims, a.format);
     match &a.out {
-        Some(path) => write_atomically(path, &text),
+        Some(path) => crate::output::write_atomically("--out", path, &text),
         None => {
             let mut out = std::io::stdout().lock();
             out.write_all(text.as_bytes())

@@ -27,6 +27,10 @@ pub struct LqrArgs {
     /// (discrete-time LQR on the exactly discretised design model).
     #[arg(long, value_name = "DT", allow_hyphen_values = true)]
     dt: Option<String>,
+    /// Also write the gain, the operating point and the design state's indices as a C99
+    /// header for firmware that calls the generated C library (replaced atomically).
+    #[arg(long, value_name = "FILE.h")]
+    c_header: Option<String>,
 }
 
 /// Parses `--dt`: a positive finite number of seconds.
@@ -90,16 +94,40 @@ pub fn run(a: LqrArgs) -> CliResult {
         parse_dt(dt)?;
     }
     let op = a.point.or_trimmed(a.trimmed, model, p.values())?;
-    let out = match &a.dt {
+    let (out, kept, k) = match &a.dt {
         Some(dt) => {
-            let dt = parse_dt(dt)?;
-            discrete_json(
-                model,
-                &a.design.design_discrete(model, p.values(), &op, dt)?,
+            let d = a
+                .design
+                .design_discrete(model, p.values(), &op, parse_dt(dt)?)?;
+            (
+                discrete_json(model, &d),
+                d.model.kept.clone(),
+                d.k().clone(),
             )
         }
-        None => design_json(model, &a.design.design(model, p.values(), &op)?),
+        None => {
+            let d = a.design.design(model, p.values(), &op)?;
+            (design_json(model, &d), d.model.kept.clone(), d.k.clone())
+        }
     };
     check_json("lqr", &out)?;
+    if let Some(path) = &a.c_header {
+        let info = model.info();
+        let state = twbr_control::design::state_names(model);
+        let inputs: Vec<&str> = info.inputs.iter().map(|s| s.name).collect();
+        let command: Vec<String> = std::env::args().skip(1).collect();
+        let header = crate::gain_header::render(&crate::gain_header::Gain {
+            model: info.name,
+            state: &state,
+            design: &kept,
+            x0: &op.x(),
+            u0: &op.u,
+            inputs: &inputs,
+            k: &k,
+            dt: a.dt.as_deref().map(parse_dt).transpose()?,
+            command: &format!("twbr {}", command.join(" ")),
+        });
+        crate::output::write_atomically("--c-header", path, &header)?;
+    }
     crate::output::print(&format!("{out}\n"))
 }

@@ -10,6 +10,7 @@ mod cmd_models;
 mod cmd_simulate;
 mod cmd_trim;
 mod error;
+mod gain_header;
 mod output;
 mod params;
 

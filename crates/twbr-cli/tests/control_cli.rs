@@ -807,3 +807,32 @@ fn rigid_linearization_equals_the_hand_derived_pendulum() {
     let lambda = (inv[1][1] * mb * grav * ell).sqrt();
     close(matrix(&v["eigenvalues"])[0][0], lambda, "unstable pole");
 }
+
+#[test]
+fn lqr_writes_its_gain_as_a_c_header_or_nothing() {
+    let dir = fresh_dir("c_header");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("gain.h");
+    let p = path.to_string_lossy().to_string();
+    let v = json(&[
+        "lqr",
+        "--model",
+        "rigid_twbr",
+        "--trimmed",
+        "--dt",
+        "0.01",
+        "--c-header",
+        &p,
+    ]);
+    let h = std::fs::read_to_string(&path).unwrap();
+    let k0 = v["k"][0][0].as_f64().unwrap();
+    assert!(
+        h.contains(&format!("{{{k0:e}, ")),
+        "K[0][0] = {k0:e} not in\n{h}"
+    );
+    assert!(h.contains("#define TWBR_RIGID_TWBR_GAIN_DT 1e-2"));
+    // A folder that does not exist: exit 2 naming the flag, and no file anywhere.
+    let bad = dir.join("missing/gain.h").to_string_lossy().to_string();
+    refused(&["lqr", "--trimmed", "--c-header", &bad], 2, "--c-header");
+    assert!(!dir.join("missing").exists());
+}
