@@ -129,6 +129,31 @@ pub fn check_json(what: &str, v: &Value) -> CliResult {
     }
 }
 
+/// Writes `text` to `path` via a temporary file in the same directory and a
+/// rename, so a reader never sees a partial file; errors name `flag`.
+pub fn write_atomically(flag: &str, path: &str, text: &str) -> CliResult {
+    let p = Path::new(path);
+    let dir = p
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = p
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .ok_or_else(|| CliError::usage(format!("{flag} {path}: not a file name")))?;
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, p)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        CliError::usage(format!("{flag} {path}: cannot write: {e}"))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -169,29 +194,4 @@ mod tests {
         assert_eq!(e.message, "x: a[0][1] is not finite");
         assert!(check_json("x", &json!({"a": [[1.0, 2.0]], "m": "name"})).is_ok());
     }
-}
-
-/// Writes `text` to `path` via a temporary file in the same directory and a
-/// rename, so a reader never sees a partial file; errors name `flag`.
-pub fn write_atomically(flag: &str, path: &str, text: &str) -> CliResult {
-    let p = Path::new(path);
-    let dir = p
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = p
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .ok_or_else(|| CliError::usage(format!("{flag} {path}: not a file name")))?;
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(text.as_bytes())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, p)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        CliError::usage(format!("{flag} {path}: cannot write: {e}"))
-    })
 }
