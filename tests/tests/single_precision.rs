@@ -109,9 +109,9 @@ const END: &str = "<!-- f32-errors:end -->\n";
 
 #[test]
 fn single_precision_is_close_to_double_at_random_states() {
-    let mut table = format!(
+    let mut table = String::from(
         "| model | m | f | SE | q̈r | q̈r / cond(m) | worst cond(m) | A |\n\
-         |---|---|---|---|---|---|---|---|\n"
+         |---|---|---|---|---|---|---|---|\n",
     );
     for model in MODELS {
         let e = errors(*model);
