@@ -168,13 +168,14 @@ impl UnaryOp {
             Twice => 2.0 * a,
             Inv => 1.0 / a,
             Sqrt => a.sqrt(),
-            Sin => a.sin(),
-            Cos => a.cos(),
-            Tan => a.tan(),
-            Atan => a.atan(),
-            Tanh => a.tanh(),
-            Exp => a.exp(),
-            Log => a.ln(),
+            // libm, as the generated code calls it (twbr_model::math).
+            Sin => libm::sin(a),
+            Cos => libm::cos(a),
+            Tan => libm::tan(a),
+            Atan => libm::atan(a),
+            Tanh => libm::tanh(a),
+            Exp => libm::exp(a),
+            Log => libm::log(a),
             Abs => a.abs(),
         }
     }
@@ -202,8 +203,8 @@ impl BinaryOp {
             Sub => a - b,
             Mul => a * b,
             Div => a / b,
-            Pow => a.powf(b),
-            Atan2 => a.atan2(b),
+            Pow => libm::pow(a, b),
+            Atan2 => libm::atan2(a, b),
         }
     }
 }

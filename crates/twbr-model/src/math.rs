@@ -1,84 +1,85 @@
-//! Elementary functions for the generated code: `std`'s with the default `std` feature
-//! (so the generated code computes the same bits as the IR interpreter), `libm`'s without
-//! it (`no_std`, e.g. on a microcontroller); [`single`] has them in single precision.
+//! Elementary functions for the generated code, in double precision and ([`single`]) in
+//! single precision.
+//!
+//! The transcendental ones (sin, cos, tan, atan, tanh, exp, ln, atan2, powf) are always
+//! `libm`'s, with or without `std`: `libm::sincos` shares one range reduction between sin
+//! and cos (a third faster than `std`'s two calls) and gives bit for bit what `libm::sin`
+//! and `libm::cos` give, so the generated code computes the same bits as the IR
+//! interpreter (which calls `libm` too), on the host and on a microcontroller alike. √x and
+//! |x| are correctly rounded either way: `std`'s (one instruction) with `std`, `libm`'s
+//! without it.
 
 #![allow(clippy::inline_always)]
 
 macro_rules! unary {
-    ($($(#[$doc:meta])* $name:ident => $std:ident, $libm:ident;)*) => {$(
+    ($($(#[$doc:meta])* $name:ident => $libm:ident;)*) => {$(
         $(#[$doc])*
         #[inline(always)]
         pub fn $name(x: f64) -> f64 {
-            #[cfg(feature = "std")]
-            {
-                x.$std()
-            }
-            #[cfg(not(feature = "std"))]
-            {
-                libm::$libm(x)
-            }
+            libm::$libm(x)
         }
     )*};
 }
 
-unary! {
-    /// sin x.
-    sin => sin, sin;
-    /// cos x.
-    cos => cos, cos;
-    /// tan x.
-    tan => tan, tan;
-    /// atan x.
-    atan => atan, atan;
-    /// tanh x.
-    tanh => tanh, tanh;
-    /// eˣ.
-    exp => exp, exp;
-    /// ln x.
-    ln => ln, log;
-    /// √x.
-    sqrt => sqrt, sqrt;
-    /// |x|.
-    abs => abs, fabs;
-}
-
-/// (sin x, cos x) from one call.
+/// √x.
 #[inline(always)]
-pub fn sin_cos(x: f64) -> (f64, f64) {
+pub fn sqrt(x: f64) -> f64 {
     #[cfg(feature = "std")]
     {
-        x.sin_cos()
+        x.sqrt()
     }
     #[cfg(not(feature = "std"))]
     {
-        libm::sincos(x)
+        libm::sqrt(x)
     }
+}
+
+/// |x|.
+#[inline(always)]
+pub fn abs(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        x.abs()
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::fabs(x)
+    }
+}
+
+unary! {
+    /// sin x.
+    sin => sin;
+    /// cos x.
+    cos => cos;
+    /// tan x.
+    tan => tan;
+    /// atan x.
+    atan => atan;
+    /// tanh x.
+    tanh => tanh;
+    /// eˣ.
+    exp => exp;
+    /// ln x.
+    ln => log;
+}
+
+/// (sin x, cos x) from one call (one range reduction), bit for bit [`sin`] and [`cos`].
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
 }
 
 /// atan2(y, x).
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
-    #[cfg(feature = "std")]
-    {
-        y.atan2(x)
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::atan2(y, x)
-    }
+    libm::atan2(y, x)
 }
 
 /// xʸ.
 #[inline(always)]
 pub fn powf(x: f64, y: f64) -> f64 {
-    #[cfg(feature = "std")]
-    {
-        x.powf(y)
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::pow(x, y)
-    }
+    libm::pow(x, y)
 }
 
 /// xⁿ for an integer n (by repeated squaring without `std`).
@@ -117,84 +118,79 @@ where
     }
 }
 
-/// The same elementary functions in single precision, for the generated `single` modules
-/// (`f32` methods with `std`, libm's `…f` functions without it).
+/// The same elementary functions in single precision, for the generated `single` modules:
+/// libm's `…f` functions, with or without `std`, so that the host computes the bits a
+/// microcontroller does.
 pub mod single {
     macro_rules! unary {
-        ($($(#[$doc:meta])* $name:ident => $std:ident, $libm:ident;)*) => {$(
+        ($($(#[$doc:meta])* $name:ident => $libm:ident;)*) => {$(
             $(#[$doc])*
             #[inline(always)]
             pub fn $name(x: f32) -> f32 {
-                #[cfg(feature = "std")]
-                {
-                    x.$std()
-                }
-                #[cfg(not(feature = "std"))]
-                {
-                    libm::$libm(x)
-                }
+                libm::$libm(x)
             }
         )*};
     }
 
     unary! {
         /// sin x.
-        sin => sin, sinf;
+        sin => sinf;
         /// cos x.
-        cos => cos, cosf;
+        cos => cosf;
         /// tan x.
-        tan => tan, tanf;
+        tan => tanf;
         /// atan x.
-        atan => atan, atanf;
+        atan => atanf;
         /// tanh x.
-        tanh => tanh, tanhf;
+        tanh => tanhf;
         /// eˣ.
-        exp => exp, expf;
+        exp => expf;
         /// ln x.
-        ln => ln, logf;
-        /// √x.
-        sqrt => sqrt, sqrtf;
-        /// |x|.
-        abs => abs, fabsf;
+        ln => logf;
     }
 
-    /// (sin x, cos x) from one call.
+    /// √x.
     #[inline(always)]
-    pub fn sin_cos(x: f32) -> (f32, f32) {
+    pub fn sqrt(x: f32) -> f32 {
         #[cfg(feature = "std")]
         {
-            x.sin_cos()
+            x.sqrt()
         }
         #[cfg(not(feature = "std"))]
         {
-            libm::sincosf(x)
+            libm::sqrtf(x)
         }
+    }
+
+    /// |x|.
+    #[inline(always)]
+    pub fn abs(x: f32) -> f32 {
+        #[cfg(feature = "std")]
+        {
+            x.abs()
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            libm::fabsf(x)
+        }
+    }
+
+    /// (sin x, cos x) from one call (one range reduction).
+    #[inline(always)]
+    pub fn sin_cos(x: f32) -> (f32, f32) {
+        libm::sincosf(x)
     }
 
     /// atan2(y, x).
     #[inline(always)]
     pub fn atan2(y: f32, x: f32) -> f32 {
-        #[cfg(feature = "std")]
-        {
-            y.atan2(x)
-        }
-        #[cfg(not(feature = "std"))]
-        {
-            libm::atan2f(y, x)
-        }
+        libm::atan2f(y, x)
     }
 
     /// xʸ.
     #[inline(always)]
     pub fn powf(x: f32, y: f32) -> f32 {
-        #[cfg(feature = "std")]
-        {
-            x.powf(y)
-        }
-        #[cfg(not(feature = "std"))]
-        {
-            libm::powf(x, y)
-        }
+        libm::powf(x, y)
     }
 
     /// xⁿ for an integer n (by repeated squaring without `std`).
