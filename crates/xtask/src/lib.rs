@@ -1,6 +1,7 @@
 //! The machinery behind `cargo xtask`: the Python venv, regeneration and freshness checks.
 
 pub mod benchmarks;
+pub mod peers;
 pub mod regen;
 pub mod scale;
 pub mod venv;

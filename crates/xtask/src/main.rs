@@ -3,7 +3,7 @@
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 use std::process::Command;
-use xtask::{benchmarks, regen, repo_root, scale, venv};
+use xtask::{benchmarks, peers, regen, repo_root, scale, venv};
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "twbr project automation")]
@@ -72,6 +72,14 @@ enum Cmd {
         /// Further criterion flags after `--`, e.g. `-- --save-baseline NAME`.
         #[arg(last = true)]
         criterion_args: Vec<String>,
+    },
+    /// flexible_twbr against CasADi's and sympy's generated C and the hand-written
+    /// transcription in one binary (peers/): outputs checked equal first, then ns per state,
+    /// ratios and operation counts, written into docs/benchmarks.md.
+    BenchPeers {
+        /// The page whose peer section is written.
+        #[arg(long, default_value = "docs/benchmarks.md")]
+        out: std::path::PathBuf,
     },
 }
 
@@ -343,6 +351,18 @@ fn main() {
                 out: root.join(out),
             };
             benchmarks::run(&root, &opts)
+        }
+        Cmd::BenchPeers { out } => {
+            let root = repo_root();
+            venv::interpreter(&root).and_then(|py| {
+                peers::run(
+                    &root,
+                    &py,
+                    &peers::Options {
+                        out: root.join(out),
+                    },
+                )
+            })
         }
         Cmd::Venv => {
             venv::ensure(&repo_root()).map(|p| println!("xtask: venv ready: {}", p.display()))
