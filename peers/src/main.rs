@@ -1,7 +1,7 @@
 //! `cargo xtask bench-peers`: flexible_twbr's generated code against the code a user would
 //! generate with another tool, in one binary, as a user calls it: 1,024 random states
 //! (angles, rates and torques in [−1, 1]), the default parameters passed through
-//! `black_box` (as a program reads them from a file) at every call, the best of 15 runs.
+//! `black_box` (as a program reads them from a file) at every call, the best of 15 runs (in rounds that time every path in turn).
 //!
 //! First every implementation's m, f, SE, q̇ and q̈r are checked against twbr's separate
 //! generated functions at every state (within 1e-12 of each output's scale); a
@@ -61,182 +61,270 @@ struct Row {
     ns: f64,
 }
 
-/// Best of [`RUNS`] runs of `f` over every state (after one untimed run), ns per state.
-fn best_of(states: &[State], mut f: impl FnMut(&State)) -> f64 {
-    for s in states {
-        f(s);
+/// A path to time: one call of `run` evaluates it at every state.
+struct Path<'a> {
+    group: &'static str,
+    id: &'static str,
+    label: &'static str,
+    run: Box<dyn FnMut() + 'a>,
+}
+
+/// A path over every state from a function of one state.
+fn over<'a>(
+    group: &'static str,
+    id: &'static str,
+    label: &'static str,
+    states: &'a [State],
+    mut f: impl FnMut(&State) + 'a,
+) -> Path<'a> {
+    Path {
+        group,
+        id,
+        label,
+        run: Box::new(move || {
+            for s in black_box(states) {
+                f(s);
+            }
+        }),
     }
-    let mut best = f64::INFINITY;
+}
+
+/// Each path once untimed, then [`RUNS`] rounds that time every path in turn (so that a
+/// busy moment of the machine falls on all paths alike); the best run of each, in ns per
+/// state.
+fn best_of(mut paths: Vec<Path>) -> Vec<Row> {
+    let mut best = vec![f64::INFINITY; paths.len()];
+    for p in paths.iter_mut() {
+        (p.run)();
+    }
     for _ in 0..RUNS {
-        let t0 = Instant::now();
-        for s in black_box(states) {
-            f(s);
+        for (p, b) in paths.iter_mut().zip(best.iter_mut()) {
+            let t0 = Instant::now();
+            (p.run)();
+            *b = b.min(t0.elapsed().as_secs_f64());
         }
-        best = best.min(t0.elapsed().as_secs_f64());
     }
-    best * 1e9 / states.len() as f64
-}
-
-fn time_m_f_se(s: &[State], p: &fx::Params, pv: &[f64; NP], rows: &mut Vec<Row>) {
-    let coef = fx::Coefficients::new(p);
-    let dm = twbr_model::model("flexible_twbr").expect("flexible_twbr is generated");
-    let mut row = |id, label, ns| {
-        rows.push(Row {
-            group: "m_f_se",
-            id,
-            label,
-            ns,
+    paths
+        .iter()
+        .zip(best)
+        .map(|(p, b)| Row {
+            group: p.group,
+            id: p.id,
+            label: p.label,
+            ns: b * 1e9 / STATES as f64,
         })
-    };
-    row(
-        "handwritten",
-        "hand-written transcription (appendix.rs)",
-        best_of(s, |(q, qr, _)| {
-            black_box(appendix::m_f_se(q, qr, black_box(p)));
-        }),
-    );
-    row(
-        "sympy",
-        "sympy-C: `cse` + `ccode` of the Kane derivation",
-        best_of(s, |(q, qr, _)| {
-            black_box(c::sympy_m_f_se(q, qr, black_box(pv)));
-        }),
-    );
-    row(
-        "casadi",
-        "CasADi-C: `Function.generate`, default options",
-        best_of(s, |(q, qr, _)| {
-            black_box(c::CASADI.m_f_se(q, qr, black_box(pv)));
-        }),
-    );
-    row(
-        "casadi_cse",
-        "CasADi-C: `Function.generate`, option `cse`",
-        best_of(s, |(q, qr, _)| {
-            black_box(c::CASADI_CSE.m_f_se(q, qr, black_box(pv)));
-        }),
-    );
-    row(
-        "twbr_separate",
-        "twbr `mass_matrix` + `forces` + `input_matrix`",
-        best_of(s, |(q, qr, _)| {
-            let p = black_box(p);
-            black_box((
-                fx::mass_matrix(q, p),
-                fx::forces(q, qr, p),
-                fx::input_matrix(q, p),
-            ));
-        }),
-    );
-    row(
-        "twbr_dynamics",
-        "twbr `dynamics`, `Coefficients` precomputed (also Sᵀ)",
-        best_of(s, |(q, qr, _)| {
-            black_box(fx::dynamics(q, qr, black_box(&coef)));
-        }),
-    );
-    row(
-        "twbr_dyn",
-        "twbr `DynModel`: `mass_matrix` + `forces` + `input_matrix` (heap)",
-        best_of(s, |(q, qr, _)| {
-            let p = black_box(&pv[..]);
-            black_box((
-                dm.mass_matrix(q.as_slice(), p).ok(),
-                dm.forces(q.as_slice(), qr.as_slice(), p).ok(),
-                dm.input_matrix(q.as_slice(), p).ok(),
-            ));
-        }),
-    );
+        .collect()
 }
 
-fn time_state_derivative(s: &[State], p: &fx::Params, pv: &[f64; NP], rows: &mut Vec<Row>) {
-    let coef = fx::Coefficients::new(p);
-    let dm = twbr_model::model("flexible_twbr").expect("flexible_twbr is generated");
-    let mut row = |id, label, ns| {
-        rows.push(Row {
-            group: "state_derivative",
-            id,
-            label,
-            ns,
-        })
-    };
-    row(
-        "handwritten",
-        "hand-written + nalgebra Cholesky + q̇ = Sᵀq̇r",
-        best_of(s, |(q, qr, u)| {
-            black_box(appendix::state_derivative(q, qr, u, black_box(p)));
-        }),
-    );
-    row(
-        "sympy",
-        "sympy-C + unrolled dense Cholesky in C",
-        best_of(s, |(q, qr, u)| {
-            black_box(c::sympy_state_derivative(q, qr, u, black_box(pv)));
-        }),
-    );
-    row(
-        "casadi",
-        "CasADi-C: `ca.solve` in the graph, default options",
-        best_of(s, |(q, qr, u)| {
-            black_box(c::CASADI.state_derivative(q, qr, u, black_box(pv)));
-        }),
-    );
-    row(
-        "casadi_cse",
-        "CasADi-C: `ca.solve` in the graph, option `cse`",
-        best_of(s, |(q, qr, u)| {
-            black_box(c::CASADI_CSE.state_derivative(q, qr, u, black_box(pv)));
-        }),
-    );
-    row(
-        "twbr_params",
-        "twbr `state_derivative(&Params)`",
-        best_of(s, |(q, qr, u)| {
-            black_box(fx::state_derivative(q, qr, u, black_box(p)).ok());
-        }),
-    );
-    row(
-        "twbr_with",
-        "twbr `state_derivative_with(&Coefficients)`",
-        best_of(s, |(q, qr, u)| {
-            black_box(fx::state_derivative_with(q, qr, u, black_box(&coef)).ok());
-        }),
-    );
-    row(
-        "twbr_dyn",
-        "twbr `DynModel::state_derivative` (heap)",
-        best_of(s, |(q, qr, u)| {
-            let p = black_box(&pv[..]);
-            black_box(
-                dm.state_derivative(q.as_slice(), qr.as_slice(), u.as_slice(), p)
-                    .ok(),
-            );
-        }),
-    );
+/// m, f, SE: every path.
+fn m_f_se_paths<'a>(
+    s: &'a [State],
+    p: &'a fx::Params,
+    pv: &'a [f64; NP],
+    coef: &'a fx::Coefficients,
+    dm: &'a dyn twbr_model::DynModel,
+) -> Vec<Path<'a>> {
+    vec![
+        over(
+            "m_f_se",
+            "handwritten",
+            "hand-written transcription (appendix.rs)",
+            s,
+            move |(q, qr, _)| {
+                black_box(appendix::m_f_se(q, qr, black_box(p)));
+            },
+        ),
+        over(
+            "m_f_se",
+            "sympy",
+            "sympy-C: `cse` + `ccode` of the Kane derivation",
+            s,
+            move |(q, qr, _)| {
+                black_box(c::sympy_m_f_se(q, qr, black_box(pv)));
+            },
+        ),
+        over(
+            "m_f_se",
+            "casadi",
+            "CasADi-C: `Function.generate`, default options",
+            s,
+            move |(q, qr, _)| {
+                black_box(c::CASADI.m_f_se(q, qr, black_box(pv)));
+            },
+        ),
+        over(
+            "m_f_se",
+            "casadi_cse",
+            "CasADi-C: `Function.generate`, option `cse`",
+            s,
+            move |(q, qr, _)| {
+                black_box(c::CASADI_CSE.m_f_se(q, qr, black_box(pv)));
+            },
+        ),
+        over(
+            "m_f_se",
+            "twbr_separate",
+            "twbr `mass_matrix` + `forces` + `input_matrix`",
+            s,
+            move |(q, qr, _)| {
+                let p = black_box(p);
+                black_box((
+                    fx::mass_matrix(q, p),
+                    fx::forces(q, qr, p),
+                    fx::input_matrix(q, p),
+                ));
+            },
+        ),
+        over(
+            "m_f_se",
+            "twbr_dynamics",
+            "twbr `dynamics`, `Coefficients` precomputed (also Sᵀ)",
+            s,
+            move |(q, qr, _)| {
+                black_box(fx::dynamics(q, qr, black_box(coef)));
+            },
+        ),
+        over(
+            "m_f_se",
+            "twbr_dyn",
+            "twbr `DynModel`: `mass_matrix` + `forces` + `input_matrix` (heap)",
+            s,
+            move |(q, qr, _)| {
+                let p = black_box(&pv[..]);
+                black_box((
+                    dm.mass_matrix(q.as_slice(), p).ok(),
+                    dm.forces(q.as_slice(), qr.as_slice(), p).ok(),
+                    dm.input_matrix(q.as_slice(), p).ok(),
+                ));
+            },
+        ),
+    ]
 }
 
-fn time_linearize(s: &[State], p: &fx::Params, pv: &[f64; NP], rows: &mut Vec<Row>) {
-    let dm = twbr_model::model("flexible_twbr").expect("flexible_twbr is generated");
-    rows.push(Row {
-        group: "linearize",
-        id: "twbr_static",
-        label: "twbr `linearize` (exact A 11×11, B 11×2)",
-        ns: best_of(s, |(q, qr, u)| {
-            black_box(fx::linearize(q, qr, u, black_box(p)).ok());
-        }),
-    });
-    rows.push(Row {
-        group: "linearize",
-        id: "twbr_dyn",
-        label: "twbr `DynModel::linearize` (heap)",
-        ns: best_of(s, |(q, qr, u)| {
-            let p = black_box(&pv[..]);
-            black_box(
-                dm.linearize(q.as_slice(), qr.as_slice(), u.as_slice(), p)
-                    .ok(),
-            );
-        }),
-    });
+/// The state derivative: every path.
+fn state_derivative_paths<'a>(
+    s: &'a [State],
+    p: &'a fx::Params,
+    pv: &'a [f64; NP],
+    coef: &'a fx::Coefficients,
+    dm: &'a dyn twbr_model::DynModel,
+) -> Vec<Path<'a>> {
+    vec![
+        over(
+            "state_derivative",
+            "handwritten",
+            "hand-written + nalgebra Cholesky + q̇ = Sᵀq̇r",
+            s,
+            move |(q, qr, u)| {
+                black_box(appendix::state_derivative(q, qr, u, black_box(p)));
+            },
+        ),
+        over(
+            "state_derivative",
+            "sympy",
+            "sympy-C + unrolled dense Cholesky in C",
+            s,
+            move |(q, qr, u)| {
+                black_box(c::sympy_state_derivative(q, qr, u, black_box(pv)));
+            },
+        ),
+        over(
+            "state_derivative",
+            "casadi",
+            "CasADi-C: `ca.solve` in the graph, default options",
+            s,
+            move |(q, qr, u)| {
+                black_box(c::CASADI.state_derivative(q, qr, u, black_box(pv)));
+            },
+        ),
+        over(
+            "state_derivative",
+            "casadi_cse",
+            "CasADi-C: `ca.solve` in the graph, option `cse`",
+            s,
+            move |(q, qr, u)| {
+                black_box(c::CASADI_CSE.state_derivative(q, qr, u, black_box(pv)));
+            },
+        ),
+        over(
+            "state_derivative",
+            "twbr_params",
+            "twbr `state_derivative(&Params)`",
+            s,
+            move |(q, qr, u)| {
+                black_box(fx::state_derivative(q, qr, u, black_box(p)).ok());
+            },
+        ),
+        over(
+            "state_derivative",
+            "twbr_with",
+            "twbr `state_derivative_with(&Coefficients)`",
+            s,
+            move |(q, qr, u)| {
+                black_box(fx::state_derivative_with(q, qr, u, black_box(coef)).ok());
+            },
+        ),
+        over(
+            "state_derivative",
+            "twbr_dyn",
+            "twbr `DynModel::state_derivative` (heap)",
+            s,
+            move |(q, qr, u)| {
+                let p = black_box(&pv[..]);
+                black_box(
+                    dm.state_derivative(q.as_slice(), qr.as_slice(), u.as_slice(), p)
+                        .ok(),
+                );
+            },
+        ),
+    ]
+}
+
+/// The exact linearization: every path.
+fn linearize_paths<'a>(
+    s: &'a [State],
+    p: &'a fx::Params,
+    pv: &'a [f64; NP],
+    dm: &'a dyn twbr_model::DynModel,
+) -> Vec<Path<'a>> {
+    vec![
+        over(
+            "linearize",
+            "twbr_static",
+            "twbr `linearize` (exact A 11×11, B 11×2)",
+            s,
+            move |(q, qr, u)| {
+                black_box(fx::linearize(q, qr, u, black_box(p)).ok());
+            },
+        ),
+        over(
+            "linearize",
+            "twbr_dyn",
+            "twbr `DynModel::linearize` (heap)",
+            s,
+            move |(q, qr, u)| {
+                let p = black_box(&pv[..]);
+                black_box(
+                    dm.linearize(q.as_slice(), qr.as_slice(), u.as_slice(), p)
+                        .ok(),
+                );
+            },
+        ),
+    ]
+}
+
+/// Every timed path, in the order of the table.
+fn paths<'a>(
+    s: &'a [State],
+    p: &'a fx::Params,
+    pv: &'a [f64; NP],
+    coef: &'a fx::Coefficients,
+    dm: &'a dyn twbr_model::DynModel,
+) -> Vec<Path<'a>> {
+    let mut all = m_f_se_paths(s, p, pv, coef, dm);
+    all.extend(state_derivative_paths(s, p, pv, coef, dm));
+    all.extend(linearize_paths(s, p, pv, dm));
+    all
 }
 
 /// The reference of a group's ratios: hand-written, sympy-C, CasADi-C.
@@ -244,7 +332,7 @@ const REFERENCES: [&str; 3] = ["handwritten", "sympy", "casadi"];
 
 fn table(rows: &[Row]) -> String {
     let mut s = format!(
-        "{:<66} {:>10} {:>8} {:>8} {:>8}\n",
+        "{:<72} {:>8} {:>7} {:>7} {:>7}\n",
         "ns per state (best of 15 runs over 1,024 states)", "ns", "/hand", "/sympy", "/casadi"
     );
     for r in rows {
@@ -255,7 +343,7 @@ fn table(rows: &[Row]) -> String {
                 .unwrap_or_else(|| "–".into())
         };
         s.push_str(&format!(
-            "{:<66} {:>10.1} {:>8} {:>8} {:>8}\n",
+            "{:<72} {:>8.1} {:>7} {:>7} {:>7}\n",
             format!("{}: {}", r.group, r.label),
             r.ns,
             ratio(REFERENCES[0]),
@@ -310,10 +398,9 @@ fn main() {
         }
     };
     print!("{}", report.text());
-    let mut rows = Vec::new();
-    time_m_f_se(&states, &p, &pv, &mut rows);
-    time_state_derivative(&states, &p, &pv, &mut rows);
-    time_linearize(&states, &p, &pv, &mut rows);
+    let coef = fx::Coefficients::new(&p);
+    let dm = twbr_model::model("flexible_twbr").expect("flexible_twbr is generated");
+    let rows = best_of(paths(&states, &p, &pv, &coef, dm));
     print!("{}", table(&rows));
     if let Some(path) = out {
         if let Err(e) = std::fs::write(&path, json(&rows, &report)) {

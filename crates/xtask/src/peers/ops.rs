@@ -277,7 +277,7 @@ fn count_tokens(t: &[Tok]) -> Ops {
                 "sqrt" => ops.sqrt += 1,
                 "casadi_sq" => ops.mul += 1,
                 "pow" => match second_literal(t, k + 1) {
-                    Some(v) if v == 2.0 => ops.mul += 1,
+                    Some(2.0) => ops.mul += 1,
                     _ => ops.pow += 1,
                 },
                 _ => {}
