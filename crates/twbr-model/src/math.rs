@@ -118,9 +118,12 @@ where
     }
 }
 
-/// The same elementary functions in single precision, for the generated `single` modules:
-/// libm's `…f` functions, with or without `std`, so that the host computes the bits a
-/// microcontroller does.
+/// The same elementary functions in single precision, for the generated `single` modules.
+///
+/// sin and cos (all the generated code calls besides √x) are computed in f32 only
+/// ([`single::sin_cos`]): `libm::sincosf` reduces and evaluates in f64, which a single-precision
+/// FPU (Cortex-M4F) does in software. The others are libm's `…f` functions, with or without
+/// `std`, so the host computes the bits a microcontroller does.
 pub mod single {
     macro_rules! unary {
         ($($(#[$doc:meta])* $name:ident => $libm:ident;)*) => {$(
@@ -133,10 +136,6 @@ pub mod single {
     }
 
     unary! {
-        /// sin x.
-        sin => sinf;
-        /// cos x.
-        cos => cosf;
         /// tan x.
         tan => tanf;
         /// atan x.
@@ -147,6 +146,47 @@ pub mod single {
         exp => expf;
         /// ln x.
         ln => logf;
+    }
+
+    /// π/2 in three parts whose products with the quadrant number are exact for
+    /// |j| < 2¹³ (Cody & Waite; the split of Cephes' `sinf`).
+    const PIO2: [f32; 3] = [1.570_312_5, 4.837_513e-4, 7.549_79e-8];
+
+    /// (sin x, cos x) in single precision only: x reduced to r in [−π/4, π/4] by
+    /// x − j·π/2 with [`PIO2`], then the minimax polynomials of Cephes' `sinf` and `cosf`
+    /// on r, and the quadrant j mod 4 picks and signs them. At most 9.2e-8 (0.8 ulp of 1)
+    /// from the exact values for |x| ≤ 8192 (`tests::single_sin_cos_is_accurate`); beyond, the reduction
+    /// loses bits as j grows (where the spacing of f32 itself is already 1e-3 rad). NaN
+    /// and ±∞ give NaN.
+    #[inline(always)]
+    pub fn sin_cos(x: f32) -> (f32, f32) {
+        let y = x * core::f32::consts::FRAC_2_PI;
+        // Round half away from zero without `round` (not in core): a truncating cast.
+        let j = (y + 0.5f32.copysign(y)) as i32;
+        let jf = j as f32;
+        let r = ((x - jf * PIO2[0]) - jf * PIO2[1]) - jf * PIO2[2];
+        let z = r * r;
+        let s = r + r * z * ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1);
+        let c =
+            1.0 - 0.5 * z + z * z * ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2);
+        match j & 3 {
+            0 => (s, c),
+            1 => (c, -s),
+            2 => (-s, -c),
+            _ => (-c, s),
+        }
+    }
+
+    /// sin x, as [`sin_cos`] computes it.
+    #[inline(always)]
+    pub fn sin(x: f32) -> f32 {
+        sin_cos(x).0
+    }
+
+    /// cos x, as [`sin_cos`] computes it.
+    #[inline(always)]
+    pub fn cos(x: f32) -> f32 {
+        sin_cos(x).1
     }
 
     /// √x.
@@ -175,12 +215,6 @@ pub mod single {
         }
     }
 
-    /// (sin x, cos x) from one call (one range reduction).
-    #[inline(always)]
-    pub fn sin_cos(x: f32) -> (f32, f32) {
-        libm::sincosf(x)
-    }
-
     /// atan2(y, x).
     #[inline(always)]
     pub fn atan2(y: f32, x: f32) -> f32 {
@@ -204,5 +238,29 @@ pub mod single {
         {
             super::powi_by_squaring(x, n)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The single-precision sin and cos against libm's f64 ones (rounded to f32): at most
+    /// 2 ulp of 1 off (absolute 2.4e-7; measured 9.2e-8) on |x| ≤ 8192, a million points.
+    #[test]
+    fn single_sin_cos_is_accurate() {
+        let mut worst = 0.0f64;
+        let n = 1_000_000;
+        for i in 0..=n {
+            let x = (-8192.0 + 16384.0 * i as f64 / n as f64) as f32;
+            let (s, c) = super::single::sin_cos(x);
+            let (s64, c64) = libm::sincos(f64::from(x));
+            worst = worst
+                .max((f64::from(s) - s64).abs())
+                .max((f64::from(c) - c64).abs());
+        }
+        println!("largest error of single::sin_cos on |x| ≤ 8192: {worst:e}");
+        assert!(worst <= 2.0 * f64::from(f32::EPSILON), "{worst:e}");
+        assert!(super::single::sin_cos(f32::NAN).0.is_nan());
+        assert!(super::single::sin_cos(f32::INFINITY).1.is_nan());
+        assert_eq!(super::single::sin_cos(0.0), (0.0, 1.0));
     }
 }
