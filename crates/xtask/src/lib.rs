@@ -1,6 +1,9 @@
-//! The machinery behind `cargo xtask`: the Python venv, regeneration and freshness checks.
+//! The machinery behind `cargo xtask`: the Python venv, regeneration and freshness checks,
+//! the firmware in QEMU.
 
 pub mod benchmarks;
+pub mod debian;
+pub mod firmware;
 pub mod regen;
 pub mod scale;
 pub mod venv;

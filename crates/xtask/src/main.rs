@@ -3,7 +3,7 @@
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 use std::process::Command;
-use xtask::{benchmarks, regen, repo_root, scale, venv};
+use xtask::{benchmarks, debian, firmware, regen, repo_root, scale, venv};
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "twbr project automation")]
@@ -32,10 +32,22 @@ enum Cmd {
         check: bool,
     },
     /// Run every test: Python (format, types, pytest), Rust (fmt, clippy, tests,
-    /// snapshots, fuzz run) and the freshness of the generated code.
+    /// snapshots, fuzz run), the firmware in QEMU and the freshness of the generated code.
     Test,
     /// Create or update the Python venv only.
     Venv,
+    /// Build the no_std control loop (firmware/) for thumbv7em-none-eabihf, run it in QEMU's
+    /// mps2-an386 (Cortex-M4F) and check it: its numbers equal the host's bit for bit, no
+    /// double-precision soft-float routine is linked; report code size and instructions
+    /// per control step. Installs the Rust target and qemu-system-arm when missing.
+    Firmware {
+        /// Run the loop in f64 instead of f32 (the soft-float check then fails).
+        #[arg(long)]
+        f64: bool,
+        /// Seconds allowed to QEMU and to the host reference, each.
+        #[arg(long, default_value_t = 120)]
+        timeout: u64,
+    },
     /// Cost of the N-segment trunk against N: derivation time, operation count and
     /// evaluation time, as a table and docs/figures/scale.{svg,png}.
     ScaleReport {
@@ -188,29 +200,9 @@ fn step(name: &str, program: &str, args: &[&str], env: &[(&str, &str)]) -> bool 
 /// missing and this is a Debian machine run as root (as on CI); else the test says it skips.
 fn ensure_pdflatex() -> bool {
     let has = || Command::new("pdflatex").arg("--version").output().is_ok();
-    if has() {
+    if has() || debian::install("texlive-latex-base", "pdflatex for the LaTeX test", true) && has()
+    {
         return true;
-    }
-    let root = Command::new("id")
-        .arg("-u")
-        .output()
-        .map(|o| o.stdout == b"0\n")
-        .unwrap_or(false);
-    if root && Command::new("apt-get").arg("--version").output().is_ok() {
-        println!(
-            "xtask: installing pdflatex (Debian package texlive-latex-base) for the LaTeX test"
-        );
-        let quiet = |args: &[&str]| {
-            Command::new("apt-get")
-                .args(args)
-                .env("DEBIAN_FRONTEND", "noninteractive")
-                .status()
-                .map(|s| s.success())
-                .unwrap_or(false)
-        };
-        if quiet(&["update", "-qq"]) && quiet(&["install", "-y", "-qq", "texlive-latex-base"]) {
-            return has();
-        }
     }
     eprintln!("xtask: pdflatex is not available; the LaTeX compile test will report that it skips");
     false
@@ -289,6 +281,11 @@ fn test_cmd() -> Result<()> {
         .iter()
         .map(|(name, program, args, env)| (*name, step(name, program, args, env)))
         .collect();
+    println!("\n=== xtask test: firmware in QEMU (cargo xtask firmware)");
+    let fw = firmware::run(&root, &firmware_options(false, 120))
+        .map_err(|e| eprintln!("xtask: {e:#}"))
+        .is_ok();
+    results.push(("firmware in QEMU (cargo xtask firmware)", fw));
     println!("\n=== xtask test: freshness of generated code (regen --check)");
     let fresh = regen_cmd(true, false)
         .map_err(|e| eprintln!("xtask: {e:#}"))
@@ -304,6 +301,13 @@ fn test_cmd() -> Result<()> {
         bail!("{failed} test step(s) failed");
     }
     Ok(())
+}
+
+fn firmware_options(double: bool, timeout: u64) -> firmware::Options {
+    firmware::Options {
+        double,
+        timeout: std::time::Duration::from_secs(timeout),
+    }
 }
 
 fn main() {
@@ -342,6 +346,9 @@ fn main() {
                 out: root.join(out),
             };
             benchmarks::run(&root, &opts)
+        }
+        Cmd::Firmware { f64, timeout } => {
+            firmware::run(&repo_root(), &firmware_options(f64, timeout))
         }
         Cmd::Venv => {
             venv::ensure(&repo_root()).map(|p| println!("xtask: venv ready: {}", p.display()))
