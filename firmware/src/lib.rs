@@ -19,9 +19,17 @@ use core::fmt::Write;
 use nalgebra::{SMatrix, SVector};
 use twbr_model::{apply_gain, state_vector, ModelError};
 
-/// The generated model the loop runs: its scalar is [`Real`].
+/// The generated model the loop runs, in single precision: its scalar is [`Real`].
+#[cfg(not(feature = "f64"))]
+use twbr_model::flexible_twbr::single as model;
+/// The scalar of the loop: f32, the Cortex-M4F's FPU precision.
+#[cfg(not(feature = "f64"))]
+pub type Real = f32;
+/// The generated model the loop runs, in double precision (feature `f64`).
+#[cfg(feature = "f64")]
 use twbr_model::flexible_twbr as model;
-/// The scalar of the loop.
+/// The scalar of the loop: f64 with the feature `f64` (soft-float on a Cortex-M4F).
+#[cfg(feature = "f64")]
 pub type Real = f64;
 
 use model::{Coefficients, Params, NK, NQ, NU, NX};
