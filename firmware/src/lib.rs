@@ -34,8 +34,10 @@ pub type Real = f64;
 
 use model::{Coefficients, Params, NK, NQ, NU, NX};
 
-/// Sample time (s): a 1 kHz loop.
-pub const DT: Real = 1e-3;
+/// The loop's rate (Hz).
+pub const RATE_HZ: u16 = 1000;
+/// Sample time (s).
+pub const DT: Real = 1.0 / RATE_HZ as Real;
 /// Number of control steps [`run`] takes.
 pub const STEPS: usize = 500;
 /// [`run`] writes the state and the torques before every step that is a multiple of this,
@@ -179,7 +181,7 @@ pub fn run(out: &mut impl Write, timer: &mut impl StepTimer) -> Result<(), Error
     let mut c = Controller::new();
     writeln!(
         out,
-        "twbr-firmware flexible_twbr {}: {STEPS} steps of {DT:e} s, RK4",
+        "twbr-firmware flexible_twbr {}: {STEPS} steps at {RATE_HZ} Hz, RK4",
         core::any::type_name::<Real>()
     )?;
     for step in 0..STEPS {
