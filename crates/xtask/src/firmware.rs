@@ -165,7 +165,7 @@ fn step<T>(name: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
 fn last_step(text: &str) -> &str {
     text.lines()
         .filter_map(|l| l.strip_prefix("step ")?.split_whitespace().next())
-        .last()
+        .next_back()
         .unwrap_or("")
 }
 
