@@ -653,6 +653,23 @@ mod tests {
     }
 
     #[test]
+    fn a_run_past_its_time_is_killed_and_fails() {
+        let mut slow = Command::new("sleep");
+        slow.arg("30");
+        let start = Instant::now();
+        let err = run_bounded(slow, Duration::from_millis(200))
+            .err()
+            .expect("a time-out");
+        assert!(err.to_string().contains("did not finish"), "{err}");
+        assert!(start.elapsed() < Duration::from_secs(10));
+        let mut quick = Command::new("echo");
+        quick.arg("done 1 steps");
+        let done = run_bounded(quick, Duration::from_secs(30)).unwrap();
+        assert!(done.status.success());
+        assert_eq!(done.stdout, "done 1 steps\n");
+    }
+
+    #[test]
     fn the_timing_lines_give_instructions_per_step() {
         let t = Timing::parse(
             "done\n# calibration 2000000 instructions 50000 ticks\n\

@@ -209,6 +209,14 @@ fn ensure_pdflatex() -> bool {
     false
 }
 
+/// Runs each step; its name and whether it passed.
+fn run_steps<'a>(steps: &[Step<'a>]) -> Vec<(&'a str, bool)> {
+    steps
+        .iter()
+        .map(|(name, program, args, env)| (*name, step(name, program, args, env)))
+        .collect()
+}
+
 fn test_cmd() -> Result<()> {
     let root = repo_root();
     let py = venv::ensure(&root)?.to_string_lossy().to_string();
@@ -278,15 +286,16 @@ fn test_cmd() -> Result<()> {
             &test_env,
         ),
     ];
-    let mut results: Vec<(&str, bool)> = steps
-        .iter()
-        .map(|(name, program, args, env)| (*name, step(name, program, args, env)))
-        .collect();
+    // The firmware before the Rust tests: it installs QEMU and the Rust target when missing,
+    // and the walk-through test of docs/control.md runs it again.
+    let (before, tests) = steps.split_at(steps.len() - 1);
+    let mut results = run_steps(before);
     println!("\n=== xtask test: firmware in QEMU (cargo xtask firmware)");
     let fw = firmware::run(&root, &firmware_options(false, 120))
         .map_err(|e| eprintln!("xtask: {e:#}"))
         .is_ok();
     results.push(("firmware in QEMU (cargo xtask firmware)", fw));
+    results.extend(run_steps(tests));
     println!("\n=== xtask test: freshness of generated code (regen --check)");
     let fresh = regen_cmd(true, false)
         .map_err(|e| eprintln!("xtask: {e:#}"))
