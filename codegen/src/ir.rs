@@ -22,6 +22,29 @@ pub const FUNCTIONS: [(&str, &[&str]); 7] = [
     ("velocity_jacobian", &["q", "qr_dot", "p"]),
 ];
 
+/// The optional function of the IR: the bodies' poses for drawing (see [`BodyDecl`]);
+/// present together with the IR's `bodies`.
+pub const BODY_POSES: (&str, &[&str]) = ("body_poses", &["q", "p"]);
+
+/// How a body is drawn, from the IR's optional `bodies` (drawing only: nothing of it
+/// enters the equations).
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyDecl {
+    /// The body's name in the model file.
+    pub name: String,
+    /// `disc` (a rolling disc), `box`, `cylinder`, `sphere` (a declared shape) or
+    /// `inertia` (the box of its mass and principal inertias).
+    pub drawn_as: String,
+    /// The body-frame axis of a disc's axle or of a cylinder (`x`, `y`, `z`), else null.
+    pub axis: Option<String>,
+    /// `#rrggbb`, or null.
+    pub colour: Option<String>,
+}
+
+/// The `drawn_as` values of [`BodyDecl`].
+pub const DRAWN_AS: [&str; 5] = ["disc", "box", "cylinder", "sphere", "inertia"];
+
 /// Why an IR file was rejected.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct IrError {
@@ -239,6 +262,8 @@ struct RawIr {
     parameters: Vec<Quantity>,
     notes: Vec<String>,
     functions: Vec<RawFunction>,
+    #[serde(default)]
+    bodies: Option<Vec<BodyDecl>>,
     latex: serde_json::Map<String, serde_json::Value>,
 }
 
@@ -253,6 +278,9 @@ pub struct Ir {
     pub parameters: Vec<Quantity>,
     pub notes: Vec<String>,
     pub functions: Vec<Function>,
+    /// How each body is drawn, in the order of `body_poses`' columns; empty when the IR
+    /// has no `bodies` (and then no `body_poses`).
+    pub bodies: Vec<BodyDecl>,
     /// Derived entries in LaTeX, keyed `m11`, `f1`, `se1`, …
     pub latex: Vec<(String, String)>,
 }
@@ -489,10 +517,103 @@ fn check_required(file: &str, functions: &[Function], sizes: Sizes) -> Result<()
             ));
         }
     }
-    if functions.len() != FUNCTIONS.len() {
+    let optional = usize::from(functions.iter().any(|f| f.name == BODY_POSES.0));
+    if functions.len() != FUNCTIONS.len() + optional {
         return Err(err(
             here("functions"),
-            format!("expected exactly {} functions", FUNCTIONS.len()),
+            format!(
+                "expected exactly {} functions (and optionally {})",
+                FUNCTIONS.len(),
+                BODY_POSES.0
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `bodies` and `body_poses` come together; each body's drawing is one of [`DRAWN_AS`]
+/// with an axis where it needs one; `body_poses` has the outputs of its bodies.
+fn check_bodies(file: &str, functions: &[Function], bodies: &[BodyDecl]) -> Result<(), IrError> {
+    let here = |what: &str| format!("{file}: {what}");
+    let f = functions.iter().find(|f| f.name == BODY_POSES.0);
+    let Some(f) = f else {
+        if bodies.is_empty() {
+            return Ok(());
+        }
+        return Err(err(
+            here("bodies"),
+            "listed without the function body_poses",
+        ));
+    };
+    for (i, b) in bodies.iter().enumerate() {
+        let loc = || here(&format!("bodies[{i}] ({})", b.name));
+        if b.name.is_empty() || !b.name.chars().all(|c| c.is_ascii_graphic()) {
+            return Err(err(
+                loc(),
+                "the name must be printable ASCII without spaces",
+            ));
+        }
+        if !DRAWN_AS.contains(&b.drawn_as.as_str()) {
+            return Err(err(
+                loc(),
+                format!(
+                    "drawn_as '{}' is not one of {}",
+                    b.drawn_as,
+                    DRAWN_AS.join(", ")
+                ),
+            ));
+        }
+        let needs_axis = matches!(b.drawn_as.as_str(), "disc" | "cylinder");
+        match (&b.axis, needs_axis) {
+            (Some(a), true) if ["x", "y", "z"].contains(&a.as_str()) => {}
+            (None, false) => {}
+            _ => {
+                return Err(err(
+                    loc(),
+                    "axis must be x, y or z for a disc or cylinder, null otherwise",
+                ))
+            }
+        }
+        if let Some(c) = &b.colour {
+            let hex = c.len() == 7
+                && c.starts_with('#')
+                && c[1..]
+                    .chars()
+                    .all(|d| d.is_ascii_hexdigit() && !d.is_ascii_uppercase());
+            if !hex {
+                return Err(err(loc(), format!("colour '{c}' is not #rrggbb")));
+            }
+        }
+    }
+    if f.arguments != BODY_POSES.1 {
+        return Err(err(
+            here("function body_poses"),
+            format!(
+                "arguments must be {:?}, got {:?}",
+                BODY_POSES.1, f.arguments
+            ),
+        ));
+    }
+    let (nb, nd) = (
+        bodies.len(),
+        bodies.iter().filter(|b| b.drawn_as == "disc").count(),
+    );
+    let want = [
+        ("positions", 3, nb),
+        ("rotations", 3, 3 * nb),
+        ("contacts", 3, nd),
+        ("inertias", 4, nb),
+        ("dims", 3, nb),
+    ];
+    let got: Vec<(&str, usize, usize)> = f
+        .outputs
+        .iter()
+        .map(|o| (o.name.as_str(), o.rows, o.cols))
+        .collect();
+    if got != want {
+        return Err(err(
+            here("function body_poses"),
+            format!("outputs must be {want:?} (name, rows, cols), got {got:?}"),
         ));
     }
     Ok(())
@@ -525,6 +646,8 @@ impl Ir {
             .map(|(fi, rf)| parse_function(file, fi, rf, raw.sizes))
             .collect::<Result<Vec<_>, _>>()?;
         check_required(file, &functions, raw.sizes)?;
+        let bodies = raw.bodies.unwrap_or_default();
+        check_bodies(file, &functions, &bodies)?;
         let latex = raw
             .latex
             .into_iter()
@@ -542,6 +665,7 @@ impl Ir {
             parameters: raw.parameters,
             notes: raw.notes,
             functions,
+            bodies,
             latex,
         })
     }

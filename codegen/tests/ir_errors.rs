@@ -106,3 +106,36 @@ fn file_named_after_another_model() {
         .to_string();
     assert!(e.contains("must be named rigid_twbr.json"), "{e}");
 }
+
+/// The IR without its optional `bodies` and `body_poses` (as before they existed).
+fn without_bodies() -> String {
+    let mut v: serde_json::Value = serde_json::from_str(&valid()).unwrap();
+    v.as_object_mut().unwrap().remove("bodies");
+    let fns = v["functions"].as_array_mut().unwrap();
+    fns.retain(|f| f["name"] != "body_poses");
+    serde_json::to_string(&v).unwrap()
+}
+
+#[test]
+fn bodies_are_optional_but_come_with_body_poses() {
+    let ir = Ir::parse("m.json", &without_bodies()).unwrap();
+    assert!(ir.bodies.is_empty());
+    let mut v: serde_json::Value = serde_json::from_str(&valid()).unwrap();
+    v["functions"]
+        .as_array_mut()
+        .unwrap()
+        .retain(|f| f["name"] != "body_poses");
+    let e = error_of(&v.to_string());
+    assert!(
+        e.contains("bodies: listed without the function body_poses"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_body_drawn_as_an_unknown_shape_is_refused() {
+    let e = error_of(&valid().replacen("\"drawn_as\": \"cylinder\"", "\"drawn_as\": \"cone\"", 1));
+    assert!(e.contains("bodies[1] (wheel_l): drawn_as 'cone'"), "{e}");
+    let e = error_of(&valid().replacen("\"axis\": \"y\"", "\"axis\": null", 1));
+    assert!(e.contains("axis must be x, y or z"), "{e}");
+}

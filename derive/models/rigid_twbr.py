@@ -64,6 +64,10 @@ def build() -> Model:
         [("z", alpha), ("y", ph_r)],
         jw,
     )
+    # Drawing only (twbr animate): the wheels as cylinders along their axles, a fifth of
+    # their radius wide; the other bodies are drawn as the boxes of their inertias.
+    for wheel in ("wheel_l", "wheel_r"):
+        mdl.shape(wheel, "cylinder", [r_w, r_w / 5], colour="#404040", axis="y")
     mdl.gravity(g)
     mdl.dissipation(f_roll * r_w * (mdl.dot(ph_l) + mdl.dot(ph_r)))
 

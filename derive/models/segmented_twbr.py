@@ -190,6 +190,10 @@ def build_segmented(n: int) -> Model:
         "wheel_r", m_w, [x + l_b1 / 2 * sa, y - l_b1 / 2 * ca_, 0], [("z", alpha), ("y", ph_r)], jw
     )
 
+    # Drawing only (twbr animate): the wheels as cylinders along their axles, a fifth of
+    # their radius wide; the other bodies are drawn as the boxes of their inertias.
+    for wheel in ("wheel_l", "wheel_r"):
+        mdl.shape(wheel, "cylinder", [r_w, r_w / 5], colour="#404040", axis="y")
     # -- (10)–(11): gravity and one spring per joint ------------------------------------------
     mdl.gravity(g)
     pitches = [th1, *th_seg]

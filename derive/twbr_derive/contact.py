@@ -78,23 +78,27 @@ def _defaults(model: Model) -> tuple[dict[str, float], np.ndarray]:
     return {p.name: float(p.default or 0.0) for p in model.parameters}, d
 
 
-def disc_rows(model: Model, disc: RollingDisc) -> DiscRows:
-    """Derives the two constraint rows of one rolling disc (see the module docstring)."""
-    body = next(b for b in model.bodies if b.name == disc.body)
-    item = f"rolling_disc {disc.body}"
-    q, qd = model.q(), model.q_dot()
-    rot = _rotation(body)
-    e_axle = ca.SX.zeros(3, 1)
-    e_axle[AXES.index(disc.axle)] = 1
-    a = rot @ e_axle
-    omega = rot @ angular_velocity(body, q, qd)  # ω in {OXYZ}
-    c_dot = ca.jtimes(body.position, q, qd)
+@dataclasses.dataclass(frozen=True)
+class _DiscFrame:
+    """A disc's axle, the unit vector d from its centre down to the contact, and its radius
+    (sympy), with the symbol tables to convert back."""
 
+    s_a: sp.Matrix
+    w: sp.Expr
+    down: sp.Matrix
+    rho: sp.Expr
+    syms: list[ca.SX]
+    names: list[str]
+    table: dict[str, ca.SX]
+
+
+def _disc_frame(model: Model, disc: RollingDisc, a: ca.SX) -> _DiscFrame:
+    item = f"rolling_disc {disc.body}"
     quantities = model.coordinates + model.velocities + model.parameters
     syms = [x.symbol for x in quantities]
     names = [str(x.symbol) for x in quantities]
     table = dict(zip(names, syms))
-    s_a, s_w, s_c = (to_sympy(x, syms, names) for x in (a, omega, c_dot))
+    s_a = to_sympy(a, syms, names)
     rho = to_sympy(disc.radius, syms, names)[0, 0]
     defaults, _ = _defaults(model)
     at_zero = {sp.Symbol(c.name, real=True): 0.0 for c in model.coordinates}
@@ -110,13 +114,42 @@ def disc_rows(model: Model, disc: RollingDisc) -> DiscRows:
             "lowest point there",
         )
     e_z = sp.Matrix([0, 0, 1])
+    down = _tidy((-e_z + a_z * s_a) / w)  # d, unit, in the disc plane
+    return _DiscFrame(s_a, w, down, rho, syms, names, table)
 
-    def tidy(m: sp.Matrix) -> sp.Matrix:
-        return m.applyfunc(lambda e: sp.cancel(sp.trigsimp(sp.cancel(e))))
 
-    down = tidy((-e_z + a_z * s_a) / w)  # d, unit, in the disc plane
-    heading = tidy(_cross(s_a, e_z) / w)  # f
-    across = tidy(_cross(e_z, heading))  # l
+def _tidy(m: sp.Matrix) -> sp.Matrix:
+    return m.applyfunc(lambda e: sp.cancel(sp.trigsimp(sp.cancel(e))))
+
+
+def _axle(body: Body, disc: RollingDisc) -> ca.SX:
+    e_axle = ca.SX.zeros(3, 1)
+    e_axle[AXES.index(disc.axle)] = 1
+    return _rotation(body) @ e_axle
+
+
+def contact_point(model: Model, disc: RollingDisc) -> ca.SX:
+    """The contact point P = r_c + ρ d of a rolling disc in {OXYZ} (3×1, in q and p)."""
+    body = next(b for b in model.bodies if b.name == disc.body)
+    fr = _disc_frame(model, disc, _axle(body, disc))
+    offset = fr.down * fr.rho
+    return body.position + ca.vertcat(*[from_sympy(offset[i], fr.table) for i in range(3)])
+
+
+def disc_rows(model: Model, disc: RollingDisc) -> DiscRows:
+    """Derives the two constraint rows of one rolling disc (see the module docstring)."""
+    body = next(b for b in model.bodies if b.name == disc.body)
+    q, qd = model.q(), model.q_dot()
+    rot = _rotation(body)
+    a = _axle(body, disc)
+    omega = rot @ angular_velocity(body, q, qd)  # ω in {OXYZ}
+    c_dot = ca.jtimes(body.position, q, qd)
+    fr = _disc_frame(model, disc, a)
+    s_a, down, rho, table = fr.s_a, fr.down, fr.rho, fr.table
+    s_w, s_c = (to_sympy(x, fr.syms, fr.names) for x in (omega, c_dot))
+    e_z = sp.Matrix([0, 0, 1])
+    heading = _tidy(_cross(s_a, e_z) / fr.w)  # f
+    across = _tidy(_cross(e_z, heading))  # l
     v_p = s_c + _cross(s_w, rho * down)
     qd_syms = [sp.Symbol(v.name, real=True) for v in model.velocities]
 

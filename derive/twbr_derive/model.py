@@ -187,6 +187,28 @@ class RollingDisc:
     axle: str
 
 
+SHAPE_DIMS: dict[str, tuple[str, ...]] = {
+    "box": ("side along x", "side along y", "side along z"),
+    "cylinder": ("radius", "length"),
+    "sphere": ("radius",),
+}
+"""The drawing shapes of ``Model.shape`` and the dimensions each takes, in order."""
+
+COLOUR_RE = re.compile(r"^#[0-9a-f]{6}$")
+
+
+@dataclass(frozen=True)
+class Shape:
+    """How a body is drawn (never part of the equations): a box, cylinder or sphere of
+    ``dims`` centred on its centroid in its body frame, a cylinder along ``axis``."""
+
+    body: str
+    kind: str
+    dims: tuple[ca.SX, ...]
+    axis: str
+    colour: str | None
+
+
 def elementary_rotation(axis: str, angle: ca.SX) -> ca.SX:
     """The rotation matrix by ``angle`` about the fixed ``axis`` ('x', 'y' or 'z')."""
     c, s = ca.cos(angle), ca.sin(angle)
@@ -218,6 +240,7 @@ class Model:
     input_matrix: ca.SX | None = None
     constraint_matrix: ca.SX | None = None
     rolling_discs: list[RollingDisc] = field(default_factory=list)
+    shapes: list[Shape] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     equation_numbers: dict[str, str] = field(default_factory=dict)
 
@@ -391,6 +414,55 @@ class Model:
         if r.shape != (1, 1):
             raise ModelError(self.name, item, "the radius must be a scalar")
         self.rolling_discs.append(RollingDisc(body, r, axle))
+
+    def shape(
+        self,
+        body: str,
+        kind: str,
+        dims: Sequence[Scalar],
+        colour: str | None = None,
+        axis: str = "z",
+    ) -> None:
+        """How the declared ``body`` is drawn by ``twbr animate``: a ``"box"`` (dims: the
+        sides along its body-frame x, y, z), a ``"cylinder"`` (radius, length, along its
+        body-frame ``axis``) or a ``"sphere"`` (radius), centred on its centroid, in
+        ``colour`` (``"#rrggbb"``). Drawing only: it never enters the equations. Without
+        it a body is drawn as the box of its mass and principal inertias, a rolling disc
+        as a disc of its radius."""
+        item = f"shape {body}"
+        if not any(b.name == body for b in self.bodies):
+            raise ModelError(
+                self.name, item, f"no body named {body!r} (declare it with mdl.body first)"
+            )
+        if any(s.body == body for s in self.shapes):
+            raise ModelError(self.name, item, "declared twice")
+        if any(d.body == body for d in self.rolling_discs):
+            raise ModelError(
+                self.name, item, "is a rolling disc, drawn as a disc of its radius and axle"
+            )
+        if kind not in SHAPE_DIMS:
+            raise ModelError(
+                self.name, item, f"kind {kind!r} is not one of {', '.join(SHAPE_DIMS)}"
+            )
+        want = SHAPE_DIMS[kind]
+        if len(dims) != len(want):
+            raise ModelError(
+                self.name, item, f"a {kind} takes {len(want)} dims ({', '.join(want)})"
+            )
+        exprs = tuple(ca.SX(d) for d in dims)
+        coordinates = [c.symbol for c in self.coordinates]
+        for d in exprs:
+            if d.shape != (1, 1):
+                raise ModelError(self.name, item, "every dim must be a scalar")
+            if any(ca.depends_on(d, c) for c in coordinates):
+                raise ModelError(self.name, item, "a dim may depend on parameters only")
+        if axis not in AXES:
+            raise ModelError(self.name, item, f"axis {axis!r} is not x, y or z")
+        if colour is not None and not COLOUR_RE.match(colour):
+            raise ModelError(
+                self.name, item, f"colour {colour!r} must be '#rrggbb' (lower-case hex)"
+            )
+        self.shapes.append(Shape(body, kind, exprs, axis, colour))
 
     def equations(self, **numbers: str) -> None:
         """The equation numbers of the source that the derived functions transcribe, by

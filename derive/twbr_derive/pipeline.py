@@ -14,6 +14,7 @@ import casadi as ca
 import numpy as np
 
 from . import __version__
+from .bodies import bodies_ir, body_poses_tape
 from .cache import IR_VERSION, package_sha256
 from .checks import CheckReport, random_parameters, random_state, self_check
 from .contact import with_rolling_constraints
@@ -195,6 +196,7 @@ def derive(
             ],
         ),
         *jacobian_tapes(model, final),
+        body_poses_tape(model),
     ]
     _, _, latex_names = _symbols(model)
     printer = Printer(ring, latex_names)
@@ -240,6 +242,7 @@ def derive(
         "parameters": _quantities(model.parameters, with_default=True),
         "notes": list(model.notes),
         "functions": functions,
+        "bodies": bodies_ir(model),
         "latex": latex,
     }
     ops = {fn["name"]: operation_count(fn) for fn in functions}

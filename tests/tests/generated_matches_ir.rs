@@ -1,5 +1,5 @@
 //! The generated Rust computes exactly (bit for bit) what the IR tape says, for every
-//! function of every model, at random states and parameters.
+//! function of every model (the body poses too), at random states and parameters.
 
 mod common;
 
@@ -63,6 +63,24 @@ fn generated_functions_equal_the_ir_interpreter_bit_for_bit() {
                 &[e.kinetic, e.potential, e.dissipation],
                 &[ie[0][0], ie[1][0], ie[2][0]],
             );
+            let poses = model.body_poses(&q, &p).unwrap();
+            let ib = eval("body_poses");
+            let nb = poses.bodies.len();
+            assert_eq!(nb, ir.bodies.len(), "{}: bodies", info.name);
+            assert_eq!(model.bodies().len(), nb, "{}: BODIES", info.name);
+            for (j, b) in poses.bodies.iter().enumerate() {
+                assert_eq!(model.bodies()[j].name, ir.bodies[j].name);
+                same("position", &b.position, &ib[0][3 * j..3 * j + 3]);
+                let rot: Vec<f64> = (0..3)
+                    .flat_map(|k| (0..3).map(move |i| b.rotation[i][k]))
+                    .collect();
+                same("rotation", &rot, &ib[1][9 * j..9 * j + 9]);
+                let inertia = [b.mass, b.inertia[0], b.inertia[1], b.inertia[2]];
+                same("inertias", &inertia, &ib[3][4 * j..4 * j + 4]);
+                same("dims", &b.dims, &ib[4][3 * j..3 * j + 3]);
+            }
+            let contacts: Vec<f64> = poses.contacts.iter().flatten().copied().collect();
+            same("contacts", &contacts, &ib[2]);
         }
     }
 }

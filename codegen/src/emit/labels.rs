@@ -9,7 +9,9 @@
 //! - Sᵀ (`velocity_map`, `Dynamics::s_t`): `st<i><j>`;
 //! - ∂r/∂q and ∂r/∂q̇r (`residual_jacobian`): `dr<i>/d<name>`, the name of coordinate or
 //!   quasi-velocity j (`dr2/dtheta_b1`, `dr2/dalpha_dot`);
-//! - ∂(Sᵀq̇r)/∂q (`velocity_jacobian`): `dqdot<i>/d<name>` (`dqdot1/dalpha`).
+//! - ∂(Sᵀq̇r)/∂q (`velocity_jacobian`): `dqdot<i>/d<name>` (`dqdot1/dalpha`);
+//! - `body_poses`: `r<i>/<body>` (centroid), `R<i><k>/<body>` (rotation), `p<i>/contact<j>`,
+//!   `m/<body>`, `jxx/<body>`…, `dim<i>/<body>`.
 //!
 //! As in the IR's LaTeX keys (`m1_10`), the two indices of a matrix with more than 9 rows
 //! or columns are separated by `_`.
@@ -32,6 +34,18 @@ pub fn entry(ir: &Ir, function: &str, output: usize, r: usize, c: usize) -> Stri
         ("residual_jacobian", 0) => format!("dr{i}/d{}", ir.coordinates[c].name),
         ("residual_jacobian", _) => format!("dr{i}/d{}", ir.quasi_velocities[c].name),
         ("velocity_jacobian", _) => format!("dqdot{i}/d{}", ir.coordinates[c].name),
+        ("body_poses", 1) => format!("R{i}{}/{}", c % 3 + 1, body_name(ir, c / 3)),
+        ("body_poses", 2) => format!("p{i}/contact{j}"),
+        ("body_poses", 3) => {
+            let what = ["m", "jxx", "jyy", "jzz"][r];
+            format!("{what}/{}", body_name(ir, c))
+        }
+        ("body_poses", 4) => format!("dim{i}/{}", body_name(ir, c)),
+        ("body_poses", _) => format!("r{i}/{}", body_name(ir, c)),
         _ => format!("{function}.{output}[{i}, {j}]"),
     }
+}
+
+fn body_name(ir: &Ir, j: usize) -> &str {
+    ir.bodies.get(j).map_or("?", |b| b.name.as_str())
 }

@@ -7,6 +7,7 @@
 //! `model_glue!`, which each generated module invokes). Output assignments are labelled
 //! with their entry name (`labels`).
 
+mod bodies;
 mod cholesky;
 mod code;
 mod fused;
@@ -107,6 +108,7 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
     let fused = fused::fused(ir, &prog, &args, &mut labels);
     let factor = cholesky::mass_factor(ir.sizes.qr_dot, &prog.outputs[0].entries);
     let tail = info::latex_and_notes(ir);
+    let bodies = bodies::bodies(ir, &args, &mut labels);
     let tokens = quote! {
         #header
         #sizes
@@ -117,6 +119,7 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
         #factor
         crate::glue::model_glue!();
         #tail
+        #bodies
     };
     Module { tokens, labels }
 }
@@ -131,7 +134,7 @@ pub fn mod_file(irs: &[Ir]) -> TokenStream {
     let entries = irs.iter().map(|ir| {
         let m = ident(&ir.model.name);
         let (nq, nk, nu, np) = size_lits(ir);
-        quote!(&crate::Erased::<#m::Model, #nq, #nk, #nu, #np>::NEW)
+        quote!(&crate::Erased::<#m::Model, #nq, #nk, #nu, #np>::DRAWN)
     });
     quote! {
         #![doc = " The generated models (see `crates/twbr-model/ir/`)."]

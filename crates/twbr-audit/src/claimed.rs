@@ -19,6 +19,7 @@ type MFSe = (DMatrix<f64>, DVector<f64>, DMatrix<f64>);
 ///   is 0 — as it is in the derivation, since E (16) puts no torque on θb2.
 /// - Sᵀ (21): the claims' `[S]` as printed (the paper's (20)); a claims file without an
 ///   `[S]` table uses the model's derived velocity map.
+/// - The bodies and their poses (for drawing) are the derived model's.
 /// - The energy (9)–(11), (15) is the derived model's (a paper prints none; T + U is a
 ///   property of the robot, not of the equations used to move it).
 ///
@@ -185,6 +186,14 @@ impl DynModel for ClaimedModel {
 
     fn energy(&self, q: &[f64], qr_dot: &[f64], p: &[f64]) -> Result<Energy, ModelError> {
         self.claims.model.energy(q, qr_dot, p)
+    }
+
+    fn bodies(&self) -> &'static [twbr_model::BodyInfo] {
+        self.claims.model.bodies()
+    }
+
+    fn body_poses(&self, q: &[f64], p: &[f64]) -> Result<twbr_model::BodyPoses, ModelError> {
+        self.claims.model.body_poses(q, p)
     }
 }
 

@@ -1,6 +1,7 @@
 //! The type-erased, heap-using layer (feature `std`): [`DynModel`] over slices and
 //! dynamic matrices, its adapter [`Erased`], and finite-difference linearization.
 
+use crate::bodies::{Bodies, BodyInfo, BodyPoses};
 use crate::info::ModelInfo;
 use crate::model::{linearization_blocks, Energy, Model, ModelError};
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
@@ -150,18 +151,50 @@ pub trait DynModel: Sync + Send {
     ) -> Result<Linearization, ModelError> {
         linearize_fd(self, q, qr_dot, u, p)
     }
+    /// The model's bodies and how each is drawn (none by default: a source without
+    /// bodies cannot be drawn).
+    fn bodies(&self) -> &'static [BodyInfo] {
+        &[]
+    }
+    /// Every body's centroid, rotation, mass, inertias and dims at q, and the contact
+    /// point of each rolling disc (for drawing; see [`BodyPoses`]). Empty by default.
+    fn body_poses(&self, q: &[f64], p: &[f64]) -> Result<BodyPoses, ModelError> {
+        let _ = (q, p);
+        Ok(BodyPoses::default())
+    }
 }
 
-/// Adapts a statically sized [`Model`] to [`DynModel`].
+/// Adapts a statically sized [`Model`] to [`DynModel`]; [`Erased::DRAWN`] also gives its
+/// bodies ([`Bodies`]), as every generated model in [`crate::MODELS`] does.
 pub struct Erased<M, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>(
     PhantomData<fn() -> M>,
+    Option<BodyFns<NQ, NP>>,
 );
+
+/// A model's bodies and its pose function, for [`Erased::DRAWN`].
+struct BodyFns<const NQ: usize, const NP: usize> {
+    bodies: &'static [BodyInfo],
+    poses: fn(&SVector<f64, NQ>, &SVector<f64, NP>) -> BodyPoses,
+}
 
 impl<M, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>
     Erased<M, NQ, NK, NU, NP>
 {
-    /// The adapter value (it holds no data).
-    pub const NEW: Self = Erased(PhantomData);
+    /// The adapter value, without bodies ([`DynModel::bodies`] is empty).
+    pub const NEW: Self = Erased(PhantomData, None);
+}
+
+impl<M: Bodies<NQ, NP>, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>
+    Erased<M, NQ, NK, NU, NP>
+{
+    /// The adapter value with the model's bodies and their poses.
+    pub const DRAWN: Self = Erased(
+        PhantomData,
+        Some(BodyFns {
+            bodies: M::BODIES,
+            poses: M::body_poses,
+        }),
+    );
 }
 
 fn fixed<const N: usize>(what: &'static str, v: &[f64]) -> Result<SVector<f64, N>, ModelError> {
@@ -186,6 +219,16 @@ where
 {
     fn info(&self) -> &'static ModelInfo {
         M::INFO
+    }
+    fn bodies(&self) -> &'static [BodyInfo] {
+        self.1.as_ref().map_or(&[], |b| b.bodies)
+    }
+    fn body_poses(&self, q: &[f64], p: &[f64]) -> Result<BodyPoses, ModelError> {
+        let (q, p) = (fixed::<NQ>("q", q)?, fixed::<NP>("params", p)?);
+        Ok(self
+            .1
+            .as_ref()
+            .map_or_else(BodyPoses::default, |b| (b.poses)(&q, &p)))
     }
     fn mass_matrix(&self, q: &[f64], p: &[f64]) -> Result<DMatrix<f64>, ModelError> {
         let (q, p) = (fixed::<NQ>("q", q)?, fixed::<NP>("params", p)?);

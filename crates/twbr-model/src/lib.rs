@@ -30,6 +30,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 
+mod bodies;
 #[cfg(feature = "std")]
 mod erased;
 mod glue;
@@ -39,6 +40,9 @@ mod info;
 pub mod math;
 mod model;
 
+#[cfg(feature = "std")]
+pub use bodies::{Bodies, BodyPose, BodyPoses};
+pub use bodies::{BodyFrames, BodyInfo, DrawnAs};
 #[cfg(feature = "std")]
 pub use erased::{linearize_fd, DynModel, Erased, Linearization, Terms};
 pub use generated::*;

@@ -548,3 +548,92 @@ pub static DERIVED_LATEX: &[(&str, &str)] = &[
 ];
 /// How the model reads its source, where the source is ambiguous or misprinted.
 pub static NOTES: &[&str] = &[];
+/// Number of bodies.
+pub const NB: usize = 2;
+/// Number of rolling discs (contact points).
+pub const ND: usize = 0;
+/// How each body is drawn, in the order of `body_poses`' columns.
+pub static BODIES: &[crate::BodyInfo] = &[
+    crate::BodyInfo {
+        name: "rod_1",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "rod_2",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+];
+/// Every body's centroid r(q) and rotation R(q) (the product of its chain of elementary
+/// rotations, body frame → {OXYZ}), its mass and principal inertias, the dims it is drawn
+/// with, and the contact point of each rolling disc with the ground; columns in the order
+/// of `BODIES`. For drawing only.
+#[inline]
+pub fn body_poses(q: &SVector<f64, NQ>, p: &Params) -> crate::BodyFrames<NB, 6, ND> {
+    let t0 = p.l_1 / 2.0;
+    let theta_1 = q[0];
+    let (t1, t2) = math::sin_cos(theta_1);
+    let t3 = t0 * t1;
+    let t4 = -t3;
+    let t5 = t0 * t2;
+    let t6 = -t5;
+    let t7 = p.l_1 * t1;
+    let t8 = p.l_2 / 2.0;
+    let theta_2 = q[1];
+    let (t9, t10) = math::sin_cos(theta_2);
+    let t11 = t8 * t9;
+    let t12 = t7 + t11;
+    let t13 = -t12;
+    let t14 = p.l_1 * t2;
+    let t15 = t8 * t10;
+    let t16 = t14 + t15;
+    let t17 = -t16;
+    let t18 = -t1;
+    let t19 = -t9;
+    let t20 = p.l_1 * p.l_1;
+    let t21 = p.m_1 * t20;
+    let t22 = t21 / 12.0;
+    let t23 = p.l_2 * p.l_2;
+    let t24 = p.m_2 * t23;
+    let t25 = t24 / 12.0;
+    let mut tw_out0 = <SMatrix<f64, 3, 2>>::zeros();
+    tw_out0[(0, 0)] = t4; // r1/rod_1
+    tw_out0[(2, 0)] = t6; // r3/rod_1
+    tw_out0[(0, 1)] = t13; // r1/rod_2
+    tw_out0[(2, 1)] = t17; // r3/rod_2
+    let mut tw_out1 = <SMatrix<f64, 3, 6>>::zeros();
+    tw_out1[(0, 0)] = t2; // R11/rod_1
+    tw_out1[(2, 0)] = t18; // R31/rod_1
+    tw_out1[(1, 1)] = 1.0; // R22/rod_1
+    tw_out1[(0, 2)] = t1; // R13/rod_1
+    tw_out1[(2, 2)] = t2; // R33/rod_1
+    tw_out1[(0, 3)] = t10; // R11/rod_2
+    tw_out1[(2, 3)] = t19; // R31/rod_2
+    tw_out1[(1, 4)] = 1.0; // R22/rod_2
+    tw_out1[(0, 5)] = t9; // R13/rod_2
+    tw_out1[(2, 5)] = t10; // R33/rod_2
+    let mut tw_out3 = <SMatrix<f64, 4, 2>>::zeros();
+    tw_out3[(0, 0)] = p.m_1; // m/rod_1
+    tw_out3[(1, 0)] = t22; // jxx/rod_1
+    tw_out3[(2, 0)] = t22; // jyy/rod_1
+    tw_out3[(0, 1)] = p.m_2; // m/rod_2
+    tw_out3[(1, 1)] = t25; // jxx/rod_2
+    tw_out3[(2, 1)] = t25; // jyy/rod_2
+    crate::BodyFrames {
+        positions: tw_out0,
+        rotations: tw_out1,
+        contacts: <SMatrix<f64, 3, 0>>::zeros(),
+        inertias: tw_out3,
+        dims: <SMatrix<f64, 3, 2>>::zeros(),
+    }
+}
+#[cfg(feature = "std")]
+impl crate::Bodies<NQ, NP> for Model {
+    const BODIES: &'static [crate::BodyInfo] = BODIES;
+    fn body_poses(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> crate::BodyPoses {
+        body_poses(q, &Params::from_vector(p)).to_poses()
+    }
+}

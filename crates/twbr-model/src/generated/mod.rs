@@ -21,13 +21,13 @@ pub mod segmented_twbr_n8;
 /// Every generated model, as a trait object (feature `std`).
 #[cfg(feature = "std")]
 pub static MODELS: &[&dyn crate::DynModel] = &[
-    &crate::Erased::<double_pendulum::Model, 2, 2, 0, 6>::NEW,
-    &crate::Erased::<flexible_twbr::Model, 7, 4, 2, 20>::NEW,
-    &crate::Erased::<flexible_twbr_rolling::Model, 7, 4, 2, 20>::NEW,
-    &crate::Erased::<rigid_twbr::Model, 6, 3, 2, 13>::NEW,
-    &crate::Erased::<rolling_disc::Model, 5, 3, 0, 6>::NEW,
-    &crate::Erased::<segmented_twbr_n1::Model, 7, 4, 2, 20>::NEW,
-    &crate::Erased::<segmented_twbr_n2::Model, 8, 5, 2, 27>::NEW,
-    &crate::Erased::<segmented_twbr_n4::Model, 10, 7, 2, 41>::NEW,
-    &crate::Erased::<segmented_twbr_n8::Model, 14, 11, 2, 69>::NEW,
+    &crate::Erased::<double_pendulum::Model, 2, 2, 0, 6>::DRAWN,
+    &crate::Erased::<flexible_twbr::Model, 7, 4, 2, 20>::DRAWN,
+    &crate::Erased::<flexible_twbr_rolling::Model, 7, 4, 2, 20>::DRAWN,
+    &crate::Erased::<rigid_twbr::Model, 6, 3, 2, 13>::DRAWN,
+    &crate::Erased::<rolling_disc::Model, 5, 3, 0, 6>::DRAWN,
+    &crate::Erased::<segmented_twbr_n1::Model, 7, 4, 2, 20>::DRAWN,
+    &crate::Erased::<segmented_twbr_n2::Model, 8, 5, 2, 27>::DRAWN,
+    &crate::Erased::<segmented_twbr_n4::Model, 10, 7, 2, 41>::DRAWN,
+    &crate::Erased::<segmented_twbr_n8::Model, 14, 11, 2, 69>::DRAWN,
 ];

@@ -3,7 +3,7 @@
 //!
 //! Generated from `crates/twbr-model/ir/rigid_twbr.json` (model source
 //! `derive/models/rigid_twbr.py`, SHA-256
-//! `1e1baa32582c61bd65dad07374533b5acfe5d463abda97cf1ce31f795cb8d828`).
+//! `19823048a0da1a7f9b24ebea627832426729c70407fbad657014113de139d161`).
 //!
 //! Coordinates q = [x, y, alpha, theta_b, phi_l, phi_r], quasi-velocities q̇r = [r0_dot,
 //! alpha_dot, theta_b_dot], inputs u = [tau_l, tau_r].
@@ -32,7 +32,7 @@ pub static INFO: ModelInfo = ModelInfo {
     name: "rigid_twbr",
     title: "Classic rigid two-wheeled balancing robot (one body on the axle)",
     source: "derive/models/rigid_twbr.py",
-    source_sha256: "1e1baa32582c61bd65dad07374533b5acfe5d463abda97cf1ce31f795cb8d828",
+    source_sha256: "19823048a0da1a7f9b24ebea627832426729c70407fbad657014113de139d161",
     ir_version: 1u32,
     coordinates: &[
         crate::Symbol {
@@ -982,3 +982,141 @@ pub static DERIVED_LATEX: &[(&str, &str)] = &[
 pub static NOTES: &[&str] = &[
     "same conventions as flexible_twbr (A as printed in (17), wheel axle along Y)",
 ];
+/// Number of bodies.
+pub const NB: usize = 3;
+/// Number of rolling discs (contact points).
+pub const ND: usize = 0;
+/// How each body is drawn, in the order of `body_poses`' columns.
+pub static BODIES: &[crate::BodyInfo] = &[
+    crate::BodyInfo {
+        name: "body",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "wheel_l",
+        drawn_as: crate::DrawnAs::Cylinder,
+        axis: 1,
+        colour: Some("#404040"),
+    },
+    crate::BodyInfo {
+        name: "wheel_r",
+        drawn_as: crate::DrawnAs::Cylinder,
+        axis: 1,
+        colour: Some("#404040"),
+    },
+];
+/// Every body's centroid r(q) and rotation R(q) (the product of its chain of elementary
+/// rotations, body frame → {OXYZ}), its mass and principal inertias, the dims it is drawn
+/// with, and the contact point of each rolling disc with the ground; columns in the order
+/// of `BODIES`. For drawing only.
+#[inline]
+pub fn body_poses(q: &SVector<f64, NQ>, p: &Params) -> crate::BodyFrames<NB, 9, ND> {
+    let x = q[0];
+    let t0 = p.h_b / 2.0;
+    let theta_b = q[3];
+    let (t1, t2) = math::sin_cos(theta_b);
+    let t3 = t0 * t1;
+    let alpha = q[2];
+    let (t4, t5) = math::sin_cos(alpha);
+    let t6 = t3 * t5;
+    let t7 = x + t6;
+    let y = q[1];
+    let t8 = t3 * t4;
+    let t9 = y + t8;
+    let t10 = t0 * t2;
+    let t11 = p.l_b / 2.0;
+    let t12 = t4 * t11;
+    let t13 = x - t12;
+    let t14 = t5 * t11;
+    let t15 = y + t14;
+    let t16 = x + t12;
+    let t17 = y - t14;
+    let t18 = t5 * t2;
+    let t19 = t4 * t2;
+    let t20 = -t1;
+    let t21 = -t4;
+    let t22 = t1 * t5;
+    let t23 = t1 * t4;
+    let phi_l = q[4];
+    let (t24, t25) = math::sin_cos(phi_l);
+    let t26 = t5 * t25;
+    let t27 = t4 * t25;
+    let t28 = -t24;
+    let t29 = t5 * t24;
+    let t30 = t4 * t24;
+    let phi_r = q[5];
+    let (t31, t32) = math::sin_cos(phi_r);
+    let t33 = t5 * t32;
+    let t34 = t4 * t32;
+    let t35 = -t31;
+    let t36 = t5 * t31;
+    let t37 = t4 * t31;
+    let t38 = p.r_w / 5.0;
+    let mut tw_out0 = <SMatrix<f64, 3, 3>>::zeros();
+    tw_out0[(0, 0)] = t7; // r1/body
+    tw_out0[(1, 0)] = t9; // r2/body
+    tw_out0[(2, 0)] = t10; // r3/body
+    tw_out0[(0, 1)] = t13; // r1/wheel_l
+    tw_out0[(1, 1)] = t15; // r2/wheel_l
+    tw_out0[(0, 2)] = t16; // r1/wheel_r
+    tw_out0[(1, 2)] = t17; // r2/wheel_r
+    let mut tw_out1 = <SMatrix<f64, 3, 9>>::zeros();
+    tw_out1[(0, 0)] = t18; // R11/body
+    tw_out1[(1, 0)] = t19; // R21/body
+    tw_out1[(2, 0)] = t20; // R31/body
+    tw_out1[(0, 1)] = t21; // R12/body
+    tw_out1[(1, 1)] = t5; // R22/body
+    tw_out1[(0, 2)] = t22; // R13/body
+    tw_out1[(1, 2)] = t23; // R23/body
+    tw_out1[(2, 2)] = t2; // R33/body
+    tw_out1[(0, 3)] = t26; // R11/wheel_l
+    tw_out1[(1, 3)] = t27; // R21/wheel_l
+    tw_out1[(2, 3)] = t28; // R31/wheel_l
+    tw_out1[(0, 4)] = t21; // R12/wheel_l
+    tw_out1[(1, 4)] = t5; // R22/wheel_l
+    tw_out1[(0, 5)] = t29; // R13/wheel_l
+    tw_out1[(1, 5)] = t30; // R23/wheel_l
+    tw_out1[(2, 5)] = t25; // R33/wheel_l
+    tw_out1[(0, 6)] = t33; // R11/wheel_r
+    tw_out1[(1, 6)] = t34; // R21/wheel_r
+    tw_out1[(2, 6)] = t35; // R31/wheel_r
+    tw_out1[(0, 7)] = t21; // R12/wheel_r
+    tw_out1[(1, 7)] = t5; // R22/wheel_r
+    tw_out1[(0, 8)] = t36; // R13/wheel_r
+    tw_out1[(1, 8)] = t37; // R23/wheel_r
+    tw_out1[(2, 8)] = t32; // R33/wheel_r
+    let mut tw_out3 = <SMatrix<f64, 4, 3>>::zeros();
+    tw_out3[(0, 0)] = p.m_b; // m/body
+    tw_out3[(1, 0)] = p.j_bxx; // jxx/body
+    tw_out3[(2, 0)] = p.j_byy; // jyy/body
+    tw_out3[(3, 0)] = p.j_bzz; // jzz/body
+    tw_out3[(0, 1)] = p.m_w; // m/wheel_l
+    tw_out3[(1, 1)] = p.j_wxx; // jxx/wheel_l
+    tw_out3[(2, 1)] = p.j_wyy; // jyy/wheel_l
+    tw_out3[(3, 1)] = p.j_wzz; // jzz/wheel_l
+    tw_out3[(0, 2)] = p.m_w; // m/wheel_r
+    tw_out3[(1, 2)] = p.j_wxx; // jxx/wheel_r
+    tw_out3[(2, 2)] = p.j_wyy; // jyy/wheel_r
+    tw_out3[(3, 2)] = p.j_wzz; // jzz/wheel_r
+    let mut tw_out4 = <SMatrix<f64, 3, 3>>::zeros();
+    tw_out4[(0, 1)] = p.r_w; // dim1/wheel_l
+    tw_out4[(1, 1)] = t38; // dim2/wheel_l
+    tw_out4[(0, 2)] = p.r_w; // dim1/wheel_r
+    tw_out4[(1, 2)] = t38; // dim2/wheel_r
+    crate::BodyFrames {
+        positions: tw_out0,
+        rotations: tw_out1,
+        contacts: <SMatrix<f64, 3, 0>>::zeros(),
+        inertias: tw_out3,
+        dims: tw_out4,
+    }
+}
+#[cfg(feature = "std")]
+impl crate::Bodies<NQ, NP> for Model {
+    const BODIES: &'static [crate::BodyInfo] = BODIES;
+    fn body_poses(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> crate::BodyPoses {
+        body_poses(q, &Params::from_vector(p)).to_poses()
+    }
+}

@@ -872,3 +872,96 @@ pub static NOTES: &[&str] = &[
     "coordinate singularity at theta = +-pi/2 (disc flat): yaw and spin axes align",
     "constraints A: derived from rolling without slip of disc: rolling(disc): -phi_dot*radius - psi_dot*radius*sin(theta) + x_dot*cos(psi) + y_dot*sin(psi) = 0; no side slip(disc): radius*theta_dot*cos(theta) - x_dot*sin(psi) + y_dot*cos(psi) = 0",
 ];
+/// Number of bodies.
+pub const NB: usize = 1;
+/// Number of rolling discs (contact points).
+pub const ND: usize = 1;
+/// How each body is drawn, in the order of `body_poses`' columns.
+pub static BODIES: &[crate::BodyInfo] = &[
+    crate::BodyInfo {
+        name: "disc",
+        drawn_as: crate::DrawnAs::Disc,
+        axis: 1,
+        colour: None,
+    },
+];
+/// Every body's centroid r(q) and rotation R(q) (the product of its chain of elementary
+/// rotations, body frame → {OXYZ}), its mass and principal inertias, the dims it is drawn
+/// with, and the contact point of each rolling disc with the ground; columns in the order
+/// of `BODIES`. For drawing only.
+#[inline]
+pub fn body_poses(q: &SVector<f64, NQ>, p: &Params) -> crate::BodyFrames<NB, 3, ND> {
+    let x = q[0];
+    let y = q[1];
+    let theta = q[3];
+    let (t0, t1) = math::sin_cos(theta);
+    let t2 = p.radius * t1;
+    let psi = q[2];
+    let (t3, t4) = math::sin_cos(psi);
+    let phi = q[4];
+    let (t5, t6) = math::sin_cos(phi);
+    let t7 = t4 * t6;
+    let t8 = t3 * t0;
+    let t9 = t8 * t5;
+    let t10 = t7 - t9;
+    let t11 = t6 * t3;
+    let t12 = t4 * t0;
+    let t13 = t5 * t12;
+    let t14 = t11 + t13;
+    let t15 = t1 * t5;
+    let t16 = -t15;
+    let t17 = t1 * t3;
+    let t18 = -t17;
+    let t19 = t1 * t4;
+    let t20 = t4 * t5;
+    let t21 = t6 * t8;
+    let t22 = t20 + t21;
+    let t23 = t3 * t5;
+    let t24 = t6 * t12;
+    let t25 = t23 - t24;
+    let t26 = t1 * t6;
+    let t27 = p.radius * t3;
+    let t28 = t0 * t27;
+    let t29 = x - t28;
+    let t30 = p.radius * t4;
+    let t31 = t0 * t30;
+    let t32 = y + t31;
+    let mut tw_out0 = <SMatrix<f64, 3, 1>>::zeros();
+    tw_out0[(0, 0)] = x; // r1/disc
+    tw_out0[(1, 0)] = y; // r2/disc
+    tw_out0[(2, 0)] = t2; // r3/disc
+    let mut tw_out1 = <SMatrix<f64, 3, 3>>::zeros();
+    tw_out1[(0, 0)] = t10; // R11/disc
+    tw_out1[(1, 0)] = t14; // R21/disc
+    tw_out1[(2, 0)] = t16; // R31/disc
+    tw_out1[(0, 1)] = t18; // R12/disc
+    tw_out1[(1, 1)] = t19; // R22/disc
+    tw_out1[(2, 1)] = t0; // R32/disc
+    tw_out1[(0, 2)] = t22; // R13/disc
+    tw_out1[(1, 2)] = t25; // R23/disc
+    tw_out1[(2, 2)] = t26; // R33/disc
+    let mut tw_out2 = <SMatrix<f64, 3, 1>>::zeros();
+    tw_out2[(0, 0)] = t29; // p1/contact1
+    tw_out2[(1, 0)] = t32; // p2/contact1
+    let mut tw_out3 = <SMatrix<f64, 4, 1>>::zeros();
+    tw_out3[(0, 0)] = p.mass; // m/disc
+    tw_out3[(1, 0)] = p.j_dxx; // jxx/disc
+    tw_out3[(2, 0)] = p.j_dyy; // jyy/disc
+    tw_out3[(3, 0)] = p.j_dzz; // jzz/disc
+    let mut tw_out4 = <SMatrix<f64, 3, 1>>::zeros();
+    tw_out4[(0, 0)] = p.radius; // dim1/disc
+    crate::BodyFrames {
+        positions: tw_out0,
+        rotations: tw_out1,
+        contacts: tw_out2,
+        inertias: tw_out3,
+        dims: tw_out4,
+    }
+}
+#[cfg(feature = "std")]
+impl crate::Bodies<NQ, NP> for Model {
+    const BODIES: &'static [crate::BodyInfo] = BODIES;
+    fn body_poses(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> crate::BodyPoses {
+        body_poses(q, &Params::from_vector(p)).to_poses()
+    }
+}

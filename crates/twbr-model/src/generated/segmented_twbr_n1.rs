@@ -3,7 +3,7 @@
 //!
 //! Generated from `crates/twbr-model/ir/segmented_twbr_n1.json` (model source
 //! `derive/models/segmented_twbr.py`, SHA-256
-//! `042dc9fd006fbcb5ae47297b9861b30f4e61ee0af89dcef07003472b594b0043`).
+//! `6e092ecd496f8cabc96baed57e7d8e04a1ff6a7c9ae44fcdb43fe923cd1c87db`).
 //!
 //! Coordinates q = [x, y, alpha, theta_b1, theta_b2, phi_l, phi_r], quasi-velocities q̇r =
 //! [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot], inputs u = [tau_l, tau_r].
@@ -32,7 +32,7 @@ pub static INFO: ModelInfo = ModelInfo {
     name: "segmented_twbr_n1",
     title: "Hominid 1 with a trunk of 1 elastic segment",
     source: "derive/models/segmented_twbr.py",
-    source_sha256: "042dc9fd006fbcb5ae47297b9861b30f4e61ee0af89dcef07003472b594b0043",
+    source_sha256: "6e092ecd496f8cabc96baed57e7d8e04a1ff6a7c9ae44fcdb43fe923cd1c87db",
     ir_version: 1u32,
     coordinates: &[
         crate::Symbol {
@@ -1726,3 +1726,183 @@ pub static NOTES: &[&str] = &[
     "(18): printed A^T qdot = 0 with A 3x7, read as A qdot = 0",
     "inertias: not in the paper; bodies are solid cuboids 0.1 m deep, wheels solid discs",
 ];
+/// Number of bodies.
+pub const NB: usize = 4;
+/// Number of rolling discs (contact points).
+pub const ND: usize = 0;
+/// How each body is drawn, in the order of `body_poses`' columns.
+pub static BODIES: &[crate::BodyInfo] = &[
+    crate::BodyInfo {
+        name: "body1",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "body2",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "wheel_l",
+        drawn_as: crate::DrawnAs::Cylinder,
+        axis: 1,
+        colour: Some("#404040"),
+    },
+    crate::BodyInfo {
+        name: "wheel_r",
+        drawn_as: crate::DrawnAs::Cylinder,
+        axis: 1,
+        colour: Some("#404040"),
+    },
+];
+/// Every body's centroid r(q) and rotation R(q) (the product of its chain of elementary
+/// rotations, body frame → {OXYZ}), its mass and principal inertias, the dims it is drawn
+/// with, and the contact point of each rolling disc with the ground; columns in the order
+/// of `BODIES`. For drawing only.
+#[inline]
+pub fn body_poses(q: &SVector<f64, NQ>, p: &Params) -> crate::BodyFrames<NB, 12, ND> {
+    let x = q[0];
+    let t0 = p.h_b1 / 2.0;
+    let theta_b1 = q[3];
+    let (t1, t2) = math::sin_cos(theta_b1);
+    let t3 = t0 * t1;
+    let alpha = q[2];
+    let (t4, t5) = math::sin_cos(alpha);
+    let t6 = t3 * t5;
+    let t7 = x + t6;
+    let y = q[1];
+    let t8 = t3 * t4;
+    let t9 = y + t8;
+    let t10 = t0 * t2;
+    let t11 = p.h_b1 * t1;
+    let t12 = t5 * t11;
+    let t13 = x + t12;
+    let t14 = p.h_b2 / 2.0;
+    let theta_b2 = q[4];
+    let (t15, t16) = math::sin_cos(theta_b2);
+    let t17 = t14 * t15;
+    let t18 = t5 * t17;
+    let t19 = t13 + t18;
+    let t20 = t4 * t11;
+    let t21 = y + t20;
+    let t22 = t4 * t17;
+    let t23 = t21 + t22;
+    let t24 = p.h_b1 * t2;
+    let t25 = t14 * t16;
+    let t26 = t24 + t25;
+    let t27 = p.l_b1 / 2.0;
+    let t28 = t4 * t27;
+    let t29 = x - t28;
+    let t30 = t5 * t27;
+    let t31 = y + t30;
+    let t32 = x + t28;
+    let t33 = y - t30;
+    let t34 = t5 * t2;
+    let t35 = t4 * t2;
+    let t36 = -t1;
+    let t37 = -t4;
+    let t38 = t1 * t5;
+    let t39 = t1 * t4;
+    let t40 = t5 * t16;
+    let t41 = t4 * t16;
+    let t42 = -t15;
+    let t43 = t5 * t15;
+    let t44 = t4 * t15;
+    let phi_l = q[5];
+    let (t45, t46) = math::sin_cos(phi_l);
+    let t47 = t5 * t46;
+    let t48 = t4 * t46;
+    let t49 = -t45;
+    let t50 = t5 * t45;
+    let t51 = t4 * t45;
+    let phi_r = q[6];
+    let (t52, t53) = math::sin_cos(phi_r);
+    let t54 = t5 * t53;
+    let t55 = t4 * t53;
+    let t56 = -t52;
+    let t57 = t5 * t52;
+    let t58 = t4 * t52;
+    let t59 = p.r_w / 5.0;
+    let mut tw_out0 = <SMatrix<f64, 3, 4>>::zeros();
+    tw_out0[(0, 0)] = t7; // r1/body1
+    tw_out0[(1, 0)] = t9; // r2/body1
+    tw_out0[(2, 0)] = t10; // r3/body1
+    tw_out0[(0, 1)] = t19; // r1/body2
+    tw_out0[(1, 1)] = t23; // r2/body2
+    tw_out0[(2, 1)] = t26; // r3/body2
+    tw_out0[(0, 2)] = t29; // r1/wheel_l
+    tw_out0[(1, 2)] = t31; // r2/wheel_l
+    tw_out0[(0, 3)] = t32; // r1/wheel_r
+    tw_out0[(1, 3)] = t33; // r2/wheel_r
+    let mut tw_out1 = <SMatrix<f64, 3, 12>>::zeros();
+    tw_out1[(0, 0)] = t34; // R11/body1
+    tw_out1[(1, 0)] = t35; // R21/body1
+    tw_out1[(2, 0)] = t36; // R31/body1
+    tw_out1[(0, 1)] = t37; // R12/body1
+    tw_out1[(1, 1)] = t5; // R22/body1
+    tw_out1[(0, 2)] = t38; // R13/body1
+    tw_out1[(1, 2)] = t39; // R23/body1
+    tw_out1[(2, 2)] = t2; // R33/body1
+    tw_out1[(0, 3)] = t40; // R11/body2
+    tw_out1[(1, 3)] = t41; // R21/body2
+    tw_out1[(2, 3)] = t42; // R31/body2
+    tw_out1[(0, 4)] = t37; // R12/body2
+    tw_out1[(1, 4)] = t5; // R22/body2
+    tw_out1[(0, 5)] = t43; // R13/body2
+    tw_out1[(1, 5)] = t44; // R23/body2
+    tw_out1[(2, 5)] = t16; // R33/body2
+    tw_out1[(0, 6)] = t47; // R11/wheel_l
+    tw_out1[(1, 6)] = t48; // R21/wheel_l
+    tw_out1[(2, 6)] = t49; // R31/wheel_l
+    tw_out1[(0, 7)] = t37; // R12/wheel_l
+    tw_out1[(1, 7)] = t5; // R22/wheel_l
+    tw_out1[(0, 8)] = t50; // R13/wheel_l
+    tw_out1[(1, 8)] = t51; // R23/wheel_l
+    tw_out1[(2, 8)] = t46; // R33/wheel_l
+    tw_out1[(0, 9)] = t54; // R11/wheel_r
+    tw_out1[(1, 9)] = t55; // R21/wheel_r
+    tw_out1[(2, 9)] = t56; // R31/wheel_r
+    tw_out1[(0, 10)] = t37; // R12/wheel_r
+    tw_out1[(1, 10)] = t5; // R22/wheel_r
+    tw_out1[(0, 11)] = t57; // R13/wheel_r
+    tw_out1[(1, 11)] = t58; // R23/wheel_r
+    tw_out1[(2, 11)] = t53; // R33/wheel_r
+    let mut tw_out3 = <SMatrix<f64, 4, 4>>::zeros();
+    tw_out3[(0, 0)] = p.m_b1; // m/body1
+    tw_out3[(1, 0)] = p.j_b1xx; // jxx/body1
+    tw_out3[(2, 0)] = p.j_b1yy; // jyy/body1
+    tw_out3[(3, 0)] = p.j_b1zz; // jzz/body1
+    tw_out3[(0, 1)] = p.m_b2; // m/body2
+    tw_out3[(1, 1)] = p.j_b2xx; // jxx/body2
+    tw_out3[(2, 1)] = p.j_b2yy; // jyy/body2
+    tw_out3[(3, 1)] = p.j_b2zz; // jzz/body2
+    tw_out3[(0, 2)] = p.m_w; // m/wheel_l
+    tw_out3[(1, 2)] = p.j_wxx; // jxx/wheel_l
+    tw_out3[(2, 2)] = p.j_wyy; // jyy/wheel_l
+    tw_out3[(3, 2)] = p.j_wzz; // jzz/wheel_l
+    tw_out3[(0, 3)] = p.m_w; // m/wheel_r
+    tw_out3[(1, 3)] = p.j_wxx; // jxx/wheel_r
+    tw_out3[(2, 3)] = p.j_wyy; // jyy/wheel_r
+    tw_out3[(3, 3)] = p.j_wzz; // jzz/wheel_r
+    let mut tw_out4 = <SMatrix<f64, 3, 4>>::zeros();
+    tw_out4[(0, 2)] = p.r_w; // dim1/wheel_l
+    tw_out4[(1, 2)] = t59; // dim2/wheel_l
+    tw_out4[(0, 3)] = p.r_w; // dim1/wheel_r
+    tw_out4[(1, 3)] = t59; // dim2/wheel_r
+    crate::BodyFrames {
+        positions: tw_out0,
+        rotations: tw_out1,
+        contacts: <SMatrix<f64, 3, 0>>::zeros(),
+        inertias: tw_out3,
+        dims: tw_out4,
+    }
+}
+#[cfg(feature = "std")]
+impl crate::Bodies<NQ, NP> for Model {
+    const BODIES: &'static [crate::BodyInfo] = BODIES;
+    fn body_poses(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> crate::BodyPoses {
+        body_poses(q, &Params::from_vector(p)).to_poses()
+    }
+}

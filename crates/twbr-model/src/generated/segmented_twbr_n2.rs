@@ -3,7 +3,7 @@
 //!
 //! Generated from `crates/twbr-model/ir/segmented_twbr_n2.json` (model source
 //! `derive/models/segmented_twbr.py`, SHA-256
-//! `042dc9fd006fbcb5ae47297b9861b30f4e61ee0af89dcef07003472b594b0043`).
+//! `6e092ecd496f8cabc96baed57e7d8e04a1ff6a7c9ae44fcdb43fe923cd1c87db`).
 //!
 //! Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, phi_l, phi_r],
 //! quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot, theta_b3_dot],
@@ -33,7 +33,7 @@ pub static INFO: ModelInfo = ModelInfo {
     name: "segmented_twbr_n2",
     title: "Hominid 1 with a trunk of 2 elastic segments",
     source: "derive/models/segmented_twbr.py",
-    source_sha256: "042dc9fd006fbcb5ae47297b9861b30f4e61ee0af89dcef07003472b594b0043",
+    source_sha256: "6e092ecd496f8cabc96baed57e7d8e04a1ff6a7c9ae44fcdb43fe923cd1c87db",
     ir_version: 1u32,
     coordinates: &[
         crate::Symbol {
@@ -2530,3 +2530,228 @@ pub static NOTES: &[&str] = &[
     "inertias: not in the paper; bodies are solid cuboids 0.1 m deep, wheels solid discs",
     "trunk: 2 rigid segments of mass m_b2/2 and height h_b2/2 (Table 1) joined by 2 joints of stiffness 2*k and damping 2*c (springs in series: the same static bending compliance 1/k under a moment at the top as the single waist)",
 ];
+/// Number of bodies.
+pub const NB: usize = 5;
+/// Number of rolling discs (contact points).
+pub const ND: usize = 0;
+/// How each body is drawn, in the order of `body_poses`' columns.
+pub static BODIES: &[crate::BodyInfo] = &[
+    crate::BodyInfo {
+        name: "body1",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "segment1",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "segment2",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "wheel_l",
+        drawn_as: crate::DrawnAs::Cylinder,
+        axis: 1,
+        colour: Some("#404040"),
+    },
+    crate::BodyInfo {
+        name: "wheel_r",
+        drawn_as: crate::DrawnAs::Cylinder,
+        axis: 1,
+        colour: Some("#404040"),
+    },
+];
+/// Every body's centroid r(q) and rotation R(q) (the product of its chain of elementary
+/// rotations, body frame → {OXYZ}), its mass and principal inertias, the dims it is drawn
+/// with, and the contact point of each rolling disc with the ground; columns in the order
+/// of `BODIES`. For drawing only.
+#[inline]
+pub fn body_poses(q: &SVector<f64, NQ>, p: &Params) -> crate::BodyFrames<NB, 15, ND> {
+    let x = q[0];
+    let t0 = p.h_b1 / 2.0;
+    let theta_b1 = q[3];
+    let (t1, t2) = math::sin_cos(theta_b1);
+    let t3 = t0 * t1;
+    let alpha = q[2];
+    let (t4, t5) = math::sin_cos(alpha);
+    let t6 = t3 * t5;
+    let t7 = x + t6;
+    let y = q[1];
+    let t8 = t3 * t4;
+    let t9 = y + t8;
+    let t10 = t0 * t2;
+    let t11 = p.h_b1 * t1;
+    let t12 = t5 * t11;
+    let t13 = x + t12;
+    let t14 = p.h_b2 / 2.0;
+    let theta_b2 = q[4];
+    let (t15, t16) = math::sin_cos(theta_b2);
+    let t17 = t14 * t15;
+    let t18 = t5 * t17;
+    let t19 = t13 + t18;
+    let t20 = t4 * t11;
+    let t21 = y + t20;
+    let t22 = t4 * t17;
+    let t23 = t21 + t22;
+    let t24 = p.h_b1 * t2;
+    let t25 = t14 * t16;
+    let t26 = t24 + t25;
+    let t27 = p.h_b2 * t15;
+    let t28 = t5 * t27;
+    let t29 = t12 + t28;
+    let t30 = x + t29;
+    let t31 = p.h_b3 / 2.0;
+    let theta_b3 = q[5];
+    let (t32, t33) = math::sin_cos(theta_b3);
+    let t34 = t31 * t32;
+    let t35 = t5 * t34;
+    let t36 = t30 + t35;
+    let t37 = t4 * t27;
+    let t38 = t20 + t37;
+    let t39 = y + t38;
+    let t40 = t4 * t34;
+    let t41 = t39 + t40;
+    let t42 = p.h_b2 * t16;
+    let t43 = t24 + t42;
+    let t44 = t31 * t33;
+    let t45 = t43 + t44;
+    let t46 = p.l_b1 / 2.0;
+    let t47 = t4 * t46;
+    let t48 = x - t47;
+    let t49 = t5 * t46;
+    let t50 = y + t49;
+    let t51 = x + t47;
+    let t52 = y - t49;
+    let t53 = t5 * t2;
+    let t54 = t4 * t2;
+    let t55 = -t1;
+    let t56 = -t4;
+    let t57 = t1 * t5;
+    let t58 = t1 * t4;
+    let t59 = t5 * t16;
+    let t60 = t4 * t16;
+    let t61 = -t15;
+    let t62 = t5 * t15;
+    let t63 = t4 * t15;
+    let t64 = t5 * t33;
+    let t65 = t4 * t33;
+    let t66 = -t32;
+    let t67 = t5 * t32;
+    let t68 = t4 * t32;
+    let phi_l = q[6];
+    let (t69, t70) = math::sin_cos(phi_l);
+    let t71 = t5 * t70;
+    let t72 = t4 * t70;
+    let t73 = -t69;
+    let t74 = t5 * t69;
+    let t75 = t4 * t69;
+    let phi_r = q[7];
+    let (t76, t77) = math::sin_cos(phi_r);
+    let t78 = t5 * t77;
+    let t79 = t4 * t77;
+    let t80 = -t76;
+    let t81 = t5 * t76;
+    let t82 = t4 * t76;
+    let t83 = p.r_w / 5.0;
+    let mut tw_out0 = <SMatrix<f64, 3, 5>>::zeros();
+    tw_out0[(0, 0)] = t7; // r1/body1
+    tw_out0[(1, 0)] = t9; // r2/body1
+    tw_out0[(2, 0)] = t10; // r3/body1
+    tw_out0[(0, 1)] = t19; // r1/segment1
+    tw_out0[(1, 1)] = t23; // r2/segment1
+    tw_out0[(2, 1)] = t26; // r3/segment1
+    tw_out0[(0, 2)] = t36; // r1/segment2
+    tw_out0[(1, 2)] = t41; // r2/segment2
+    tw_out0[(2, 2)] = t45; // r3/segment2
+    tw_out0[(0, 3)] = t48; // r1/wheel_l
+    tw_out0[(1, 3)] = t50; // r2/wheel_l
+    tw_out0[(0, 4)] = t51; // r1/wheel_r
+    tw_out0[(1, 4)] = t52; // r2/wheel_r
+    let mut tw_out1 = <SMatrix<f64, 3, 15>>::zeros();
+    tw_out1[(0, 0)] = t53; // R11/body1
+    tw_out1[(1, 0)] = t54; // R21/body1
+    tw_out1[(2, 0)] = t55; // R31/body1
+    tw_out1[(0, 1)] = t56; // R12/body1
+    tw_out1[(1, 1)] = t5; // R22/body1
+    tw_out1[(0, 2)] = t57; // R13/body1
+    tw_out1[(1, 2)] = t58; // R23/body1
+    tw_out1[(2, 2)] = t2; // R33/body1
+    tw_out1[(0, 3)] = t59; // R11/segment1
+    tw_out1[(1, 3)] = t60; // R21/segment1
+    tw_out1[(2, 3)] = t61; // R31/segment1
+    tw_out1[(0, 4)] = t56; // R12/segment1
+    tw_out1[(1, 4)] = t5; // R22/segment1
+    tw_out1[(0, 5)] = t62; // R13/segment1
+    tw_out1[(1, 5)] = t63; // R23/segment1
+    tw_out1[(2, 5)] = t16; // R33/segment1
+    tw_out1[(0, 6)] = t64; // R11/segment2
+    tw_out1[(1, 6)] = t65; // R21/segment2
+    tw_out1[(2, 6)] = t66; // R31/segment2
+    tw_out1[(0, 7)] = t56; // R12/segment2
+    tw_out1[(1, 7)] = t5; // R22/segment2
+    tw_out1[(0, 8)] = t67; // R13/segment2
+    tw_out1[(1, 8)] = t68; // R23/segment2
+    tw_out1[(2, 8)] = t33; // R33/segment2
+    tw_out1[(0, 9)] = t71; // R11/wheel_l
+    tw_out1[(1, 9)] = t72; // R21/wheel_l
+    tw_out1[(2, 9)] = t73; // R31/wheel_l
+    tw_out1[(0, 10)] = t56; // R12/wheel_l
+    tw_out1[(1, 10)] = t5; // R22/wheel_l
+    tw_out1[(0, 11)] = t74; // R13/wheel_l
+    tw_out1[(1, 11)] = t75; // R23/wheel_l
+    tw_out1[(2, 11)] = t70; // R33/wheel_l
+    tw_out1[(0, 12)] = t78; // R11/wheel_r
+    tw_out1[(1, 12)] = t79; // R21/wheel_r
+    tw_out1[(2, 12)] = t80; // R31/wheel_r
+    tw_out1[(0, 13)] = t56; // R12/wheel_r
+    tw_out1[(1, 13)] = t5; // R22/wheel_r
+    tw_out1[(0, 14)] = t81; // R13/wheel_r
+    tw_out1[(1, 14)] = t82; // R23/wheel_r
+    tw_out1[(2, 14)] = t77; // R33/wheel_r
+    let mut tw_out3 = <SMatrix<f64, 4, 5>>::zeros();
+    tw_out3[(0, 0)] = p.m_b1; // m/body1
+    tw_out3[(1, 0)] = p.j_b1xx; // jxx/body1
+    tw_out3[(2, 0)] = p.j_b1yy; // jyy/body1
+    tw_out3[(3, 0)] = p.j_b1zz; // jzz/body1
+    tw_out3[(0, 1)] = p.m_b2; // m/segment1
+    tw_out3[(1, 1)] = p.j_b2xx; // jxx/segment1
+    tw_out3[(2, 1)] = p.j_b2yy; // jyy/segment1
+    tw_out3[(3, 1)] = p.j_b2zz; // jzz/segment1
+    tw_out3[(0, 2)] = p.m_b3; // m/segment2
+    tw_out3[(1, 2)] = p.j_b3xx; // jxx/segment2
+    tw_out3[(2, 2)] = p.j_b3yy; // jyy/segment2
+    tw_out3[(3, 2)] = p.j_b3zz; // jzz/segment2
+    tw_out3[(0, 3)] = p.m_w; // m/wheel_l
+    tw_out3[(1, 3)] = p.j_wxx; // jxx/wheel_l
+    tw_out3[(2, 3)] = p.j_wyy; // jyy/wheel_l
+    tw_out3[(3, 3)] = p.j_wzz; // jzz/wheel_l
+    tw_out3[(0, 4)] = p.m_w; // m/wheel_r
+    tw_out3[(1, 4)] = p.j_wxx; // jxx/wheel_r
+    tw_out3[(2, 4)] = p.j_wyy; // jyy/wheel_r
+    tw_out3[(3, 4)] = p.j_wzz; // jzz/wheel_r
+    let mut tw_out4 = <SMatrix<f64, 3, 5>>::zeros();
+    tw_out4[(0, 3)] = p.r_w; // dim1/wheel_l
+    tw_out4[(1, 3)] = t83; // dim2/wheel_l
+    tw_out4[(0, 4)] = p.r_w; // dim1/wheel_r
+    tw_out4[(1, 4)] = t83; // dim2/wheel_r
+    crate::BodyFrames {
+        positions: tw_out0,
+        rotations: tw_out1,
+        contacts: <SMatrix<f64, 3, 0>>::zeros(),
+        inertias: tw_out3,
+        dims: tw_out4,
+    }
+}
+#[cfg(feature = "std")]
+impl crate::Bodies<NQ, NP> for Model {
+    const BODIES: &'static [crate::BodyInfo] = BODIES;
+    fn body_poses(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> crate::BodyPoses {
+        body_poses(q, &Params::from_vector(p)).to_poses()
+    }
+}

@@ -3,7 +3,7 @@
 //!
 //! Generated from `crates/twbr-model/ir/segmented_twbr_n8.json` (model source
 //! `derive/models/segmented_twbr.py`, SHA-256
-//! `042dc9fd006fbcb5ae47297b9861b30f4e61ee0af89dcef07003472b594b0043`).
+//! `6e092ecd496f8cabc96baed57e7d8e04a1ff6a7c9ae44fcdb43fe923cd1c87db`).
 //!
 //! Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, theta_b4, theta_b5,
 //! theta_b6, theta_b7, theta_b8, theta_b9, phi_l, phi_r], quasi-velocities q̇r = [r0_dot,
@@ -34,7 +34,7 @@ pub static INFO: ModelInfo = ModelInfo {
     name: "segmented_twbr_n8",
     title: "Hominid 1 with a trunk of 8 elastic segments",
     source: "derive/models/segmented_twbr.py",
-    source_sha256: "042dc9fd006fbcb5ae47297b9861b30f4e61ee0af89dcef07003472b594b0043",
+    source_sha256: "6e092ecd496f8cabc96baed57e7d8e04a1ff6a7c9ae44fcdb43fe923cd1c87db",
     ir_version: 1u32,
     coordinates: &[
         crate::Symbol {
@@ -11084,3 +11084,498 @@ pub static NOTES: &[&str] = &[
     "inertias: not in the paper; bodies are solid cuboids 0.1 m deep, wheels solid discs",
     "trunk: 8 rigid segments of mass m_b2/8 and height h_b2/8 (Table 1) joined by 8 joints of stiffness 8*k and damping 8*c (springs in series: the same static bending compliance 1/k under a moment at the top as the single waist)",
 ];
+/// Number of bodies.
+pub const NB: usize = 11;
+/// Number of rolling discs (contact points).
+pub const ND: usize = 0;
+/// How each body is drawn, in the order of `body_poses`' columns.
+pub static BODIES: &[crate::BodyInfo] = &[
+    crate::BodyInfo {
+        name: "body1",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "segment1",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "segment2",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "segment3",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "segment4",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "segment5",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "segment6",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "segment7",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "segment8",
+        drawn_as: crate::DrawnAs::Inertia,
+        axis: 2,
+        colour: None,
+    },
+    crate::BodyInfo {
+        name: "wheel_l",
+        drawn_as: crate::DrawnAs::Cylinder,
+        axis: 1,
+        colour: Some("#404040"),
+    },
+    crate::BodyInfo {
+        name: "wheel_r",
+        drawn_as: crate::DrawnAs::Cylinder,
+        axis: 1,
+        colour: Some("#404040"),
+    },
+];
+/// Every body's centroid r(q) and rotation R(q) (the product of its chain of elementary
+/// rotations, body frame → {OXYZ}), its mass and principal inertias, the dims it is drawn
+/// with, and the contact point of each rolling disc with the ground; columns in the order
+/// of `BODIES`. For drawing only.
+#[inline]
+pub fn body_poses(q: &SVector<f64, NQ>, p: &Params) -> crate::BodyFrames<NB, 33, ND> {
+    let x = q[0];
+    let t0 = p.h_b1 / 2.0;
+    let theta_b1 = q[3];
+    let (t1, t2) = math::sin_cos(theta_b1);
+    let t3 = t0 * t1;
+    let alpha = q[2];
+    let (t4, t5) = math::sin_cos(alpha);
+    let t6 = t3 * t5;
+    let t7 = x + t6;
+    let y = q[1];
+    let t8 = t3 * t4;
+    let t9 = y + t8;
+    let t10 = t0 * t2;
+    let t11 = p.h_b1 * t1;
+    let t12 = t5 * t11;
+    let t13 = x + t12;
+    let t14 = p.h_b2 / 2.0;
+    let theta_b2 = q[4];
+    let (t15, t16) = math::sin_cos(theta_b2);
+    let t17 = t14 * t15;
+    let t18 = t5 * t17;
+    let t19 = t13 + t18;
+    let t20 = t4 * t11;
+    let t21 = y + t20;
+    let t22 = t4 * t17;
+    let t23 = t21 + t22;
+    let t24 = p.h_b1 * t2;
+    let t25 = t14 * t16;
+    let t26 = t24 + t25;
+    let t27 = p.h_b2 * t15;
+    let t28 = t5 * t27;
+    let t29 = t12 + t28;
+    let t30 = x + t29;
+    let t31 = p.h_b3 / 2.0;
+    let theta_b3 = q[5];
+    let (t32, t33) = math::sin_cos(theta_b3);
+    let t34 = t31 * t32;
+    let t35 = t5 * t34;
+    let t36 = t30 + t35;
+    let t37 = t4 * t27;
+    let t38 = t20 + t37;
+    let t39 = y + t38;
+    let t40 = t4 * t34;
+    let t41 = t39 + t40;
+    let t42 = p.h_b2 * t16;
+    let t43 = t24 + t42;
+    let t44 = t31 * t33;
+    let t45 = t43 + t44;
+    let t46 = p.h_b3 * t32;
+    let t47 = t5 * t46;
+    let t48 = t29 + t47;
+    let t49 = x + t48;
+    let t50 = p.h_b4 / 2.0;
+    let theta_b4 = q[6];
+    let (t51, t52) = math::sin_cos(theta_b4);
+    let t53 = t50 * t51;
+    let t54 = t5 * t53;
+    let t55 = t49 + t54;
+    let t56 = t4 * t46;
+    let t57 = t38 + t56;
+    let t58 = y + t57;
+    let t59 = t4 * t53;
+    let t60 = t58 + t59;
+    let t61 = p.h_b3 * t33;
+    let t62 = t43 + t61;
+    let t63 = t50 * t52;
+    let t64 = t62 + t63;
+    let t65 = p.h_b4 * t51;
+    let t66 = t5 * t65;
+    let t67 = t48 + t66;
+    let t68 = x + t67;
+    let t69 = p.h_b5 / 2.0;
+    let theta_b5 = q[7];
+    let (t70, t71) = math::sin_cos(theta_b5);
+    let t72 = t69 * t70;
+    let t73 = t5 * t72;
+    let t74 = t68 + t73;
+    let t75 = t4 * t65;
+    let t76 = t57 + t75;
+    let t77 = y + t76;
+    let t78 = t4 * t72;
+    let t79 = t77 + t78;
+    let t80 = p.h_b4 * t52;
+    let t81 = t62 + t80;
+    let t82 = t69 * t71;
+    let t83 = t81 + t82;
+    let t84 = p.h_b5 * t70;
+    let t85 = t5 * t84;
+    let t86 = t67 + t85;
+    let t87 = x + t86;
+    let t88 = p.h_b6 / 2.0;
+    let theta_b6 = q[8];
+    let (t89, t90) = math::sin_cos(theta_b6);
+    let t91 = t88 * t89;
+    let t92 = t5 * t91;
+    let t93 = t87 + t92;
+    let t94 = t4 * t84;
+    let t95 = t76 + t94;
+    let t96 = y + t95;
+    let t97 = t4 * t91;
+    let t98 = t96 + t97;
+    let t99 = p.h_b5 * t71;
+    let t100 = t81 + t99;
+    let t101 = t88 * t90;
+    let t102 = t100 + t101;
+    let t103 = p.h_b6 * t89;
+    let t104 = t5 * t103;
+    let t105 = t86 + t104;
+    let t106 = x + t105;
+    let t107 = p.h_b7 / 2.0;
+    let theta_b7 = q[9];
+    let (t108, t109) = math::sin_cos(theta_b7);
+    let t110 = t107 * t108;
+    let t111 = t5 * t110;
+    let t112 = t106 + t111;
+    let t113 = t4 * t103;
+    let t114 = t95 + t113;
+    let t115 = y + t114;
+    let t116 = t4 * t110;
+    let t117 = t115 + t116;
+    let t118 = p.h_b6 * t90;
+    let t119 = t100 + t118;
+    let t120 = t107 * t109;
+    let t121 = t119 + t120;
+    let t122 = p.h_b7 * t108;
+    let t123 = t5 * t122;
+    let t124 = t105 + t123;
+    let t125 = x + t124;
+    let t126 = p.h_b8 / 2.0;
+    let theta_b8 = q[10];
+    let (t127, t128) = math::sin_cos(theta_b8);
+    let t129 = t126 * t127;
+    let t130 = t5 * t129;
+    let t131 = t125 + t130;
+    let t132 = t4 * t122;
+    let t133 = t114 + t132;
+    let t134 = y + t133;
+    let t135 = t4 * t129;
+    let t136 = t134 + t135;
+    let t137 = p.h_b7 * t109;
+    let t138 = t119 + t137;
+    let t139 = t126 * t128;
+    let t140 = t138 + t139;
+    let t141 = p.h_b8 * t127;
+    let t142 = t5 * t141;
+    let t143 = t124 + t142;
+    let t144 = x + t143;
+    let t145 = p.h_b9 / 2.0;
+    let theta_b9 = q[11];
+    let (t146, t147) = math::sin_cos(theta_b9);
+    let t148 = t145 * t146;
+    let t149 = t5 * t148;
+    let t150 = t144 + t149;
+    let t151 = t4 * t141;
+    let t152 = t133 + t151;
+    let t153 = y + t152;
+    let t154 = t4 * t148;
+    let t155 = t153 + t154;
+    let t156 = p.h_b8 * t128;
+    let t157 = t138 + t156;
+    let t158 = t145 * t147;
+    let t159 = t157 + t158;
+    let t160 = p.l_b1 / 2.0;
+    let t161 = t4 * t160;
+    let t162 = x - t161;
+    let t163 = t5 * t160;
+    let t164 = y + t163;
+    let t165 = x + t161;
+    let t166 = y - t163;
+    let t167 = t5 * t2;
+    let t168 = t4 * t2;
+    let t169 = -t1;
+    let t170 = -t4;
+    let t171 = t1 * t5;
+    let t172 = t1 * t4;
+    let t173 = t5 * t16;
+    let t174 = t4 * t16;
+    let t175 = -t15;
+    let t176 = t5 * t15;
+    let t177 = t4 * t15;
+    let t178 = t5 * t33;
+    let t179 = t4 * t33;
+    let t180 = -t32;
+    let t181 = t5 * t32;
+    let t182 = t4 * t32;
+    let t183 = t5 * t52;
+    let t184 = t4 * t52;
+    let t185 = -t51;
+    let t186 = t5 * t51;
+    let t187 = t4 * t51;
+    let t188 = t5 * t71;
+    let t189 = t4 * t71;
+    let t190 = -t70;
+    let t191 = t5 * t70;
+    let t192 = t4 * t70;
+    let t193 = t5 * t90;
+    let t194 = t4 * t90;
+    let t195 = -t89;
+    let t196 = t5 * t89;
+    let t197 = t4 * t89;
+    let t198 = t5 * t109;
+    let t199 = t4 * t109;
+    let t200 = -t108;
+    let t201 = t5 * t108;
+    let t202 = t4 * t108;
+    let t203 = t5 * t128;
+    let t204 = t4 * t128;
+    let t205 = -t127;
+    let t206 = t5 * t127;
+    let t207 = t4 * t127;
+    let t208 = t5 * t147;
+    let t209 = t4 * t147;
+    let t210 = -t146;
+    let t211 = t5 * t146;
+    let t212 = t4 * t146;
+    let phi_l = q[12];
+    let (t213, t214) = math::sin_cos(phi_l);
+    let t215 = t5 * t214;
+    let t216 = t4 * t214;
+    let t217 = -t213;
+    let t218 = t5 * t213;
+    let t219 = t4 * t213;
+    let phi_r = q[13];
+    let (t220, t221) = math::sin_cos(phi_r);
+    let t222 = t5 * t221;
+    let t223 = t4 * t221;
+    let t224 = -t220;
+    let t225 = t5 * t220;
+    let t226 = t4 * t220;
+    let t227 = p.r_w / 5.0;
+    let mut tw_out0 = <SMatrix<f64, 3, 11>>::zeros();
+    tw_out0[(0, 0)] = t7; // r1/body1
+    tw_out0[(1, 0)] = t9; // r2/body1
+    tw_out0[(2, 0)] = t10; // r3/body1
+    tw_out0[(0, 1)] = t19; // r1/segment1
+    tw_out0[(1, 1)] = t23; // r2/segment1
+    tw_out0[(2, 1)] = t26; // r3/segment1
+    tw_out0[(0, 2)] = t36; // r1/segment2
+    tw_out0[(1, 2)] = t41; // r2/segment2
+    tw_out0[(2, 2)] = t45; // r3/segment2
+    tw_out0[(0, 3)] = t55; // r1/segment3
+    tw_out0[(1, 3)] = t60; // r2/segment3
+    tw_out0[(2, 3)] = t64; // r3/segment3
+    tw_out0[(0, 4)] = t74; // r1/segment4
+    tw_out0[(1, 4)] = t79; // r2/segment4
+    tw_out0[(2, 4)] = t83; // r3/segment4
+    tw_out0[(0, 5)] = t93; // r1/segment5
+    tw_out0[(1, 5)] = t98; // r2/segment5
+    tw_out0[(2, 5)] = t102; // r3/segment5
+    tw_out0[(0, 6)] = t112; // r1/segment6
+    tw_out0[(1, 6)] = t117; // r2/segment6
+    tw_out0[(2, 6)] = t121; // r3/segment6
+    tw_out0[(0, 7)] = t131; // r1/segment7
+    tw_out0[(1, 7)] = t136; // r2/segment7
+    tw_out0[(2, 7)] = t140; // r3/segment7
+    tw_out0[(0, 8)] = t150; // r1/segment8
+    tw_out0[(1, 8)] = t155; // r2/segment8
+    tw_out0[(2, 8)] = t159; // r3/segment8
+    tw_out0[(0, 9)] = t162; // r1/wheel_l
+    tw_out0[(1, 9)] = t164; // r2/wheel_l
+    tw_out0[(0, 10)] = t165; // r1/wheel_r
+    tw_out0[(1, 10)] = t166; // r2/wheel_r
+    let mut tw_out1 = <SMatrix<f64, 3, 33>>::zeros();
+    tw_out1[(0, 0)] = t167; // R11/body1
+    tw_out1[(1, 0)] = t168; // R21/body1
+    tw_out1[(2, 0)] = t169; // R31/body1
+    tw_out1[(0, 1)] = t170; // R12/body1
+    tw_out1[(1, 1)] = t5; // R22/body1
+    tw_out1[(0, 2)] = t171; // R13/body1
+    tw_out1[(1, 2)] = t172; // R23/body1
+    tw_out1[(2, 2)] = t2; // R33/body1
+    tw_out1[(0, 3)] = t173; // R11/segment1
+    tw_out1[(1, 3)] = t174; // R21/segment1
+    tw_out1[(2, 3)] = t175; // R31/segment1
+    tw_out1[(0, 4)] = t170; // R12/segment1
+    tw_out1[(1, 4)] = t5; // R22/segment1
+    tw_out1[(0, 5)] = t176; // R13/segment1
+    tw_out1[(1, 5)] = t177; // R23/segment1
+    tw_out1[(2, 5)] = t16; // R33/segment1
+    tw_out1[(0, 6)] = t178; // R11/segment2
+    tw_out1[(1, 6)] = t179; // R21/segment2
+    tw_out1[(2, 6)] = t180; // R31/segment2
+    tw_out1[(0, 7)] = t170; // R12/segment2
+    tw_out1[(1, 7)] = t5; // R22/segment2
+    tw_out1[(0, 8)] = t181; // R13/segment2
+    tw_out1[(1, 8)] = t182; // R23/segment2
+    tw_out1[(2, 8)] = t33; // R33/segment2
+    tw_out1[(0, 9)] = t183; // R11/segment3
+    tw_out1[(1, 9)] = t184; // R21/segment3
+    tw_out1[(2, 9)] = t185; // R31/segment3
+    tw_out1[(0, 10)] = t170; // R12/segment3
+    tw_out1[(1, 10)] = t5; // R22/segment3
+    tw_out1[(0, 11)] = t186; // R13/segment3
+    tw_out1[(1, 11)] = t187; // R23/segment3
+    tw_out1[(2, 11)] = t52; // R33/segment3
+    tw_out1[(0, 12)] = t188; // R11/segment4
+    tw_out1[(1, 12)] = t189; // R21/segment4
+    tw_out1[(2, 12)] = t190; // R31/segment4
+    tw_out1[(0, 13)] = t170; // R12/segment4
+    tw_out1[(1, 13)] = t5; // R22/segment4
+    tw_out1[(0, 14)] = t191; // R13/segment4
+    tw_out1[(1, 14)] = t192; // R23/segment4
+    tw_out1[(2, 14)] = t71; // R33/segment4
+    tw_out1[(0, 15)] = t193; // R11/segment5
+    tw_out1[(1, 15)] = t194; // R21/segment5
+    tw_out1[(2, 15)] = t195; // R31/segment5
+    tw_out1[(0, 16)] = t170; // R12/segment5
+    tw_out1[(1, 16)] = t5; // R22/segment5
+    tw_out1[(0, 17)] = t196; // R13/segment5
+    tw_out1[(1, 17)] = t197; // R23/segment5
+    tw_out1[(2, 17)] = t90; // R33/segment5
+    tw_out1[(0, 18)] = t198; // R11/segment6
+    tw_out1[(1, 18)] = t199; // R21/segment6
+    tw_out1[(2, 18)] = t200; // R31/segment6
+    tw_out1[(0, 19)] = t170; // R12/segment6
+    tw_out1[(1, 19)] = t5; // R22/segment6
+    tw_out1[(0, 20)] = t201; // R13/segment6
+    tw_out1[(1, 20)] = t202; // R23/segment6
+    tw_out1[(2, 20)] = t109; // R33/segment6
+    tw_out1[(0, 21)] = t203; // R11/segment7
+    tw_out1[(1, 21)] = t204; // R21/segment7
+    tw_out1[(2, 21)] = t205; // R31/segment7
+    tw_out1[(0, 22)] = t170; // R12/segment7
+    tw_out1[(1, 22)] = t5; // R22/segment7
+    tw_out1[(0, 23)] = t206; // R13/segment7
+    tw_out1[(1, 23)] = t207; // R23/segment7
+    tw_out1[(2, 23)] = t128; // R33/segment7
+    tw_out1[(0, 24)] = t208; // R11/segment8
+    tw_out1[(1, 24)] = t209; // R21/segment8
+    tw_out1[(2, 24)] = t210; // R31/segment8
+    tw_out1[(0, 25)] = t170; // R12/segment8
+    tw_out1[(1, 25)] = t5; // R22/segment8
+    tw_out1[(0, 26)] = t211; // R13/segment8
+    tw_out1[(1, 26)] = t212; // R23/segment8
+    tw_out1[(2, 26)] = t147; // R33/segment8
+    tw_out1[(0, 27)] = t215; // R11/wheel_l
+    tw_out1[(1, 27)] = t216; // R21/wheel_l
+    tw_out1[(2, 27)] = t217; // R31/wheel_l
+    tw_out1[(0, 28)] = t170; // R12/wheel_l
+    tw_out1[(1, 28)] = t5; // R22/wheel_l
+    tw_out1[(0, 29)] = t218; // R13/wheel_l
+    tw_out1[(1, 29)] = t219; // R23/wheel_l
+    tw_out1[(2, 29)] = t214; // R33/wheel_l
+    tw_out1[(0, 30)] = t222; // R11/wheel_r
+    tw_out1[(1, 30)] = t223; // R21/wheel_r
+    tw_out1[(2, 30)] = t224; // R31/wheel_r
+    tw_out1[(0, 31)] = t170; // R12/wheel_r
+    tw_out1[(1, 31)] = t5; // R22/wheel_r
+    tw_out1[(0, 32)] = t225; // R13/wheel_r
+    tw_out1[(1, 32)] = t226; // R23/wheel_r
+    tw_out1[(2, 32)] = t221; // R33/wheel_r
+    let mut tw_out3 = <SMatrix<f64, 4, 11>>::zeros();
+    tw_out3[(0, 0)] = p.m_b1; // m/body1
+    tw_out3[(1, 0)] = p.j_b1xx; // jxx/body1
+    tw_out3[(2, 0)] = p.j_b1yy; // jyy/body1
+    tw_out3[(3, 0)] = p.j_b1zz; // jzz/body1
+    tw_out3[(0, 1)] = p.m_b2; // m/segment1
+    tw_out3[(1, 1)] = p.j_b2xx; // jxx/segment1
+    tw_out3[(2, 1)] = p.j_b2yy; // jyy/segment1
+    tw_out3[(3, 1)] = p.j_b2zz; // jzz/segment1
+    tw_out3[(0, 2)] = p.m_b3; // m/segment2
+    tw_out3[(1, 2)] = p.j_b3xx; // jxx/segment2
+    tw_out3[(2, 2)] = p.j_b3yy; // jyy/segment2
+    tw_out3[(3, 2)] = p.j_b3zz; // jzz/segment2
+    tw_out3[(0, 3)] = p.m_b4; // m/segment3
+    tw_out3[(1, 3)] = p.j_b4xx; // jxx/segment3
+    tw_out3[(2, 3)] = p.j_b4yy; // jyy/segment3
+    tw_out3[(3, 3)] = p.j_b4zz; // jzz/segment3
+    tw_out3[(0, 4)] = p.m_b5; // m/segment4
+    tw_out3[(1, 4)] = p.j_b5xx; // jxx/segment4
+    tw_out3[(2, 4)] = p.j_b5yy; // jyy/segment4
+    tw_out3[(3, 4)] = p.j_b5zz; // jzz/segment4
+    tw_out3[(0, 5)] = p.m_b6; // m/segment5
+    tw_out3[(1, 5)] = p.j_b6xx; // jxx/segment5
+    tw_out3[(2, 5)] = p.j_b6yy; // jyy/segment5
+    tw_out3[(3, 5)] = p.j_b6zz; // jzz/segment5
+    tw_out3[(0, 6)] = p.m_b7; // m/segment6
+    tw_out3[(1, 6)] = p.j_b7xx; // jxx/segment6
+    tw_out3[(2, 6)] = p.j_b7yy; // jyy/segment6
+    tw_out3[(3, 6)] = p.j_b7zz; // jzz/segment6
+    tw_out3[(0, 7)] = p.m_b8; // m/segment7
+    tw_out3[(1, 7)] = p.j_b8xx; // jxx/segment7
+    tw_out3[(2, 7)] = p.j_b8yy; // jyy/segment7
+    tw_out3[(3, 7)] = p.j_b8zz; // jzz/segment7
+    tw_out3[(0, 8)] = p.m_b9; // m/segment8
+    tw_out3[(1, 8)] = p.j_b9xx; // jxx/segment8
+    tw_out3[(2, 8)] = p.j_b9yy; // jyy/segment8
+    tw_out3[(3, 8)] = p.j_b9zz; // jzz/segment8
+    tw_out3[(0, 9)] = p.m_w; // m/wheel_l
+    tw_out3[(1, 9)] = p.j_wxx; // jxx/wheel_l
+    tw_out3[(2, 9)] = p.j_wyy; // jyy/wheel_l
+    tw_out3[(3, 9)] = p.j_wzz; // jzz/wheel_l
+    tw_out3[(0, 10)] = p.m_w; // m/wheel_r
+    tw_out3[(1, 10)] = p.j_wxx; // jxx/wheel_r
+    tw_out3[(2, 10)] = p.j_wyy; // jyy/wheel_r
+    tw_out3[(3, 10)] = p.j_wzz; // jzz/wheel_r
+    let mut tw_out4 = <SMatrix<f64, 3, 11>>::zeros();
+    tw_out4[(0, 9)] = p.r_w; // dim1/wheel_l
+    tw_out4[(1, 9)] = t227; // dim2/wheel_l
+    tw_out4[(0, 10)] = p.r_w; // dim1/wheel_r
+    tw_out4[(1, 10)] = t227; // dim2/wheel_r
+    crate::BodyFrames {
+        positions: tw_out0,
+        rotations: tw_out1,
+        contacts: <SMatrix<f64, 3, 0>>::zeros(),
+        inertias: tw_out3,
+        dims: tw_out4,
+    }
+}
+#[cfg(feature = "std")]
+impl crate::Bodies<NQ, NP> for Model {
+    const BODIES: &'static [crate::BodyInfo] = BODIES;
+    fn body_poses(q: &SVector<f64, NQ>, p: &SVector<f64, NP>) -> crate::BodyPoses {
+        body_poses(q, &Params::from_vector(p)).to_poses()
+    }
+}
