@@ -18,6 +18,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("twbr-codegen", &[]),
     ("twbr-plot", &[]),
     ("twbr-audit", &["twbr-model"]),
+    ("twbr-anim", &["twbr-model"]),
     ("twbr-sim", &["twbr-model", "twbr-plot"]),
     ("twbr-control", &["twbr-model", "twbr-sim", "twbr-plot"]),
     (
@@ -28,6 +29,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "twbr-control",
             "twbr-audit",
             "twbr-plot",
+            "twbr-anim",
         ],
     ),
     ("xtask", &["twbr-codegen", "twbr-plot"]),

@@ -449,6 +449,53 @@ fn bad_input_table_is_exercised_and_up_to_date() {
         None,
         2,
     ));
+    // twbr animate: a run of the double pendulum, then CSVs it refuses.
+    let anim = tmp.path().join("anim");
+    let anim_s = anim.to_str().unwrap();
+    let ok = Command::new(binary::twbr())
+        .args([
+            "simulate",
+            "--model",
+            "double_pendulum",
+            "--init",
+            "theta_1=1",
+        ])
+        .args(["--t-end", "0.1", "--dt", "0.01", "--quiet", "--out", anim_s])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let csv = anim.join("double_pendulum.csv");
+    let csv_s = csv.to_str().unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let nan = anim.join("nan.csv");
+    let lines: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| match (i, l.split_once(',')) {
+            // Line 3 (t = 0.01): theta_1 made NaN.
+            (2, Some((t, rest))) => format!("{t},NaN,{}", rest.split_once(',').unwrap().1),
+            _ => l.to_string(),
+        })
+        .collect();
+    std::fs::write(&nan, lines.join("\n")).unwrap();
+    let page = anim.join("page.html");
+    let page_s = page.to_str().unwrap();
+    let animate = |extra: &[&str]| {
+        let mut args = vec!["animate"];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--out", page_s]);
+        let row = cli_case("animation", &args, None, 2);
+        assert!(!page.exists(), "{extra:?}: a page was written");
+        row
+    };
+    rows.extend([
+        animate(&[csv_s, "--model", "rigid_twbr"]),
+        animate(&[nan.to_str().unwrap(), "--model", "double_pendulum"]),
+        animate(&[csv_s, "--fps", "0"]),
+    ]);
+    std::fs::remove_file(anim.join("double_pendulum.run.json")).unwrap();
+    rows.push(animate(&[csv_s]));
+    rows.push(animate(&[csv_s, "--model", "rigid_twbr"]));
     let doc = render(&rows, t);
     let path = root().join("docs/bad-inputs.md");
     if std::env::var_os("TWBR_UPDATE_DOCS").is_some() {

@@ -1,6 +1,7 @@
 //! `twbr`: evaluate, audit and simulate the generated two-wheeled-robot models.
 
 mod args;
+mod cmd_animate;
 mod cmd_audit;
 mod cmd_eval;
 mod cmd_kalman;
@@ -34,6 +35,8 @@ enum Command {
     Audit(cmd_audit::AuditArgs),
     /// Simulate a paper scenario (Figs. 3–5), or any model from rest (--model), to CSV and plots.
     Simulate(cmd_simulate::SimulateArgs),
+    /// Animate a simulation in 3-D: a self-contained HTML page (and a GIF with --gif).
+    Animate(cmd_animate::AnimateArgs),
     /// Linearize ẋ = [Sᵀ(q)q̇r, q̈r] at a state and input: A, B and the eigenvalues of A.
     Linearize(cmd_linearize::LinearizeArgs),
     /// Find an operating point with q̈r = 0 (equilibrium or steady motion).
@@ -83,6 +86,7 @@ fn main() {
         Command::Models(a) => cmd_models::run(a),
         Command::Audit(a) => cmd_audit::run(a),
         Command::Simulate(a) => cmd_simulate::run(a),
+        Command::Animate(a) => cmd_animate::run(a),
         Command::Linearize(a) => cmd_linearize::run(a),
         Command::Trim(a) => cmd_trim::run(a),
         Command::Lqr(a) => cmd_lqr::run(a),

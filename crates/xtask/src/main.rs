@@ -184,10 +184,16 @@ fn step(name: &str, program: &str, args: &[&str], env: &[(&str, &str)]) -> bool 
     }
 }
 
-/// pdflatex for the audit's LaTeX test: installed from Debian's texlive-latex-base when
-/// missing and this is a Debian machine run as root (as on CI); else the test says it skips.
-fn ensure_pdflatex() -> bool {
-    let has = || Command::new("pdflatex").arg("--version").output().is_ok();
+/// A tool a test needs (`binary`, checked with `--version`): installed from Debian's
+/// `package` when missing and this is a Debian machine run as root (as on CI); else the
+/// test that needs it says it skips.
+fn ensure_tool(binary: &str, package: &str, test: &str) -> bool {
+    let has = || {
+        Command::new(binary)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
     if has() {
         return true;
     }
@@ -197,9 +203,7 @@ fn ensure_pdflatex() -> bool {
         .map(|o| o.stdout == b"0\n")
         .unwrap_or(false);
     if root && Command::new("apt-get").arg("--version").output().is_ok() {
-        println!(
-            "xtask: installing pdflatex (Debian package texlive-latex-base) for the LaTeX test"
-        );
+        println!("xtask: installing {binary} (Debian package {package}) for the {test}");
         let quiet = |args: &[&str]| {
             Command::new("apt-get")
                 .args(args)
@@ -208,11 +212,11 @@ fn ensure_pdflatex() -> bool {
                 .map(|s| s.success())
                 .unwrap_or(false)
         };
-        if quiet(&["update", "-qq"]) && quiet(&["install", "-y", "-qq", "texlive-latex-base"]) {
+        if quiet(&["update", "-qq"]) && quiet(&["install", "-y", "-qq", package]) {
             return has();
         }
     }
-    eprintln!("xtask: pdflatex is not available; the LaTeX compile test will report that it skips");
+    eprintln!("xtask: {binary} is not available; the {test} will report that it skips");
     false
 }
 
@@ -220,8 +224,12 @@ fn test_cmd() -> Result<()> {
     let root = repo_root();
     let py = venv::ensure(&root)?.to_string_lossy().to_string();
     let mut test_env = vec![("INSTA_UPDATE", "no"), ("TWBR_PYTHON", py.as_str())];
-    if ensure_pdflatex() {
+    if ensure_tool("pdflatex", "texlive-latex-base", "LaTeX compile test") {
         test_env.push(("TWBR_REQUIRE_PDFLATEX", "1"));
+    }
+    // The animation page in headless Chromium (crates/twbr-cli/tests/animate_browser.rs).
+    if ensure_tool("chromium", "chromium", "browser test of the animation page") {
+        test_env.push(("TWBR_REQUIRE_CHROMIUM", "1"));
     }
     let derive_path = root.join("derive").to_string_lossy().to_string();
     let penv: &[(&str, &str)] = &[("PYTHONPATH", &derive_path), ("PYTHONHASHSEED", "0")];

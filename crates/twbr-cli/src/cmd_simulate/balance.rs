@@ -418,11 +418,22 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let svg = figure::render_svg(&title, &run, &targets, s.limit).map_err(CliError::failure)?;
     let png = twbr_plot::svg_to_png(&svg).map_err(|e| CliError::failure(e.to_string()))?;
     let csv = twbr_sim::csv::render_with_inputs(&run.traj, &run.inputs);
-    let files = vec![
+    let csv_path = a.out.join("balance.csv");
+    let params = s.params.as_slice();
+    let mut files = vec![
         (a.out.join("balance.svg"), svg.into_bytes()),
         (a.out.join("balance.png"), png),
-        (a.out.join("balance.csv"), csv.into_bytes()),
     ];
+    if a.animate {
+        files.push(super::page(s.model, params, &csv_path, &csv)?);
+    }
+    files.push(crate::cmd_animate::sidecar(
+        &csv_path,
+        s.model.info(),
+        run.traj.equations,
+        params,
+    ));
+    files.push((csv_path, csv.into_bytes()));
     twbr_sim::output::write_files(&files).map_err(|e| CliError::failure(e.to_string()))?;
     if a.quiet {
         return Ok(());

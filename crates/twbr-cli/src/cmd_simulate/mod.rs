@@ -95,6 +95,10 @@ pub struct SimulateArgs {
     /// and write <scenario>.csv (derived) and <scenario>-paper.csv (flexible_twbr only).
     #[arg(long)]
     compare: bool,
+    /// Also write the 3-D animation of the run, <scenario>.html, next to the CSV
+    /// (see `twbr animate`).
+    #[arg(long)]
+    animate: bool,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR", default_value = "out")]
     out: PathBuf,
@@ -294,6 +298,38 @@ fn run_sources(
     Ok((trajs, warnings))
 }
 
+/// The animation page of a run next to its CSV (`--animate`).
+pub(crate) fn page(
+    model: &dyn DynModel,
+    params: &[f64],
+    csv: &Path,
+    text: &str,
+) -> CliResult<(PathBuf, Vec<u8>)> {
+    let scene = crate::cmd_animate::scene(
+        model,
+        params,
+        text,
+        &display(csv),
+        crate::cmd_animate::DEFAULT_FPS,
+    )?;
+    for w in &scene.warnings {
+        eprintln!("twbr: warning: {w}");
+    }
+    Ok((
+        csv.with_extension("html"),
+        twbr_anim::html::page(&scene, 1.0).into_bytes(),
+    ))
+}
+
+/// Puts `extra` before the first CSV of `files` (the CSVs are written last).
+pub(crate) fn before_csvs(files: &mut Vec<(PathBuf, Vec<u8>)>, extra: Vec<(PathBuf, Vec<u8>)>) {
+    let at = files
+        .iter()
+        .position(|(p, _)| p.extension().is_some_and(|e| e == "csv"))
+        .unwrap_or(files.len());
+    files.splice(at..at, extra);
+}
+
 /// Runs `twbr simulate`.
 pub fn run(a: SimulateArgs) -> CliResult {
     if a.scenario.as_deref() == Some(balance::SCENARIO) {
@@ -322,7 +358,28 @@ pub fn run(a: SimulateArgs) -> CliResult {
     };
     let (trajs, warnings) = run_sources(&a, &sources, params.values(), &scenario, &settings)?;
     let refs: Vec<&Trajectory> = trajs.iter().collect();
-    let files = twbr_sim::render_outputs(&a.out, &scenario, &refs).map_err(sim_error)?;
+    let mut files = twbr_sim::render_outputs(&a.out, &scenario, &refs).map_err(sim_error)?;
+    let mut extra = Vec::new();
+    for (i, (traj, source)) in trajs.iter().zip(&sources).enumerate() {
+        if traj.stopped_at.is_none() {
+            let csv = a.out.join(twbr_sim::csv_name(&scenario, i, traj));
+            if a.animate && i == 0 {
+                extra.push(page(
+                    *source,
+                    params.values(),
+                    &csv,
+                    &twbr_sim::csv::render(traj),
+                )?);
+            }
+            extra.push(crate::cmd_animate::sidecar(
+                &csv,
+                info,
+                traj.equations,
+                params.values(),
+            ));
+        }
+    }
+    before_csvs(&mut files, extra);
     twbr_sim::output::write_files(&files).map_err(sim_error)?;
     for w in &warnings {
         eprintln!("twbr: {w}");

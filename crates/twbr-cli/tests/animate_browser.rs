@@ -1,0 +1,179 @@
+//! The animation page in a real browser: headless Chromium (Debian's `chromium`, which
+//! `cargo xtask test` installs when missing and then requires through
+//! TWBR_REQUIRE_CHROMIUM) loads the page of each run at `?t=0` and `?t=T/2` with the
+//! network shut off, and the test checks that the scene is drawn (not blank), that the
+//! two frames differ in the scene, and that the page logged no error. The paper's three
+//! scenarios, the coin and the double pendulum. Screenshots are kept in
+//! `target/tmp/animate-browser/`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const WIDTH: usize = 900;
+const HEIGHT: usize = 600;
+/// The scene's part of a screenshot: right of the panel, above the controls.
+const SCENE_X: usize = 290;
+const SCENE_Y1: usize = 550;
+
+fn chromium() -> Option<String> {
+    let name = std::env::var("TWBR_CHROMIUM").unwrap_or_else(|_| "chromium".into());
+    let works = Command::new(&name)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    works.then_some(name)
+}
+
+fn browse(browser: &str, profile: &Path, what: &[&str], url: &str) -> Output {
+    Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            "--host-resolver-rules=MAP * ~NOTFOUND",
+            "--hide-scrollbars",
+            "--virtual-time-budget=1500",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--window-size={WIDTH},{HEIGHT}"))
+        .args(what)
+        .arg(url)
+        .output()
+        .expect("run chromium")
+}
+
+/// RGB rows of a PNG screenshot.
+fn decode(path: &Path) -> Vec<[u8; 3]> {
+    let dec = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = dec.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width as usize, info.height as usize), (WIDTH, HEIGHT));
+    let step = info.color_type.samples();
+    buf[..info.buffer_size()]
+        .chunks(step)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect()
+}
+
+fn scene_pixels(img: &[[u8; 3]]) -> impl Iterator<Item = (usize, [u8; 3])> + '_ {
+    img.iter()
+        .enumerate()
+        .filter(|(i, _)| i % WIDTH >= SCENE_X && i / WIDTH < SCENE_Y1)
+        .map(|(i, p)| (i, *p))
+}
+
+fn twbr(args: &[&str]) {
+    let o = Command::new(env!("CARGO_BIN_EXE_twbr"))
+        .args(args)
+        .output()
+        .expect("run twbr");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn pages_draw_the_moving_bodies_in_headless_chromium() {
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("TWBR_REQUIRE_CHROMIUM").is_none(),
+            "chromium is required (TWBR_REQUIRE_CHROMIUM is set) but not installed"
+        );
+        eprintln!("\n\n*** SKIPPED pages_draw_the_moving_bodies_in_headless_chromium: chromium is not installed (cargo xtask test installs it)\n");
+        return;
+    };
+    let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("animate-browser");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.to_str().unwrap();
+    let runs: [(&str, &str, &[&str]); 5] = [
+        ("flexibility", "flexibility", &["flexibility"]),
+        ("fall", "fall", &["fall"]),
+        ("yaw", "yaw", &["yaw"]),
+        (
+            "rolling_disc",
+            "rolling_disc",
+            &[
+                "--model",
+                "rolling_disc",
+                "--init",
+                "theta_dot=5",
+                "--init",
+                "phi_dot=10",
+            ],
+        ),
+        (
+            "double_pendulum",
+            "double_pendulum",
+            &["--model", "double_pendulum", "--init", "theta_1=1"],
+        ),
+    ];
+    let t_end = 2.0;
+    for (case, stem, args) in runs {
+        let mut all = vec!["simulate"];
+        all.extend_from_slice(args);
+        all.extend_from_slice(&[
+            "--t-end",
+            "2",
+            "--dt",
+            "0.01",
+            "--animate",
+            "--quiet",
+            "--out",
+            out,
+        ]);
+        twbr(&all);
+        let page = dir.join(format!("{stem}.html"));
+        let url = |t: f64| format!("file://{}?t={t}", page.display());
+        let profile = dir.join(format!("profile-{case}"));
+        let dom = browse(&browser, &profile, &["--dump-dom"], &url(0.0));
+        let dom = String::from_utf8_lossy(&dom.stdout);
+        assert!(
+            dom.contains("data-status=\"drawn\""),
+            "{case}: the page did not draw"
+        );
+        assert!(
+            dom.contains("data-errors=\"0\""),
+            "{case}: the page logged errors: {}",
+            dom.split("<pre id=\"errors\"").nth(1).unwrap_or("")
+        );
+        assert!(dom.contains("t = 0.000 s"), "{case}: not paused at t = 0");
+        let mut shots = Vec::new();
+        for t in [0.0, t_end / 2.0] {
+            let png = dir.join(format!("{case}-t{t}.png"));
+            let o = browse(
+                &browser,
+                &profile,
+                &[&format!("--screenshot={}", png.display())],
+                &url(t),
+            );
+            assert!(
+                png.exists(),
+                "{case}: no screenshot: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            shots.push(decode(&png));
+        }
+        let background = shots[0][WIDTH * (SCENE_Y1 - 5) + WIDTH - 5];
+        let area = (WIDTH - SCENE_X) * SCENE_Y1;
+        for (shot, t) in shots.iter().zip(["0", "T/2"]) {
+            // Bodies and grid, not the background: the bodies alone are more than this.
+            let drawn = scene_pixels(shot)
+                .filter(|(_, p)| p.iter().zip(background).any(|(a, b)| a.abs_diff(b) > 40))
+                .count();
+            assert!(
+                drawn * 200 > area,
+                "{case} at t = {t}: the scene is blank ({drawn} pixels)"
+            );
+        }
+        let differ = scene_pixels(&shots[0])
+            .filter(|(i, p)| *p != shots[1][*i])
+            .count();
+        assert!(
+            differ * 200 > area,
+            "{case}: the frames at t = 0 and T/2 differ in only {differ} pixels"
+        );
+    }
+}
