@@ -8,6 +8,7 @@
 //! with their entry name (`labels`). The same numeric code, retyped to f32, is the
 //! module's submodule `single`.
 
+mod bodies;
 mod cholesky;
 mod code;
 mod fused;
@@ -105,6 +106,7 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
     let single = retype_f64_as_f32(numeric(ir, &mut labels));
     let from_double = info::params_from_double(ir);
     let tail = info::latex_and_notes(ir);
+    let bodies = bodies::bodies(ir, &code::Args::new(ir), &mut labels);
     let tokens = quote! {
         #header
         #sizes
@@ -124,6 +126,7 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
             crate::glue::model_glue!(single);
         }
         #tail
+        #bodies
     };
     Module { tokens, labels }
 }
@@ -168,7 +171,7 @@ pub fn mod_file(irs: &[Ir]) -> TokenStream {
     let entries = irs.iter().map(|ir| {
         let m = ident(&ir.model.name);
         let (nq, nk, nu, np) = size_lits(ir);
-        quote!(&crate::Erased::<#m::Model, #nq, #nk, #nu, #np>::NEW)
+        quote!(&crate::Erased::<#m::Model, #nq, #nk, #nu, #np>::DRAWN)
     });
     quote! {
         #![doc = " The generated models (see `crates/twbr-model/ir/`)."]

@@ -205,15 +205,20 @@ fn step(name: &str, program: &str, args: &[&str], env: &[(&str, &str)]) -> bool 
     }
 }
 
-/// pdflatex for the audit's LaTeX test: installed from Debian's texlive-latex-base when
-/// missing and this is a Debian machine run as root (as on CI); else the test says it skips.
-fn ensure_pdflatex() -> bool {
-    let has = || Command::new("pdflatex").arg("--version").output().is_ok();
-    if has() || debian::install("texlive-latex-base", "pdflatex for the LaTeX test", true) && has()
-    {
+/// A tool a test needs (`binary`, checked with `--version`): installed from Debian's
+/// `package` when missing and this is a Debian machine run as root (as on CI); else the
+/// test that needs it says it skips.
+fn ensure_tool(binary: &str, package: &str, test: &str) -> bool {
+    let has = || {
+        Command::new(binary)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if has() || debian::install(package, &format!("{binary} for the {test}"), true) && has() {
         return true;
     }
-    eprintln!("xtask: pdflatex is not available; the LaTeX compile test will report that it skips");
+    eprintln!("xtask: {binary} is not available; the {test} will report that it skips");
     false
 }
 
@@ -229,8 +234,12 @@ fn test_cmd() -> Result<()> {
     let root = repo_root();
     let py = venv::ensure(&root)?.to_string_lossy().to_string();
     let mut test_env = vec![("INSTA_UPDATE", "no"), ("TWBR_PYTHON", py.as_str())];
-    if ensure_pdflatex() {
+    if ensure_tool("pdflatex", "texlive-latex-base", "LaTeX compile test") {
         test_env.push(("TWBR_REQUIRE_PDFLATEX", "1"));
+    }
+    // The animation page in headless Chromium (crates/twbr-cli/tests/animate_browser.rs).
+    if ensure_tool("chromium", "chromium", "browser test of the animation page") {
+        test_env.push(("TWBR_REQUIRE_CHROMIUM", "1"));
     }
     let derive_path = root.join("derive").to_string_lossy().to_string();
     let penv: &[(&str, &str)] = &[("PYTHONPATH", &derive_path), ("PYTHONHASHSEED", "0")];
