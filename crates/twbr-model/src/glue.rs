@@ -102,6 +102,12 @@ macro_rules! model_glue {
         #[derive(Debug, Clone, Copy, Default)]
         pub struct Model;
 
+        /// The parameters of an f64 slice, rounded to f32.
+        #[cfg(feature = "std")]
+        fn params(p: &[f64]) -> Result<Params, $crate::ModelError> {
+            Ok(Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?))
+        }
+
         #[cfg(feature = "std")]
         impl $crate::DynModel for Model {
             fn info(&self) -> &'static $crate::ModelInfo {
@@ -116,7 +122,7 @@ macro_rules! model_glue {
                 p: &[f64],
             ) -> Result<nalgebra::DMatrix<f64>, $crate::ModelError> {
                 let q = $crate::erased::narrow::<NQ>("q", q)?;
-                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                let p = params(p)?;
                 Ok($crate::erased::widen(&mass_matrix(&q, &p)))
             }
             fn forces(
@@ -127,7 +133,7 @@ macro_rules! model_glue {
             ) -> Result<nalgebra::DVector<f64>, $crate::ModelError> {
                 let q = $crate::erased::narrow::<NQ>("q", q)?;
                 let qr_dot = $crate::erased::narrow::<NK>("qr_dot", qr_dot)?;
-                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                let p = params(p)?;
                 Ok($crate::erased::widen_vector(&forces(&q, &qr_dot, &p)))
             }
             fn input_matrix(
@@ -136,7 +142,7 @@ macro_rules! model_glue {
                 p: &[f64],
             ) -> Result<nalgebra::DMatrix<f64>, $crate::ModelError> {
                 let q = $crate::erased::narrow::<NQ>("q", q)?;
-                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                let p = params(p)?;
                 Ok($crate::erased::widen(&input_matrix(&q, &p)))
             }
             fn velocity_map(
@@ -145,7 +151,7 @@ macro_rules! model_glue {
                 p: &[f64],
             ) -> Result<nalgebra::DMatrix<f64>, $crate::ModelError> {
                 let q = $crate::erased::narrow::<NQ>("q", q)?;
-                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                let p = params(p)?;
                 Ok($crate::erased::widen(&velocity_map(&q, &p)))
             }
             fn energy(
@@ -156,7 +162,7 @@ macro_rules! model_glue {
             ) -> Result<$crate::Energy, $crate::ModelError> {
                 let q = $crate::erased::narrow::<NQ>("q", q)?;
                 let qr_dot = $crate::erased::narrow::<NK>("qr_dot", qr_dot)?;
-                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                let p = params(p)?;
                 let e = energy(&q, &qr_dot, &p);
                 Ok($crate::Energy {
                     kinetic: f64::from(e.kinetic),
@@ -174,7 +180,7 @@ macro_rules! model_glue {
                 let q = $crate::erased::narrow::<NQ>("q", q)?;
                 let qr_dot = $crate::erased::narrow::<NK>("qr_dot", qr_dot)?;
                 let u = $crate::erased::narrow::<NU>("u", u)?;
-                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                let p = params(p)?;
                 let d = state_derivative(&q, &qr_dot, &u, &p)?;
                 Ok((
                     $crate::erased::widen_vector(&d.q_dot),
@@ -191,7 +197,7 @@ macro_rules! model_glue {
                 let q = $crate::erased::narrow::<NQ>("q", q)?;
                 let qr_dot = $crate::erased::narrow::<NK>("qr_dot", qr_dot)?;
                 let u = $crate::erased::narrow::<NU>("u", u)?;
-                let p = Params::from_vector(&$crate::erased::narrow::<NP>("params", p)?);
+                let p = params(p)?;
                 let (a, b) = linearize(&q, &qr_dot, &u, &p)?;
                 let d = state_derivative(&q, &qr_dot, &u, &p)?;
                 let x_dot = d.q_dot.iter().chain(d.qr_ddot.iter());
