@@ -10,7 +10,7 @@ use std::fmt;
 pub const IR_VERSION: u32 = 1;
 
 /// The functions every model's IR must provide, with their arguments.
-pub const FUNCTIONS: [(&str, &[&str]); 7] = [
+pub const FUNCTIONS: [(&str, &[&str]); 8] = [
     ("mass_matrix", &["q", "p"]),
     ("forces", &["q", "qr_dot", "p"]),
     ("input_matrix", &["q", "p"]),
@@ -20,6 +20,8 @@ pub const FUNCTIONS: [(&str, &[&str]); 7] = [
     ("residual_jacobian", &["q", "qr_dot", "qr_ddot", "u", "p"]),
     // ∂(Sᵀ(q)·q̇r)/∂q (21).
     ("velocity_jacobian", &["q", "qr_dot", "p"]),
+    // ∂r/∂p of the same residual, for identification and design sensitivity.
+    ("parameter_jacobian", &["q", "qr_dot", "qr_ddot", "u", "p"]),
 ];
 
 /// The optional function of the IR: the bodies' poses for drawing (see [`BodyDecl`]);
@@ -478,10 +480,10 @@ fn parse_function(
     })
 }
 
-/// The seven required functions are there, once each, with their arguments and outputs.
+/// The eight required functions are there, once each, with their arguments and outputs.
 fn check_required(file: &str, functions: &[Function], sizes: Sizes) -> Result<(), IrError> {
     let here = |what: &str| format!("{file}: {what}");
-    let (nq, nk, nu) = (sizes.q, sizes.qr_dot, sizes.u);
+    let (nq, nk, nu, np) = (sizes.q, sizes.qr_dot, sizes.u, sizes.p);
     for (name, args) in FUNCTIONS {
         let f = functions
             .iter()
@@ -500,6 +502,7 @@ fn check_required(file: &str, functions: &[Function], sizes: Sizes) -> Result<()
             "velocity_map" => &[("s_t", nq, nk)],
             "residual_jacobian" => &[("dr_dq", nk, nq), ("dr_dqr", nk, nk)],
             "velocity_jacobian" => &[("dqdot_dq", nq, nq)],
+            "parameter_jacobian" => &[("dr_dp", nk, np)],
             _ => &[
                 ("kinetic", 1, 1),
                 ("potential", 1, 1),

@@ -49,6 +49,9 @@ fn pendulum(equations: Option<Value>) -> String {
                 json!([entry("dr_dq", 1, 1, 6), entry("dr_dqr", 1, 1, 2)])),
             function("velocity_jacobian", json!(["q", "qr_dot", "p"]), json!([]),
                 json!([{"name": "dqdot_dq", "rows": 1, "cols": 1, "entries": []}])),
+            function("parameter_jacobian", json!(["q", "qr_dot", "qr_ddot", "u", "p"]),
+                json!([["input", "q", 0], ["sin", 0], p(1), ["mul", 1, 2], ["neg", 3]]),
+                json!([{"name": "dr_dp", "rows": 1, "cols": 2, "entries": [[0, 0, 4]]}])),
         ],
         "latex": {"m11": "m", "f1": "- m g \\sin{\\left(\\theta \\right)}"},
     })

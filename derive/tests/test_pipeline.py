@@ -49,7 +49,7 @@ def test_ir_is_self_describing(rigid_ir: dict[str, Any]) -> None:
     names = [f["name"] for f in rigid_ir["functions"]]
     assert names == [
         "mass_matrix", "forces", "input_matrix", "velocity_map", "energy",
-        "residual_jacobian", "velocity_jacobian", "body_poses",
+        "residual_jacobian", "velocity_jacobian", "parameter_jacobian", "body_poses",
     ]  # fmt: skip
     assert set(rigid_ir["latex"]) == {
         "m11", "m12", "m13", "m22", "m23", "m33", "f1", "f2", "f3", "se1", "se2", "se3"

@@ -11,6 +11,10 @@ the state equation ẋ = [Sᵀ(q)q̇r, q̈r] of x = [q, q̇r] has, at q̈r = m�
 since r = 0 along the solution (implicit function theorem). The tapes below give
 ∂r/∂q, ∂r/∂q̇r and ∂(Sᵀq̇r)/∂q; the generated code combines them with one Cholesky
 factorisation of m.
+
+The tape `parameter_jacobian` gives ∂r/∂p, for parameter identification and the
+sensitivity of a design: along a solution, ∂q̈r/∂p = m⁻¹ ∂r/∂p by the same argument,
+and an equation-error or output-error fit needs exactly this matrix.
 """
 
 from __future__ import annotations
@@ -25,7 +29,8 @@ from .tape import build_tape
 
 
 def jacobian_tapes(model: Model, final: Reduced) -> list[dict[str, Any]]:
-    """IR functions `residual_jacobian` and `velocity_jacobian` of a derived model."""
+    """IR functions `residual_jacobian`, `velocity_jacobian` and `parameter_jacobian` of a
+    derived model."""
     q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
     _, k, n_u, _ = model.sizes()
     qr_ddot = ca.SX.sym("qr_ddot", k)
@@ -44,6 +49,11 @@ def jacobian_tapes(model: Model, final: Reduced) -> list[dict[str, Any]]:
             "velocity_jacobian",
             [("q", q), ("qr_dot", qr), ("p", p)],
             [("dqdot_dq", ca.jacobian(velocity, q))],
+        ),
+        build_tape(
+            "parameter_jacobian",
+            [("q", q), ("qr_dot", qr), ("qr_ddot", qr_ddot), ("u", u), ("p", p)],
+            [("dr_dp", ca.jacobian(residual, p))],
         ),
     ]
 

@@ -92,7 +92,17 @@ RUST_KEYWORDS = frozenset(
 GENERATED_NAMES = frozenset(["q", "qr_dot", "p", "u", "out", "_q", "_p", "_qr_dot"])
 """Argument and local names of the generated functions (codegen/src/emit.rs)."""
 
-CRATE_ROOT_NAMES = frozenset(["generated", "info", "model", "state_derivative", "linearize_fd"])
+CRATE_ROOT_NAMES = frozenset(
+    [
+        "generated",
+        "info",
+        "model",
+        "state_derivative",
+        "linearize_fd",
+        "parameter_jacobian_fd",
+        "residual",
+    ]
+)
 """Items of the twbr-model crate root that a model module (named after the model) would
 collide with."""
 
@@ -104,6 +114,7 @@ DERIVED_FUNCTIONS = (
     "energy",
     "residual_jacobian",
     "velocity_jacobian",
+    "parameter_jacobian",
 )
 """The functions of the IR, in its order: the names ``Model.equations`` accepts."""
 

@@ -18,7 +18,7 @@ fn generated_functions_equal_the_ir_interpreter_bit_for_bit() {
             &std::fs::read_to_string(&path).unwrap(),
         )
         .unwrap();
-        let (nq, nk, _, _) = info.sizes();
+        let (nq, nk, nu, _) = info.sizes();
         for _ in 0..200 {
             let q = rng.vec(nq, -3.2, 3.2);
             let qr = rng.vec(nk, -3.0, 3.0);
@@ -62,6 +62,23 @@ fn generated_functions_equal_the_ir_interpreter_bit_for_bit() {
                 "energy",
                 &[e.kinetic, e.potential, e.dissipation],
                 &[ie[0][0], ie[1][0], ie[2][0]],
+            );
+            // ∂r/∂p, through the type-erased interface (the generated tape, column-major).
+            let (qdd, u) = (rng.vec(nk, -10.0, 10.0), rng.vec(nu, -5.0, 5.0));
+            let pargs: [(&str, &[f64]); 5] = [
+                ("q", &q),
+                ("qr_dot", &qr),
+                ("qr_ddot", &qdd),
+                ("u", &u),
+                ("p", &p),
+            ];
+            same(
+                "dr_dp",
+                model
+                    .parameter_jacobian(&q, &qr, &qdd, &u, &p)
+                    .unwrap()
+                    .as_slice(),
+                &interpret(ir.function("parameter_jacobian").unwrap(), &pargs)[0],
             );
             let poses = model.body_poses(&q, &p).unwrap();
             let ib = eval("body_poses");

@@ -1,13 +1,14 @@
 //! The exact linearization (generated Jacobians) against central finite differences of the
 //! generated state derivative, on every model, at random states, inputs and parameters;
-//! the statically sized `linearize` against the type-erased one; a model without inputs.
+//! the statically sized `linearize` against the type-erased one; a model without inputs;
+//! the exact parameter Jacobian ∂r/∂p against central differences of the residual.
 
 mod common;
 
 use nalgebra::{DMatrix, SMatrix, SVector};
 use twbr_model::{
-    flexible_twbr, linearize_fd, rigid_twbr, DynModel, Energy, Erased, Model, ModelError,
-    StateDerivative, MODELS,
+    flexible_twbr, linearize_fd, parameter_jacobian_fd, rigid_twbr, DynModel, Energy, Erased,
+    Model, ModelError, StateDerivative, MODELS,
 };
 
 /// Largest error of `exact` against `fd`, each column judged relative to its conditioning:
@@ -115,6 +116,75 @@ fn exact_linearization_matches_central_differences_on_every_model() {
             model.info().name
         );
     }
+}
+
+/// ∂r/∂p of r = f + SE·u − m·q̈r: the generated tape against central differences of the
+/// residual in each parameter, at random states, accelerations, inputs and parameters
+/// (defaults scaled by 0.3…3), on every model; each column judged relative to its size
+/// and the residual's. Returns the worst column-relative error.
+fn check_parameter_jacobian(model: &dyn DynModel, seed: u64, samples: usize) -> f64 {
+    let info = model.info();
+    let (nq, nk, nu, np) = info.sizes();
+    let mut rng = common::Rng::new(seed);
+    let mut worst = 0.0f64;
+    for s in 0..samples {
+        let q = rng.vec(nq, -3.2, 3.2);
+        let qr = rng.vec(nk, -3.0, 3.0);
+        let qdd = rng.vec(nk, -10.0, 10.0);
+        let u = rng.vec(nu, -5.0, 5.0);
+        let p = rng.params(info);
+        let exact = model.parameter_jacobian(&q, &qr, &qdd, &u, &p).unwrap();
+        let fd = parameter_jacobian_fd(model, &q, &qr, &qdd, &u, &p).unwrap();
+        assert_eq!(exact.shape(), (nk, np));
+        let r = twbr_model::residual(model, &q, &qr, &qdd, &u, &p).unwrap();
+        let (e, i, j) = column_error(&exact, &fd, r.amax());
+        assert!(
+            e < 1e-6,
+            "{} sample {s}: ∂r{}/∂{} = {} exact vs {} by differences (relative {e:.1e})",
+            info.name,
+            i + 1,
+            info.parameters[j].name,
+            exact[(i, j)],
+            fd[(i, j)]
+        );
+        worst = worst.max(e);
+    }
+    worst
+}
+
+#[test]
+fn exact_parameter_jacobian_matches_central_differences_on_every_model() {
+    for (i, model) in MODELS.iter().enumerate() {
+        let worst = check_parameter_jacobian(*model, 300 + i as u64, 200);
+        println!(
+            "{}: max column-relative |∂r/∂p exact − FD| = {worst:.2e}",
+            model.info().name
+        );
+    }
+    let worst = check_parameter_jacobian(&Erased::<Unactuated, RQ, RK, 0, RP>::NEW, 7, 50);
+    println!("rigid_twbr without inputs: ∂r/∂p max column-relative error {worst:.2e}");
+}
+
+/// A wrong entry of ∂r/∂p is caught by the same comparison.
+#[test]
+fn the_parameter_comparison_detects_a_wrong_entry() {
+    let model = MODELS[1];
+    let info = model.info();
+    let (nq, nk, nu, _) = info.sizes();
+    let mut rng = common::Rng::new(11);
+    let (q, qr, qdd, u, p) = (
+        rng.vec(nq, -1.0, 1.0),
+        rng.vec(nk, -1.0, 1.0),
+        rng.vec(nk, -1.0, 1.0),
+        rng.vec(nu, -1.0, 1.0),
+        info.default_params(),
+    );
+    let mut exact = model.parameter_jacobian(&q, &qr, &qdd, &u, &p).unwrap();
+    let fd = parameter_jacobian_fd(model, &q, &qr, &qdd, &u, &p).unwrap();
+    assert!(column_error(&exact, &fd, 1.0).0 < 1e-6);
+    let j = exact.column(0).iamax();
+    exact[(j, 0)] *= 1.001;
+    assert!(column_error(&exact, &fd, 1.0).0 > 1e-6);
 }
 
 /// The exact Jacobians are not the differences: a wrong sign or a missing term in one
@@ -236,6 +306,21 @@ impl Model<RQ, RK, 0, RP> for Unactuated {
         p: &SVector<f64, RP>,
     ) -> SMatrix<f64, RQ, RQ> {
         <rigid_twbr::Model as Model<RQ, RK, 2, RP>>::velocity_jacobian(q, qr_dot, p)
+    }
+    fn parameter_jacobian(
+        q: &SVector<f64, RQ>,
+        qr_dot: &SVector<f64, RK>,
+        qr_ddot: &SVector<f64, RK>,
+        _u: &SVector<f64, 0>,
+        p: &SVector<f64, RP>,
+    ) -> SMatrix<f64, RK, RP> {
+        <rigid_twbr::Model as Model<RQ, RK, 2, RP>>::parameter_jacobian(
+            q,
+            qr_dot,
+            qr_ddot,
+            &SVector::zeros(),
+            p,
+        )
     }
     fn state_derivative(
         q: &SVector<f64, RQ>,

@@ -69,7 +69,9 @@ fn pendulum(nu: usize) -> Ir {
              "tape": stiffness,
              "outputs": [out("dr_dq", 1, 1, json!([[0, 0, 8]])), out("dr_dqr", 1, 1, json!([]))]},
             {"name": "velocity_jacobian", "arguments": ["q", "qr_dot", "p"],
-             "tape": [["const", 0.0]], "outputs": [out("dqdot_dq", 1, 1, json!([]))]}
+             "tape": [["const", 0.0]], "outputs": [out("dqdot_dq", 1, 1, json!([]))]},
+            {"name": "parameter_jacobian", "arguments": ["q", "qr_dot", "qr_ddot", "u", "p"],
+             "tape": [["const", 0.0]], "outputs": [out("dr_dp", 1, 3, json!([]))]}
         ],
         "latex": {}
     });

@@ -10,6 +10,7 @@
 //! - ∂r/∂q and ∂r/∂q̇r (`residual_jacobian`): `dr<i>/d<name>`, the name of coordinate or
 //!   quasi-velocity j (`dr2/dtheta_b1`, `dr2/dalpha_dot`);
 //! - ∂(Sᵀq̇r)/∂q (`velocity_jacobian`): `dqdot<i>/d<name>` (`dqdot1/dalpha`);
+//! - ∂r/∂p (`parameter_jacobian`): `dr<i>/d<name>`, the name of parameter j (`dr2/dk`);
 //! - `body_poses`: `r<i>/<body>` (centroid), `R<i><k>/<body>` (rotation), `p<i>/contact<j>`,
 //!   `m/<body>`, `jxx/<body>`…, `dim<i>/<body>`.
 //!
@@ -34,6 +35,7 @@ pub fn entry(ir: &Ir, function: &str, output: usize, r: usize, c: usize) -> Stri
         ("residual_jacobian", 0) => format!("dr{i}/d{}", ir.coordinates[c].name),
         ("residual_jacobian", _) => format!("dr{i}/d{}", ir.quasi_velocities[c].name),
         ("velocity_jacobian", _) => format!("dqdot{i}/d{}", ir.coordinates[c].name),
+        ("parameter_jacobian", _) => format!("dr{i}/d{}", ir.parameters[c].name),
         ("body_poses", 1) => format!("R{i}{}/{}", c % 3 + 1, body_name(ir, c / 3)),
         ("body_poses", 2) => format!("p{i}/contact{j}"),
         ("body_poses", 3) => {

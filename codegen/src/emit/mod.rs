@@ -1,5 +1,5 @@
 //! IR → Rust tokens. One module per model holding only what is specific to it: the
-//! sizes, `INFO` and `Params` (`info`), the seven functions of the IR's tapes
+//! sizes, `INFO` and `Params` (`info`), the eight functions of the IR's tapes
 //! (`tapes`), `Coefficients::new` and the fused `dynamics` (`fused`), the unrolled
 //! `MassFactor` (`cholesky`), `DERIVED_LATEX` and `NOTES`. What every model has in
 //! common (`Model`, `state_derivative`, `state_derivative_with`, `linearize`, the structs

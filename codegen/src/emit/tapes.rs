@@ -1,5 +1,6 @@
 //! The separate functions, one per tape of the IR: `mass_matrix`, `forces`,
-//! `input_matrix`, `velocity_map`, `energy`, `residual_jacobian`, `velocity_jacobian`.
+//! `input_matrix`, `velocity_map`, `energy`, `residual_jacobian`, `velocity_jacobian`,
+//! `parameter_jacobian`.
 //! Each is bit-identical to the IR interpreter.
 
 use super::code::{body, Args};
@@ -10,7 +11,7 @@ use quote::quote;
 
 /// Each matrix function's doc, neutral (the model's own equation numbers are appended by
 /// [`doc`] where the IR gives them), and its outputs' Rust types.
-const MATRIX_FUNCTIONS: [(&str, &str, &[&str]); 6] = [
+const MATRIX_FUNCTIONS: [(&str, &str, &[&str]); 7] = [
     (
         "mass_matrix",
         " The reduced mass matrix m(q) = S M Sᵀ, symmetric positive definite.",
@@ -43,6 +44,14 @@ const MATRIX_FUNCTIONS: [(&str, &str, &[&str]); 6] = [
         "velocity_jacobian",
         " Jacobian ∂(Sᵀ(q)·q̇r)/∂q of the velocity map, by automatic differentiation.",
         &["SMatrix<f64, NQ, NQ>"],
+    ),
+    (
+        "parameter_jacobian",
+        " Jacobian ∂r/∂p of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r with \
+         respect to the parameters, by automatic differentiation of the derived expressions. \
+         At q̈r = m⁻¹(f + SE·u) it gives ∂q̈r/∂p = m⁻¹·∂r/∂p (identification, design \
+         sensitivity).",
+        &["SMatrix<f64, NK, NP>"],
     ),
 ];
 
@@ -158,9 +167,9 @@ fn energy_fn(ir: &Ir, args: &Args) -> TokenStream {
     }
 }
 
-/// All seven functions, in the order of the IR's required functions.
+/// All eight functions, in the order of the IR's required functions.
 pub fn functions(ir: &Ir, args: &Args, labels: &mut Labels) -> TokenStream {
-    let [m, f, se, st, dr, dv] = MATRIX_FUNCTIONS.map(|spec| matrix_fn(ir, args, spec, labels));
+    let [m, f, se, st, dr, dv, dp] = MATRIX_FUNCTIONS.map(|spec| matrix_fn(ir, args, spec, labels));
     let energy = energy_fn(ir, args);
-    quote!(#m #f #se #st #energy #dr #dv)
+    quote!(#m #f #se #st #energy #dr #dv #dp)
 }

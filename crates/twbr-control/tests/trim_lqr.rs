@@ -346,6 +346,16 @@ impl Model<1, 1, 0, 2> for Pendulum {
     ) -> SMatrix<f64, 1, 1> {
         SMatrix::zeros()
     }
+    fn parameter_jacobian(
+        q: &SVector<f64, 1>,
+        _v: &SVector<f64, 1>,
+        a: &SVector<f64, 1>,
+        _u: &SVector<f64, 0>,
+        p: &SVector<f64, 2>,
+    ) -> SMatrix<f64, 1, 2> {
+        // r = −9.8·l·sin θ + c − l²·q̈r: ∂r/∂l = −9.8·sin θ − 2·l·q̈r, ∂r/∂c = 1.
+        SMatrix::from_row_slice(&[-9.8 * q[0].sin() - 2.0 * p[0] * a[0], 1.0])
+    }
 }
 static PENDULUM_DYN: Erased<Pendulum, 1, 1, 0, 2> = Erased::NEW;
 

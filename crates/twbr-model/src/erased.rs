@@ -64,6 +64,58 @@ pub fn linearize_fd<M: DynModel + ?Sized>(
     Ok(Linearization { a, b, x_dot })
 }
 
+/// The residual r = f + SE·u − m·q̈r of (24) at one point, NK.
+pub fn residual<M: DynModel + ?Sized>(
+    model: &M,
+    q: &[f64],
+    qr_dot: &[f64],
+    qr_ddot: &[f64],
+    u: &[f64],
+    p: &[f64],
+) -> Result<DVector<f64>, ModelError> {
+    let (_, nk, nu, _) = model.info().sizes();
+    for (what, v, n) in [("qr_ddot", qr_ddot, nk), ("u", u, nu)] {
+        if v.len() != n {
+            return Err(ModelError::WrongLength {
+                what,
+                expected: n,
+                got: v.len(),
+            });
+        }
+    }
+    let t = model.terms(q, qr_dot, p)?;
+    Ok(&t.f + &t.se * DVector::from_column_slice(u) - &t.m * DVector::from_column_slice(qr_ddot))
+}
+
+/// Central finite differences of [`residual`] in the parameters: the reference the exact
+/// [`DynModel::parameter_jacobian`] is tested against, and the default for sources
+/// without the tape. Step per parameter h = ε^(1/3)·max(1, |p|).
+pub fn parameter_jacobian_fd<M: DynModel + ?Sized>(
+    model: &M,
+    q: &[f64],
+    qr_dot: &[f64],
+    qr_ddot: &[f64],
+    u: &[f64],
+    p: &[f64],
+) -> Result<DMatrix<f64>, ModelError> {
+    let (_, nk, _, np) = model.info().sizes();
+    if p.len() != np {
+        model.terms(q, qr_dot, p)?; // names the wrong length
+    }
+    let mut d = DMatrix::zeros(nk, p.len());
+    for j in 0..p.len() {
+        let h = f64::EPSILON.cbrt() * p[j].abs().max(1.0);
+        let (mut pp, mut pm) = (p.to_vec(), p.to_vec());
+        pp[j] += h;
+        pm[j] -= h;
+        let col = (residual(model, q, qr_dot, qr_ddot, u, &pp)?
+            - residual(model, q, qr_dot, qr_ddot, u, &pm)?)
+            / (2.0 * h);
+        d.set_column(j, &col);
+    }
+    Ok(d)
+}
+
 /// The terms of the input-affine form (24)–(25) at one state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Terms {
@@ -155,6 +207,19 @@ pub trait DynModel: Sync + Send {
         p: &[f64],
     ) -> Result<Linearization, ModelError> {
         linearize_fd(self, q, qr_dot, u, p)
+    }
+    /// ∂r/∂p, NK×NP, of the residual r(q, q̇r, q̈r, u, p) = f + SE·u − m·q̈r of (24); at
+    /// q̈r = m⁻¹(f + SE·u), ∂q̈r/∂p = m⁻¹·∂r/∂p. The default is [`parameter_jacobian_fd`]
+    /// (central differences); generated models override it with their exact tape.
+    fn parameter_jacobian(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        qr_ddot: &[f64],
+        u: &[f64],
+        p: &[f64],
+    ) -> Result<DMatrix<f64>, ModelError> {
+        parameter_jacobian_fd(self, q, qr_dot, qr_ddot, u, p)
     }
     /// The model's bodies and how each is drawn (none by default: a source without
     /// bodies cannot be drawn).
@@ -299,6 +364,23 @@ where
             DVector::from_column_slice(d.q_dot.as_slice()),
             DVector::from_column_slice(d.qr_ddot.as_slice()),
         ))
+    }
+    fn parameter_jacobian(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        qr_ddot: &[f64],
+        u: &[f64],
+        p: &[f64],
+    ) -> Result<DMatrix<f64>, ModelError> {
+        let q = fixed::<NQ>("q", q)?;
+        let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
+        let qr_ddot = fixed::<NK>("qr_ddot", qr_ddot)?;
+        let u = fixed::<NU>("u", u)?;
+        let p = fixed::<NP>("params", p)?;
+        Ok(dynamic(M::parameter_jacobian(
+            &q, &qr_dot, &qr_ddot, &u, &p,
+        )))
     }
     fn linearize(
         &self,

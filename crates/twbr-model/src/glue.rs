@@ -2,7 +2,7 @@
 //! invoked at the end of each module under `generated/`.
 //!
 //! The macro expands in the generated module and reads its model-specific items by name:
-//! the sizes `NQ NK NU NP NC`, `INFO`, `Params`, the seven functions of the IR's tapes
+//! the sizes `NQ NK NU NP NC`, `INFO`, `Params`, the eight functions of the IR's tapes
 //! (`mass_matrix` … `velocity_jacobian`), `Coefficients::new`, `dynamics` and the unrolled
 //! `MassFactor::new`/`MassFactor::solve`. It defines `NX`, the structs `Coefficients`,
 //! `Dynamics`, `MassFactor` and `Model` (with its [`crate::Model`] impl), and the free
@@ -82,6 +82,15 @@ macro_rules! model_glue {
                 p: &nalgebra::SVector<f64, NP>,
             ) -> nalgebra::SMatrix<f64, NQ, NQ> {
                 velocity_jacobian(q, qr_dot, &Params::from_vector(p))
+            }
+            fn parameter_jacobian(
+                q: &nalgebra::SVector<f64, NQ>,
+                qr_dot: &nalgebra::SVector<f64, NK>,
+                qr_ddot: &nalgebra::SVector<f64, NK>,
+                u: &nalgebra::SVector<f64, NU>,
+                p: &nalgebra::SVector<f64, NP>,
+            ) -> nalgebra::SMatrix<f64, NK, NP> {
+                parameter_jacobian(q, qr_dot, qr_ddot, u, &Params::from_vector(p))
             }
             fn state_derivative(
                 q: &nalgebra::SVector<f64, NQ>,

@@ -25,7 +25,7 @@
 //! Without its default feature `std` the crate is `#![no_std]` (elementary functions from
 //! `libm`): the statically sized functions, [`state_derivative`], the exact linearization
 //! ([`linearization_blocks`], each model's `linearize`) and [`apply_gain`] remain; the
-//! type-erased [`DynModel`] layer, [`MODELS`], [`model`] and [`linearize_fd`] need `std`.
+//! type-erased [`DynModel`] layer, [`MODELS`], [`model`], [`linearize_fd`] and [`parameter_jacobian_fd`] need `std`.
 
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
@@ -44,7 +44,9 @@ mod model;
 pub use bodies::{Bodies, BodyPose, BodyPoses};
 pub use bodies::{BodyFrames, BodyInfo, DrawnAs};
 #[cfg(feature = "std")]
-pub use erased::{linearize_fd, DynModel, Erased, Linearization, Terms};
+pub use erased::{
+    linearize_fd, parameter_jacobian_fd, residual, DynModel, Erased, Linearization, Terms,
+};
 pub use generated::*;
 pub use info::{ModelInfo, Parameter, Symbol};
 pub use model::{

@@ -64,6 +64,15 @@ pub trait Model<const NQ: usize, const NK: usize, const NU: usize, const NP: usi
         qr_dot: &SVector<f64, NK>,
         p: &SVector<f64, NP>,
     ) -> SMatrix<f64, NQ, NQ>;
+    /// ∂r/∂p of the residual r = f + SE·u − m·q̈r of (24): with r = 0 along a solution,
+    /// ∂q̈r/∂p = m⁻¹·∂r/∂p.
+    fn parameter_jacobian(
+        q: &SVector<f64, NQ>,
+        qr_dot: &SVector<f64, NK>,
+        qr_ddot: &SVector<f64, NK>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+    ) -> SMatrix<f64, NK, NP>;
     /// Forward dynamics (21), (24); the default is [`state_derivative`], generated models
     /// use their fused, unrolled version.
     fn state_derivative(

@@ -393,6 +393,122 @@ pub fn velocity_jacobian(
 ) -> SMatrix<f64, NQ, NQ> {
     <SMatrix<f64, NQ, NQ>>::zeros()
 }
+/// Jacobian ∂r/∂p of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r with
+/// respect to the parameters, by automatic differentiation of the derived expressions. At
+/// q̈r = m⁻¹(f + SE·u) it gives ∂q̈r/∂p = m⁻¹·∂r/∂p (identification, design sensitivity).
+#[inline]
+pub fn parameter_jacobian(
+    q: &SVector<f64, NQ>,
+    qr_dot: &SVector<f64, NK>,
+    qr_ddot: &SVector<f64, NK>,
+    _u: &SVector<f64, NU>,
+    p: &Params,
+) -> SMatrix<f64, NK, NP> {
+    let theta_1 = q[0];
+    let (t0, t1) = math::sin_cos(theta_1);
+    let t2 = (-0.5) * t0;
+    let t3 = p.l_1 * t2;
+    let t4 = p.g * t3;
+    let t5 = 0.3333333333333333 * qr_ddot[0];
+    let t6 = p.l_1 * t5;
+    let t7 = p.l_1 * t6;
+    let t8 = t4 - t7;
+    let t9 = 2.0 * t4;
+    let theta_2 = q[1];
+    let (t10, t11) = math::sin_cos(theta_2);
+    let t12 = t0 * t10;
+    let t13 = t1 * t11;
+    let t14 = t12 + t13;
+    let t15 = t14 * p.l_2;
+    let t16 = p.l_1 * t15;
+    let t17 = 0.5 * qr_ddot[1];
+    let t18 = t16 * t17;
+    let t19 = t7 * 3.0;
+    let t20 = t18 + t19;
+    let t21 = t0 * t11;
+    let t22 = t10 * t1;
+    let t23 = t21 - t22;
+    let t24 = p.l_2 * t23;
+    let t25 = p.l_1 * t24;
+    let theta_2_dot = qr_dot[1];
+    let t26 = 0.5 * theta_2_dot;
+    let t27 = theta_2_dot * t26;
+    let t28 = t25 * t27;
+    let t29 = t20 + t28;
+    let t30 = t9 - t29;
+    let t31 = (-0.5) * t10;
+    let t32 = p.g * t31;
+    let t33 = p.l_2 * t32;
+    let t34 = p.l_2 * p.l_2;
+    let t35 = 0.3333333333333333 * qr_ddot[1];
+    let t36 = t34 * t35;
+    let t37 = t33 - t36;
+    let t38 = qr_ddot[0] * 0.5;
+    let t39 = t16 * t38;
+    let t40 = t37 - t39;
+    let theta_1_dot = qr_dot[0];
+    let t41 = 0.5 * theta_1_dot;
+    let t42 = theta_1_dot * t41;
+    let t43 = t25 * t42;
+    let t44 = t40 + t43;
+    let t45 = 2.0 * p.m_2;
+    let t46 = p.m_1 + t45;
+    let t47 = p.g * t46;
+    let t48 = t2 * t47;
+    let t49 = t17 * p.m_2;
+    let t50 = t15 * t49;
+    let t51 = 3.0 * p.m_2;
+    let t52 = p.m_1 + t51;
+    let t53 = p.l_1 * t52;
+    let t54 = t5 * t53;
+    let t55 = t50 + t54;
+    let t56 = t6 * t52;
+    let t57 = t55 + t56;
+    let t58 = t27 * p.m_2;
+    let t59 = t24 * t58;
+    let t60 = t57 + t59;
+    let t61 = t48 - t60;
+    let t62 = t42 * p.m_2;
+    let t63 = t24 * t62;
+    let t64 = t38 * p.m_2;
+    let t65 = t15 * t64;
+    let t66 = t63 - t65;
+    let t67 = p.l_1 * t49;
+    let t68 = t14 * t67;
+    let t69 = p.l_1 * t58;
+    let t70 = t23 * t69;
+    let t71 = t68 + t70;
+    let t72 = -t71;
+    let t73 = t32 * p.m_2;
+    let t74 = 2.0 * p.l_2;
+    let t75 = t35 * p.m_2;
+    let t76 = t74 * t75;
+    let t77 = t73 - t76;
+    let t78 = p.l_1 * t64;
+    let t79 = t14 * t78;
+    let t80 = t77 - t79;
+    let t81 = p.l_1 * t62;
+    let t82 = t23 * t81;
+    let t83 = t80 + t82;
+    let t84 = theta_2_dot - theta_1_dot;
+    let t85 = theta_1_dot - theta_2_dot;
+    let t86 = t3 * t46;
+    let t87 = p.l_2 * p.m_2;
+    let t88 = t31 * t87;
+    let mut tw_out0 = <SMatrix<f64, NK, NP>>::zeros();
+    tw_out0[(0, 0)] = t8; // dr1/dm_1
+    tw_out0[(0, 1)] = t30; // dr1/dm_2
+    tw_out0[(1, 1)] = t44; // dr2/dm_2
+    tw_out0[(0, 2)] = t61; // dr1/dl_1
+    tw_out0[(1, 2)] = t66; // dr2/dl_1
+    tw_out0[(0, 3)] = t72; // dr1/dl_2
+    tw_out0[(1, 3)] = t83; // dr2/dl_2
+    tw_out0[(0, 4)] = t84; // dr1/dc
+    tw_out0[(1, 4)] = t85; // dr2/dc
+    tw_out0[(0, 5)] = t86; // dr1/dg
+    tw_out0[(1, 5)] = t88; // dr2/dg
+    tw_out0
+}
 /// Number of parameter-only quantities in [`Coefficients`].
 pub const NC: usize = 9;
 impl Coefficients {
@@ -825,6 +941,122 @@ pub mod single {
         _p: &Params,
     ) -> SMatrix<f32, NQ, NQ> {
         <SMatrix<f32, NQ, NQ>>::zeros()
+    }
+    /// Jacobian ∂r/∂p of the residual r(q, q̇r, q̈r, u) = f(q, q̇r) + SE(q)·u − m(q)·q̈r with
+    /// respect to the parameters, by automatic differentiation of the derived expressions. At
+    /// q̈r = m⁻¹(f + SE·u) it gives ∂q̈r/∂p = m⁻¹·∂r/∂p (identification, design sensitivity).
+    #[inline]
+    pub fn parameter_jacobian(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        qr_ddot: &SVector<f32, NK>,
+        _u: &SVector<f32, NU>,
+        p: &Params,
+    ) -> SMatrix<f32, NK, NP> {
+        let theta_1 = q[0];
+        let (t0, t1) = math::sin_cos(theta_1);
+        let t2 = (-0.5) * t0;
+        let t3 = p.l_1 * t2;
+        let t4 = p.g * t3;
+        let t5 = 0.3333333333333333 * qr_ddot[0];
+        let t6 = p.l_1 * t5;
+        let t7 = p.l_1 * t6;
+        let t8 = t4 - t7;
+        let t9 = 2.0 * t4;
+        let theta_2 = q[1];
+        let (t10, t11) = math::sin_cos(theta_2);
+        let t12 = t0 * t10;
+        let t13 = t1 * t11;
+        let t14 = t12 + t13;
+        let t15 = t14 * p.l_2;
+        let t16 = p.l_1 * t15;
+        let t17 = 0.5 * qr_ddot[1];
+        let t18 = t16 * t17;
+        let t19 = t7 * 3.0;
+        let t20 = t18 + t19;
+        let t21 = t0 * t11;
+        let t22 = t10 * t1;
+        let t23 = t21 - t22;
+        let t24 = p.l_2 * t23;
+        let t25 = p.l_1 * t24;
+        let theta_2_dot = qr_dot[1];
+        let t26 = 0.5 * theta_2_dot;
+        let t27 = theta_2_dot * t26;
+        let t28 = t25 * t27;
+        let t29 = t20 + t28;
+        let t30 = t9 - t29;
+        let t31 = (-0.5) * t10;
+        let t32 = p.g * t31;
+        let t33 = p.l_2 * t32;
+        let t34 = p.l_2 * p.l_2;
+        let t35 = 0.3333333333333333 * qr_ddot[1];
+        let t36 = t34 * t35;
+        let t37 = t33 - t36;
+        let t38 = qr_ddot[0] * 0.5;
+        let t39 = t16 * t38;
+        let t40 = t37 - t39;
+        let theta_1_dot = qr_dot[0];
+        let t41 = 0.5 * theta_1_dot;
+        let t42 = theta_1_dot * t41;
+        let t43 = t25 * t42;
+        let t44 = t40 + t43;
+        let t45 = 2.0 * p.m_2;
+        let t46 = p.m_1 + t45;
+        let t47 = p.g * t46;
+        let t48 = t2 * t47;
+        let t49 = t17 * p.m_2;
+        let t50 = t15 * t49;
+        let t51 = 3.0 * p.m_2;
+        let t52 = p.m_1 + t51;
+        let t53 = p.l_1 * t52;
+        let t54 = t5 * t53;
+        let t55 = t50 + t54;
+        let t56 = t6 * t52;
+        let t57 = t55 + t56;
+        let t58 = t27 * p.m_2;
+        let t59 = t24 * t58;
+        let t60 = t57 + t59;
+        let t61 = t48 - t60;
+        let t62 = t42 * p.m_2;
+        let t63 = t24 * t62;
+        let t64 = t38 * p.m_2;
+        let t65 = t15 * t64;
+        let t66 = t63 - t65;
+        let t67 = p.l_1 * t49;
+        let t68 = t14 * t67;
+        let t69 = p.l_1 * t58;
+        let t70 = t23 * t69;
+        let t71 = t68 + t70;
+        let t72 = -t71;
+        let t73 = t32 * p.m_2;
+        let t74 = 2.0 * p.l_2;
+        let t75 = t35 * p.m_2;
+        let t76 = t74 * t75;
+        let t77 = t73 - t76;
+        let t78 = p.l_1 * t64;
+        let t79 = t14 * t78;
+        let t80 = t77 - t79;
+        let t81 = p.l_1 * t62;
+        let t82 = t23 * t81;
+        let t83 = t80 + t82;
+        let t84 = theta_2_dot - theta_1_dot;
+        let t85 = theta_1_dot - theta_2_dot;
+        let t86 = t3 * t46;
+        let t87 = p.l_2 * p.m_2;
+        let t88 = t31 * t87;
+        let mut tw_out0 = <SMatrix<f32, NK, NP>>::zeros();
+        tw_out0[(0, 0)] = t8; // dr1/dm_1
+        tw_out0[(0, 1)] = t30; // dr1/dm_2
+        tw_out0[(1, 1)] = t44; // dr2/dm_2
+        tw_out0[(0, 2)] = t61; // dr1/dl_1
+        tw_out0[(1, 2)] = t66; // dr2/dl_1
+        tw_out0[(0, 3)] = t72; // dr1/dl_2
+        tw_out0[(1, 3)] = t83; // dr2/dl_2
+        tw_out0[(0, 4)] = t84; // dr1/dc
+        tw_out0[(1, 4)] = t85; // dr2/dc
+        tw_out0[(0, 5)] = t86; // dr1/dg
+        tw_out0[(1, 5)] = t88; // dr2/dg
+        tw_out0
     }
     /// Number of parameter-only quantities in [`Coefficients`].
     pub const NC: usize = 9;
