@@ -12,6 +12,8 @@
 //! - [`dare`]: the discrete-time algebraic Riccati equation (structure-preserving
 //!   doubling, Newton–Hewer refinement);
 //! - [`dlqr`]: the discrete-time LQR gain for a controller sampled every dt;
+//! - [`identify`]: parameter identification from a recorded trajectory (output error on
+//!   short windows with free initial states, exact sensitivities, identifiability);
 //! - [`kalman`]: the steady-state discrete Kalman filter from chosen measurements;
 //! - [`law`]: the LQR and PD balance laws as simulator inputs (with saturation);
 //! - [`closed_loop`]: closed-loop runs on the nonlinear model, pushes, the recovery
@@ -34,6 +36,7 @@ pub mod design;
 pub mod discretize;
 pub mod dlqr;
 mod error;
+pub mod identify;
 pub mod kalman;
 pub mod law;
 pub mod lqr;
