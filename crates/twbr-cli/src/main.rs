@@ -4,6 +4,7 @@ mod args;
 mod cmd_animate;
 mod cmd_audit;
 mod cmd_eval;
+mod cmd_identify;
 mod cmd_kalman;
 mod cmd_linearize;
 mod cmd_lqr;
@@ -46,6 +47,8 @@ enum Command {
     Lqr(cmd_lqr::LqrArgs),
     /// Design a steady-state discrete Kalman filter from chosen measurements: gains, eigenvalues.
     Kalman(cmd_kalman::KalmanArgs),
+    /// Estimate named parameters from a recorded trajectory (CSV), with standard errors.
+    Identify(cmd_identify::IdentifyArgs),
 }
 
 fn main() {
@@ -92,6 +95,7 @@ fn main() {
         Command::Trim(a) => cmd_trim::run(a),
         Command::Lqr(a) => cmd_lqr::run(a),
         Command::Kalman(a) => cmd_kalman::run(a),
+        Command::Identify(a) => cmd_identify::run(a),
     };
     if let Err(CliError { message, code }) = result {
         eprintln!("twbr: {message}");

@@ -61,7 +61,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             window: 0.25,
-            max_step: 0.0025,
+            max_step: 0.005,
             max_iterations: 100,
             max_relative_std: 0.05,
         }

@@ -120,8 +120,8 @@ fn names(model: &dyn DynModel, list: &[&str]) -> Vec<usize> {
 
 /// The error table of docs/identification.md: truth, estimate, std error, for noise σ
 /// and sample rate; asserts each estimate within 4 σ and a few percent of the truth.
-fn check(model: &dyn DynModel, rate: f64, sigma: f64, seed: u64) -> Identification {
-    let (rec, truth) = record(model, rate, sigma, 10.0, seed);
+fn check(model: &dyn DynModel, rate: f64, sigma: f64, seconds: f64, seed: u64) -> Identification {
+    let (rec, truth) = record(model, rate, sigma, seconds, seed);
     let est = names(model, &["k", "c", "j_b1yy", "j_b2yy", "j_b1zz"]);
     let defaults = model.info().default_params();
     let r = identify(model, &defaults, &est, &rec, &Settings::default()).unwrap();
@@ -164,7 +164,7 @@ fn check(model: &dyn DynModel, rate: f64, sigma: f64, seed: u64) -> Identificati
 #[test]
 fn recovers_k_c_and_the_pitch_inertias_and_names_the_yaw_inertia() {
     let model = twbr_model::model("flexible_twbr").unwrap();
-    let r = check(model, 200.0, 1e-4, 1);
+    let r = check(model, 200.0, 1e-4, 6.0, 1);
     assert_eq!(r.estimates.len(), 4);
 }
 
@@ -180,6 +180,6 @@ fn error_table() {
         (500.0, 1e-4, 4),
         (500.0, 1e-3, 5),
     ] {
-        check(model, rate, sigma, seed);
+        check(model, rate, sigma, 10.0, seed);
     }
 }

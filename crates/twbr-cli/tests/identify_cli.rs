@@ -1,0 +1,186 @@
+//! End-to-end tests of `twbr identify`: a `twbr simulate` run round-trips (the parameter
+//! it was run with is recovered), parameters that enter only together are named
+//! unidentifiable with the combination the data determine, and every bad record is
+//! refused with exit 2 and one line naming the file, line and column.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn twbr(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_twbr"))
+        .args(args)
+        .output()
+        .expect("run twbr")
+}
+
+fn dir(tag: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("identify-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A double pendulum released from a tilt with m_2 = 1.3 kg (default 0.5), written by
+/// `twbr simulate` (Dopri5, not the identifier's integrator).
+fn pendulum_run(tag: &str) -> PathBuf {
+    let out = dir(tag);
+    let o = twbr(&[
+        "simulate",
+        "--model",
+        "double_pendulum",
+        "--init",
+        "theta_1=1.0",
+        "--init",
+        "theta_2=-0.5",
+        "--set",
+        "m_2=1.3",
+        "--t-end",
+        "1.5",
+        "--dt",
+        "0.01",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out.join("double_pendulum.csv")
+}
+
+fn identify(data: &Path, estimate: &str) -> Value {
+    let o = twbr(&[
+        "identify",
+        "--model",
+        "double_pendulum",
+        "--data",
+        data.to_str().unwrap(),
+        "--estimate",
+        estimate,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(text.lines().count(), 1, "{text}");
+    serde_json::from_str(&text).unwrap()
+}
+
+#[test]
+fn a_simulation_round_trips() {
+    let data = pendulum_run("round");
+    let v = identify(&data, "m_2,l_1");
+    let m2 = v["estimates"]["m_2"]["value"].as_f64().unwrap();
+    let l1 = v["estimates"]["l_1"]["value"].as_f64().unwrap();
+    assert!((m2 - 1.3).abs() < 1e-5, "m_2 = {m2}");
+    assert!((l1 - 1.0).abs() < 1e-5, "l_1 = {l1}");
+    assert_eq!(v["model"], "double_pendulum");
+    assert_eq!(v["samples"], 151);
+    assert_eq!(v["unidentifiable"], serde_json::json!([]));
+    assert_eq!(v["correlation"].as_array().unwrap().len(), 2);
+    assert!(v["method"].as_str().unwrap().contains("output error"));
+}
+
+/// Without inputs or damping, scaling both masses leaves the motion unchanged: neither is
+/// determined, their ratio is (as the local combination m_1 − (m_1/m_2)·m_2 ≈ 0).
+#[test]
+fn masses_that_enter_only_as_a_ratio_are_unidentifiable() {
+    let data = pendulum_run("ratio");
+    let v = identify(&data, "m_1,m_2,g");
+    assert_eq!(v["unidentifiable"], serde_json::json!(["m_1", "m_2"]));
+    let g = v["estimates"]["g"]["value"].as_f64().unwrap();
+    assert!((g - 9.81).abs() < 1e-5, "g = {g}");
+    let c = &v["combinations"][0];
+    assert_eq!(c["parameters"], serde_json::json!(["m_1", "m_2"]));
+    let ratio = -c["coefficients"][1].as_f64().unwrap();
+    assert!((ratio - 1.0 / 1.3).abs() < 1e-4, "m_1/m_2 = {ratio}");
+    assert!(v["estimates"].get("m_1").is_none());
+}
+
+/// Each bad record: exit 2, one line `FILE:LINE:COL: …`, nothing on stdout.
+#[test]
+fn bad_records_are_refused_with_file_line_and_column() {
+    let d = dir("bad");
+    let rows = |n: usize| -> String {
+        (0..n)
+            .map(|i| format!("{},0,0,0,0,0,0,0,0,0,0,0,0,0\n", i as f64 * 0.01))
+            .collect()
+    };
+    let header = "t,x,y,alpha,theta_b1,theta_b2,phi_l,phi_r,r0_dot,alpha_dot,theta_b1_dot,theta_b2_dot,tau_l,tau_r\n";
+    let cases: Vec<(&str, String, &str, &str)> = vec![
+        (
+            "missing",
+            format!(
+                "t,theta_b1,tau_l\n{}",
+                (0..20).map(|i| format!("{i},0,0\n")).collect::<String>()
+            ),
+            ":1:4:",
+            "missing input column 'tau_r'",
+        ),
+        (
+            "unknown",
+            "t,theta_b9,tau_l,tau_r\n0,0,0,0\n".to_string(),
+            ":1:2:",
+            "unknown column 'theta_b9'",
+        ),
+        (
+            "nan",
+            format!("{header}{}0.5,0,0,0,NaN,0,0,0,0,0,0,0,0,0\n", rows(20)),
+            ":22:5:",
+            "non-finite",
+        ),
+        (
+            "few",
+            format!("{header}{}", rows(3)),
+            ":5:1:",
+            "too few samples",
+        ),
+        (
+            "backwards",
+            format!("{header}{}0.1,0,0,0,0,0,0,0,0,0,0,0,0,0\n", rows(20)),
+            ":22:1:",
+            "time must increase",
+        ),
+        (
+            "text",
+            format!("{header}0,0,0,0,zero,0,0,0,0,0,0,0,0,0\n"),
+            ":2:5:",
+            "'zero' is not a number",
+        ),
+        ("short", format!("{header}0,0,0\n"), ":2:4:", "3 fields"),
+    ];
+    for (name, text, at, what) in cases {
+        let path = d.join(format!("{name}.csv"));
+        std::fs::write(&path, text).unwrap();
+        let p = path.to_str().unwrap();
+        let o = twbr(&[
+            "identify",
+            "--model",
+            "flexible_twbr",
+            "--data",
+            p,
+            "--estimate",
+            "k",
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(o.stdout.is_empty(), "{name}");
+        assert_eq!(err.lines().count(), 1, "{name}: {err}");
+        assert!(
+            err.contains(&format!("{p}{at}")) && err.contains(what),
+            "{name}: {err}"
+        );
+    }
+    let path = d.join("ok.csv");
+    std::fs::write(&path, format!("{header}{}", rows(20))).unwrap();
+    let o = twbr(&[
+        "identify",
+        "--model",
+        "flexible_twbr",
+        "--data",
+        path.to_str().unwrap(),
+        "--estimate",
+        "k,q",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--estimate: unknown parameter 'q'"), "{err}");
+}
