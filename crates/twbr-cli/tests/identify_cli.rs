@@ -184,3 +184,50 @@ fn bad_records_are_refused_with_file_line_and_column() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("--estimate: unknown parameter 'q'"), "{err}");
 }
+
+/// The wheel radius enters the velocity map Sᵀ as well as m and f: the rigid robot driven
+/// open loop by constant torques (appended as input columns) gives r_w = 0.2 m back.
+#[test]
+fn the_wheel_radius_is_recovered_through_the_velocity_map() {
+    let out = dir("radius");
+    let o = twbr(&[
+        "simulate",
+        "--model",
+        "rigid_twbr",
+        "--torque",
+        "0.3,0.1",
+        "--init",
+        "theta_b=0.05",
+        "--set",
+        "r_w=0.2",
+        "--t-end",
+        "1",
+        "--dt",
+        "0.01",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("rigid_twbr.csv")).unwrap();
+    let mut lines = text.lines();
+    let mut csv = format!("{},tau_l,tau_r\n", lines.next().unwrap());
+    for l in lines {
+        csv.push_str(&format!("{l},0.3,0.1\n"));
+    }
+    let data = out.join("with_torques.csv");
+    std::fs::write(&data, csv).unwrap();
+    let o = twbr(&[
+        "identify",
+        "--model",
+        "rigid_twbr",
+        "--data",
+        data.to_str().unwrap(),
+        "--estimate",
+        "r_w",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let r = v["estimates"]["r_w"]["value"].as_f64().unwrap();
+    assert!((r - 0.2).abs() < 1e-6, "r_w = {r}");
+}

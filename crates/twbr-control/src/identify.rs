@@ -11,8 +11,10 @@
 //!   `max_step`). An open-loop unstable robot diverges from any error in z_w over a long
 //!   run, but only by e^(λ·window) over a window, which the fit absorbs.
 //! - **Sensitivities.** ∂x/∂z_w and ∂x/∂p integrate along with x: d(∂x/∂z)/dt = A·∂x/∂z,
-//!   d(∂x/∂p)/dt = A·∂x/∂p + [0; m⁻¹·∂r/∂p], with A from [`DynModel::linearize`] and ∂r/∂p
-//!   from [`DynModel::parameter_jacobian`] (exact for a generated model).
+//!   d(∂x/∂p)/dt = A·∂x/∂p + [∂(Sᵀq̇r)/∂p; m⁻¹·∂r/∂p], with A from
+//!   [`DynModel::linearize`] and ∂r/∂p from [`DynModel::parameter_jacobian`] (exact for a
+//!   generated model); ∂(Sᵀq̇r)/∂p (nonzero for a wheel radius, say) by central
+//!   differences of Sᵀ in p.
 //! - **Fit.** Weighted least squares over (p_estimated, z_1 … z_W) by Levenberg–Marquardt;
 //!   each channel's σ is re-estimated from its residuals and the fit repeated until the
 //!   weights settle.
@@ -166,10 +168,18 @@ fn rates(
         .cholesky()
         .ok_or(twbr_model::ModelError::SingularMassMatrix)?;
     let mut g = DMatrix::zeros(nq + nk, est.len());
+    let qr_v = DVector::from_column_slice(qr);
     for (c, &j) in est.iter().enumerate() {
         // ∂q̈r/∂p_j = m⁻¹·∂r/∂p_j (implicit function theorem on r = 0, (24)).
         let col = chol.solve(&dr_dp.column(j).into_owned());
         g.view_mut((nq, c), (nk, 1)).copy_from(&col);
+        // ∂q̇/∂p_j = ∂Sᵀ/∂p_j·q̇r (21).
+        let h = f64::EPSILON.cbrt() * p[j].abs().max(1e-3);
+        let (mut pp, mut pm) = (p.to_vec(), p.to_vec());
+        pp[j] += h;
+        pm[j] -= h;
+        let ds = (model.velocity_map(q, &pp)? - model.velocity_map(q, &pm)?) / (2.0 * h);
+        g.view_mut((0, c), (nq, 1)).copy_from(&(ds * &qr_v));
     }
     let dsz = &lin.a * sz;
     let dsp = &lin.a * sp + g;
