@@ -31,6 +31,87 @@ pub struct LqrArgs {
     /// header for firmware that calls the generated C library (replaced atomically).
     #[arg(long, value_name = "FILE.h")]
     c_header: Option<String>,
+    /// Also print the derivative of each closed-loop eigenvalue with respect to each named
+    /// parameter (the gain held fixed) and the largest relative change of each, up or
+    /// down, that keeps the loop stable (continuous design only).
+    #[arg(long, value_name = "NAME[,NAME…]")]
+    sensitivity: Option<String>,
+}
+
+/// The parameter indices of `--sensitivity`.
+fn sensitivity_params(model: &dyn DynModel, list: &str) -> CliResult<Vec<usize>> {
+    let info = model.info();
+    let mut out = Vec::new();
+    for name in list.split(',').map(str::trim) {
+        let i = info.param_index(name).ok_or_else(|| {
+            CliError::usage(format!(
+                "--sensitivity: unknown parameter '{name}' for model {}; valid names: {}",
+                info.name,
+                info.parameters
+                    .iter()
+                    .map(|p| p.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?;
+        if out.contains(&i) {
+            return Err(CliError::usage(format!(
+                "--sensitivity: parameter '{name}' is named twice"
+            )));
+        }
+        out.push(i);
+    }
+    Ok(out)
+}
+
+use twbr_control::sensitivity::{DOWN_LIMIT, UP_LIMIT};
+
+/// A stable range's end: `{"change": δ, "unstable_beyond": true}`, or the end of the search
+/// with `false` when the loop stays stable all the way.
+fn range_json(found: Option<f64>, limit: f64) -> serde_json::Value {
+    match found {
+        Some(d) => json!({"change": d, "unstable_beyond": true}),
+        None => json!({"change": limit, "unstable_beyond": false}),
+    }
+}
+
+/// The sensitivity as JSON: the eigenvalues in the order of `closed_loop_eigenvalues`,
+/// and per parameter the derivatives of each and the stable range.
+fn sensitivity_json(
+    model: &dyn DynModel,
+    p: &[f64],
+    s: &twbr_control::sensitivity::Sensitivity,
+) -> serde_json::Value {
+    let info = model.info();
+    let mut order: Vec<usize> = (0..s.eigenvalues.len()).collect();
+    let e = &s.eigenvalues;
+    order.sort_by(|&a, &b| {
+        e[b].re
+            .total_cmp(&e[a].re)
+            .then(e[b].im.total_cmp(&e[a].im))
+    });
+    let mut params = serde_json::Map::new();
+    for ps in &s.parameters {
+        let d: Vec<[f64; 2]> = order
+            .iter()
+            .map(|&i| [ps.derivatives[i].re, ps.derivatives[i].im])
+            .collect();
+        params.insert(
+            info.parameters[ps.index].name.into(),
+            json!({
+                "value": p[ps.index],
+                "d_eigenvalues": d,
+                "stable_change": {
+                    "up": range_json(ps.up, UP_LIMIT),
+                    "down": range_json(ps.down, DOWN_LIMIT),
+                },
+            }),
+        );
+    }
+    json!({
+        "eigenvalues": order.iter().map(|&i| [e[i].re, e[i].im]).collect::<Vec<_>>(),
+        "parameters": params,
+    })
 }
 
 /// Parses `--dt`: a positive finite number of seconds.
@@ -93,6 +174,16 @@ pub fn run(a: LqrArgs) -> CliResult {
     if let Some(dt) = &a.dt {
         parse_dt(dt)?;
     }
+    let sens = a
+        .sensitivity
+        .as_deref()
+        .map(|list| sensitivity_params(model, list))
+        .transpose()?;
+    if sens.is_some() && a.dt.is_some() {
+        return Err(CliError::usage(
+            "--sensitivity: only for the continuous design (without --dt)",
+        ));
+    }
     let op = a.point.or_trimmed(a.trimmed, model, p.values())?;
     let (out, kept, k) = match &a.dt {
         Some(dt) => {
@@ -107,7 +198,13 @@ pub fn run(a: LqrArgs) -> CliResult {
         }
         None => {
             let d = a.design.design(model, p.values(), &op)?;
-            (design_json(model, &d), d.model.kept.clone(), d.k.clone())
+            let mut out = design_json(model, &d);
+            if let Some(which) = &sens {
+                let s = twbr_control::sensitivity::sensitivity(model, p.values(), &d, which)
+                    .map_err(crate::error::control_error)?;
+                out["sensitivity"] = sensitivity_json(model, p.values(), &s);
+            }
+            (out, d.model.kept.clone(), d.k.clone())
         }
     };
     check_json("lqr", &out)?;

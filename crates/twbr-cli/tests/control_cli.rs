@@ -836,3 +836,50 @@ fn lqr_writes_its_gain_as_a_c_header_or_nothing() {
     refused(&["lqr", "--trimmed", "--c-header", &bad], 2, "--c-header");
     assert!(!dir.join("missing").exists());
 }
+
+/// `twbr lqr --sensitivity`: the eigenvalues in the order of `closed_loop_eigenvalues`, a
+/// derivative per eigenvalue and parameter, the stable range (k can fall by about 60 %
+/// before the loop designed at k = 25 goes unstable); without the flag, no new key; bad
+/// names and `--dt` refused with exit 2.
+#[test]
+fn lqr_sensitivity_reports_derivatives_and_stable_ranges() {
+    let v = json(&[
+        "lqr",
+        "--model",
+        "flexible_twbr",
+        "--trimmed",
+        "--sensitivity",
+        "k,c",
+    ]);
+    let s = &v["sensitivity"];
+    let cl = v["closed_loop_eigenvalues"].as_array().unwrap();
+    let e = s["eigenvalues"].as_array().unwrap();
+    assert_eq!(cl.len(), e.len());
+    for (a, b) in cl.iter().zip(e) {
+        for i in 0..2 {
+            let (x, y) = (a[i].as_f64().unwrap(), b[i].as_f64().unwrap());
+            assert!((x - y).abs() < 1e-8 * (1.0 + x.abs()), "{a} vs {b}");
+        }
+    }
+    let k = &s["parameters"]["k"];
+    assert_eq!(k["d_eigenvalues"].as_array().unwrap().len(), e.len());
+    let down = &k["stable_change"]["down"];
+    assert_eq!(down["unstable_beyond"], true);
+    let d = down["change"].as_f64().unwrap();
+    assert!((0.5..0.7).contains(&d), "{d}");
+    assert_eq!(
+        s["parameters"]["c"]["stable_change"]["up"]["unstable_beyond"],
+        false
+    );
+    let plain = json(&["lqr", "--model", "flexible_twbr", "--trimmed"]);
+    assert!(plain.get("sensitivity").is_none());
+    for args in [
+        &["lqr", "--trimmed", "--sensitivity", "kk"][..],
+        &["lqr", "--trimmed", "--dt", "0.01", "--sensitivity", "k"][..],
+    ] {
+        let o = twbr(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(o.stdout.is_empty());
+        assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
+    }
+}

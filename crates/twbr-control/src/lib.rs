@@ -20,6 +20,9 @@
 //!   test and the bisection for the largest recoverable tilt;
 //! - [`sampled`]: the sampled closed loop (control rate, zero-order hold, delay, sensor
 //!   noise and quantization, the Kalman estimate);
+//! - [`sensitivity`]: the derivatives of the closed-loop eigenvalues with respect to the
+//!   parameters (exact parameter Jacobians, the gain fixed) and each parameter's stable
+//!   range;
 //! - [`balance`]: the balance experiment (a law from a tilt, with saturation and a push)
 //!   and the recovery table with its monotonicity check.
 //!
@@ -41,6 +44,7 @@ pub mod kalman;
 pub mod law;
 pub mod lqr;
 pub mod sampled;
+pub mod sensitivity;
 pub mod trim;
 
 pub use error::{ControlError, Result};
