@@ -231,3 +231,57 @@ fn the_wheel_radius_is_recovered_through_the_velocity_map() {
     let r = v["estimates"]["r_w"]["value"].as_f64().unwrap();
     assert!((r - 0.2).abs() < 1e-6, "r_w = {r}");
 }
+
+/// The protocol through the command: Hominid 1 with k, c, j_b1yy, j_b2yy off the defaults
+/// by tens of percent, balanced by the LQR designed at the defaults plus a chirp, noise of
+/// 1e-4 rad (1e-3 rad/s), 100 Hz for 6 s, written as CSV by the library's protocol
+/// generator: `twbr identify` recovers the four within 5 % and 4 standard errors and names
+/// the yaw inertia unidentifiable.
+#[test]
+fn the_protocol_recovers_hominid_1_through_the_command() {
+    use twbr_control::identify::protocol::{record, Protocol};
+    let model = twbr_model::model("flexible_twbr").unwrap();
+    let truth: Vec<(String, f64)> = [("k", 1.3), ("c", 0.7), ("j_b1yy", 1.25), ("j_b2yy", 0.8)]
+        .iter()
+        .map(|(n, f)| (n.to_string(), *f))
+        .collect();
+    let spec = Protocol {
+        truth: truth.clone(),
+        rate: 100.0,
+        sigma: 1e-4,
+        seconds: 6.0,
+        chirp_amplitude: 0.4,
+        chirp_hz: (0.2, 4.0),
+        initial: vec![("theta_b1".into(), 0.02)],
+        substeps: 8,
+        seed: 11,
+    };
+    let (rec, p_true) = record(model, &spec).unwrap();
+    let data = dir("protocol").join("hominid.csv");
+    std::fs::write(&data, rec.csv(model)).unwrap();
+    let o = twbr(&[
+        "identify",
+        "--model",
+        "flexible_twbr",
+        "--data",
+        data.to_str().unwrap(),
+        "--estimate",
+        "k,c,j_b1yy,j_b2yy,j_b1zz",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    for (name, _) in &truth {
+        let e = &v["estimates"][name.as_str()];
+        let (value, std) = (
+            e["value"].as_f64().unwrap(),
+            e["std_error"].as_f64().unwrap(),
+        );
+        let t = p_true[model.info().param_index(name).unwrap()];
+        assert!(
+            (value - t).abs() < 0.05 * t && (value - t).abs() < 4.0 * std,
+            "{name}: {value} ± {std} vs {t}"
+        );
+    }
+    assert_eq!(v["unidentifiable"], serde_json::json!(["j_b1zz"]));
+    assert_eq!(v["samples"], 600);
+}

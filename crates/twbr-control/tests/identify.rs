@@ -5,33 +5,11 @@
 //! (eight steps per sample, not the identifier's integrator); Gaussian noise on every
 //! recorded channel; identified from the defaults.
 
+use twbr_control::identify::protocol::{self, Protocol};
 use twbr_control::identify::{identify, Identification, Recording, Settings};
-use twbr_control::lqr::{self, Weights};
-use twbr_control::trim::{trim, TrimSpec};
 use twbr_model::DynModel;
 
-/// The truth: defaults times these factors.
-pub const TRUTH: [(&str, f64); 4] = [("k", 1.3), ("c", 0.7), ("j_b1yy", 1.25), ("j_b2yy", 0.8)];
-
-/// A deterministic Gaussian source (xorshift64*, Box–Muller).
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        ((self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (a, b) = (self.uniform(), self.uniform());
-        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
-    }
-}
-
-/// A closed-loop record of `seconds` at `rate` Hz with noise σ (rad on coordinates, 10·σ
-/// rad/s on quasi-velocities); the chirp goes from 0.2 to 4 Hz on both wheels (straight
-/// line). Returns the record and the true parameters.
+/// The protocol at `rate` Hz, noise σ, `seconds` long.
 pub fn record(
     model: &dyn DynModel,
     rate: f64,
@@ -39,77 +17,21 @@ pub fn record(
     seconds: f64,
     seed: u64,
 ) -> (Recording, Vec<f64>) {
-    let info = model.info();
-    let (nq, nk, nu, _) = info.sizes();
-    let defaults = info.default_params();
-    let mut truth = defaults.clone();
-    for (name, f) in TRUTH {
-        truth[info.param_index(name).unwrap()] *= f;
-    }
-    // The controller is designed at the defaults: the engineer's model before the fit.
-    let spec = TrimSpec::defaults(model, &defaults).unwrap();
-    let point = trim(model, &defaults, &spec, Default::default())
-        .unwrap()
-        .point;
-    let design = lqr::design(model, &defaults, &point, &Weights::default(), &[]).unwrap();
-    let kept = design.model.kept.clone();
-    let x_star = point.x();
-    let dt = 1.0 / rate;
-    let n = (seconds * rate).round() as usize;
-    let mut noise = Noise(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
-    let mut x: Vec<f64> = x_star.clone();
-    x[nq] = 0.0;
-    x[3] = 0.02; // a small initial tilt of the lower body
-    let mut rec = Recording {
-        t: Vec::new(),
-        channels: (0..nq + nk).collect(),
-        y: Vec::new(),
-        u: Vec::new(),
-    };
-    let f = |x: &[f64], u: &[f64]| -> Vec<f64> {
-        let (qd, qdd) = model
-            .state_derivative(&x[..nq], &x[nq..], u, &truth)
-            .unwrap();
-        qd.iter().chain(qdd.iter()).copied().collect()
-    };
-    for i in 0..n {
-        let t = i as f64 * dt;
-        let y: Vec<f64> = x
+    let spec = Protocol {
+        truth: [("k", 1.3), ("c", 0.7), ("j_b1yy", 1.25), ("j_b2yy", 0.8)]
             .iter()
-            .enumerate()
-            .map(|(j, v)| v + noise.normal() * if j < nq { sigma } else { 10.0 * sigma })
-            .collect();
-        // u = u* − K (ŷ_d − x*_d) + chirp, held for one sample.
-        let phase = 2.0 * std::f64::consts::PI * (0.2 * t + (4.0 - 0.2) * t * t / (2.0 * seconds));
-        let chirp = 0.4 * phase.sin();
-        let u: Vec<f64> = (0..nu)
-            .map(|a| {
-                let fb: f64 = kept
-                    .iter()
-                    .enumerate()
-                    .map(|(c, &j)| design.k[(a, c)] * (y[j] - x_star[j]))
-                    .sum();
-                point.u[a] - fb + chirp
-            })
-            .collect();
-        rec.t.push(t);
-        rec.y.push(y);
-        rec.u.push(u.clone());
-        let h = dt / 8.0;
-        for _ in 0..8 {
-            let k1 = f(&x, &u);
-            let at = |k: &[f64], s: f64| -> Vec<f64> {
-                x.iter().zip(k).map(|(a, b)| a + s * b).collect()
-            };
-            let k2 = f(&at(&k1, h / 2.0), &u);
-            let k3 = f(&at(&k2, h / 2.0), &u);
-            let k4 = f(&at(&k3, h), &u);
-            for j in 0..x.len() {
-                x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-            }
-        }
-    }
-    (rec, truth)
+            .map(|(n, f)| (n.to_string(), *f))
+            .collect(),
+        rate,
+        sigma,
+        seconds,
+        chirp_amplitude: 0.4,
+        chirp_hz: (0.2, 4.0),
+        initial: vec![("theta_b1".into(), 0.02)],
+        substeps: 8,
+        seed,
+    };
+    protocol::record(model, &spec).unwrap()
 }
 
 fn names(model: &dyn DynModel, list: &[&str]) -> Vec<usize> {

@@ -28,6 +28,8 @@
 //!   combination the data do determine (orthogonal to that direction) is estimated
 //!   through one of them and reported.
 
+pub mod protocol;
+
 use crate::error::{ControlError, Result};
 use nalgebra::{DMatrix, DVector};
 use twbr_model::DynModel;
