@@ -496,6 +496,45 @@ fn bad_input_table_is_exercised_and_up_to_date() {
     std::fs::remove_file(anim.join("double_pendulum.run.json")).unwrap();
     rows.push(animate(&[csv_s]));
     rows.push(animate(&[csv_s, "--model", "rigid_twbr"]));
+    // twbr identify: records it refuses (the double pendulum's run, edited), and names.
+    let no_torque = anim.join("no_torque.csv");
+    let rows_text: String = (0..20)
+        .map(|i| format!("{},0.01\n", i as f64 * 0.01))
+        .collect();
+    std::fs::write(&no_torque, format!("t,theta_b1\n{rows_text}")).unwrap();
+    let backwards = anim.join("backwards.csv");
+    std::fs::write(&backwards, format!("{text}0.05,0,0,0,0,0\n")).unwrap();
+    let identify = |data: &str, model: &str, estimate: &str| {
+        let args = [
+            "identify",
+            "--model",
+            model,
+            "--data",
+            data,
+            "--estimate",
+            estimate,
+        ];
+        cli_case("identification", &args, None, 2)
+    };
+    rows.extend([
+        identify(nan.to_str().unwrap(), "double_pendulum", "m_2"),
+        identify(no_torque.to_str().unwrap(), "flexible_twbr", "k"),
+        identify(csv_s, "rigid_twbr", "r_w"),
+        identify(backwards.to_str().unwrap(), "double_pendulum", "m_2"),
+        identify(csv_s, "double_pendulum", "m_3"),
+        cli_case(
+            "control",
+            &["lqr", "--trimmed", "--sensitivity", "kk"],
+            None,
+            2,
+        ),
+        cli_case(
+            "control",
+            &["lqr", "--trimmed", "--dt", "0.01", "--sensitivity", "k"],
+            None,
+            2,
+        ),
+    ]);
     let doc = render(&rows, t);
     let path = root().join("docs/bad-inputs.md");
     if std::env::var_os("TWBR_UPDATE_DOCS").is_some() {
