@@ -105,3 +105,19 @@ fn error_table() {
         check(model, rate, sigma, 10.0, seed);
     }
 }
+
+/// A fit stopped before it converges is a numerical failure naming the reason (the CLI's
+/// exit code 1), not a result.
+#[test]
+fn a_fit_that_does_not_converge_is_refused() {
+    let model = twbr_model::model("flexible_twbr").unwrap();
+    let (rec, _) = record(model, 100.0, 1e-4, 1.0, 3);
+    let settings = Settings {
+        max_iterations: 1,
+        ..Settings::default()
+    };
+    let est = names(model, &["k", "c"]);
+    let e = identify(model, &model.info().default_params(), &est, &rec, &settings).unwrap_err();
+    assert!(!e.is_user_error(), "{e}");
+    assert!(e.to_string().contains("did not converge"), "{e}");
+}
