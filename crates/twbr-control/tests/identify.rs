@@ -1,0 +1,123 @@
+//! Parameter identification on synthetic data (the protocol of docs/identification.md):
+//! Hominid 1 (`flexible_twbr`) with "true" k, c, j_b1yy, j_b2yy tens of percent off the
+//! defaults, balanced by a discrete LQR designed at the defaults (zero-order hold at the
+//! sample rate) plus a chirp torque on both wheels, integrated by a fine fixed-step RK4
+//! (eight steps per sample, not the identifier's integrator); Gaussian noise on every
+//! recorded channel; identified from the defaults.
+
+use twbr_control::identify::protocol::{self, Protocol};
+use twbr_control::identify::{identify, Identification, Recording, Settings};
+use twbr_model::DynModel;
+
+/// The protocol at `rate` Hz, noise σ, `seconds` long.
+pub fn record(
+    model: &dyn DynModel,
+    rate: f64,
+    sigma: f64,
+    seconds: f64,
+    seed: u64,
+) -> (Recording, Vec<f64>) {
+    let spec = Protocol {
+        truth: [("k", 1.3), ("c", 0.7), ("j_b1yy", 1.25), ("j_b2yy", 0.8)]
+            .iter()
+            .map(|(n, f)| (n.to_string(), *f))
+            .collect(),
+        rate,
+        sigma,
+        seconds,
+        chirp_amplitude: 0.4,
+        chirp_hz: (0.2, 4.0),
+        initial: vec![("theta_b1".into(), 0.02)],
+        substeps: 8,
+        seed,
+    };
+    protocol::record(model, &spec).unwrap()
+}
+
+fn names(model: &dyn DynModel, list: &[&str]) -> Vec<usize> {
+    list.iter()
+        .map(|n| model.info().param_index(n).unwrap())
+        .collect()
+}
+
+/// The error table of docs/identification.md: truth, estimate, std error, for noise σ
+/// and sample rate; asserts each estimate within 4 σ and a few percent of the truth.
+fn check(model: &dyn DynModel, rate: f64, sigma: f64, seconds: f64, seed: u64) -> Identification {
+    let (rec, truth) = record(model, rate, sigma, seconds, seed);
+    let est = names(model, &["k", "c", "j_b1yy", "j_b2yy", "j_b1zz"]);
+    let defaults = model.info().default_params();
+    let r = identify(model, &defaults, &est, &rec, &Settings::default()).unwrap();
+    for e in &r.estimates {
+        let name = model.info().parameters[e.index].name;
+        let t = truth[e.index];
+        let err = e.value - t;
+        println!(
+            "| {rate:.0} Hz | {sigma:.0e} | {name} | {t:.6} | {:.6} | {:+.2} % | {:.2e} | {:.2} |",
+            e.value,
+            100.0 * err / t,
+            e.std_error,
+            err.abs() / e.std_error
+        );
+        assert!(
+            err.abs() < 4.0 * e.std_error,
+            "{name}: error {err:.3e} vs σ {:.3e}",
+            e.std_error
+        );
+        assert!(
+            err.abs() < 0.05 * t.abs(),
+            "{name}: {:.2} % off",
+            100.0 * err / t
+        );
+    }
+    let unid: Vec<&str> = r
+        .unidentifiable
+        .iter()
+        .map(|&i| model.info().parameters[i].name)
+        .collect();
+    println!("{rate:.0} Hz, σ {sigma:.0e}: unidentifiable {unid:?}, residual RMS {:.3e}, {} windows, {} iterations", r.residual_rms, r.windows, r.iterations);
+    assert_eq!(
+        unid,
+        ["j_b1zz"],
+        "straight-line driving cannot determine the yaw inertia"
+    );
+    r
+}
+
+#[test]
+fn recovers_k_c_and_the_pitch_inertias_and_names_the_yaw_inertia() {
+    let model = twbr_model::model("flexible_twbr").unwrap();
+    let r = check(model, 200.0, 1e-4, 6.0, 1);
+    assert_eq!(r.estimates.len(), 4);
+}
+
+/// The table of docs/identification.md (two noise levels, two rates):
+/// `cargo test -p twbr-control --release --test identify -- --ignored --nocapture`.
+#[test]
+#[ignore = "the full table takes about a minute in release"]
+fn error_table() {
+    let model = twbr_model::model("flexible_twbr").unwrap();
+    for (rate, sigma, seed) in [
+        (100.0, 1e-4, 2),
+        (100.0, 1e-3, 3),
+        (500.0, 1e-4, 4),
+        (500.0, 1e-3, 5),
+    ] {
+        check(model, rate, sigma, 10.0, seed);
+    }
+}
+
+/// A fit stopped before it converges is a numerical failure naming the reason (the CLI's
+/// exit code 1), not a result.
+#[test]
+fn a_fit_that_does_not_converge_is_refused() {
+    let model = twbr_model::model("flexible_twbr").unwrap();
+    let (rec, _) = record(model, 100.0, 1e-4, 1.0, 3);
+    let settings = Settings {
+        max_iterations: 1,
+        ..Settings::default()
+    };
+    let est = names(model, &["k", "c"]);
+    let e = identify(model, &model.info().default_params(), &est, &rec, &settings).unwrap_err();
+    assert!(!e.is_user_error(), "{e}");
+    assert!(e.to_string().contains("did not converge"), "{e}");
+}
