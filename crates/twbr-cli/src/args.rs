@@ -240,3 +240,30 @@ pub fn keep_indices(model: &'static dyn DynModel, keep: &[String]) -> CliResult<
             .collect::<CliResult<Vec<usize>>>()
     }
 }
+
+/// The parameter indices of a flag's comma-separated parameter names (`--estimate`,
+/// `--sensitivity`): each known and named once.
+pub fn parameter_list(flag: &str, model: &dyn DynModel, list: &str) -> CliResult<Vec<usize>> {
+    let info = model.info();
+    let mut out = Vec::new();
+    for name in list.split(',').map(str::trim) {
+        let i = info.param_index(name).ok_or_else(|| {
+            CliError::usage(format!(
+                "{flag}: unknown parameter '{name}' for model {}; valid names: {}",
+                info.name,
+                info.parameters
+                    .iter()
+                    .map(|p| p.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?;
+        if out.contains(&i) {
+            return Err(CliError::usage(format!(
+                "{flag}: parameter '{name}' is named twice"
+            )));
+        }
+        out.push(i);
+    }
+    Ok(out)
+}

@@ -175,32 +175,6 @@ pub fn read_record(model: &dyn DynModel, path: &str, text: &str) -> CliResult<Re
     Ok(rec)
 }
 
-/// The parameter indices of `--estimate`.
-fn estimated(model: &dyn DynModel, list: &str) -> CliResult<Vec<usize>> {
-    let info = model.info();
-    let mut out = Vec::new();
-    for name in list.split(',').map(str::trim) {
-        let i = info.param_index(name).ok_or_else(|| {
-            CliError::usage(format!(
-                "--estimate: unknown parameter '{name}' for model {}; valid names: {}",
-                info.name,
-                info.parameters
-                    .iter()
-                    .map(|p| p.name)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })?;
-        if out.contains(&i) {
-            return Err(CliError::usage(format!(
-                "--estimate: parameter '{name}' is named twice"
-            )));
-        }
-        out.push(i);
-    }
-    Ok(out)
-}
-
 /// The result as JSON.
 pub fn result_json(
     model: &dyn DynModel,
@@ -264,7 +238,7 @@ pub fn result_json(
 /// Runs `twbr identify`.
 pub fn run(a: IdentifyArgs) -> CliResult {
     let (model, p) = a.model.load()?;
-    let est = estimated(model, &a.estimate)?;
+    let est = crate::args::parameter_list("--estimate", model, &a.estimate)?;
     let window = crate::params::parse_number("--window", &a.window)?;
     if !(window.is_finite() && window > 0.0) {
         return Err(CliError::usage(format!(

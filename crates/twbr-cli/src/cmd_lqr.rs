@@ -38,32 +38,6 @@ pub struct LqrArgs {
     sensitivity: Option<String>,
 }
 
-/// The parameter indices of `--sensitivity`.
-fn sensitivity_params(model: &dyn DynModel, list: &str) -> CliResult<Vec<usize>> {
-    let info = model.info();
-    let mut out = Vec::new();
-    for name in list.split(',').map(str::trim) {
-        let i = info.param_index(name).ok_or_else(|| {
-            CliError::usage(format!(
-                "--sensitivity: unknown parameter '{name}' for model {}; valid names: {}",
-                info.name,
-                info.parameters
-                    .iter()
-                    .map(|p| p.name)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })?;
-        if out.contains(&i) {
-            return Err(CliError::usage(format!(
-                "--sensitivity: parameter '{name}' is named twice"
-            )));
-        }
-        out.push(i);
-    }
-    Ok(out)
-}
-
 use twbr_control::sensitivity::{DOWN_LIMIT, UP_LIMIT};
 
 /// A stable range's end: `{"change": δ, "unstable_beyond": true}`, or the end of the search
@@ -177,7 +151,7 @@ pub fn run(a: LqrArgs) -> CliResult {
     let sens = a
         .sensitivity
         .as_deref()
-        .map(|list| sensitivity_params(model, list))
+        .map(|list| crate::args::parameter_list("--sensitivity", model, list))
         .transpose()?;
     if sens.is_some() && a.dt.is_some() {
         return Err(CliError::usage(
