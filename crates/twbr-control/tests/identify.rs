@@ -121,3 +121,66 @@ fn a_fit_that_does_not_converge_is_refused() {
     assert!(!e.is_user_error(), "{e}");
     assert!(e.to_string().contains("did not converge"), "{e}");
 }
+
+/// A noise-free record in which y, α and α̇ stay at 0 to rounding (both wheels get the
+/// same torque, to the last bits of the gain): those channels' σ fall to their floor, twenty orders of magnitude below the
+/// others' weights, and the fit must still converge, to the truth. (With a ridge relative
+/// to the largest diagonal entry it crept at 15 % per iteration and gave up.)
+#[test]
+fn a_noise_free_record_with_channels_at_zero_converges() {
+    let model = twbr_model::model("flexible_twbr").unwrap();
+    let spec = Protocol {
+        truth: vec![("k".into(), 1.3), ("c".into(), 0.7)],
+        rate: 100.0,
+        sigma: 0.0,
+        seconds: 2.0,
+        chirp_amplitude: 0.4,
+        chirp_hz: (0.2, 4.0),
+        initial: vec![("theta_b1".into(), 0.02)],
+        substeps: 8,
+        seed: 6,
+    };
+    let (rec, truth) = protocol::record(model, &spec).unwrap();
+    let zero: Vec<&str> = rec
+        .channels
+        .iter()
+        .enumerate()
+        .filter(|(c, _)| rec.y.iter().all(|y| y[*c].abs() < 1e-12))
+        .map(|(_, &ch)| {
+            let info = model.info();
+            let nq = info.coordinates.len();
+            if ch < nq {
+                info.coordinates[ch].name
+            } else {
+                info.quasi_velocities[ch - nq].name
+            }
+        })
+        .collect();
+    assert_eq!(
+        zero,
+        ["y", "alpha", "alpha_dot"],
+        "the record this test is about"
+    );
+    let est = names(model, &["k", "c"]);
+    let r = identify(
+        model,
+        &model.info().default_params(),
+        &est,
+        &rec,
+        &Settings::default(),
+    )
+    .unwrap();
+    for e in &r.estimates {
+        let t = truth[e.index];
+        let rel = (e.value - t).abs() / t;
+        println!(
+            "{}: {:.10} (truth {t:.10}, relative error {rel:.1e}), {} iterations",
+            model.info().parameters[e.index].name,
+            e.value,
+            r.iterations
+        );
+        // What is left is the identifier's RK4 (two steps per sample) against the
+        // plant's (eight): far below any noise-limited estimate.
+        assert!(rel < 1e-4, "{rel:e}");
+    }
+}

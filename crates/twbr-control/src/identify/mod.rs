@@ -305,14 +305,36 @@ impl Problem<'_> {
     }
 }
 
-/// The Levenberg–Marquardt step for damping `lambda`: (JᵀJ + λ·diag(JᵀJ) + ε)·δ = Jᵀe.
+/// The Levenberg–Marquardt step for damping `lambda`: (JᵀJ + (λ + ε)·diag(JᵀJ))·δ = Jᵀe,
+/// solved in Jacobi-scaled unknowns (D = diag(JᵀJ)^(−1/2), so DJᵀJD has a unit diagonal)
+/// with ε = 1e-12 against exact rank loss.
+///
+/// Why scaled: the channel weights 1/σ can span twenty orders of magnitude (a channel that
+/// stays exactly 0 in a noise-free record has σ at its floor), and a ridge relative to the
+/// largest diagonal entry then swamps every weakly weighted direction, which slows
+/// Levenberg–Marquardt to a crawl. A ridge relative to each entry is invariant to the
+/// weights.
 fn step(nm: &Normal, lambda: f64) -> Option<DVector<f64>> {
-    let mut a = nm.jtj.clone();
-    let scale = nm.jtj.diagonal().amax().max(f64::MIN_POSITIVE);
-    for i in 0..a.nrows() {
-        a[(i, i)] += lambda * nm.jtj[(i, i)] + 1e-12 * scale;
+    let n = nm.jtj.nrows();
+    let d: Vec<f64> = (0..n)
+        .map(|i| {
+            let v = nm.jtj[(i, i)].sqrt();
+            if v > 0.0 {
+                1.0 / v
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let mut a = DMatrix::from_fn(n, n, |i, j| nm.jtj[(i, j)] * d[i] * d[j]);
+    for i in 0..n {
+        a[(i, i)] += lambda + 1e-12;
     }
-    a.cholesky().map(|c| c.solve(&nm.jte))
+    let b = DVector::from_fn(n, |i, _| nm.jte[i] * d[i]);
+    a.cholesky().map(|c| {
+        let x = c.solve(&b);
+        DVector::from_fn(n, |i, _| x[i] * d[i])
+    })
 }
 
 /// The information matrix of the parameters with the window states eliminated (Schur
@@ -375,11 +397,17 @@ fn fit(
             };
             match trial {
                 Some(t) if t.cost <= nm.cost => {
-                    let small = est
+                    // Converged when the parameters stop moving and the cost stops
+                    // falling, or when the cost falls by less than 1e-10 of itself: at
+                    // the rounding floor of a noise-free record the window states keep
+                    // taking steps that change nothing the data can see.
+                    let settled = est
                         .iter()
                         .enumerate()
-                        .all(|(c, &j)| d[c].abs() <= 1e-9 * p[j].abs().max(1e-12))
-                        && nm.cost - t.cost <= 1e-12 * nm.cost.max(f64::MIN_POSITIVE);
+                        .all(|(c, &j)| d[c].abs() <= 1e-9 * p[j].abs().max(1e-12));
+                    let drop = nm.cost - t.cost;
+                    let floor = nm.cost.max(f64::MIN_POSITIVE);
+                    let small = (settled && drop <= 1e-12 * floor) || drop <= 1e-10 * floor;
                     p.copy_from_slice(&p2);
                     z.clone_from_slice(&z2);
                     nm = t;
