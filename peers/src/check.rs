@@ -233,6 +233,8 @@ pub fn all(states: &[State], p: &fx::Params, pv: &[f64; NP]) -> Result<Report, S
         let d = fx::dynamics(q, qr, &coef);
         report.terms("twbr dynamics", i, &(d.m, d.f, d.se), &r)?;
         report.record("twbr dynamics", "Sᵀ", i, d.s_t.as_slice(), s_t.as_slice())?;
+        let e = fx::equations(q, qr, &coef);
+        report.terms("twbr equations", i, &(e.m, e.f, e.se), &r)?;
         report.terms(
             "twbr DynModel",
             i,

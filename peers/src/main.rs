@@ -186,6 +186,15 @@ fn m_f_se_paths<'a>(
         ),
         over(
             "m_f_se",
+            "twbr_equations",
+            "twbr `equations`, `Coefficients` precomputed",
+            s,
+            move |(q, qr, _)| {
+                black_box(fx::equations(q, qr, black_box(coef)));
+            },
+        ),
+        over(
+            "m_f_se",
             "twbr_dyn",
             "twbr `DynModel`: `mass_matrix` + `forces` + `input_matrix` (heap)",
             s,

@@ -6,12 +6,13 @@
 //! fused `dynamics` also rewrites sin/cos of 2x and x ± y by the double-angle and addition
 //! theorems, which changes rounding: it must agree to 1e-13 relative to the largest entry
 //! of each output (a few ulps of the largest term; a wrong term would be off by O(1)).
+//! `equations` (m, f, SE without Sᵀ) must give `dynamics`' bits.
 
 mod common;
 
 use nalgebra::SVector;
 use twbr_codegen::ir::{interpret, Ir};
-use twbr_model::{flexible_twbr, rigid_twbr};
+use twbr_model::{double_pendulum, flexible_twbr, rigid_twbr, rolling_disc};
 
 fn close(model: &str, what: &str, a: &[f64], b: &[f64]) {
     assert_eq!(a.len(), b.len(), "{model}: {what} size");
@@ -75,6 +76,11 @@ macro_rules! fused_matches_ir {
                     d.s_t.as_slice(),
                     &eval("velocity_map")[0],
                 );
+                // `equations` is `dynamics` without Sᵀ: the same operations, the same bits.
+                let e = $m::equations(&sq, &sqr, &$m::Coefficients::new(&params));
+                same(n, "equations.m", e.m.as_slice(), d.m.as_slice());
+                same(n, "equations.f", e.f.as_slice(), d.f.as_slice());
+                same(n, "equations.se", e.se.as_slice(), d.se.as_slice());
                 let (dq, dqr) = $m::residual_jacobian(&sq, &sqr, &sqrdd, &su, &params);
                 let rj = eval("residual_jacobian");
                 same(n, "dr_dq", dq.as_slice(), &rj[0]);
@@ -88,3 +94,5 @@ macro_rules! fused_matches_ir {
 
 fused_matches_ir!(flexible_fused_and_jacobians_equal_the_ir, flexible_twbr);
 fused_matches_ir!(rigid_fused_and_jacobians_equal_the_ir, rigid_twbr);
+fused_matches_ir!(coin_fused_and_jacobians_equal_the_ir, rolling_disc);
+fused_matches_ir!(pendulum_fused_and_jacobians_equal_the_ir, double_pendulum);

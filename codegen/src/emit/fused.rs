@@ -1,5 +1,6 @@
 //! The fused pass: m, f, SE and Sᵀ from one merged program (`dynamics`), its
-//! parameter-only values hoisted into `Coefficients::new`.
+//! parameter-only values hoisted into `Coefficients::new`; and the same program restricted
+//! to m, f and SE (`equations`), without what only Sᵀ needs.
 
 use super::code::{entries, lets, value, Args, Entries};
 use super::{ident, labels, usize_lit, Labels};
@@ -71,12 +72,6 @@ impl Split {
             n_slots,
         }
     }
-
-    fn reads(&self, prog: &Program, arg: &str) -> bool {
-        prog.tape.iter().enumerate().any(|(k, ins)| {
-            self.state_side[k] && matches!(ins, Instr::Input { arg: a, .. } if a == arg)
-        })
-    }
 }
 
 /// `NC` and `Coefficients::new`: the parameter side.
@@ -121,14 +116,42 @@ fn sets(ir: &Ir, outs: &[Entries], o: usize, labels: &mut Labels) -> TokenStream
     quote!(#(#sets)*)
 }
 
-/// `dynamics`: the state side, reading the hoisted values from `coefficients`.
-fn dynamics(
+/// A fused function of the state side: `dynamics` (m, f, SE and Sᵀ) or `equations` (m, f
+/// and SE, the instructions only Sᵀ reads left out), reading the hoisted values from
+/// `coefficients`.
+#[derive(Clone, Copy)]
+enum Pass {
+    Dynamics,
+    Equations,
+}
+
+impl Pass {
+    /// How many of the program's outputs (m, f, SE, Sᵀ in that order) it computes.
+    fn outputs(self) -> usize {
+        match self {
+            Pass::Dynamics => 4,
+            Pass::Equations => 3,
+        }
+    }
+}
+
+fn pass(
     ir: &Ir,
     prog: &Program,
     args: &Args,
     split: &Split,
     labels: &mut Labels,
+    which: Pass,
 ) -> TokenStream {
+    let n_out = which.outputs();
+    let live = Program {
+        tape: prog.tape.clone(),
+        outputs: prog.outputs[..n_out].to_vec(),
+    }
+    .live();
+    let emit: Vec<bool> = (0..live.len())
+        .map(|k| split.state_side[k] && live[k])
+        .collect();
     let hoisted: Vec<Option<TokenStream>> = split
         .slot
         .iter()
@@ -139,47 +162,72 @@ fn dynamics(
             })
         })
         .collect();
-    let (dyn_lets, dyn_names) = lets(prog, args, &split.state_side, &hoisted);
+    let (dyn_lets, dyn_names) = lets(prog, args, &emit, &hoisted);
     let outs = entries(prog, &dyn_names);
-    let q = ident(if split.reads(prog, "q") { "q" } else { "_q" });
-    let qr = ident(if split.reads(prog, "qr_dot") {
-        "qr_dot"
-    } else {
-        "_qr_dot"
-    });
-    let all: Vec<TokenStream> = (0..4).map(|o| sets(ir, &outs, o, labels)).collect();
-    let mutable = if outs.iter().any(|o| !o.is_empty()) {
+    let reads = |arg: &str| {
+        prog.tape
+            .iter()
+            .enumerate()
+            .any(|(k, ins)| emit[k] && matches!(ins, Instr::Input { arg: a, .. } if a == arg))
+    };
+    let q = ident(if reads("q") { "q" } else { "_q" });
+    let qr = ident(if reads("qr_dot") { "qr_dot" } else { "_qr_dot" });
+    let all: Vec<TokenStream> = (0..n_out).map(|o| sets(ir, &outs, o, labels)).collect();
+    let mutable = if outs[..n_out].iter().any(|o| !o.is_empty()) {
         quote!(mut)
     } else {
         quote!()
     };
-    quote! {
-        /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
-        /// ones read from `coefficients` (divisions by them as multiplications by hoisted
-        /// reciprocals), and sin/cos of 2x and x ± y by the double-angle and addition
-        /// theorems from one `sin_cos` per coordinate: the values of
-        /// [`mass_matrix`], [`forces`], [`input_matrix`] and [`velocity_map`] up to
-        /// rounding.
-        #[inline]
-        pub fn dynamics(#q: &SVector<f64, NQ>, #qr: &SVector<f64, NK>, coefficients: &Coefficients) -> Dynamics {
-            let _ = coefficients;
-            #dyn_lets
-            let #mutable tw_d = Dynamics {
-                m: SMatrix::zeros(),
-                f: SVector::zeros(),
-                se: SMatrix::zeros(),
-                s_t: SMatrix::zeros(),
-            };
-            #(#all)*
-            tw_d
-        }
+    match which {
+        Pass::Dynamics => quote! {
+            /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
+            /// ones read from `coefficients` (divisions by them as multiplications by hoisted
+            /// reciprocals), and sin/cos of 2x and x ± y by the double-angle and addition
+            /// theorems from one `sin_cos` per coordinate: the values of
+            /// [`mass_matrix`], [`forces`], [`input_matrix`] and [`velocity_map`] up to
+            /// rounding.
+            #[inline]
+            pub fn dynamics(#q: &SVector<f64, NQ>, #qr: &SVector<f64, NK>, coefficients: &Coefficients) -> Dynamics {
+                let _ = coefficients;
+                #dyn_lets
+                let #mutable tw_d = Dynamics {
+                    m: SMatrix::zeros(),
+                    f: SVector::zeros(),
+                    se: SMatrix::zeros(),
+                    s_t: SMatrix::zeros(),
+                };
+                #(#all)*
+                tw_d
+            }
+        },
+        Pass::Equations => quote! {
+            /// m, f and SE (the model m q̈r = f + SE u) in one pass: [`dynamics`] without Sᵀ
+            /// and without the sines and cosines only Sᵀ needs, the same operations on the
+            /// rest, so the same bits as `dynamics`' m, f and SE. The fast path for a loop
+            /// that needs the model's matrices and not q̇ = Sᵀq̇r (a controller, an
+            /// estimator); [`mass_matrix`], [`forces`] and [`input_matrix`] are the exact
+            /// reference (each recomputes its own sines and parameter terms).
+            #[inline]
+            pub fn equations(#q: &SVector<f64, NQ>, #qr: &SVector<f64, NK>, coefficients: &Coefficients) -> Equations {
+                let _ = coefficients;
+                #dyn_lets
+                let #mutable tw_d = Equations {
+                    m: SMatrix::zeros(),
+                    f: SVector::zeros(),
+                    se: SMatrix::zeros(),
+                };
+                #(#all)*
+                tw_d
+            }
+        },
     }
 }
 
-/// `NC`, `Coefficients::new` and `dynamics`.
+/// `NC`, `Coefficients::new`, `dynamics` and `equations`.
 pub fn fused(ir: &Ir, prog: &Program, args: &Args, labels: &mut Labels) -> TokenStream {
     let split = Split::new(prog);
     let coefficients = coefficients(prog, args, &split);
-    let dynamics = dynamics(ir, prog, args, &split, labels);
-    quote!(#coefficients #dynamics)
+    let dynamics = pass(ir, prog, args, &split, labels, Pass::Dynamics);
+    let equations = pass(ir, prog, args, &split, labels, Pass::Equations);
+    quote!(#coefficients #dynamics #equations)
 }

@@ -3,9 +3,9 @@
 //!
 //! The macro expands in the generated module and reads its model-specific items by name:
 //! the sizes `NQ NK NU NP NC`, `INFO`, `Params`, the eight functions of the IR's tapes
-//! (`mass_matrix` … `velocity_jacobian`), `Coefficients::new`, `dynamics` and the unrolled
-//! `MassFactor::new`/`MassFactor::solve`. It defines `NX`, the structs `Coefficients`,
-//! `Dynamics`, `MassFactor` and `Model` (with its [`crate::Model`] impl), and the free
+//! (`mass_matrix` … `velocity_jacobian`), `Coefficients::new`, `dynamics`, `equations` and
+//! the unrolled `MassFactor::new`/`MassFactor::solve`. It defines `NX`, the structs
+//! `Coefficients`, `Dynamics`, `Equations`, `MassFactor` and `Model` (with its [`crate::Model`] impl), and the free
 //! functions `state_derivative_with`, `state_derivative` and `linearize`.
 //!
 //! Each generated module also has a submodule `single` with the same tape functions,
@@ -224,7 +224,7 @@ macro_rules! model_glue {
     // What both precisions have, over the scalar type `$t`.
     (@scalar $t:ty) => {
         /// The parameter-only subexpressions of m, f, SE and Sᵀ, computed once per
-        /// parameter set by `Coefficients::new` and read by `dynamics`.
+        /// parameter set by `Coefficients::new` and read by `dynamics` and `equations`.
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct Coefficients {
             k: [$t; NC],
@@ -247,6 +247,17 @@ macro_rules! model_glue {
             pub se: nalgebra::SMatrix<$t, NK, NU>,
             /// The velocity map Sᵀ(q).
             pub s_t: nalgebra::SMatrix<$t, NQ, NK>,
+        }
+
+        /// m(q) (26), f(q, q̇r) (28) and SE(q) (30) from one pass (`equations`).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Equations {
+            /// The reduced mass matrix m(q).
+            pub m: nalgebra::SMatrix<$t, NK, NK>,
+            /// The force vector f(q, q̇r).
+            pub f: nalgebra::SVector<$t, NK>,
+            /// The input matrix SE(q).
+            pub se: nalgebra::SMatrix<$t, NK, NU>,
         }
 
         /// The Cholesky factorisation m = L·Lᵀ of the mass matrix, unrolled over m's zero

@@ -603,6 +603,70 @@ pub fn dynamics(
     tw_d.s_t[(1, 1)] = 1.0; // st22
     tw_d
 }
+/// m, f and SE (the model m q̈r = f + SE u) in one pass: [`dynamics`] without Sᵀ
+/// and without the sines and cosines only Sᵀ needs, the same operations on the
+/// rest, so the same bits as `dynamics`' m, f and SE. The fast path for a loop
+/// that needs the model's matrices and not q̇ = Sᵀq̇r (a controller, an
+/// estimator); [`mass_matrix`], [`forces`] and [`input_matrix`] are the exact
+/// reference (each recomputes its own sines and parameter terms).
+#[inline]
+pub fn equations(
+    q: &SVector<f64, NQ>,
+    qr_dot: &SVector<f64, NK>,
+    coefficients: &Coefficients,
+) -> Equations {
+    let _ = coefficients;
+    let theta_1 = q[0];
+    let (t0, t1) = math::sin_cos(theta_1);
+    let theta_2 = q[1];
+    let (t2, t3) = math::sin_cos(theta_2);
+    let t4 = t0 * t2;
+    let t5 = t1 * t3;
+    let t6 = t4 + t5;
+    let t7 = t6 * coefficients.k[3];
+    let t8 = coefficients.k[1] * t7;
+    let t9 = coefficients.k[0] * t8;
+    let t10 = 0.5 * t9;
+    let t11 = t0 * coefficients.k[5];
+    let theta_1_dot = qr_dot[0];
+    let t12 = theta_1_dot * coefficients.k[6];
+    let t13 = 2.0 * t12;
+    let t14 = t11 + t13;
+    let t15 = t0 * t3;
+    let t16 = t2 * t1;
+    let t17 = t15 - t16;
+    let t18 = coefficients.k[3] * t17;
+    let t19 = coefficients.k[1] * t18;
+    let t20 = coefficients.k[0] * t19;
+    let theta_2_dot = qr_dot[1];
+    let t21 = t20 * theta_2_dot;
+    let t22 = coefficients.k[7] - t21;
+    let t23 = theta_2_dot * t22;
+    let t24 = t14 - t23;
+    let t25 = 0.5 * t24;
+    let t26 = -t25;
+    let t27 = theta_1_dot * t20;
+    let t28 = coefficients.k[7] + t27;
+    let t29 = theta_1_dot * t28;
+    let t30 = coefficients.k[6] * theta_2_dot;
+    let t31 = 2.0 * t30;
+    let t32 = t2 * coefficients.k[8];
+    let t33 = t31 + t32;
+    let t34 = t29 - t33;
+    let t35 = 0.5 * t34;
+    let mut tw_d = Equations {
+        m: SMatrix::zeros(),
+        f: SVector::zeros(),
+        se: SMatrix::zeros(),
+    };
+    tw_d.m[(0, 0)] = coefficients.k[2]; // m11
+    tw_d.m[(1, 0)] = t10; // m21
+    tw_d.m[(0, 1)] = t10; // m12
+    tw_d.m[(1, 1)] = coefficients.k[4]; // m22
+    tw_d.f[(0, 0)] = t26; // f1
+    tw_d.f[(1, 0)] = t35; // f2
+    tw_d
+}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -1150,6 +1214,70 @@ pub mod single {
         tw_d.f[(1, 0)] = t35; // f2
         tw_d.s_t[(0, 0)] = 1.0; // st11
         tw_d.s_t[(1, 1)] = 1.0; // st22
+        tw_d
+    }
+    /// m, f and SE (the model m q̈r = f + SE u) in one pass: [`dynamics`] without Sᵀ
+    /// and without the sines and cosines only Sᵀ needs, the same operations on the
+    /// rest, so the same bits as `dynamics`' m, f and SE. The fast path for a loop
+    /// that needs the model's matrices and not q̇ = Sᵀq̇r (a controller, an
+    /// estimator); [`mass_matrix`], [`forces`] and [`input_matrix`] are the exact
+    /// reference (each recomputes its own sines and parameter terms).
+    #[inline]
+    pub fn equations(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        coefficients: &Coefficients,
+    ) -> Equations {
+        let _ = coefficients;
+        let theta_1 = q[0];
+        let (t0, t1) = math::sin_cos(theta_1);
+        let theta_2 = q[1];
+        let (t2, t3) = math::sin_cos(theta_2);
+        let t4 = t0 * t2;
+        let t5 = t1 * t3;
+        let t6 = t4 + t5;
+        let t7 = t6 * coefficients.k[3];
+        let t8 = coefficients.k[1] * t7;
+        let t9 = coefficients.k[0] * t8;
+        let t10 = 0.5 * t9;
+        let t11 = t0 * coefficients.k[5];
+        let theta_1_dot = qr_dot[0];
+        let t12 = theta_1_dot * coefficients.k[6];
+        let t13 = 2.0 * t12;
+        let t14 = t11 + t13;
+        let t15 = t0 * t3;
+        let t16 = t2 * t1;
+        let t17 = t15 - t16;
+        let t18 = coefficients.k[3] * t17;
+        let t19 = coefficients.k[1] * t18;
+        let t20 = coefficients.k[0] * t19;
+        let theta_2_dot = qr_dot[1];
+        let t21 = t20 * theta_2_dot;
+        let t22 = coefficients.k[7] - t21;
+        let t23 = theta_2_dot * t22;
+        let t24 = t14 - t23;
+        let t25 = 0.5 * t24;
+        let t26 = -t25;
+        let t27 = theta_1_dot * t20;
+        let t28 = coefficients.k[7] + t27;
+        let t29 = theta_1_dot * t28;
+        let t30 = coefficients.k[6] * theta_2_dot;
+        let t31 = 2.0 * t30;
+        let t32 = t2 * coefficients.k[8];
+        let t33 = t31 + t32;
+        let t34 = t29 - t33;
+        let t35 = 0.5 * t34;
+        let mut tw_d = Equations {
+            m: SMatrix::zeros(),
+            f: SVector::zeros(),
+            se: SMatrix::zeros(),
+        };
+        tw_d.m[(0, 0)] = coefficients.k[2]; // m11
+        tw_d.m[(1, 0)] = t10; // m21
+        tw_d.m[(0, 1)] = t10; // m12
+        tw_d.m[(1, 1)] = coefficients.k[4]; // m22
+        tw_d.f[(0, 0)] = t26; // f1
+        tw_d.f[(1, 0)] = t35; // f2
         tw_d
     }
     impl MassFactor {

@@ -1113,6 +1113,112 @@ pub fn dynamics(
     tw_d.s_t[(3, 2)] = 1.0; // st43
     tw_d
 }
+/// m, f and SE (the model m q̈r = f + SE u) in one pass: [`dynamics`] without Sᵀ
+/// and without the sines and cosines only Sᵀ needs, the same operations on the
+/// rest, so the same bits as `dynamics`' m, f and SE. The fast path for a loop
+/// that needs the model's matrices and not q̇ = Sᵀq̇r (a controller, an
+/// estimator); [`mass_matrix`], [`forces`] and [`input_matrix`] are the exact
+/// reference (each recomputes its own sines and parameter terms).
+#[inline]
+pub fn equations(
+    q: &SVector<f64, NQ>,
+    qr_dot: &SVector<f64, NK>,
+    coefficients: &Coefficients,
+) -> Equations {
+    let _ = coefficients;
+    let theta_b = q[3];
+    let (t0, t1) = math::sin_cos(theta_b);
+    let t2 = coefficients.k[3] * t1;
+    let t3 = 0.5 * t2;
+    let phi_r = q[5];
+    let (t4, t5) = math::sin_cos(phi_r);
+    let t6 = t4 * t4;
+    let t7 = 2.0 - t6;
+    let phi_l = q[4];
+    let (t8, t9) = math::sin_cos(phi_l);
+    let t10 = t8 * t8;
+    let t11 = t7 - t10;
+    let t12 = 4.0 * t11;
+    let t13 = t12 * coefficients.k[4];
+    let t14 = coefficients.k[6] * t0;
+    let t15 = t0 * t14;
+    let t16 = t6 + t10;
+    let t17 = t16 * coefficients.k[9];
+    let t18 = coefficients.k[5] + t17;
+    let t19 = 2.0 * t18;
+    let t20 = coefficients.k[8] + t19;
+    let t21 = 2.0 * t20;
+    let t22 = t15 + t21;
+    let t23 = t13 + t22;
+    let t24 = 0.25 * t23;
+    let t25 = t4 * t5;
+    let t26 = t8 * t9;
+    let t27 = t25 + t26;
+    let t28 = coefficients.k[9] * t27;
+    let t29 = coefficients.k[4] * t27;
+    let t30 = t28 - t29;
+    let t31 = 2.0 * t30;
+    let t32 = t31 * coefficients.k[11];
+    let t33 = coefficients.k[3] * t0;
+    let t34 = t32 + t33;
+    let alpha_dot = qr_dot[1];
+    let t35 = t34 * alpha_dot;
+    let t36 = alpha_dot * t35;
+    let theta_b_dot = qr_dot[2];
+    let t37 = theta_b_dot * theta_b_dot;
+    let t38 = coefficients.k[0] * t37;
+    let t39 = coefficients.k[2] * t38;
+    let t40 = t0 * t39;
+    let t41 = t40 - coefficients.k[12];
+    let t42 = t36 + t41;
+    let t43 = 0.5 * t42;
+    let t44 = 4.0 * t30;
+    let r0_dot = qr_dot[0];
+    let t45 = t44 * r0_dot;
+    let t46 = t25 - t26;
+    let t47 = coefficients.k[9] * t46;
+    let t48 = coefficients.k[4] * t46;
+    let t49 = t47 - t48;
+    let t50 = coefficients.k[7] * t49;
+    let t51 = alpha_dot * t50;
+    let t52 = t45 - t51;
+    let t53 = coefficients.k[11] * t52;
+    let t54 = t1 * coefficients.k[6];
+    let t55 = theta_b_dot * t54;
+    let t56 = coefficients.k[0] * r0_dot;
+    let t57 = coefficients.k[2] * t56;
+    let t58 = t55 + t57;
+    let t59 = t0 * t58;
+    let t60 = t53 + t59;
+    let t61 = alpha_dot * t60;
+    let t62 = 0.5 * t61;
+    let t63 = -t62;
+    let t64 = alpha_dot * t54;
+    let t65 = alpha_dot * t64;
+    let t66 = t65 + coefficients.k[13];
+    let t67 = t0 * t66;
+    let t68 = 0.25 * t67;
+    let mut tw_d = Equations {
+        m: SMatrix::zeros(),
+        f: SVector::zeros(),
+        se: SMatrix::zeros(),
+    };
+    tw_d.m[(0, 0)] = coefficients.k[1]; // m11
+    tw_d.m[(2, 0)] = t3; // m31
+    tw_d.m[(1, 1)] = t24; // m22
+    tw_d.m[(0, 2)] = t3; // m13
+    tw_d.m[(2, 2)] = coefficients.k[10]; // m33
+    tw_d.f[(0, 0)] = t43; // f1
+    tw_d.f[(1, 0)] = t63; // f2
+    tw_d.f[(2, 0)] = t68; // f3
+    tw_d.se[(0, 0)] = coefficients.k[11]; // se11
+    tw_d.se[(1, 0)] = coefficients.k[14]; // se21
+    tw_d.se[(2, 0)] = -1.0; // se31
+    tw_d.se[(0, 1)] = coefficients.k[11]; // se12
+    tw_d.se[(1, 1)] = coefficients.k[15]; // se22
+    tw_d.se[(2, 1)] = -1.0; // se32
+    tw_d
+}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -2094,6 +2200,112 @@ pub mod single {
         tw_d.s_t[(4, 1)] = coefficients.k[14]; // st52
         tw_d.s_t[(5, 1)] = coefficients.k[15]; // st62
         tw_d.s_t[(3, 2)] = 1.0; // st43
+        tw_d
+    }
+    /// m, f and SE (the model m q̈r = f + SE u) in one pass: [`dynamics`] without Sᵀ
+    /// and without the sines and cosines only Sᵀ needs, the same operations on the
+    /// rest, so the same bits as `dynamics`' m, f and SE. The fast path for a loop
+    /// that needs the model's matrices and not q̇ = Sᵀq̇r (a controller, an
+    /// estimator); [`mass_matrix`], [`forces`] and [`input_matrix`] are the exact
+    /// reference (each recomputes its own sines and parameter terms).
+    #[inline]
+    pub fn equations(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        coefficients: &Coefficients,
+    ) -> Equations {
+        let _ = coefficients;
+        let theta_b = q[3];
+        let (t0, t1) = math::sin_cos(theta_b);
+        let t2 = coefficients.k[3] * t1;
+        let t3 = 0.5 * t2;
+        let phi_r = q[5];
+        let (t4, t5) = math::sin_cos(phi_r);
+        let t6 = t4 * t4;
+        let t7 = 2.0 - t6;
+        let phi_l = q[4];
+        let (t8, t9) = math::sin_cos(phi_l);
+        let t10 = t8 * t8;
+        let t11 = t7 - t10;
+        let t12 = 4.0 * t11;
+        let t13 = t12 * coefficients.k[4];
+        let t14 = coefficients.k[6] * t0;
+        let t15 = t0 * t14;
+        let t16 = t6 + t10;
+        let t17 = t16 * coefficients.k[9];
+        let t18 = coefficients.k[5] + t17;
+        let t19 = 2.0 * t18;
+        let t20 = coefficients.k[8] + t19;
+        let t21 = 2.0 * t20;
+        let t22 = t15 + t21;
+        let t23 = t13 + t22;
+        let t24 = 0.25 * t23;
+        let t25 = t4 * t5;
+        let t26 = t8 * t9;
+        let t27 = t25 + t26;
+        let t28 = coefficients.k[9] * t27;
+        let t29 = coefficients.k[4] * t27;
+        let t30 = t28 - t29;
+        let t31 = 2.0 * t30;
+        let t32 = t31 * coefficients.k[11];
+        let t33 = coefficients.k[3] * t0;
+        let t34 = t32 + t33;
+        let alpha_dot = qr_dot[1];
+        let t35 = t34 * alpha_dot;
+        let t36 = alpha_dot * t35;
+        let theta_b_dot = qr_dot[2];
+        let t37 = theta_b_dot * theta_b_dot;
+        let t38 = coefficients.k[0] * t37;
+        let t39 = coefficients.k[2] * t38;
+        let t40 = t0 * t39;
+        let t41 = t40 - coefficients.k[12];
+        let t42 = t36 + t41;
+        let t43 = 0.5 * t42;
+        let t44 = 4.0 * t30;
+        let r0_dot = qr_dot[0];
+        let t45 = t44 * r0_dot;
+        let t46 = t25 - t26;
+        let t47 = coefficients.k[9] * t46;
+        let t48 = coefficients.k[4] * t46;
+        let t49 = t47 - t48;
+        let t50 = coefficients.k[7] * t49;
+        let t51 = alpha_dot * t50;
+        let t52 = t45 - t51;
+        let t53 = coefficients.k[11] * t52;
+        let t54 = t1 * coefficients.k[6];
+        let t55 = theta_b_dot * t54;
+        let t56 = coefficients.k[0] * r0_dot;
+        let t57 = coefficients.k[2] * t56;
+        let t58 = t55 + t57;
+        let t59 = t0 * t58;
+        let t60 = t53 + t59;
+        let t61 = alpha_dot * t60;
+        let t62 = 0.5 * t61;
+        let t63 = -t62;
+        let t64 = alpha_dot * t54;
+        let t65 = alpha_dot * t64;
+        let t66 = t65 + coefficients.k[13];
+        let t67 = t0 * t66;
+        let t68 = 0.25 * t67;
+        let mut tw_d = Equations {
+            m: SMatrix::zeros(),
+            f: SVector::zeros(),
+            se: SMatrix::zeros(),
+        };
+        tw_d.m[(0, 0)] = coefficients.k[1]; // m11
+        tw_d.m[(2, 0)] = t3; // m31
+        tw_d.m[(1, 1)] = t24; // m22
+        tw_d.m[(0, 2)] = t3; // m13
+        tw_d.m[(2, 2)] = coefficients.k[10]; // m33
+        tw_d.f[(0, 0)] = t43; // f1
+        tw_d.f[(1, 0)] = t63; // f2
+        tw_d.f[(2, 0)] = t68; // f3
+        tw_d.se[(0, 0)] = coefficients.k[11]; // se11
+        tw_d.se[(1, 0)] = coefficients.k[14]; // se21
+        tw_d.se[(2, 0)] = -1.0; // se31
+        tw_d.se[(0, 1)] = coefficients.k[11]; // se12
+        tw_d.se[(1, 1)] = coefficients.k[15]; // se22
+        tw_d.se[(2, 1)] = -1.0; // se32
         tw_d
     }
     impl MassFactor {

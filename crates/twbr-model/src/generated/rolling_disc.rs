@@ -999,6 +999,100 @@ pub fn dynamics(
     tw_d.s_t[(4, 2)] = 1.0; // st53
     tw_d
 }
+/// m, f and SE (the model m q̈r = f + SE u) in one pass: [`dynamics`] without Sᵀ
+/// and without the sines and cosines only Sᵀ needs, the same operations on the
+/// rest, so the same bits as `dynamics`' m, f and SE. The fast path for a loop
+/// that needs the model's matrices and not q̇ = Sᵀq̇r (a controller, an
+/// estimator); [`mass_matrix`], [`forces`] and [`input_matrix`] are the exact
+/// reference (each recomputes its own sines and parameter terms).
+#[inline]
+pub fn equations(
+    q: &SVector<f64, NQ>,
+    qr_dot: &SVector<f64, NK>,
+    coefficients: &Coefficients,
+) -> Equations {
+    let _ = coefficients;
+    let phi = q[4];
+    let (t0, t1) = math::sin_cos(phi);
+    let t2 = coefficients.k[4] * t0;
+    let t3 = t0 * t2;
+    let t4 = coefficients.k[3] - t3;
+    let theta = q[3];
+    let (t5, t6) = math::sin_cos(theta);
+    let t7 = t4 * t5;
+    let t8 = t5 * t7;
+    let t9 = coefficients.k[2] + t3;
+    let t10 = t8 + t9;
+    let t11 = coefficients.k[4] * t1;
+    let t12 = t0 * t11;
+    let t13 = t12 * t6;
+    let t14 = -t13;
+    let t15 = coefficients.k[1] * t5;
+    let t16 = coefficients.k[5] - t3;
+    let t17 = 2.0 * t7;
+    let psi_dot = qr_dot[0];
+    let t18 = t17 * psi_dot;
+    let t19 = 2.0 * t2;
+    let t20 = t0 * t19;
+    let t21 = coefficients.k[6] - t20;
+    let phi_dot = qr_dot[2];
+    let t22 = t21 * phi_dot;
+    let t23 = t18 - t22;
+    let t24 = t6 * t23;
+    let t25 = t5 * t12;
+    let theta_dot = qr_dot[1];
+    let t26 = t25 * theta_dot;
+    let t27 = t24 + t26;
+    let t28 = theta_dot * t27;
+    let t29 = coefficients.k[4] * t5;
+    let t30 = t5 * t29;
+    let t31 = t30 - coefficients.k[4];
+    let t32 = t1 * t31;
+    let t33 = t0 * t32;
+    let t34 = phi_dot * t33;
+    let t35 = psi_dot * t34;
+    let t36 = 2.0 * t35;
+    let t37 = t28 - t36;
+    let t38 = -t37;
+    let t39 = coefficients.k[7] - t20;
+    let t40 = phi_dot * t39;
+    let t41 = t7 * psi_dot;
+    let t42 = t40 + t41;
+    let t43 = t6 * t42;
+    let t44 = psi_dot * t43;
+    let t45 = t12 * phi_dot;
+    let t46 = 2.0 * t45;
+    let t47 = theta_dot * t46;
+    let t48 = t5 * coefficients.k[8];
+    let t49 = t47 + t48;
+    let t50 = t44 + t49;
+    let t51 = coefficients.k[9] - t20;
+    let t52 = t6 * t51;
+    let t53 = theta_dot * t52;
+    let t54 = psi_dot * t33;
+    let t55 = t53 + t54;
+    let t56 = psi_dot * t55;
+    let t57 = t12 * theta_dot;
+    let t58 = theta_dot * t57;
+    let t59 = t56 + t58;
+    let t60 = -t59;
+    let mut tw_d = Equations {
+        m: SMatrix::zeros(),
+        f: SVector::zeros(),
+        se: SMatrix::zeros(),
+    };
+    tw_d.m[(0, 0)] = t10; // m11
+    tw_d.m[(1, 0)] = t14; // m21
+    tw_d.m[(2, 0)] = t15; // m31
+    tw_d.m[(0, 1)] = t14; // m12
+    tw_d.m[(1, 1)] = t16; // m22
+    tw_d.m[(0, 2)] = t15; // m13
+    tw_d.m[(2, 2)] = coefficients.k[1]; // m33
+    tw_d.f[(0, 0)] = t38; // f1
+    tw_d.f[(1, 0)] = t50; // f2
+    tw_d.f[(2, 0)] = t60; // f3
+    tw_d
+}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -1936,6 +2030,100 @@ pub mod single {
         tw_d.s_t[(0, 2)] = t63; // st13
         tw_d.s_t[(1, 2)] = t65; // st23
         tw_d.s_t[(4, 2)] = 1.0; // st53
+        tw_d
+    }
+    /// m, f and SE (the model m q̈r = f + SE u) in one pass: [`dynamics`] without Sᵀ
+    /// and without the sines and cosines only Sᵀ needs, the same operations on the
+    /// rest, so the same bits as `dynamics`' m, f and SE. The fast path for a loop
+    /// that needs the model's matrices and not q̇ = Sᵀq̇r (a controller, an
+    /// estimator); [`mass_matrix`], [`forces`] and [`input_matrix`] are the exact
+    /// reference (each recomputes its own sines and parameter terms).
+    #[inline]
+    pub fn equations(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        coefficients: &Coefficients,
+    ) -> Equations {
+        let _ = coefficients;
+        let phi = q[4];
+        let (t0, t1) = math::sin_cos(phi);
+        let t2 = coefficients.k[4] * t0;
+        let t3 = t0 * t2;
+        let t4 = coefficients.k[3] - t3;
+        let theta = q[3];
+        let (t5, t6) = math::sin_cos(theta);
+        let t7 = t4 * t5;
+        let t8 = t5 * t7;
+        let t9 = coefficients.k[2] + t3;
+        let t10 = t8 + t9;
+        let t11 = coefficients.k[4] * t1;
+        let t12 = t0 * t11;
+        let t13 = t12 * t6;
+        let t14 = -t13;
+        let t15 = coefficients.k[1] * t5;
+        let t16 = coefficients.k[5] - t3;
+        let t17 = 2.0 * t7;
+        let psi_dot = qr_dot[0];
+        let t18 = t17 * psi_dot;
+        let t19 = 2.0 * t2;
+        let t20 = t0 * t19;
+        let t21 = coefficients.k[6] - t20;
+        let phi_dot = qr_dot[2];
+        let t22 = t21 * phi_dot;
+        let t23 = t18 - t22;
+        let t24 = t6 * t23;
+        let t25 = t5 * t12;
+        let theta_dot = qr_dot[1];
+        let t26 = t25 * theta_dot;
+        let t27 = t24 + t26;
+        let t28 = theta_dot * t27;
+        let t29 = coefficients.k[4] * t5;
+        let t30 = t5 * t29;
+        let t31 = t30 - coefficients.k[4];
+        let t32 = t1 * t31;
+        let t33 = t0 * t32;
+        let t34 = phi_dot * t33;
+        let t35 = psi_dot * t34;
+        let t36 = 2.0 * t35;
+        let t37 = t28 - t36;
+        let t38 = -t37;
+        let t39 = coefficients.k[7] - t20;
+        let t40 = phi_dot * t39;
+        let t41 = t7 * psi_dot;
+        let t42 = t40 + t41;
+        let t43 = t6 * t42;
+        let t44 = psi_dot * t43;
+        let t45 = t12 * phi_dot;
+        let t46 = 2.0 * t45;
+        let t47 = theta_dot * t46;
+        let t48 = t5 * coefficients.k[8];
+        let t49 = t47 + t48;
+        let t50 = t44 + t49;
+        let t51 = coefficients.k[9] - t20;
+        let t52 = t6 * t51;
+        let t53 = theta_dot * t52;
+        let t54 = psi_dot * t33;
+        let t55 = t53 + t54;
+        let t56 = psi_dot * t55;
+        let t57 = t12 * theta_dot;
+        let t58 = theta_dot * t57;
+        let t59 = t56 + t58;
+        let t60 = -t59;
+        let mut tw_d = Equations {
+            m: SMatrix::zeros(),
+            f: SVector::zeros(),
+            se: SMatrix::zeros(),
+        };
+        tw_d.m[(0, 0)] = t10; // m11
+        tw_d.m[(1, 0)] = t14; // m21
+        tw_d.m[(2, 0)] = t15; // m31
+        tw_d.m[(0, 1)] = t14; // m12
+        tw_d.m[(1, 1)] = t16; // m22
+        tw_d.m[(0, 2)] = t15; // m13
+        tw_d.m[(2, 2)] = coefficients.k[1]; // m33
+        tw_d.f[(0, 0)] = t38; // f1
+        tw_d.f[(1, 0)] = t50; // f2
+        tw_d.f[(2, 0)] = t60; // f3
         tw_d
     }
     impl MassFactor {

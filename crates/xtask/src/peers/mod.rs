@@ -171,6 +171,7 @@ pub fn operations(root: &Path, c: &Path) -> Result<Vec<((&'static str, &'static 
     };
     let separate = ops::count_all(&twbr, &["mass_matrix", "forces", "input_matrix"])?;
     let fused = ops::count(&twbr, "dynamics")?;
+    let equations = ops::count(&twbr, "equations")?;
     let solve = ops::count_all(&twbr, &["MassFactor::new", "MassFactor::solve"])?;
     let with = fused + solve + dense_products();
     let params = with + ops::count(&twbr, "Coefficients::new")?;
@@ -187,6 +188,7 @@ pub fn operations(root: &Path, c: &Path) -> Result<Vec<((&'static str, &'static 
         (("m_f_se", "casadi_cse"), casadi("peers_casadi_cse_m_f_se")?),
         (("m_f_se", "twbr_separate"), separate),
         (("m_f_se", "twbr_dynamics"), fused),
+        (("m_f_se", "twbr_equations"), equations),
         (("m_f_se", "twbr_dyn"), separate),
         (("state_derivative", "handwritten"), hand_sd),
         (
