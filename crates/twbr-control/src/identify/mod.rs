@@ -122,6 +122,10 @@ pub struct Identification {
     pub iterations: usize,
 }
 
+/// The relative standard error, with the residuals at the initial parameters, above which
+/// a direction is left out before the fit.
+const PRESCREEN_RELATIVE_STD: f64 = 1.0;
+
 /// The windows of a record: (first sample, last sample) inclusive, consecutive, each at
 /// least `window` seconds (the last one may be longer).
 fn windows(t: &[f64], window: f64) -> Vec<(usize, usize)> {
@@ -432,6 +436,93 @@ fn fit(
     )))
 }
 
+/// What the screens found: parameters the data do not determine, and the two-parameter
+/// combinations they do.
+#[derive(Default)]
+struct Undetermined {
+    unidentifiable: Vec<usize>,
+    combined: Vec<(Vec<usize>, Vec<f64>)>,
+}
+
+/// The identifiability screen of the parameters `est` at the normal equations `nm`: the
+/// eigen-decomposition of their information matrix (window states eliminated), each
+/// parameter scaled by its initial value; a direction with a relative standard error above
+/// `max_relative_std` is not determined. Its parameters leave `est` and go back to their
+/// initial values (for two of them, the determined combination is kept through one).
+/// Returns whether any left.
+#[allow(clippy::too_many_arguments)]
+fn screen(
+    nm: &Normal,
+    est: &mut Vec<usize>,
+    p: &mut [f64],
+    p0: &[f64],
+    found: &mut Undetermined,
+    n_res: usize,
+    nx: usize,
+    max_relative_std: f64,
+) -> bool {
+    let ne = est.len();
+    if ne == 0 {
+        return false;
+    }
+    let windows = (nm.jtj.nrows() - ne) / nx;
+    let f = parameter_information(nm, ne, nx);
+    let s2 = nm.cost / (n_res - (ne + windows * nx)) as f64;
+    let d: Vec<f64> = est.iter().map(|&j| p0[j].abs().max(1e-12)).collect();
+    let fs = DMatrix::from_fn(ne, ne, |a, b| f[(a, b)] * d[a] * d[b]);
+    let eig = fs.symmetric_eigen();
+    let mut drop: Vec<usize> = Vec::new();
+    for k in 0..ne {
+        let lam = eig.eigenvalues[k].max(0.0);
+        let rel = if lam > 0.0 {
+            (s2 / lam).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        if rel <= max_relative_std {
+            continue;
+        }
+        let v = eig.eigenvectors.column(k);
+        let members: Vec<usize> = (0..ne).filter(|&a| v[a].abs() > 0.2).collect();
+        if members.len() == 2 {
+            // The determined combination is orthogonal to v: w = (v₂, −v₁) in scaled
+            // units; keep the member with the larger |w| free.
+            let (a, b) = (members[0], members[1]);
+            let w = [v[b] / d[a], -v[a] / d[b]];
+            let keep = if w[0].abs() * d[a] >= w[1].abs() * d[b] {
+                0
+            } else {
+                1
+            };
+            let ids = [est[a], est[b]];
+            let coeffs = [1.0, w[1 - keep] / w[keep]];
+            found
+                .combined
+                .push((vec![ids[keep], ids[1 - keep]], coeffs.to_vec()));
+            drop.push(members[1 - keep]);
+            found.unidentifiable.push(ids[1 - keep]);
+        } else {
+            for &a in &members {
+                if !drop.contains(&a) {
+                    drop.push(a);
+                    found.unidentifiable.push(est[a]);
+                }
+            }
+        }
+    }
+    if drop.is_empty() {
+        return false;
+    }
+    for &a in &drop {
+        p[est[a]] = p0[est[a]];
+    }
+    *est = (0..ne)
+        .filter(|a| !drop.contains(a))
+        .map(|a| est[a])
+        .collect();
+    true
+}
+
 /// Identifies the parameters `estimate` (indices into the model's parameters) of `model`
 /// from `rec`, starting from `p0` (the others stay fixed). Errors: a record too short
 /// for one window, or more unknowns than residuals, is [`ControlError::Invalid`]; a fit
@@ -483,8 +574,7 @@ pub fn identify(
         .collect();
     let mut p = p0.to_vec();
     let mut est: Vec<usize> = estimate.to_vec();
-    let mut unidentifiable: Vec<usize> = Vec::new();
-    let mut combined: Vec<(Vec<usize>, Vec<f64>)> = Vec::new();
+    let mut found = Undetermined::default();
     // Channel σ: start from each channel's spread, then from the residuals.
     let mut sigma: Vec<f64> = (0..rec.channels.len())
         .map(|c| {
@@ -497,6 +587,24 @@ pub fn identify(
     // Window states alone first: the parameters' sensitivities are then evaluated near
     // the data.
     let (_, mut iterations) = fit(&prob, &mut p, &[], &mut z, &sigma, settings, &positive)?;
+    // Screen the requested parameters before fitting them: a direction the data do not
+    // determine would otherwise let Levenberg–Marquardt (whose damping scales with the
+    // information itself) wander along it, fitting noise. The residuals still carry the
+    // parameters' initial error here, so s² is an upper bound (about 3000 times the final
+    // one for the protocol's 30 % errors); this screen leaves out only a direction whose
+    // standard error exceeds the parameter itself, and the screen after each fit decides
+    // on the rest.
+    let nm = prob.normal(&p, &est, &z, &sigma)?;
+    screen(
+        &nm,
+        &mut est,
+        &mut p,
+        p0,
+        &mut found,
+        n_res,
+        nx,
+        PRESCREEN_RELATIVE_STD,
+    );
     let mut rounds = 0;
     let nm = loop {
         rounds += 1;
@@ -519,60 +627,9 @@ pub fn identify(
         sigma = new;
         // Identifiability of the current set, with the new weights.
         let nm = prob.normal(&p, &est, &z, &sigma)?;
-        let ne = est.len();
-        if ne > 0 {
-            let f = parameter_information(&nm, ne, nx);
-            let s2 = nm.cost / (n_res - (ne + wins.len() * nx)) as f64;
-            let d: Vec<f64> = est.iter().map(|&j| p0[j].abs().max(1e-12)).collect();
-            let fs = DMatrix::from_fn(ne, ne, |a, b| f[(a, b)] * d[a] * d[b]);
-            let eig = fs.symmetric_eigen();
-            let mut drop: Vec<usize> = Vec::new();
-            for k in 0..ne {
-                let lam = eig.eigenvalues[k].max(0.0);
-                let rel = if lam > 0.0 {
-                    (s2 / lam).sqrt()
-                } else {
-                    f64::INFINITY
-                };
-                if rel <= settings.max_relative_std {
-                    continue;
-                }
-                let v = eig.eigenvectors.column(k);
-                let members: Vec<usize> = (0..ne).filter(|&a| v[a].abs() > 0.2).collect();
-                if members.len() == 2 {
-                    // The determined combination is orthogonal to v: w = (v₂, −v₁) in
-                    // scaled units; keep the member with the larger |w| free.
-                    let (a, b) = (members[0], members[1]);
-                    let w = [v[b] / d[a], -v[a] / d[b]];
-                    let keep = if w[0].abs() * d[a] >= w[1].abs() * d[b] {
-                        0
-                    } else {
-                        1
-                    };
-                    let ids = [est[a], est[b]];
-                    let coeffs = [1.0, w[1 - keep] / w[keep]];
-                    combined.push((vec![ids[keep], ids[1 - keep]], coeffs.to_vec()));
-                    drop.push(members[1 - keep]);
-                    unidentifiable.push(ids[1 - keep]);
-                } else {
-                    for &a in &members {
-                        if !drop.contains(&a) {
-                            drop.push(a);
-                            unidentifiable.push(est[a]);
-                        }
-                    }
-                }
-            }
-            if !drop.is_empty() {
-                for &a in &drop {
-                    p[est[a]] = p0[est[a]];
-                }
-                est = (0..ne)
-                    .filter(|a| !drop.contains(a))
-                    .map(|a| est[a])
-                    .collect();
-                continue;
-            }
+        let limit = settings.max_relative_std;
+        if screen(&nm, &mut est, &mut p, p0, &mut found, n_res, nx, limit) {
+            continue;
         }
         if !changed || rounds >= 8 {
             break nm;
@@ -590,6 +647,10 @@ pub fn identify(
     let std: Vec<f64> = (0..ne).map(|a| cov[(a, a)].max(0.0).sqrt()).collect();
     let correlation = DMatrix::from_fn(ne, ne, |a, b| cov[(a, b)] / (std[a] * std[b]));
     // A combination's kept member carries it: value = Σ cᵢ pᵢ, σ = σ of the kept one.
+    let Undetermined {
+        mut unidentifiable,
+        combined,
+    } = found;
     let mut combinations = Vec::new();
     let mut estimates = Vec::new();
     for (a, &j) in est.iter().enumerate() {
