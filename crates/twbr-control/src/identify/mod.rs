@@ -449,7 +449,8 @@ struct Undetermined {
 /// parameter scaled by its initial value; a direction with a relative standard error above
 /// `max_relative_std` is not determined. Its parameters leave `est` and go back to their
 /// initial values (for two of them, the determined combination is kept through one).
-/// Returns whether any left.
+/// With `singles_only`, only directions of a single parameter are considered: a
+/// combination is local, and must be taken at the estimate. Returns whether any left.
 #[allow(clippy::too_many_arguments)]
 fn screen(
     nm: &Normal,
@@ -460,6 +461,7 @@ fn screen(
     n_res: usize,
     nx: usize,
     max_relative_std: f64,
+    singles_only: bool,
 ) -> bool {
     let ne = est.len();
     if ne == 0 {
@@ -484,23 +486,20 @@ fn screen(
         }
         let v = eig.eigenvectors.column(k);
         let members: Vec<usize> = (0..ne).filter(|&a| v[a].abs() > 0.2).collect();
+        if singles_only && members.len() != 1 {
+            continue;
+        }
         if members.len() == 2 {
             // The determined combination is orthogonal to v: w = (v₂, −v₁) in scaled
-            // units; keep the member with the larger |w| free.
+            // units, carried by the first member in the order requested (both weigh
+            // more than 0.2 in v, so either can be divided by).
             let (a, b) = (members[0], members[1]);
             let w = [v[b] / d[a], -v[a] / d[b]];
-            let keep = if w[0].abs() * d[a] >= w[1].abs() * d[b] {
-                0
-            } else {
-                1
-            };
-            let ids = [est[a], est[b]];
-            let coeffs = [1.0, w[1 - keep] / w[keep]];
             found
                 .combined
-                .push((vec![ids[keep], ids[1 - keep]], coeffs.to_vec()));
-            drop.push(members[1 - keep]);
-            found.unidentifiable.push(ids[1 - keep]);
+                .push((vec![est[a], est[b]], vec![1.0, w[1] / w[0]]));
+            drop.push(b);
+            found.unidentifiable.push(est[b]);
         } else {
             for &a in &members {
                 if !drop.contains(&a) {
@@ -591,9 +590,9 @@ pub fn identify(
     // determine would otherwise let Levenberg–Marquardt (whose damping scales with the
     // information itself) wander along it, fitting noise. The residuals still carry the
     // parameters' initial error here, so s² is an upper bound (about 3000 times the final
-    // one for the protocol's 30 % errors); this screen leaves out only a direction whose
-    // standard error exceeds the parameter itself, and the screen after each fit decides
-    // on the rest.
+    // one for the protocol's 30 % errors); this screen leaves out only a single parameter
+    // whose standard error exceeds the parameter itself, and the screen after each fit
+    // decides on the rest (combinations included: they are local, taken at the estimate).
     let nm = prob.normal(&p, &est, &z, &sigma)?;
     screen(
         &nm,
@@ -604,6 +603,7 @@ pub fn identify(
         n_res,
         nx,
         PRESCREEN_RELATIVE_STD,
+        true,
     );
     let mut rounds = 0;
     let nm = loop {
@@ -628,7 +628,9 @@ pub fn identify(
         // Identifiability of the current set, with the new weights.
         let nm = prob.normal(&p, &est, &z, &sigma)?;
         let limit = settings.max_relative_std;
-        if screen(&nm, &mut est, &mut p, p0, &mut found, n_res, nx, limit) {
+        if screen(
+            &nm, &mut est, &mut p, p0, &mut found, n_res, nx, limit, false,
+        ) {
             continue;
         }
         if !changed || rounds >= 8 {
