@@ -178,48 +178,49 @@ fn pass(
     } else {
         quote!()
     };
-    match which {
-        Pass::Dynamics => quote! {
-            /// m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only
-            /// ones read from `coefficients` (divisions by them as multiplications by hoisted
-            /// reciprocals), and sin/cos of 2x and x ± y by the double-angle and addition
-            /// theorems from one `sin_cos` per coordinate: the values of
-            /// [`mass_matrix`], [`forces`], [`input_matrix`] and [`velocity_map`] up to
-            /// rounding.
-            #[inline]
-            pub fn dynamics(#q: &SVector<f64, NQ>, #qr: &SVector<f64, NK>, coefficients: &Coefficients) -> Dynamics {
-                let _ = coefficients;
-                #dyn_lets
-                let #mutable tw_d = Dynamics {
-                    m: SMatrix::zeros(),
-                    f: SVector::zeros(),
-                    se: SMatrix::zeros(),
-                    s_t: SMatrix::zeros(),
-                };
-                #(#all)*
-                tw_d
-            }
-        },
-        Pass::Equations => quote! {
-            /// m, f and SE (the model m q̈r = f + SE u) in one pass: [`dynamics`] without Sᵀ
-            /// and without the sines and cosines only Sᵀ needs, the same operations on the
-            /// rest, so the same bits as `dynamics`' m, f and SE. The fast path for a loop
-            /// that needs the model's matrices and not q̇ = Sᵀq̇r (a controller, an
-            /// estimator); [`mass_matrix`], [`forces`] and [`input_matrix`] are the exact
-            /// reference (each recomputes its own sines and parameter terms).
-            #[inline]
-            pub fn equations(#q: &SVector<f64, NQ>, #qr: &SVector<f64, NK>, coefficients: &Coefficients) -> Equations {
-                let _ = coefficients;
-                #dyn_lets
-                let #mutable tw_d = Equations {
-                    m: SMatrix::zeros(),
-                    f: SVector::zeros(),
-                    se: SMatrix::zeros(),
-                };
-                #(#all)*
-                tw_d
-            }
-        },
+    let (doc, name, ty) = match which {
+        Pass::Dynamics => (
+            " m, f, SE and Sᵀ in one pass, subexpressions shared between them, parameter-only\n \
+             ones read from `coefficients` (divisions by them as multiplications by hoisted\n \
+             reciprocals), and sin/cos of 2x and x ± y by the double-angle and addition\n \
+             theorems from one `sin_cos` per coordinate: the values of\n \
+             [`mass_matrix`], [`forces`], [`input_matrix`] and [`velocity_map`] up to\n \
+             rounding.",
+            "dynamics",
+            "Dynamics",
+        ),
+        Pass::Equations => (
+            " m, f and SE (the model m q̈r = f + SE u) in one pass: [`dynamics`] without Sᵀ\n \
+             and without the sines and cosines only Sᵀ needs, the same operations on the\n \
+             rest, so the same bits as `dynamics`' m, f and SE. The fast path for a loop\n \
+             that needs the model's matrices and not q̇ = Sᵀq̇r (a controller, an\n \
+             estimator); [`mass_matrix`], [`forces`] and [`input_matrix`] are the exact\n \
+             reference (each recomputes its own sines and parameter terms).",
+            "equations",
+            "Equations",
+        ),
+    };
+    let (name, ty) = (ident(name), ident(ty));
+    let fields = ["m", "f", "se", "s_t"][..n_out].iter().map(|f| {
+        let kind = if *f == "f" {
+            quote!(SVector)
+        } else {
+            quote!(SMatrix)
+        };
+        let f = ident(f);
+        quote!(#f: #kind::zeros(),)
+    });
+    let doc = doc.lines();
+    quote! {
+        #(#[doc = #doc])*
+        #[inline]
+        pub fn #name(#q: &SVector<f64, NQ>, #qr: &SVector<f64, NK>, coefficients: &Coefficients) -> #ty {
+            let _ = coefficients;
+            #dyn_lets
+            let #mutable tw_d = #ty { #(#fields)* };
+            #(#all)*
+            tw_d
+        }
     }
 }
 
