@@ -46,7 +46,7 @@ H_B1, H_B2, L_B1, R_W = 0.4, 0.25, 0.4, 0.15
 K_WAIST, C_WAIST = 25.0, 1.0
 DEPTH = 0.1  # front-to-back depth of the chassis and the trunk, m (an assumption)
 
-SEGMENT_COUNTS = (1, 2, 4, 8)
+SEGMENT_COUNTS = (1, 2, 4, 8, 16)
 """The members of the family that ``build()`` returns."""
 
 
@@ -273,5 +273,5 @@ def build_segmented(n: int) -> Model:
 
 
 def build() -> list[Model]:
-    """The family segmented_twbr_n1, _n2, _n4, _n8."""
+    """The family segmented_twbr_n1, _n2, _n4, _n8, _n16 (SEGMENT_COUNTS)."""
     return [build_segmented(n) for n in SEGMENT_COUNTS]

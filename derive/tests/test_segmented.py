@@ -51,8 +51,10 @@ def _outputs(model: Model, red: Reduced) -> ca.Function:
 
 
 def test_family_members_and_sizes(family: list[ModelSource]) -> None:
-    assert [ms.model.name for ms in family] == [f"segmented_twbr_n{n}" for n in (1, 2, 4, 8)]
-    for ms, n in zip(family, (1, 2, 4, 8)):
+    assert [ms.model.name for ms in family] == [
+        f"segmented_twbr_n{n}" for n in (1, 2, 4, 8, 16)
+    ]
+    for ms, n in zip(family, (1, 2, 4, 8, 16), strict=True):
         assert ms.model.sizes() == (6 + n, 3 + n, 2, 13 + 7 * n)
         assert ms.path == "derive/models/segmented_twbr.py"
 
@@ -107,7 +109,7 @@ def test_n1_comparison_sees_a_changed_parameter(
     assert np.abs(f_mine - f_theirs).max() > 1e-9
 
 
-@pytest.mark.parametrize("index", [0, 1, 2, 3], ids=["n1", "n2", "n4", "n8"])
+@pytest.mark.parametrize("index", [0, 1, 2, 3, 4], ids=["n1", "n2", "n4", "n8", "n16"])
 def test_every_member_passes_the_self_checks(family: list[ModelSource], index: int) -> None:
     model = family[index].model
     report = self_check(model, reduce(model, lagrange(model)), np.random.default_rng(5))
@@ -115,7 +117,7 @@ def test_every_member_passes_the_self_checks(family: list[ModelSource], index: i
     assert report.min_mass_eigenvalue > 0
 
 
-@pytest.mark.parametrize("index", [1, 2, 3], ids=["n2", "n4", "n8"])
+@pytest.mark.parametrize("index", [1, 2, 3, 4], ids=["n2", "n4", "n8", "n16"])
 def test_defaults_split_the_trunk(family: list[ModelSource], index: int) -> None:
     """N segments of m_b2/N and h_b2/N; N joints of N·k, N·c in series (compliance 1/k)."""
     model = family[index].model

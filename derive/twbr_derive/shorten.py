@@ -13,13 +13,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from fractions import Fraction
+from math import gcd, lcm
 
 import casadi as ca
 
 from .tape import build_tape, operation_count
-from .trigpoly import Monomial, Poly, Ring
+from .trigpoly import Coefficient, Monomial, Poly, Ring, exact
 
-Terms = tuple[tuple[Monomial, Fraction], ...]
+Terms = tuple[tuple[Monomial, Coefficient], ...]
 Signed = tuple[int, ca.SX]  # value = sign · expression
 
 _ATOMS: dict[str, Callable[..., ca.SX]] = {
@@ -38,18 +39,15 @@ _ATOMS: dict[str, Callable[..., ca.SX]] = {
 }
 
 
-def _gcd(a: int, b: int) -> int:
-    while b:
-        a, b = b, a % b
-    return abs(a)
-
-
 def content(terms: Terms) -> Fraction:
     """The rational gcd of the coefficients, with the sign of the first term."""
     num, den = 0, 1
     for _, c in terms:
-        num = _gcd(num, c.numerator)
-        den = den * c.denominator // _gcd(den, c.denominator)
+        if type(c) is int:
+            num = gcd(num, c)
+        else:
+            num = gcd(num, c.numerator)
+            den = lcm(den, c.denominator)
     g = Fraction(num, den)
     return g if terms[0][1] > 0 else -g
 
@@ -123,34 +121,44 @@ class Emitter:
     def _build_new(self, terms: Terms) -> Signed:
         g = content(terms)
         if g != 1:
-            sg, ex = self._build(tuple((m, c / g) for m, c in terms))
+            sg, ex = self._build(tuple((m, exact(c / g)) for m, c in terms))
             return (sg if g > 0 else -sg), _scaled(ex, abs(g))
         if len(terms) == 1:
             return 1, self._monomial(terms[0][0])
-        counts: dict[tuple[int, int], int] = {}
+        # Occurrences of each variable, in the numerators (key v) and denominators (key ~v).
+        counts: dict[int, int] = {}
+        get = counts.get
         for m, _ in terms:
             for v, e in m:
-                k = (v, 1 if e > 0 else -1)
-                counts[k] = counts.get(k, 0) + 1
+                k = v if e > 0 else ~v
+                counts[k] = get(k, 0) + 1
+        ring_vars, state_first = self.ring.vars, self.state_first
 
-        def score(item: tuple[tuple[int, int], int]) -> tuple[int, int, int]:
-            (v, sign), n = item
-            first = 1000 if self.state_first and self.ring.vars[v].state else 0
+        def score(item: tuple[int, int]) -> tuple[int, int, int]:
+            k, n = item
+            v, sign = (k, 1) if k >= 0 else (~k, -1)
+            first = 1000 if state_first and ring_vars[v].state else 0
             return (n + first if n > 1 else n, -v, sign)
 
-        (v, sign), n = max(counts.items(), key=score)
+        k, n = max(counts.items(), key=score)
+        v, sign = (k, 1) if k >= 0 else (~k, -1)
         if n < 2:  # no variable is shared: a plain sum of monomials
             return self._sum([self._build(((m, c),)) for m, c in terms])
-        inner, rest = [], []
+        inner: list[tuple[Monomial, Coefficient]] = []
+        rest: list[tuple[Monomial, Coefficient]] = []
         for m, c in terms:
-            d = dict(m)
-            e = d.get(v, 0)
-            if e * sign > 0:
-                if e == sign:
-                    del d[v]
-                else:
-                    d[v] = e - sign
-                inner.append((tuple(sorted(d.items())), c))
+            for i, (w, e) in enumerate(m):
+                if w == v:
+                    if e * sign > 0:  # x·P: v's exponent lowered by one (removed at zero)
+                        nm = (
+                            m[:i] + m[i + 1 :]
+                            if e == sign
+                            else m[:i] + ((v, e - sign),) + m[i + 1 :]
+                        )
+                        inner.append((nm, c))
+                    else:
+                        rest.append((m, c))
+                    break
             else:
                 rest.append((m, c))
         si, ei = self._build(tuple(inner))

@@ -105,7 +105,7 @@ class Printer:
         terms = []
         for m, c in sorted(p.items()):
             num, den = self._split(m)
-            terms.append((c < 0, self._product(c, num, den)))
+            terms.append((c < 0, self._product(Fraction(c), num, den)))
         return self._join(terms)
 
     def entry(self, p: Poly) -> str:

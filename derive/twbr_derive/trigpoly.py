@@ -24,8 +24,9 @@ from fractions import Fraction
 import casadi as ca
 
 Monomial = tuple[tuple[int, int], ...]  # ((variable, exponent ≠ 0), …) sorted by variable
-Poly = dict[Monomial, Fraction]
-PolyKey = tuple[tuple[Monomial, Fraction], ...]
+Coefficient = Fraction | int  # exact; an int whenever it is integral (the fast path)
+Poly = dict[Monomial, Coefficient]
+PolyKey = tuple[tuple[Monomial, Coefficient], ...]
 
 _ATOM_UNARY: dict[int, str] = {
     ca.OP_SQRT: "sqrt",
@@ -58,11 +59,19 @@ class Var:
     args: tuple[PolyKey, ...] = ()
 
 
-def _number(v: float) -> Fraction:
+def _number(v: float) -> Coefficient:
     """The exact rational of a CasADi constant: a small fraction when it is one (0.5, 1/12)."""
     f = Fraction(v)
     r = f.limit_denominator(10**6)
-    return r if float(r) == v else f
+    return exact(r if float(r) == v else f)
+
+
+def exact(c: Coefficient) -> Coefficient:
+    """c as an int when it is integral (Python's int arithmetic is some 50× faster than
+    Fraction's), else the Fraction; equal values hash and compare equal either way."""
+    if type(c) is Fraction and c.denominator == 1:
+        return c.numerator
+    return c
 
 
 def key(p: Poly) -> PolyKey:
@@ -71,18 +80,33 @@ def key(p: Poly) -> PolyKey:
 
 
 def _mono_mul(a: Monomial, b: Monomial) -> Monomial:
+    """The product of two monomials: a merge of the two sorted variable lists."""
     if not a:
         return b
     if not b:
         return a
-    d = dict(a)
-    for v, e in b:
-        n = d.get(v, 0) + e
-        if n:
-            d[v] = n
+    out: list[tuple[int, int]] = []
+    i = j = 0
+    la, lb = len(a), len(b)
+    while i < la and j < lb:
+        va, vb = a[i][0], b[j][0]
+        if va < vb:
+            out.append(a[i])
+            i += 1
+        elif vb < va:
+            out.append(b[j])
+            j += 1
         else:
-            del d[v]
-    return tuple(sorted(d.items()))
+            e = a[i][1] + b[j][1]
+            if e:
+                out.append((va, e))
+            i += 1
+            j += 1
+    if i < la:
+        out.extend(a[i:])
+    if j < lb:
+        out.extend(b[j:])
+    return tuple(out)
 
 
 class Ring:
@@ -101,6 +125,7 @@ class Ring:
         self._sin: dict[int, int] = {}
         self._cos: dict[int, int] = {}
         self.cos_to_sin: dict[int, int] = {}
+        self._cosine_cache: dict[Monomial, frozenset[int]] = {}
 
     def _var(self, v: Var) -> int:
         k = (v.kind, v.index, v.op, v.args)
@@ -120,27 +145,30 @@ class Ring:
 
     # -- arithmetic -----------------------------------------------------------------------------
     @staticmethod
-    def const(v: Fraction | int) -> Poly:
-        return {(): Fraction(v)} if v else {}
+    def const(v: Coefficient) -> Poly:
+        return {(): exact(Fraction(v))} if v else {}
 
     @staticmethod
     def var(v: int) -> Poly:
-        return {((v, 1),): Fraction(1)}
+        return {((v, 1),): 1}
 
     @staticmethod
     def add(a: Poly, b: Poly, sign: int = 1) -> Poly:
+        if len(a) < len(b) and sign == 1:
+            a, b = b, a
         out = dict(a)
+        get = out.get
         for m, c in b.items():
-            n = out.get(m, Fraction(0)) + sign * c
+            n = get(m, 0) + (c if sign == 1 else -c)
             if n:
-                out[m] = n
+                out[m] = n if type(n) is int else exact(n)
             else:
-                out.pop(m, None)
+                del out[m]
         return out
 
     @staticmethod
-    def scale(a: Poly, s: Fraction) -> Poly:
-        return {m: c * s for m, c in a.items()} if s else {}
+    def scale(a: Poly, s: Coefficient) -> Poly:
+        return {m: exact(c * s) for m, c in a.items()} if s else {}
 
     def _reduce(self, m: Monomial) -> Iterator[tuple[Monomial, int]]:
         """cos² q = 1 − sin² q applied until no cosine has an exponent ≥ 2."""
@@ -154,18 +182,55 @@ class Ring:
                 return
         yield m, 1
 
+    def _cosines(self, m: Monomial) -> frozenset[int]:
+        """The cosine variables of a monomial (exponent 1 in a reduced polynomial), cached."""
+        found = self._cosine_cache.get(m)
+        if found is None:
+            cos = self.cos_to_sin
+            found = self._cosine_cache[m] = frozenset(v for v, _ in m if v in cos)
+        return found
+
+    def _accumulate(self, out: Poly, m: Monomial, c: Coefficient, reduce: bool) -> None:
+        """out += c·m, with cos² = 1 − sin² applied to m when ``reduce``."""
+        terms = self._reduce(m) if reduce else ((m, 1),)
+        for mm, sgn in terms:
+            n = out.get(mm, 0) + (c if sgn > 0 else -c)
+            if n:
+                out[mm] = n if type(n) is int else exact(n)
+            else:
+                del out[mm]
+
     def mul(self, a: Poly, b: Poly) -> Poly:
+        """a·b, reduced (a monomial product needs cos² = 1 − sin² only when both factors
+        have the cosine of the same coordinate)."""
+        if a is b:
+            return self.square(a)
         if len(a) > len(b):
             a, b = b, a
-        out: dict[Monomial, Fraction] = {}
+        out: Poly = {}
+        cosines = self._cosines
+        b_items = list(b.items())
         for ma, ca_ in a.items():
-            for mb, cb in b.items():
-                for m, sgn in self._reduce(_mono_mul(ma, mb)):
-                    n = out.get(m, Fraction(0)) + sgn * ca_ * cb
-                    if n:
-                        out[m] = n
-                    else:
-                        del out[m]
+            cos_a = cosines(ma)
+            for mb, cb in b_items:
+                c = ca_ * cb
+                if type(c) is not int:
+                    c = exact(c)
+                reduce = bool(cos_a) and not cos_a.isdisjoint(cosines(mb))
+                self._accumulate(out, _mono_mul(ma, mb), c, reduce)
+        return out
+
+    def square(self, a: Poly) -> Poly:
+        """a², as Σ aᵢ² + 2 Σ_{i<j} aᵢ aⱼ (half the products of a·a, the same result)."""
+        items = [(m, c, self._cosines(m)) for m, c in a.items()]
+        out: Poly = {}
+        for i, (mi, ci, cos_i) in enumerate(items):
+            self._accumulate(out, _mono_mul(mi, mi), exact(ci * ci), bool(cos_i))
+            for mj, cj, cos_j in items[i + 1 :]:
+                c = 2 * ci * cj
+                if type(c) is not int:
+                    c = exact(c)
+                self._accumulate(out, _mono_mul(mi, mj), c, bool(cos_i and cos_i & cos_j))
         return out
 
     def power(self, a: Poly, n: int) -> Poly:
@@ -186,7 +251,7 @@ class Ring:
         if len(a) == 1:
             ((m, c),) = a.items()
             if all(v not in self.cos_to_sin and self.vars[v].kind != "sin" for v, _ in m):
-                return {tuple((v, -e) for v, e in m): 1 / c}
+                return {tuple((v, -e) for v, e in m): exact(Fraction(1) / c)}
         return self.atom("inv", [a])
 
     def _angle(self, a: Poly) -> list[tuple[int, int]] | None:
@@ -211,7 +276,7 @@ class Ring:
             sv, cv = self.trig(coordinate)
             s1, c1 = self.var(sv), self.var(cv)
             if n < 0:
-                s1, n = self.scale(s1, Fraction(-1)), -n
+                s1, n = self.scale(s1, -1), -n
             for _ in range(n):
                 s_acc, c_acc = (
                     self.add(self.mul(s_acc, c1), self.mul(c_acc, s1)),
@@ -248,11 +313,11 @@ def from_casadi(ring: Ring, fn: ca.Function) -> list[list[Poly]]:
         elif op in unary_simple:
             a = work[i[0]]
             if op == ca.OP_NEG:
-                work[o[0]] = ring.scale(a, Fraction(-1))
+                work[o[0]] = ring.scale(a, -1)
             elif op == ca.OP_SQ:
                 work[o[0]] = ring.mul(a, a)
             elif op == ca.OP_TWICE:
-                work[o[0]] = ring.scale(a, Fraction(2))
+                work[o[0]] = ring.scale(a, 2)
             else:
                 work[o[0]] = ring.inverse(a)
         elif op in (ca.OP_SIN, ca.OP_COS):
@@ -260,7 +325,7 @@ def from_casadi(ring: Ring, fn: ca.Function) -> list[list[Poly]]:
             work[o[0]] = s if op == ca.OP_SIN else c
         elif op in (ca.OP_POW, ca.OP_CONSTPOW):
             base, ex = work[i[0]], work[i[1]]
-            n = ex.get((), Fraction(0)) if len(ex) <= 1 and set(ex) <= {()} else None
+            n = Fraction(ex.get((), 0)) if len(ex) <= 1 and set(ex) <= {()} else None
             if n is not None and n.denominator == 1 and abs(n) <= 16:
                 p = ring.power(base, abs(int(n)))
                 work[o[0]] = p if n >= 0 else ring.inverse(p)

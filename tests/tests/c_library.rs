@@ -160,13 +160,13 @@ fn run(exe: &Path, input: &str) -> String {
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
+    // Written from a thread while the output is read: a large model's program fills the
+    // stdout pipe before it has read all of its input (a deadlock when written first).
+    let mut stdin = child.stdin.take().unwrap();
+    let input = input.to_owned();
+    let writer = std::thread::spawn(move || stdin.write_all(input.as_bytes()));
     let out = child.wait_with_output().unwrap();
+    writer.join().unwrap().unwrap();
     assert!(out.status.success(), "{} failed", exe.display());
     String::from_utf8(out.stdout).unwrap()
 }

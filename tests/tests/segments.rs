@@ -8,11 +8,12 @@ mod common;
 use nalgebra::DVector;
 use twbr_model::{flexible_twbr, model, segmented_twbr_n1, DynModel};
 
-const FAMILY: [(usize, &str); 4] = [
+const FAMILY: [(usize, &str); 5] = [
     (1, "segmented_twbr_n1"),
     (2, "segmented_twbr_n2"),
     (4, "segmented_twbr_n4"),
     (8, "segmented_twbr_n8"),
+    (16, "segmented_twbr_n16"),
 ];
 
 fn member(name: &str) -> &'static dyn DynModel {

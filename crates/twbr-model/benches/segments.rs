@@ -10,7 +10,8 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use nalgebra::SVector;
 use std::hint::black_box;
 use twbr_model::{
-    flexible_twbr, segmented_twbr_n1, segmented_twbr_n2, segmented_twbr_n4, segmented_twbr_n8,
+    flexible_twbr, segmented_twbr_n1, segmented_twbr_n16, segmented_twbr_n2, segmented_twbr_n4,
+    segmented_twbr_n8,
 };
 
 /// A fixed, generic state: every angle and rate nonzero and different.
@@ -53,6 +54,11 @@ fn segments(c: &mut Criterion) {
         g,
         BenchmarkId::new("state_derivative", 8),
         segmented_twbr_n8
+    );
+    bench_member!(
+        g,
+        BenchmarkId::new("state_derivative", 16),
+        segmented_twbr_n16
     );
     bench_member!(g, "flexible_twbr_state_derivative", flexible_twbr);
     g.finish();

@@ -163,6 +163,7 @@ const TABLES: &[Table] = &[
             row("segments/state_derivative/2", "N = 2"),
             row("segments/state_derivative/4", "N = 4"),
             row("segments/state_derivative/8", "N = 8"),
+            row("segments/state_derivative/16", "N = 16"),
         ],
     },
     Table {

@@ -48,8 +48,9 @@ enum Cmd {
         #[arg(long, default_value_t = 120)]
         timeout: u64,
     },
-    /// Cost of the N-segment trunk against N: derivation time, operation count and
-    /// evaluation time, as a table and docs/figures/scale.{svg,png}.
+    /// Cost of the N-segment trunk against N (1 … 32): derivation time, operation count,
+    /// evaluation time and the trunk's first bending frequency, as a table and
+    /// docs/figures/scale.{svg,png}.
     ScaleReport {
         /// Run `cargo bench -p twbr-model --bench segments` first (else read its last results).
         #[arg(long)]

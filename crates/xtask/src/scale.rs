@@ -1,6 +1,7 @@
 //! `cargo xtask scale-report`: the cost of the N-segment trunk family against N —
-//! derivation time and operation count (from `python -m twbr_compare.scale`, which derives each
-//! member `segmented_twbr_n{N}` with the pipeline) and evaluation time of the generated
+//! derivation time, operation count and the trunk's first bending frequency (from
+//! `python -m twbr_compare.scale`, which derives each member `segmented_twbr_n{N}` with the
+//! pipeline, generated in the crate or not) and evaluation time of the generated
 //! `state_derivative` (criterion, `cargo bench -p twbr-model --bench segments`) — as a
 //! Markdown table on stdout and a figure `docs/figures/scale.svg` / `.png`.
 //!
@@ -19,8 +20,12 @@ use std::path::{Path, PathBuf};
 #[cfg(feature = "scale-report")]
 use std::process::Command;
 
-/// The members of the family (`SEGMENT_COUNTS` of derive/models/segmented_twbr.py).
-pub const SEGMENTS: [u32; 4] = [1, 2, 4, 8];
+/// The members of the report: N = 1 … 32 (derived by `twbr_compare.scale`; those in
+/// `SEGMENT_COUNTS` of derive/models/segmented_twbr.py are also generated and benchmarked).
+pub const SEGMENTS: [u32; 6] = [1, 2, 4, 8, 16, 32];
+
+/// The growth exponents are fitted over the rows with N at least this (8 → 32).
+pub const FIT_FROM: u32 = 8;
 
 /// What was measured for one member.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,6 +40,8 @@ pub struct Row {
     pub eval_ns: Option<f64>,
     /// Wall time of codegen (IR → Rust) of the committed IR (s); None when it is absent.
     pub codegen_seconds: Option<f64>,
+    /// First bending frequency of the trunk (Hz; `twbr_compare.bending`).
+    pub bending_hz: Option<f64>,
 }
 
 /// Times codegen of the committed IR of member N (`crates/twbr-model/ir/…`).
@@ -60,9 +67,19 @@ pub struct Options {
     pub out: PathBuf,
 }
 
-/// One line of `python -m twbr_compare.scale`: N, seconds and operations of m + f + SE
-/// (None when the derivation did not finish in time).
-pub type Derivation = (u32, Option<f64>, Option<u64>);
+/// One line of `python -m twbr_compare.scale` (None when the derivation did not finish in
+/// time).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Derivation {
+    /// Number of trunk segments N.
+    pub n: u32,
+    /// Derivation wall time (s).
+    pub seconds: Option<f64>,
+    /// Operations of m + f + SE.
+    pub operations: Option<u64>,
+    /// First bending frequency of the trunk (Hz).
+    pub bending_hz: Option<f64>,
+}
 
 /// Parses the JSON lines of `python -m twbr_compare.scale`.
 pub fn parse_derivations(text: &str) -> Result<Vec<Derivation>> {
@@ -84,7 +101,12 @@ pub fn parse_derivations(text: &str) -> Result<Vec<Derivation>> {
                 .filter_map(|k| o.get(*k).and_then(|x| x.as_u64()))
                 .sum()
         });
-        out.push((n as u32, seconds, ops));
+        out.push(Derivation {
+            n: n as u32,
+            seconds,
+            operations: ops,
+            bending_hz: v["bending_hz"].as_f64(),
+        });
     }
     Ok(out)
 }
@@ -135,8 +157,9 @@ pub fn growth_exponent(points: &[(f64, f64)]) -> Option<f64> {
 /// The Markdown table and the growth exponents.
 pub fn table(rows: &[Row], timeout: f64) -> String {
     let mut s = String::from(
-        "| N | derivation | codegen | operations m + f + SE | state_derivative |\n\
-         |---|---|---|---|---|\n",
+        "| N | derivation | codegen | operations m + f + SE | state_derivative | first bending \
+         frequency |\n\
+         |---|---|---|---|---|---|\n",
     );
     for r in rows {
         let d = r
@@ -149,11 +172,13 @@ pub fn table(rows: &[Row], timeout: f64) -> String {
         let c = r
             .codegen_seconds
             .map_or("–".into(), |t| format!("{t:.2} s"));
-        s += &format!("| {} | {d} | {c} | {o} | {e} |\n", r.n);
+        let b = r.bending_hz.map_or("–".into(), |f| format!("{f:.3} Hz"));
+        s += &format!("| {} | {d} | {c} | {o} | {e} | {b} |\n", r.n);
     }
     let fit = |f: &dyn Fn(&Row) -> Option<f64>| {
         let pts: Vec<(f64, f64)> = rows
             .iter()
+            .filter(|r| r.n >= FIT_FROM)
             .filter_map(|r| f(r).map(|y| (f64::from(r.n), y)))
             .collect();
         growth_exponent(&pts).map_or("–".into(), |p| format!("{p:.2}"))
@@ -162,8 +187,8 @@ pub fn table(rows: &[Row], timeout: f64) -> String {
         let pts: Vec<(f64, f64)> = rows
             .iter()
             .rev()
-            .take(2)
             .filter_map(|r| f(r).map(|y| (f64::from(r.n), y)))
+            .take(2)
             .collect();
         if pts.len() == 2 {
             growth_exponent(&pts).map_or("–".into(), |p| format!("{p:.2}"))
@@ -175,8 +200,9 @@ pub fn table(rows: &[Row], timeout: f64) -> String {
     let der = |r: &Row| r.derive_seconds;
     let ev = |r: &Row| r.eval_ns;
     s += &format!(
-        "\ngrowth exponent p of cost ∝ N^p (least squares over the rows; between the last two \
-         rows): operations {} ({}), derivation {} ({}), state_derivative {} ({})\n",
+        "\ngrowth exponent p of cost ∝ N^p (least squares over the rows with N ≥ {FIT_FROM}; \
+         between the last two rows with a value): operations {} ({}), derivation {} ({}), \
+         state_derivative {} ({})\n",
         fit(&ops),
         last_two(&ops),
         fit(&der),
@@ -222,16 +248,15 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
     }
     let timeout = opts.timeout.to_string();
     let shortening = if opts.shortening { "on" } else { "off" };
-    eprintln!("xtask: deriving segmented_twbr_n1 … n8 (shortening {shortening}, {timeout} s each)");
+    eprintln!(
+        "xtask: deriving segmented_twbr_n1 … n{} (shortening {shortening}, {timeout} s each)",
+        SEGMENTS[SEGMENTS.len() - 1]
+    );
+    let segments: Vec<String> = SEGMENTS.iter().map(u32::to_string).collect();
     let out = Command::new(python)
-        .args([
-            "-m",
-            "twbr_compare.scale",
-            "--timeout",
-            &timeout,
-            "--shortening",
-            shortening,
-        ])
+        .args(["-m", "twbr_compare.scale", "--timeout", &timeout])
+        .args(["--shortening", shortening, "--segments"])
+        .args(&segments)
         .current_dir(root)
         .env("PYTHONPATH", root.join("derive"))
         .env("PYTHONHASHSEED", "0")
@@ -251,13 +276,14 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
     let derived = parse_derivations(&String::from_utf8_lossy(&out.stdout))?;
     let mut rows = Vec::new();
     for (&n, &eval_ns) in SEGMENTS.iter().zip(&evals) {
-        let d = derived.iter().find(|d| d.0 == n);
+        let d = derived.iter().find(|d| d.n == n);
         rows.push(Row {
             n,
-            derive_seconds: d.and_then(|d| d.1),
-            operations: d.and_then(|d| d.2),
+            derive_seconds: d.and_then(|d| d.seconds),
+            operations: d.and_then(|d| d.operations),
             eval_ns,
             codegen_seconds: codegen_seconds(root, n)?,
+            bending_hz: d.and_then(|d| d.bending_hz),
         });
     }
     print!("{}", table(&rows, opts.timeout));
@@ -297,10 +323,22 @@ mod tests {
     fn derivation_lines_parse_with_timeouts() {
         let text = "{\"model\": \"segmented_twbr_n1\", \"n\": 1, \"seconds\": 0.5, \
                     \"operations\": {\"mass_matrix\": 10, \"forces\": 20, \"input_matrix\": 3, \
-                    \"energy\": 99}}\n{\"model\": \"segmented_twbr_n2\", \"n\": 2, \
-                    \"seconds\": null, \"operations\": null}\n";
+                    \"energy\": 99}, \"bending_hz\": 1.25}\n{\"model\": \"segmented_twbr_n2\", \
+                    \"n\": 2, \"seconds\": null, \"operations\": null, \"bending_hz\": null}\n";
         let rows = parse_derivations(text).unwrap();
-        assert_eq!(rows, vec![(1, Some(0.5), Some(33)), (2, None, None)]);
+        let row = |n, seconds, operations, bending_hz| Derivation {
+            n,
+            seconds,
+            operations,
+            bending_hz,
+        };
+        assert_eq!(
+            rows,
+            vec![
+                row(1, Some(0.5), Some(33), Some(1.25)),
+                row(2, None, None, None)
+            ]
+        );
         assert!(parse_derivations("not json").is_err());
     }
 
@@ -310,18 +348,29 @@ mod tests {
             .iter()
             .map(|&n| Row {
                 n,
-                derive_seconds: (n < 8).then_some(f64::from(n)),
-                operations: Some(100 * u64::from(n * n)),
+                derive_seconds: (n < 32).then_some(f64::from(n)),
+                // N² from N = 8 on, slower below: the fit starts at FIT_FROM.
+                operations: Some(if n >= FIT_FROM {
+                    100 * u64::from(n * n)
+                } else {
+                    1000
+                }),
                 eval_ns: Some(50.0 * f64::from(n)),
-                codegen_seconds: Some(0.25),
+                codegen_seconds: (n < 32).then_some(0.25),
+                bending_hz: Some(3.0 - 1.0 / f64::from(n)),
             })
             .collect();
         let t = table(&rows, 60.0);
         assert!(
-            t.contains("| 8 | > 60 s | 0.25 s | 6400 | 0.40 µs |"),
+            t.contains("| 8 | 8.00 s | 0.25 s | 6400 | 0.40 µs | 2.875 Hz |"),
             "{t}"
         );
-        assert!(t.contains("operations 2.00 (2.00)"), "{t}");
+        assert!(t.contains("| 32 | > 60 s | – | 102400 | 1.60 µs |"), "{t}");
+        // Derivation: 8 and 16 only (32 timed out), slope 1.
+        assert!(
+            t.contains("operations 2.00 (2.00), derivation 1.00 (1.00)"),
+            "{t}"
+        );
     }
 
     #[test]

@@ -12,6 +12,8 @@ pub mod rigid_twbr;
 pub mod rolling_disc;
 /// Hominid 1 with a trunk of 1 elastic segment.
 pub mod segmented_twbr_n1;
+/// Hominid 1 with a trunk of 16 elastic segments.
+pub mod segmented_twbr_n16;
 /// Hominid 1 with a trunk of 2 elastic segments.
 pub mod segmented_twbr_n2;
 /// Hominid 1 with a trunk of 4 elastic segments.
@@ -27,6 +29,7 @@ pub static MODELS: &[&dyn crate::DynModel] = &[
     &crate::Erased::<rigid_twbr::Model, 6, 3, 2, 13>::DRAWN,
     &crate::Erased::<rolling_disc::Model, 5, 3, 0, 6>::DRAWN,
     &crate::Erased::<segmented_twbr_n1::Model, 7, 4, 2, 20>::DRAWN,
+    &crate::Erased::<segmented_twbr_n16::Model, 22, 19, 2, 125>::DRAWN,
     &crate::Erased::<segmented_twbr_n2::Model, 8, 5, 2, 27>::DRAWN,
     &crate::Erased::<segmented_twbr_n4::Model, 10, 7, 2, 41>::DRAWN,
     &crate::Erased::<segmented_twbr_n8::Model, 14, 11, 2, 69>::DRAWN,

@@ -3,7 +3,7 @@
 //!
 //! Generated from `crates/twbr-model/ir/segmented_twbr_n2.json` (model source
 //! `derive/models/segmented_twbr.py`, SHA-256
-//! `6e092ecd496f8cabc96baed57e7d8e04a1ff6a7c9ae44fcdb43fe923cd1c87db`).
+//! `4d2a33c7f806a114bb02bdaeb27ccac7ee5173337fb102e459f053725f55ed77`).
 //!
 //! Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, phi_l, phi_r],
 //! quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot, theta_b3_dot],
@@ -33,7 +33,7 @@ pub static INFO: ModelInfo = ModelInfo {
     name: "segmented_twbr_n2",
     title: "Hominid 1 with a trunk of 2 elastic segments",
     source: "derive/models/segmented_twbr.py",
-    source_sha256: "6e092ecd496f8cabc96baed57e7d8e04a1ff6a7c9ae44fcdb43fe923cd1c87db",
+    source_sha256: "4d2a33c7f806a114bb02bdaeb27ccac7ee5173337fb102e459f053725f55ed77",
     ir_version: 1u32,
     coordinates: &[
         crate::Symbol {

@@ -3,7 +3,7 @@
 //!
 //! Generated from `crates/twbr-model/ir/segmented_twbr_n8.json` (model source
 //! `derive/models/segmented_twbr.py`, SHA-256
-//! `6e092ecd496f8cabc96baed57e7d8e04a1ff6a7c9ae44fcdb43fe923cd1c87db`).
+//! `4d2a33c7f806a114bb02bdaeb27ccac7ee5173337fb102e459f053725f55ed77`).
 //!
 //! Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, theta_b4, theta_b5,
 //! theta_b6, theta_b7, theta_b8, theta_b9, phi_l, phi_r], quasi-velocities q̇r = [r0_dot,
@@ -34,7 +34,7 @@ pub static INFO: ModelInfo = ModelInfo {
     name: "segmented_twbr_n8",
     title: "Hominid 1 with a trunk of 8 elastic segments",
     source: "derive/models/segmented_twbr.py",
-    source_sha256: "6e092ecd496f8cabc96baed57e7d8e04a1ff6a7c9ae44fcdb43fe923cd1c87db",
+    source_sha256: "4d2a33c7f806a114bb02bdaeb27ccac7ee5173337fb102e459f053725f55ed77",
     ir_version: 1u32,
     coordinates: &[
         crate::Symbol {

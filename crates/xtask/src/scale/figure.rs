@@ -1,4 +1,5 @@
-//! The scale figure: three log–log panels against N, side by side (twbr-plot).
+//! The scale figure: four log–log panels against N, side by side (twbr-plot): derivation
+//! time, operations, `state_derivative` time, and the trunk's first bending frequency.
 
 use super::{Row, SEGMENTS};
 use anyhow::Result;
@@ -7,7 +8,7 @@ use twbr_plot::{
 };
 
 /// The figure's size in pixels.
-const SIZE: (u32, u32) = (1500, 520);
+const SIZE: (u32, u32) = (2000, 520);
 const BLUE: Rgb = Rgb(31, 119, 180);
 const GREY: Rgb = Rgb(120, 120, 120);
 
@@ -43,9 +44,10 @@ fn whole(v: f64) -> String {
 fn panel(title: &str, y_desc: &str, points: &[(f64, f64)], square_reference: bool) -> Panel {
     let mut ys: Vec<f64> = points.iter().map(|p| p.1).collect();
     let reference: Vec<(f64, f64)> = match (square_reference, points.first()) {
-        (true, Some(&(x0, y0))) => [1.0, 2.0, 4.0, 8.0]
+        (true, Some(&(x0, y0))) => SEGMENTS
             .iter()
-            .map(|&x| (x, y0 * (x / x0).powi(2)))
+            .map(|&n| f64::from(n))
+            .map(|x| (x, y0 * (x / x0).powi(2)))
             .collect(),
         _ => Vec::new(),
     };
@@ -74,7 +76,7 @@ fn panel(title: &str, y_desc: &str, points: &[(f64, f64)], square_reference: boo
         title: Some(title.to_string()),
         x: Axis {
             label: "N (trunk segments)".into(),
-            range: (0.8, 10.0),
+            range: (0.8, 40.0),
             scale: Scale::Log {
                 ticks: SEGMENTS.iter().map(|&n| f64::from(n)).collect(),
             },
@@ -107,7 +109,7 @@ fn panel(title: &str, y_desc: &str, points: &[(f64, f64)], square_reference: boo
     }
 }
 
-/// The figure as SVG text: three log–log panels against N.
+/// The figure as SVG text: four log–log panels against N.
 pub fn render_svg(rows: &[Row], derivation_label: &str) -> Result<String> {
     let pick = |f: &dyn Fn(&Row) -> Option<f64>| -> Vec<(f64, f64)> {
         rows.iter()
@@ -117,6 +119,7 @@ pub fn render_svg(rows: &[Row], derivation_label: &str) -> Result<String> {
     let derive = pick(&|r| r.derive_seconds);
     let ops = pick(&|r| r.operations.map(|o| o as f64));
     let eval = pick(&|r| r.eval_ns.map(|t| t / 1e3));
+    let bending = pick(&|r| r.bending_hz);
     let figure = Figure {
         size: SIZE,
         layout: Layout::Columns,
@@ -128,6 +131,12 @@ pub fn render_svg(rows: &[Row], derivation_label: &str) -> Result<String> {
                 "time per call (µs)",
                 &eval,
                 true,
+            ),
+            panel(
+                "first bending frequency (trunk on a held chassis)",
+                "frequency (Hz)",
+                &bending,
+                false,
             ),
         ],
     };
@@ -148,6 +157,7 @@ mod tests {
                 operations: Some(100 * u64::from(n * n)),
                 eval_ns: Some(50.0 * f64::from(n)),
                 codegen_seconds: Some(0.25),
+                bending_hz: Some(3.0 - 1.0 / f64::from(n)),
             })
             .collect();
         let svg = render_svg(&rows, "derivation").unwrap();
