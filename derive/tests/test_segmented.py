@@ -51,9 +51,7 @@ def _outputs(model: Model, red: Reduced) -> ca.Function:
 
 
 def test_family_members_and_sizes(family: list[ModelSource]) -> None:
-    assert [ms.model.name for ms in family] == [
-        f"segmented_twbr_n{n}" for n in (1, 2, 4, 8, 16)
-    ]
+    assert [ms.model.name for ms in family] == [f"segmented_twbr_n{n}" for n in (1, 2, 4, 8, 16)]
     for ms, n in zip(family, (1, 2, 4, 8, 16), strict=True):
         assert ms.model.sizes() == (6 + n, 3 + n, 2, 13 + 7 * n)
         assert ms.path == "derive/models/segmented_twbr.py"
