@@ -28,6 +28,31 @@ pub const FUNCTIONS: [(&str, &[&str]); 8] = [
 /// present together with the IR's `bodies`.
 pub const BODY_POSES: (&str, &[&str]) = ("body_poses", &["q", "p"]);
 
+/// The optional function of the IR: the contact problem of the rolling discs (see
+/// [`ContactDecl`]); present when the IR's `contact` is and does not refuse.
+pub const CONTACT_PROBLEM: (&str, &[&str]) =
+    ("contact_problem", &["q", "qr_dot", "qr_ddot", "u", "p"]);
+
+/// The number of perturbation coordinates ξ (a rigid motion of the whole system) of the
+/// contact problem: rows NQ…NQ+5 of its outputs.
+pub const PERTURBATIONS: usize = 6;
+
+/// The unknowns of each rolling disc in the contact problem: the normal, longitudinal and
+/// lateral forces and the ground's moment about the axle.
+pub const CONTACT_UNKNOWNS: usize = 4;
+
+/// The rolling discs' contact forces, from the IR's optional `contact` (models with
+/// `mdl.rolling_disc`): the discs in body order, and why their forces are not derived,
+/// if they are not.
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactDecl {
+    /// The bodies declared as rolling discs, in body order.
+    pub wheels: Vec<String>,
+    /// One line: why the model has no contact forces (then there is no `contact_problem`).
+    pub refused: Option<String>,
+}
+
 /// How a body is drawn, from the IR's optional `bodies` (drawing only: nothing of it
 /// enters the equations).
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
@@ -267,6 +292,8 @@ struct RawIr {
     functions: Vec<RawFunction>,
     #[serde(default)]
     bodies: Option<Vec<BodyDecl>>,
+    #[serde(default)]
+    contact: Option<ContactDecl>,
     latex: serde_json::Map<String, serde_json::Value>,
 }
 
@@ -284,6 +311,8 @@ pub struct Ir {
     /// How each body is drawn, in the order of `body_poses`' columns; empty when the IR
     /// has no `bodies` (and then no `body_poses`).
     pub bodies: Vec<BodyDecl>,
+    /// The rolling discs' contact forces; `None` for a model without rolling discs.
+    pub contact: Option<ContactDecl>,
     /// Derived entries in LaTeX, keyed `m11`, `f1`, `se1`, …
     pub latex: Vec<(String, String)>,
 }
@@ -521,14 +550,18 @@ fn check_required(file: &str, functions: &[Function], sizes: Sizes) -> Result<()
             ));
         }
     }
-    let optional = usize::from(functions.iter().any(|f| f.name == BODY_POSES.0));
+    let optional = [BODY_POSES.0, CONTACT_PROBLEM.0]
+        .iter()
+        .filter(|name| functions.iter().any(|f| f.name == **name))
+        .count();
     if functions.len() != FUNCTIONS.len() + optional {
         return Err(err(
             here("functions"),
             format!(
-                "expected exactly {} functions (and optionally {})",
+                "expected exactly {} functions (and optionally {} and {})",
                 FUNCTIONS.len(),
-                BODY_POSES.0
+                BODY_POSES.0,
+                CONTACT_PROBLEM.0
             ),
         ));
     }
@@ -623,6 +656,85 @@ fn check_bodies(file: &str, functions: &[Function], bodies: &[BodyDecl]) -> Resu
     Ok(())
 }
 
+/// `contact` names the discs of `bodies` in order and, unless it refuses (one non-empty
+/// line), comes with `contact_problem` of arguments [`CONTACT_PROBLEM`] and outputs `jt`
+/// (NQ + 6) × 4·discs and `residual` (NQ + 6) × 1; no `contact_problem` without it.
+fn check_contact(
+    file: &str,
+    functions: &[Function],
+    bodies: &[BodyDecl],
+    contact: Option<&ContactDecl>,
+    sizes: Sizes,
+) -> Result<(), IrError> {
+    let here = |what: &str| format!("{file}: {what}");
+    let f = functions.iter().find(|f| f.name == CONTACT_PROBLEM.0);
+    let Some(c) = contact else {
+        return match f {
+            Some(_) => Err(err(
+                here("function contact_problem"),
+                "present without the IR's contact",
+            )),
+            None => Ok(()),
+        };
+    };
+    let discs: Vec<&str> = bodies
+        .iter()
+        .filter(|b| b.drawn_as == "disc")
+        .map(|b| b.name.as_str())
+        .collect();
+    let wheels: Vec<&str> = c.wheels.iter().map(String::as_str).collect();
+    if wheels.is_empty() || wheels != discs {
+        return Err(err(
+            here("contact.wheels"),
+            format!("must name the rolling discs of bodies in order, {discs:?}, got {wheels:?}"),
+        ));
+    }
+    match (&c.refused, f) {
+        (Some(reason), None) => {
+            if reason.trim().is_empty() || reason.contains('\n') {
+                return Err(err(here("contact.refused"), "must be one non-empty line"));
+            }
+            Ok(())
+        }
+        (Some(_), Some(_)) => Err(err(
+            here("function contact_problem"),
+            "present although contact.refused gives a reason",
+        )),
+        (None, None) => Err(err(
+            here("contact"),
+            "neither refused nor with the function contact_problem",
+        )),
+        (None, Some(f)) => {
+            if f.arguments != CONTACT_PROBLEM.1 {
+                return Err(err(
+                    here("function contact_problem"),
+                    format!(
+                        "arguments must be {:?}, got {:?}",
+                        CONTACT_PROBLEM.1, f.arguments
+                    ),
+                ));
+            }
+            let rows = sizes.q + PERTURBATIONS;
+            let want = [
+                ("jt", rows, CONTACT_UNKNOWNS * wheels.len()),
+                ("residual", rows, 1),
+            ];
+            let got: Vec<(&str, usize, usize)> = f
+                .outputs
+                .iter()
+                .map(|o| (o.name.as_str(), o.rows, o.cols))
+                .collect();
+            if got != want {
+                return Err(err(
+                    here("function contact_problem"),
+                    format!("outputs must be {want:?} (name, rows, cols), got {got:?}"),
+                ));
+            }
+            Ok(())
+        }
+    }
+}
+
 impl Ir {
     /// Parses and checks an IR document; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<Ir, IrError> {
@@ -652,6 +764,7 @@ impl Ir {
         check_required(file, &functions, raw.sizes)?;
         let bodies = raw.bodies.unwrap_or_default();
         check_bodies(file, &functions, &bodies)?;
+        check_contact(file, &functions, &bodies, raw.contact.as_ref(), raw.sizes)?;
         let latex = raw
             .latex
             .into_iter()
@@ -670,6 +783,7 @@ impl Ir {
             notes: raw.notes,
             functions,
             bodies,
+            contact: raw.contact,
             latex,
         })
     }

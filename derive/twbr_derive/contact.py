@@ -136,6 +136,22 @@ def contact_point(model: Model, disc: RollingDisc) -> ca.SX:
     return body.position + ca.vertcat(*[from_sympy(offset[i], fr.table) for i in range(3)])
 
 
+def contact_frame(model: Model, disc: RollingDisc) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """The contact point P, the heading f = (a × e_z)/w and the across direction
+    l = e_z × f of a rolling disc in {OXYZ} (each 3×1, in q and p): the directions of its
+    rolling and no-side-slip rows, and of its longitudinal and lateral contact forces."""
+    body = next(b for b in model.bodies if b.name == disc.body)
+    fr = _disc_frame(model, disc, _axle(body, disc))
+    e_z = sp.Matrix([0, 0, 1])
+    heading = _tidy(_cross(fr.s_a, e_z) / fr.w)
+    across = _tidy(_cross(e_z, heading))
+
+    def back(v: sp.Matrix) -> ca.SX:
+        return ca.vertcat(*[from_sympy(v[i], fr.table) for i in range(3)])
+
+    return contact_point(model, disc), back(heading), back(across)
+
+
 def disc_rows(model: Model, disc: RollingDisc) -> DiscRows:
     """Derives the two constraint rows of one rolling disc (see the module docstring)."""
     body = next(b for b in model.bodies if b.name == disc.body)
@@ -289,7 +305,8 @@ def with_rolling_constraints(model: Model) -> Model:
     rows, labels, texts = rolling_rows(model)
     if model.constraint_matrix is not None:
         note = compare(model, model.constraint_matrix, rows, labels, texts)
-        return dataclasses.replace(model, notes=[*model.notes, note])
+        mismatch = None if note.startswith("constraints A (typed, used) equal") else note
+        return dataclasses.replace(model, notes=[*model.notes, note], rolling_mismatch=mismatch)
     discs = ", ".join(d.body for d in model.rolling_discs)
     note = f"constraints A: derived from rolling without slip of {discs}: " + "; ".join(
         f"{lab}: {t}" for lab, t in zip(labels, texts)

@@ -254,6 +254,9 @@ class Model:
     shapes: list[Shape] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     equation_numbers: dict[str, str] = field(default_factory=dict)
+    # Set by the derivation (contact.with_rolling_constraints), never by a model file: why a
+    # typed A disagrees with the rolling discs (then the contact forces are not derived).
+    rolling_mismatch: str | None = None
 
     def __post_init__(self) -> None:
         problem = identifier_problem(self.name, model_name=True)

@@ -18,6 +18,7 @@ from .bodies import bodies_ir, body_poses_tape
 from .cache import IR_VERSION, package_sha256
 from .checks import CheckReport, random_parameters, random_state, self_check
 from .contact import with_rolling_constraints
+from .contact_forces import contact_ir
 from .jacobians import jacobian_tapes
 from .lagrange import lagrange
 from .model import DERIVED_FUNCTIONS, Model, ModelError, Quantity
@@ -198,6 +199,8 @@ def derive(
         *jacobian_tapes(model, final),
         body_poses_tape(model),
     ]
+    contact, contact_functions = contact_ir(model, final, rng)
+    functions += contact_functions
     _, _, latex_names = _symbols(model)
     printer = Printer(ring, latex_names)
     n, k, m_in, n_p = model.sizes()
@@ -243,6 +246,7 @@ def derive(
         "notes": list(model.notes),
         "functions": functions,
         "bodies": bodies_ir(model),
+        **({"contact": contact} if contact is not None else {}),
         "latex": latex,
     }
     ops = {fn["name"]: operation_count(fn) for fn in functions}

@@ -13,6 +13,7 @@
 //! - ∂r/∂p (`parameter_jacobian`): `dr<i>/d<name>`, the name of parameter j (`dr2/dk`);
 //! - `body_poses`: `r<i>/<body>` (centroid), `R<i><k>/<body>` (rotation), `p<i>/contact<j>`,
 //!   `m/<body>`, `jxx/<body>`…, `dim<i>/<body>`.
+//! - `contact_problem`: `jt<i>/<normal|longitudinal|lateral|moment>/<wheel>`, `ra<i>`.
 //!
 //! As in the IR's LaTeX keys (`m1_10`), the two indices of a matrix with more than 9 rows
 //! or columns are separated by `_`.
@@ -44,8 +45,20 @@ pub fn entry(ir: &Ir, function: &str, output: usize, r: usize, c: usize) -> Stri
         }
         ("body_poses", 4) => format!("dim{i}/{}", body_name(ir, c)),
         ("body_poses", _) => format!("r{i}/{}", body_name(ir, c)),
+        ("contact_problem", 0) => {
+            let what = ["normal", "longitudinal", "lateral", "moment"][c % 4];
+            format!("jt{i}/{what}/{}", wheel_name(ir, c / 4))
+        }
+        ("contact_problem", _) => format!("ra{i}"),
         _ => format!("{function}.{output}[{i}, {j}]"),
     }
+}
+
+fn wheel_name(ir: &Ir, i: usize) -> &str {
+    ir.contact
+        .as_ref()
+        .and_then(|c| c.wheels.get(i))
+        .map_or("?", String::as_str)
 }
 
 fn body_name(ir: &Ir, j: usize) -> &str {

@@ -1,7 +1,8 @@
 //! IR → Rust tokens. One module per model holding only what is specific to it: the
 //! sizes, `INFO` and `Params` (`info`), the eight functions of the IR's tapes
 //! (`tapes`), `Coefficients::new` and the fused `dynamics` (`fused`), the unrolled
-//! `MassFactor` (`cholesky`), `DERIVED_LATEX` and `NOTES`. What every model has in
+//! `MassFactor` (`cholesky`), `DERIVED_LATEX` and `NOTES`, the bodies (`bodies`) and the
+//! contact problem of the rolling discs (`contact`). What every model has in
 //! common (`Model`, `state_derivative`, `state_derivative_with`, `linearize`, the structs
 //! of the fused code) is written once by hand in `twbr-model` (`glue.rs`, the macro
 //! `model_glue!`, which each generated module invokes). Output assignments are labelled
@@ -11,6 +12,7 @@
 mod bodies;
 mod cholesky;
 mod code;
+mod contact;
 mod fused;
 mod info;
 mod labels;
@@ -107,6 +109,7 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
     let from_double = info::params_from_double(ir);
     let tail = info::latex_and_notes(ir);
     let bodies = bodies::bodies(ir, &code::Args::new(ir), &mut labels);
+    let contact = contact::contact(ir, &code::Args::new(ir), &mut labels);
     let tokens = quote! {
         #header
         #sizes
@@ -127,6 +130,7 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
         }
         #tail
         #bodies
+        #contact
     };
     Module { tokens, labels }
 }

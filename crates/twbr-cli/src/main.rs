@@ -3,6 +3,7 @@
 mod args;
 mod cmd_animate;
 mod cmd_audit;
+mod cmd_contact;
 mod cmd_eval;
 mod cmd_identify;
 mod cmd_kalman;
@@ -39,6 +40,8 @@ enum Command {
     Simulate(cmd_simulate::SimulateArgs),
     /// Animate a simulation in 3-D: a self-contained HTML page (and a GIF with --gif).
     Animate(cmd_animate::AnimateArgs),
+    /// The ground's force on each rolling disc (normal, longitudinal, lateral) at one state.
+    Contact(cmd_contact::ContactArgs),
     /// Linearize ẋ = [Sᵀ(q)q̇r, q̈r] at a state and input: A, B and the eigenvalues of A.
     Linearize(cmd_linearize::LinearizeArgs),
     /// Find an operating point with q̈r = 0 (equilibrium or steady motion).
@@ -91,6 +94,7 @@ fn main() {
         Command::Audit(a) => cmd_audit::run(a),
         Command::Simulate(a) => cmd_simulate::run(a),
         Command::Animate(a) => cmd_animate::run(a),
+        Command::Contact(a) => cmd_contact::run(a),
         Command::Linearize(a) => cmd_linearize::run(a),
         Command::Trim(a) => cmd_trim::run(a),
         Command::Lqr(a) => cmd_lqr::run(a),

@@ -2,6 +2,7 @@
 //! dynamic matrices, its adapter [`Erased`], and finite-difference linearization.
 
 use crate::bodies::{Bodies, BodyInfo, BodyPoses};
+use crate::contact::{self, Contact, ContactError, ContactProblem, WheelForce};
 use crate::info::ModelInfo;
 use crate::model::{linearization_blocks, Energy, Model, ModelError};
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
@@ -232,6 +233,29 @@ pub trait DynModel: Sync + Send {
         let _ = (q, p);
         Ok(BodyPoses::default())
     }
+    /// The bodies declared as rolling discs, in body order (none by default).
+    fn wheels(&self) -> &'static [&'static str] {
+        &[]
+    }
+    /// Why the model has no contact forces although it has rolling discs (e.g. a typed A
+    /// that disagrees with them), one line; `None` by default.
+    fn contact_refused(&self) -> Option<&'static str> {
+        None
+    }
+    /// The ground's force on each rolling disc at (q, q̇r, q̈r, u, p), in the order of
+    /// [`DynModel::wheels`] (see [`crate::contact`]); q̈r is the model's at (q, q̇r, u) for
+    /// the forces of the motion. [`ContactError::NoDiscs`] by default.
+    fn contact_forces(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        qr_ddot: &[f64],
+        u: &[f64],
+        p: &[f64],
+    ) -> Result<Vec<WheelForce>, ContactError> {
+        let _ = (q, qr_dot, qr_ddot, u, p);
+        Err(ContactError::NoDiscs)
+    }
 }
 
 /// Adapts a statically sized [`Model`] to [`DynModel`]; [`Erased::DRAWN`] also gives its
@@ -239,7 +263,22 @@ pub trait DynModel: Sync + Send {
 pub struct Erased<M, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>(
     PhantomData<fn() -> M>,
     Option<BodyFns<NQ, NP>>,
+    Option<ContactFns<NQ, NK, NU, NP>>,
 );
+
+/// A model's rolling discs and its contact problem, for [`Erased::DRAWN`].
+struct ContactFns<const NQ: usize, const NK: usize, const NU: usize, const NP: usize> {
+    wheels: &'static [&'static str],
+    refused: Option<&'static str>,
+    #[allow(clippy::type_complexity)]
+    problem: fn(
+        &SVector<f64, NQ>,
+        &SVector<f64, NK>,
+        &SVector<f64, NK>,
+        &SVector<f64, NU>,
+        &SVector<f64, NP>,
+    ) -> Option<ContactProblem>,
+}
 
 /// A model's bodies and its pose function, for [`Erased::DRAWN`].
 struct BodyFns<const NQ: usize, const NP: usize> {
@@ -251,18 +290,25 @@ impl<M, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>
     Erased<M, NQ, NK, NU, NP>
 {
     /// The adapter value, without bodies ([`DynModel::bodies`] is empty).
-    pub const NEW: Self = Erased(PhantomData, None);
+    pub const NEW: Self = Erased(PhantomData, None, None);
 }
 
-impl<M: Bodies<NQ, NP>, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>
+impl<M, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>
     Erased<M, NQ, NK, NU, NP>
+where
+    M: Bodies<NQ, NP> + Contact<NQ, NK, NU, NP>,
 {
-    /// The adapter value with the model's bodies and their poses.
+    /// The adapter value with the model's bodies, their poses and its contact forces.
     pub const DRAWN: Self = Erased(
         PhantomData,
         Some(BodyFns {
             bodies: M::BODIES,
             poses: M::body_poses,
+        }),
+        Some(ContactFns {
+            wheels: M::WHEELS,
+            refused: M::REFUSED,
+            problem: M::contact_problem,
         }),
     );
 }
@@ -321,6 +367,34 @@ where
             .1
             .as_ref()
             .map_or_else(BodyPoses::default, |b| (b.poses)(&q, &p)))
+    }
+    fn wheels(&self) -> &'static [&'static str] {
+        self.2.as_ref().map_or(&[], |c| c.wheels)
+    }
+    fn contact_refused(&self) -> Option<&'static str> {
+        self.2.as_ref().and_then(|c| c.refused)
+    }
+    fn contact_forces(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        qr_ddot: &[f64],
+        u: &[f64],
+        p: &[f64],
+    ) -> Result<Vec<WheelForce>, ContactError> {
+        let Some(c) = self.2.as_ref().filter(|c| !c.wheels.is_empty()) else {
+            return Err(ContactError::NoDiscs);
+        };
+        if let Some(reason) = c.refused {
+            return Err(ContactError::Refused(reason));
+        }
+        let q = fixed::<NQ>("q", q)?;
+        let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
+        let qr_ddot = fixed::<NK>("qr_ddot", qr_ddot)?;
+        let u = fixed::<NU>("u", u)?;
+        let p = fixed::<NP>("params", p)?;
+        let problem = (c.problem)(&q, &qr_dot, &qr_ddot, &u, &p).ok_or(ContactError::NoDiscs)?;
+        contact::solve(&problem, c.wheels)
     }
     fn mass_matrix(&self, q: &[f64], p: &[f64]) -> Result<DMatrix<f64>, ModelError> {
         let (q, p) = (fixed::<NQ>("q", q)?, fixed::<NP>("params", p)?);

@@ -4246,3 +4246,24 @@ impl crate::Bodies<NQ, NP> for Model {
         body_poses(q, &Params::from_vector(p)).to_poses()
     }
 }
+/// The bodies declared as rolling discs, in body order (the wheels of the contact
+/// forces).
+pub static WHEELS: &[&str] = &["wheel_l", "wheel_r"];
+/// Why this model has no contact forces, if it has rolling discs but none.
+pub const CONTACT_REFUSED: Option<&str> = Some(
+    "its typed constraints A disagree with its rolling discs: constraints A (typed, used) differ from rolling without slip of wheel_l, wheel_r: typed row(s) 2, 3 are not implied by rolling; rolling requires rolling(wheel_l): -alpha_dot*l_b1/2 - phi_l_dot*r_w + x_dot*cos(alpha) + y_dot*sin(alpha) = 0; rolling(wheel_r): alpha_dot*l_b1/2 - phi_r_dot*r_w + x_dot*cos(alpha) + y_dot*sin(alpha) = 0, which the typed A does not imply",
+);
+#[cfg(feature = "std")]
+impl crate::Contact<NQ, NK, NU, NP> for Model {
+    const WHEELS: &'static [&'static str] = WHEELS;
+    const REFUSED: Option<&'static str> = CONTACT_REFUSED;
+    fn contact_problem(
+        _q: &SVector<f64, NQ>,
+        _qr_dot: &SVector<f64, NK>,
+        _qr_ddot: &SVector<f64, NK>,
+        _u: &SVector<f64, NU>,
+        _p: &SVector<f64, NP>,
+    ) -> Option<crate::ContactProblem> {
+        None
+    }
+}

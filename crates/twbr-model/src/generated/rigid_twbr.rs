@@ -2337,3 +2337,22 @@ impl crate::Bodies<NQ, NP> for Model {
         body_poses(q, &Params::from_vector(p)).to_poses()
     }
 }
+/// The bodies declared as rolling discs, in body order (the wheels of the contact
+/// forces).
+pub static WHEELS: &[&str] = &[];
+/// Why this model has no contact forces, if it has rolling discs but none.
+pub const CONTACT_REFUSED: Option<&str> = None;
+#[cfg(feature = "std")]
+impl crate::Contact<NQ, NK, NU, NP> for Model {
+    const WHEELS: &'static [&'static str] = WHEELS;
+    const REFUSED: Option<&'static str> = CONTACT_REFUSED;
+    fn contact_problem(
+        _q: &SVector<f64, NQ>,
+        _qr_dot: &SVector<f64, NK>,
+        _qr_ddot: &SVector<f64, NK>,
+        _u: &SVector<f64, NU>,
+        _p: &SVector<f64, NP>,
+    ) -> Option<crate::ContactProblem> {
+        None
+    }
+}
