@@ -15,10 +15,21 @@ pub fn render(traj: &Trajectory) -> String {
 /// empty gives the plain trajectory. Rows beyond `inputs` get no input columns, so
 /// `inputs` must have one entry per row when it is not empty.
 pub fn render_with_inputs(traj: &Trajectory, inputs: &[Vec<f64>]) -> String {
-    let mut header = traj.header();
+    render_with_columns(traj, inputs, &[])
+}
+
+/// As [`render_with_inputs`], with further named columns after the inputs (the contact
+/// forces, [`crate::contact::ContactSeries::columns`]), one value per row each.
+pub fn render_with_columns(
+    traj: &Trajectory,
+    inputs: &[Vec<f64>],
+    extra: &[(String, Vec<f64>)],
+) -> String {
+    let mut header: Vec<&str> = traj.header();
     if !inputs.is_empty() {
         header.extend(traj.info.inputs.iter().map(|s| s.name));
     }
+    header.extend(extra.iter().map(|(name, _)| name.as_str()));
     let mut out = String::with_capacity((traj.t.len() + 1) * header.len() * 22);
     out.push_str(&header.join(","));
     out.push('\n');
@@ -28,7 +39,8 @@ pub fn render_with_inputs(traj: &Trajectory, inputs: &[Vec<f64>]) -> String {
     for (k, ((t, x), e)) in rows.enumerate() {
         out.push_str(buf.format(*t));
         let u = inputs.get(k).map_or(none, |u| u.as_slice());
-        for v in x.iter().chain(std::iter::once(e)).chain(u) {
+        let more = extra.iter().filter_map(|(_, col)| col.get(k));
+        for v in x.iter().chain(std::iter::once(e)).chain(u).chain(more) {
             out.push(',');
             out.push_str(buf.format(*v));
         }

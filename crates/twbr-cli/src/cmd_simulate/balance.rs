@@ -401,7 +401,8 @@ pub fn run(a: SimulateArgs) -> CliResult {
     }
     let controller: Controller = a.balance.controller.unwrap_or(ControllerArg::Lqr).into();
     twbr_sim::output::prepare_dir(&a.out).map_err(|e| CliError::usage(format!("--out: {e}")))?;
-    let run = match &s.sampled {
+    let friction = super::contact::Friction::of(&a, s.model)?;
+    let mut run = match &s.sampled {
         Some(sl) => s.run_sampled(sl, &s.q0, s.limit),
         None => {
             let law = s.law(controller, s.limit).map_err(control_error)?;
@@ -417,7 +418,18 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let targets: Vec<(usize, f64)> = s.pitch.iter().map(|&i| (i, s.design.point.q[i])).collect();
     let svg = figure::render_svg(&title, &run, &targets, s.limit).map_err(CliError::failure)?;
     let png = twbr_plot::svg_to_png(&svg).map_err(|e| CliError::failure(e.to_string()))?;
-    let csv = twbr_sim::csv::render_with_inputs(&run.traj, &run.inputs);
+    let inputs = run.inputs.clone();
+    let (forces, episodes, stop) = super::contact::along(
+        friction,
+        s.model,
+        s.params.as_slice(),
+        &mut run.traj,
+        &|k| inputs[k].clone(),
+        &[],
+    )?;
+    run.inputs.truncate(run.traj.t.len());
+    let columns = forces.map(|f| f.columns()).unwrap_or_default();
+    let csv = twbr_sim::csv::render_with_columns(&run.traj, &run.inputs, &columns);
     let csv_path = a.out.join("balance.csv");
     let params = s.params.as_slice();
     let mut files = vec![
@@ -435,6 +447,10 @@ pub fn run(a: SimulateArgs) -> CliResult {
     ));
     files.push((csv_path, csv.into_bytes()));
     twbr_sim::output::write_files(&files).map_err(|e| CliError::failure(e.to_string()))?;
+    super::contact::warn(&episodes, friction.mu);
+    if let Some(e) = &stop {
+        return Err(super::contact::stopped(e));
+    }
     if a.quiet {
         return Ok(());
     }

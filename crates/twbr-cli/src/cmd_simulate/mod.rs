@@ -21,6 +21,7 @@ use twbr_sim::trajectory::Trajectory;
 use twbr_sim::SimError;
 
 mod balance;
+mod contact;
 
 /// Default relative and absolute tolerance of dopri5.
 pub const DEFAULT_TOL: f64 = 1e-12;
@@ -105,6 +106,14 @@ pub struct SimulateArgs {
     /// No progress bar and no summary.
     #[arg(long)]
     quiet: bool,
+    /// Friction coefficient μ of the ground: warn once per episode where a rolling disc
+    /// would slip (√(long² + lat²) > μ·normal) or lift (normal < 0).
+    #[arg(long, value_name = "MU", allow_hyphen_values = true)]
+    mu: Option<String>,
+    /// With --mu: end the run at the first slip or lift (its files written up to there),
+    /// exit code 1.
+    #[arg(long = "stop-on-slip")]
+    stop_on_slip: bool,
     /// Flags of the balance scenario (balance.rs), boxed to keep the args small.
     #[command(flatten)]
     balance: Box<balance::BalanceFlags>,
@@ -348,6 +357,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
         ));
     }
     let params = ParamSet::from_flags(info, a.params.as_deref(), &a.set)?;
+    let friction = contact::Friction::of(&a, model)?;
     let (scenario, settings) = configure(&a, info)?;
     twbr_sim::output::prepare_dir(&a.out).map_err(|e| CliError::usage(format!("--out: {e}")))?;
     let printed = printed_equations(&a, claims, model)?;
@@ -356,9 +366,25 @@ pub fn run(a: SimulateArgs) -> CliResult {
         (Some(p), false) => vec![p],
         (None, _) => vec![model],
     };
-    let (trajs, warnings) = run_sources(&a, &sources, params.values(), &scenario, &settings)?;
+    let (mut trajs, warnings) = run_sources(&a, &sources, params.values(), &scenario, &settings)?;
+    let torque = scenario.torque.clone();
+    let (forces, episodes, stop) = contact::along(
+        friction,
+        sources[0],
+        params.values(),
+        &mut trajs[0],
+        &|_| torque.clone(),
+        &scenario.locked,
+    )?;
     let refs: Vec<&Trajectory> = trajs.iter().collect();
     let mut files = twbr_sim::render_outputs(&a.out, &scenario, &refs).map_err(sim_error)?;
+    if let Some(forces) = &forces {
+        let csv = a.out.join(twbr_sim::csv_name(&scenario, 0, &trajs[0]));
+        let text = twbr_sim::csv::render_with_columns(&trajs[0], &[], &forces.columns());
+        if let Some(entry) = files.iter_mut().find(|(p, _)| *p == csv) {
+            entry.1 = text.into_bytes();
+        }
+    }
     let mut extra = Vec::new();
     for (i, (traj, source)) in trajs.iter().zip(&sources).enumerate() {
         if traj.stopped_at.is_none() {
@@ -383,6 +409,10 @@ pub fn run(a: SimulateArgs) -> CliResult {
     twbr_sim::output::write_files(&files).map_err(sim_error)?;
     for w in &warnings {
         eprintln!("twbr: {w}");
+    }
+    contact::warn(&episodes, friction.mu);
+    if let Some(e) = &stop {
+        return Err(contact::stopped(e));
     }
     if !a.quiet {
         let names: Vec<String> = files.iter().map(|(p, _)| display(p)).collect();
