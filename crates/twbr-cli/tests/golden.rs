@@ -120,6 +120,15 @@ const CASES: &[Case] = &[
         "linearize_double_pendulum",
         "linearize --model double_pendulum --q 0.3,-0.4 --qr-dot 0.5,-0.3",
     ),
+    // The contact forces of the rolling discs.
+    json(
+        "contact_flexible_twbr_rolling",
+        "contact --model flexible_twbr_rolling --q 0,0,0.3,0.1,0.2,0,0 --qr-dot 1,0.5,0,0 --u 0.1,0.3",
+    ),
+    json(
+        "contact_rolling_disc",
+        "contact --model rolling_disc --q 0,0,0,0.2,0 --qr-dot 1,0.1,-5",
+    ),
     json("trim_flexible_twbr", "trim"),
     json(
         "trim_flexible_twbr_moving",
@@ -152,6 +161,10 @@ const CASES: &[Case] = &[
     sim(
         "simulate_rolling_disc",
         "simulate --model rolling_disc --t-end 1 --dt 0.01 --init theta_dot=5 --init phi_dot=10",
+    ),
+    sim(
+        "simulate_yaw_rolling_mu",
+        "simulate yaw --model flexible_twbr_rolling --t-end 0.5 --dt 0.01 --mu 0.5",
     ),
     sim(
         "simulate_double_pendulum",
