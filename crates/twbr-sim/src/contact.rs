@@ -99,7 +99,9 @@ pub struct Episode {
 
 impl std::fmt::Display for Episode {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let (a, b) = self.span;
+        // The rows' times without the round-off of k·dt.
+        let round = |t: f64| (t * 1e9).round() / 1e9;
+        let (a, b) = (round(self.span.0), round(self.span.1));
         let span = if a == b {
             format!("t = {a} s")
         } else {

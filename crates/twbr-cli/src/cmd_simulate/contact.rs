@@ -72,8 +72,10 @@ pub fn along(
         traj.states.truncate(keep);
         traj.energy.truncate(keep);
         s.rows.truncate(keep);
-        let shown: Vec<Episode> = episodes(&s, &traj.t, mu);
+        // The stop's own episode is in the error; the others up to it are warned.
+        let mut shown: Vec<Episode> = episodes(&s, &traj.t, mu);
         let last = shown.first().copied();
+        shown.retain(|x| Some(*x) != last);
         return Ok((Some(s), shown, last));
     }
     Ok((Some(s), found, None))
@@ -91,6 +93,6 @@ pub fn warn(episodes: &[Episode], mu: Option<f64>) {
 pub fn stopped(e: &Episode) -> CliError {
     CliError::failure(format!(
         "--stop-on-slip: the run ended at t = {} s: {e}",
-        e.span.0
+        (e.span.0 * 1e9).round() / 1e9
     ))
 }
