@@ -34,13 +34,13 @@ impl ContactSeries {
 
 /// The contact forces along `traj` of `model` (None when the model has no contact forces:
 /// no rolling disc, or refused), with `inputs(k)` the input at row k and q̈r the model's
-/// at each row, its `locked` quasi-velocities held (q̈r = 0 there, as the run holds them).
+/// at each row. A run with locked quasi-velocities is held by forces the contact does not
+/// see: give it none.
 pub fn series(
     model: &dyn DynModel,
     params: &[f64],
     traj: &Trajectory,
     inputs: &dyn Fn(usize) -> Vec<f64>,
-    locked: &[usize],
 ) -> Result<Option<ContactSeries>, SimError> {
     if model.wheels().is_empty() || model.contact_refused().is_some() {
         return Ok(None);
@@ -56,12 +56,9 @@ pub fn series(
             state: format!("{x:?}"),
             cause: format!("contact forces: {cause}"),
         };
-        let (_, mut qr_ddot) = model
+        let (_, qr_ddot) = model
             .state_derivative(q, qr, &u, params)
             .map_err(|e| fail(e.to_string()))?;
-        for &i in locked {
-            qr_ddot[i] = 0.0;
-        }
         let forces = model
             .contact_forces(q, qr, qr_ddot.as_slice(), &u, params)
             .map_err(|e| fail(e.to_string()))?;

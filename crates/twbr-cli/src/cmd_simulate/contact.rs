@@ -45,9 +45,10 @@ impl Friction {
     }
 }
 
-/// The contact forces along `traj` (None for a model without them), its slip and lift
-/// episodes for μ, and — with `--stop-on-slip` — `traj` and the forces cut after the
-/// first episode's first row (returned as the stop).
+/// The contact forces along `traj` (None for a model without them, and for a run with
+/// locked quasi-velocities, which forces other than the ground's hold: `--mu` is then
+/// refused), its slip and lift episodes for μ, and — with `--stop-on-slip` — `traj` and
+/// the forces cut after the first episode's first row (returned as the stop).
 pub fn along(
     friction: Friction,
     model: &dyn DynModel,
@@ -56,8 +57,12 @@ pub fn along(
     inputs: &dyn Fn(usize) -> Vec<f64>,
     locked: &[usize],
 ) -> CliResult<(Option<ContactSeries>, Vec<Episode>, Option<Episode>)> {
-    let Some(mut s) = series(model, params, traj, inputs, locked)
-        .map_err(|e| CliError::failure(e.to_string()))?
+    if !locked.is_empty() {
+        refuse_locked(friction, locked)?;
+        return Ok((None, Vec::new(), None));
+    }
+    let Some(mut s) =
+        series(model, params, traj, inputs).map_err(|e| CliError::failure(e.to_string()))?
     else {
         return Ok((None, Vec::new(), None));
     };
@@ -79,6 +84,18 @@ pub fn along(
         return Ok((Some(s), shown, last));
     }
     Ok((Some(s), found, None))
+}
+
+/// `--mu` on a run with locked quasi-velocities: refused before it runs (the locks are
+/// forces the contact forces do not include).
+pub fn refuse_locked(friction: Friction, locked: &[usize]) -> CliResult {
+    if friction.mu.is_some() && !locked.is_empty() {
+        return Err(CliError::usage(
+            "--mu: this scenario holds quasi-velocities locked, by forces the contact forces \
+             do not include; run it without locked ones",
+        ));
+    }
+    Ok(())
 }
 
 /// Prints one warning per episode.

@@ -359,6 +359,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let params = ParamSet::from_flags(info, a.params.as_deref(), &a.set)?;
     let friction = contact::Friction::of(&a, model)?;
     let (scenario, settings) = configure(&a, info)?;
+    contact::refuse_locked(friction, &scenario.locked)?;
     twbr_sim::output::prepare_dir(&a.out).map_err(|e| CliError::usage(format!("--out: {e}")))?;
     let printed = printed_equations(&a, claims, model)?;
     let sources: Vec<&dyn DynModel> = match (&printed, a.compare) {
