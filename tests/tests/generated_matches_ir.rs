@@ -101,3 +101,72 @@ fn generated_functions_equal_the_ir_interpreter_bit_for_bit() {
         }
     }
 }
+
+/// The contact problem of each model that has one (`contact_problem`), bit for bit.
+#[test]
+fn the_contact_problem_equals_the_ir_interpreter_bit_for_bit() {
+    use nalgebra::SVector;
+    use twbr_model::{flexible_twbr_rolling as hominid, rolling_disc as coin};
+    let root = common::root();
+    let mut rng = common::Rng::new(11);
+    let names: Vec<&str> = MODELS
+        .iter()
+        .filter(|m| !m.wheels().is_empty() && m.contact_refused().is_none())
+        .map(|m| m.info().name)
+        .collect();
+    assert_eq!(names, ["flexible_twbr_rolling", "rolling_disc"]);
+    for name in names {
+        let path = root.join(format!("crates/twbr-model/ir/{name}.json"));
+        let ir = Ir::parse(name, &std::fs::read_to_string(&path).unwrap()).unwrap();
+        let info = twbr_model::model(name).unwrap().info();
+        let (nq, nk, nu, _) = info.sizes();
+        for _ in 0..100 {
+            let (q, qr, qdd) = (
+                rng.vec(nq, -3.2, 3.2),
+                rng.vec(nk, -3.0, 3.0),
+                rng.vec(nk, -10.0, 10.0),
+            );
+            let (u, p) = (rng.vec(nu, -5.0, 5.0), rng.params(info));
+            let args: [(&str, &[f64]); 5] = [
+                ("q", &q),
+                ("qr_dot", &qr),
+                ("qr_ddot", &qdd),
+                ("u", &u),
+                ("p", &p),
+            ];
+            let want = interpret(ir.function("contact_problem").unwrap(), &args);
+            let got: [Vec<f64>; 2] = match name {
+                "rolling_disc" => {
+                    let (jt, r) = coin::contact_problem(
+                        &SVector::from_column_slice(&q),
+                        &SVector::from_column_slice(&qr),
+                        &SVector::from_column_slice(&qdd),
+                        &SVector::from_column_slice(&u),
+                        &coin::Params::from_vector(&SVector::from_column_slice(&p)),
+                    );
+                    [jt.as_slice().to_vec(), r.as_slice().to_vec()]
+                }
+                _ => {
+                    let (jt, r) = hominid::contact_problem(
+                        &SVector::from_column_slice(&q),
+                        &SVector::from_column_slice(&qr),
+                        &SVector::from_column_slice(&qdd),
+                        &SVector::from_column_slice(&u),
+                        &hominid::Params::from_vector(&SVector::from_column_slice(&p)),
+                    );
+                    [jt.as_slice().to_vec(), r.as_slice().to_vec()]
+                }
+            };
+            for (o, (a, b)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(a.len(), b.len(), "{name}: output {o} size");
+                for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                    assert_eq!(
+                        x.to_bits(),
+                        y.to_bits(),
+                        "{name}: output {o}[{i}]: {x} vs {y}"
+                    );
+                }
+            }
+        }
+    }
+}
