@@ -100,6 +100,10 @@ fn the_contact_forces_example_runs_as_documented() {
             stderr_lines.join("\n")
         );
     }
+    for figure in ["yaw-contact.svg", "yaw-contact.png"] {
+        let path = scratch.path().join("out/contact").join(figure);
+        assert!(path.exists(), "--mu writes no {figure}");
+    }
     let csv = std::fs::read_to_string(scratch.path().join("out/contact/yaw.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     for wheel in ["wheel_l", "wheel_r"] {

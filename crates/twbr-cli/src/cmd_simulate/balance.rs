@@ -428,7 +428,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
         &[],
     )?;
     run.inputs.truncate(run.traj.t.len());
-    let columns = forces.map(|f| f.columns()).unwrap_or_default();
+    let columns = forces.as_ref().map(|f| f.columns()).unwrap_or_default();
     let csv = twbr_sim::csv::render_with_columns(&run.traj, &run.inputs, &columns);
     let csv_path = a.out.join("balance.csv");
     let params = s.params.as_slice();
@@ -436,6 +436,14 @@ pub fn run(a: SimulateArgs) -> CliResult {
         (a.out.join("balance.svg"), svg.into_bytes()),
         (a.out.join("balance.png"), png),
     ];
+    files.extend(super::contact::figure_files(
+        &a.out,
+        "balance",
+        &format!("balance ({})", s.model.info().name),
+        forces.as_ref(),
+        &run.traj.t,
+        friction.mu,
+    )?);
     if a.animate {
         files.push(super::page(s.model, params, &csv_path, &csv)?);
     }

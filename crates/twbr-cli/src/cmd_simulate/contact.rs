@@ -1,7 +1,8 @@
 //! The contact forces of a run (`twbr simulate` on a model with rolling discs): the CSV
 //! columns `<wheel>_normal`, `<wheel>_longitudinal`, `<wheel>_lateral`; with `--mu` a
-//! warning per episode where a wheel would slip or lift, and with `--stop-on-slip` the
-//! run ended at the first one (exit 1).
+//! warning per episode where a wheel would slip or lift and the figure `<stem>-contact.svg`
+//! (`.png`) of the forces and the friction use, and with `--stop-on-slip` the run ended at
+//! the first one (exit 1).
 
 use super::SimulateArgs;
 use crate::error::{CliError, CliResult};
@@ -86,6 +87,99 @@ pub fn along(
     Ok((Some(s), found, None))
 }
 
+/// Points kept per series of the contact figure.
+const MAX_POINTS: usize = 2000;
+
+/// The contact figure of a run (`<stem>-contact.svg`, `.png`, written with `--mu`): the
+/// normal forces, the longitudinal and lateral forces and the friction use
+/// √(L² + T²)/N of each wheel against t, with μ dashed (a lift, N ≤ 0, at the top).
+pub fn figure(
+    title: &str,
+    forces: &ContactSeries,
+    t: &[f64],
+    mu: f64,
+) -> CliResult<(String, Vec<u8>)> {
+    use twbr_plot::{Axis, Figure, Item, Layout, Line, Panel, PanelStyle, Stroke, PALETTE};
+    let rows = twbr_plot::thin(t.len(), MAX_POINTS);
+    let series = |i: usize, f: &dyn Fn(&twbr_model::WheelForce) -> f64| -> Vec<(f64, f64)> {
+        rows.iter()
+            .map(|&k| (t[k], f(&forces.rows[k][i])))
+            .collect()
+    };
+    let top = 3.0 * mu;
+    let span = (
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(1.0).max(1e-9),
+    );
+    let panel = |title: &str, label: &str, lines: Vec<Line>, range: (f64, f64)| Panel {
+        title: Some(title.to_string()),
+        x: Axis::linear("t [s]", span),
+        y: Axis::linear(label, range),
+        items: lines.into_iter().map(Item::Line).collect(),
+        style: PanelStyle::default(),
+    };
+    let (mut normal, mut tangential, mut friction) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, wheel) in forces.wheels.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        normal
+            .push(Line::new(series(i, &|w| w.normal), Stroke::solid(colour, 2)).named(*wheel, 20));
+        tangential.push(
+            Line::new(series(i, &|w| w.longitudinal), Stroke::solid(colour, 2))
+                .named(format!("{wheel} longitudinal"), 20),
+        );
+        tangential.push(
+            Line::new(series(i, &|w| w.lateral), Stroke::dashed(colour, 2, 6, 4))
+                .named(format!("{wheel} lateral"), 20),
+        );
+        friction.push(
+            Line::new(
+                series(i, &|w| w.friction_use().min(top)),
+                Stroke::solid(colour, 2),
+            )
+            .named(*wheel, 20),
+        );
+    }
+    friction.push(
+        Line::new(
+            vec![(span.0, mu), (span.1, mu)],
+            Stroke::dashed(twbr_plot::Rgb(0, 0, 0), 1, 6, 4),
+        )
+        .named(format!("mu = {mu}"), 20),
+    );
+    let range = |lines: &[Line]| {
+        twbr_plot::padded_range(
+            lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)),
+            0.05,
+        )
+    };
+    let (rn, rt) = (range(&normal), range(&tangential));
+    let fig = Figure {
+        size: (1000, 1100),
+        layout: Layout::Rows(Vec::new()),
+        panels: vec![
+            panel(&format!("{title}: normal forces"), "N [N]", normal, rn),
+            panel(
+                "longitudinal (solid) and lateral (dashed) forces",
+                "force [N]",
+                tangential,
+                rt,
+            ),
+            panel(
+                "friction use √(L² + T²)/N (lift at the top)",
+                "friction use",
+                friction,
+                (0.0, top * 1.02),
+            ),
+        ],
+    };
+    let svg = fig
+        .render_svg()
+        .map_err(|e| CliError::failure(format!("contact figure: {e}")))?;
+    let png = twbr_plot::svg_to_png(&svg)
+        .map_err(|e| CliError::failure(format!("contact figure: {e}")))?;
+    Ok((svg, png))
+}
+
 /// `--mu` on a run with locked quasi-velocities: refused before it runs (the locks are
 /// forces the contact forces do not include).
 pub fn refuse_locked(friction: Friction, locked: &[usize]) -> CliResult {
@@ -112,4 +206,23 @@ pub fn stopped(e: &Episode) -> CliError {
         "--stop-on-slip: the run ended at t = {} s: {e}",
         (e.span.0 * 1e9).round() / 1e9
     ))
+}
+
+/// With μ: the contact figure's files `<dir>/<stem>-contact.svg` and `.png`.
+pub fn figure_files(
+    dir: &std::path::Path,
+    stem: &str,
+    title: &str,
+    forces: Option<&ContactSeries>,
+    t: &[f64],
+    mu: Option<f64>,
+) -> CliResult<Vec<(std::path::PathBuf, Vec<u8>)>> {
+    let (Some(forces), Some(mu)) = (forces, mu) else {
+        return Ok(Vec::new());
+    };
+    let (svg, png) = figure(title, forces, t, mu)?;
+    Ok(vec![
+        (dir.join(format!("{stem}-contact.svg")), svg.into_bytes()),
+        (dir.join(format!("{stem}-contact.png")), png),
+    ])
 }

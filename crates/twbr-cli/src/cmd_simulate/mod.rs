@@ -379,11 +379,15 @@ pub fn run(a: SimulateArgs) -> CliResult {
     )?;
     let refs: Vec<&Trajectory> = trajs.iter().collect();
     let mut files = twbr_sim::render_outputs(&a.out, &scenario, &refs).map_err(sim_error)?;
-    if let Some(forces) = &forces {
+    // The first run's CSV with its contact-force columns (what is written and animated).
+    let first_csv = match &forces {
+        Some(f) => twbr_sim::csv::render_with_columns(&trajs[0], &[], &f.columns()),
+        None => twbr_sim::csv::render(&trajs[0]),
+    };
+    if forces.is_some() {
         let csv = a.out.join(twbr_sim::csv_name(&scenario, 0, &trajs[0]));
-        let text = twbr_sim::csv::render_with_columns(&trajs[0], &[], &forces.columns());
         if let Some(entry) = files.iter_mut().find(|(p, _)| *p == csv) {
-            entry.1 = text.into_bytes();
+            entry.1 = first_csv.clone().into_bytes();
         }
     }
     let mut extra = Vec::new();
@@ -391,12 +395,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
         if traj.stopped_at.is_none() {
             let csv = a.out.join(twbr_sim::csv_name(&scenario, i, traj));
             if a.animate && i == 0 {
-                extra.push(page(
-                    *source,
-                    params.values(),
-                    &csv,
-                    &twbr_sim::csv::render(traj),
-                )?);
+                extra.push(page(*source, params.values(), &csv, &first_csv)?);
             }
             extra.push(crate::cmd_animate::sidecar(
                 &csv,
@@ -406,6 +405,14 @@ pub fn run(a: SimulateArgs) -> CliResult {
             ));
         }
     }
+    extra.extend(contact::figure_files(
+        &a.out,
+        scenario.name(),
+        &format!("{} ({})", scenario.name(), info.name),
+        forces.as_ref(),
+        &trajs[0].t,
+        friction.mu,
+    )?);
     before_csvs(&mut files, extra);
     twbr_sim::output::write_files(&files).map_err(sim_error)?;
     for w in &warnings {
