@@ -114,3 +114,79 @@ pub fn steps(text: &str) -> Vec<Step> {
     }
     out
 }
+
+/// The text of the section of `doc` (a path under the repository root) that starts with the
+/// heading line `heading` (e.g. `"## Contact forces"`), up to the next `## ` heading.
+pub fn section(doc: &str, heading: &str) -> String {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap();
+    let text = std::fs::read_to_string(root.join(doc)).unwrap();
+    let marker = format!("\n{heading}\n");
+    let start = text
+        .find(&marker)
+        .unwrap_or_else(|| panic!("{doc} has no section {heading:?}"));
+    let rest = &text[start + marker.len()..];
+    let end = rest.find("\n## ").unwrap_or(rest.len());
+    rest[..end].to_string()
+}
+
+/// JSON values equal, numbers to 1e-12 of their size (absolute below 1).
+pub fn same_json(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            (x - y).abs() <= 1e-12 * x.abs().max(y.abs()).max(1.0)
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(a, b)| same_json(a, b))
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .all(|(k, v)| y.get(k).is_some_and(|w| same_json(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
+/// Runs every command of `text` (each must be a `twbr` command) with the binary `twbr` in
+/// a fresh scratch folder, checking each exit code, the stderr of an `# exit N: MESSAGE`
+/// line and a ```` ```json ```` output (by [`same_json`]). Returns the scratch folder and
+/// every line the commands wrote on stderr.
+pub fn run_twbr_steps(twbr: &std::path::Path, text: &str) -> (tempfile::TempDir, Vec<String>) {
+    let scratch = tempfile::tempdir().unwrap();
+    let mut stderr_lines = Vec::new();
+    for step in &steps(text) {
+        let w = words(&step.line);
+        assert_eq!(w[0], "twbr", "the section runs only twbr: {}", step.line);
+        let o = std::process::Command::new(twbr)
+            .args(&w[1..])
+            .current_dir(scratch.path())
+            .output()
+            .unwrap();
+        let (out, err) = (
+            String::from_utf8_lossy(&o.stdout).to_string(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        );
+        assert_eq!(
+            o.status.code(),
+            Some(step.exit),
+            "{}\nstdout: {out}\nstderr: {err}",
+            step.line
+        );
+        if let Some(want) = &step.stderr {
+            assert_eq!(err.trim_end(), want, "{}", step.line);
+        }
+        if let Some(want) = &step.stdout {
+            let (got, want): (serde_json::Value, serde_json::Value) = (
+                serde_json::from_str(&out).unwrap(),
+                serde_json::from_str(want).unwrap(),
+            );
+            assert!(same_json(&got, &want), "{}:\n{got}\n{want}", step.line);
+        }
+        stderr_lines.extend(err.lines().map(str::to_string));
+    }
+    (scratch, stderr_lines)
+}
