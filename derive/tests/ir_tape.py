@@ -3,39 +3,15 @@
 from __future__ import annotations
 
 import json
-import math
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-Array = npt.NDArray[np.float64]
+from twbr_compare.bending import BINARY, UNARY
 
-UNARY: dict[str, Callable[[float], float]] = {
-    "neg": lambda a: -a,
-    "sq": lambda a: a * a,
-    "twice": lambda a: 2.0 * a,
-    "inv": lambda a: 1.0 / a,
-    "sqrt": math.sqrt,
-    "sin": math.sin,
-    "cos": math.cos,
-    "tan": math.tan,
-    "atan": math.atan,
-    "tanh": math.tanh,
-    "exp": math.exp,
-    "log": math.log,
-    "abs": abs,
-}
-BINARY: dict[str, Callable[[float, float], float]] = {
-    "add": lambda a, b: a + b,
-    "sub": lambda a, b: a - b,
-    "mul": lambda a, b: a * b,
-    "div": lambda a, b: a / b,
-    "pow": lambda a, b: a**b,
-    "atan2": math.atan2,
-}
+Array = npt.NDArray[np.float64]
 
 
 class IrModel:

@@ -27,7 +27,8 @@ import numpy.typing as npt
 
 Array = npt.NDArray[np.float64]
 
-_UNARY: dict[str, Callable[[float], float]] = {
+# The IR's operations (shared with derive/tests/ir_tape.py).
+UNARY: dict[str, Callable[[float], float]] = {
     "neg": lambda a: -a,
     "sq": lambda a: a * a,
     "twice": lambda a: 2.0 * a,
@@ -42,7 +43,7 @@ _UNARY: dict[str, Callable[[float], float]] = {
     "log": math.log,
     "abs": abs,
 }
-_BINARY: dict[str, Callable[[float, float], float]] = {
+BINARY: dict[str, Callable[[float, float], float]] = {
     "add": lambda a, b: a + b,
     "sub": lambda a, b: a - b,
     "mul": lambda a, b: a * b,
@@ -63,9 +64,9 @@ def evaluate(ir: dict[str, Any], name: str, args: dict[str, Array]) -> dict[str,
         elif op == "const":
             values.append(float(ins[1]))
         elif len(ins) == 2:
-            values.append(_UNARY[op](values[ins[1]]))
+            values.append(UNARY[op](values[ins[1]]))
         else:
-            values.append(_BINARY[op](values[ins[1]], values[ins[2]]))
+            values.append(BINARY[op](values[ins[1]], values[ins[2]]))
     out: dict[str, Array] = {}
     for o in fn["outputs"]:
         mat = np.zeros((o["rows"], o["cols"]))
