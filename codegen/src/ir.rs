@@ -96,6 +96,26 @@ fn err(location: impl Into<String>, problem: impl Into<String>) -> IrError {
     }
 }
 
+/// `f`'s outputs must be `want` (name, rows, cols), in that order.
+fn check_outputs(
+    f: &Function,
+    want: &[(&str, usize, usize)],
+    location: String,
+) -> Result<(), IrError> {
+    let got: Vec<(&str, usize, usize)> = f
+        .outputs
+        .iter()
+        .map(|o| (o.name.as_str(), o.rows, o.cols))
+        .collect();
+    if got != want {
+        return Err(err(
+            location,
+            format!("outputs must be {want:?} (name, rows, cols), got {got:?}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Model identity and provenance.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -538,17 +558,7 @@ fn check_required(file: &str, functions: &[Function], sizes: Sizes) -> Result<()
                 ("dissipation", 1, 1),
             ],
         };
-        let got: Vec<(&str, usize, usize)> = f
-            .outputs
-            .iter()
-            .map(|o| (o.name.as_str(), o.rows, o.cols))
-            .collect();
-        if got != want {
-            return Err(err(
-                here(&format!("function {name}")),
-                format!("outputs must be {want:?} (name, rows, cols), got {got:?}"),
-            ));
-        }
+        check_outputs(f, want, here(&format!("function {name}")))?;
     }
     let optional = [BODY_POSES.0, CONTACT_PROBLEM.0]
         .iter()
@@ -642,17 +652,7 @@ fn check_bodies(file: &str, functions: &[Function], bodies: &[BodyDecl]) -> Resu
         ("inertias", 4, nb),
         ("dims", 3, nb),
     ];
-    let got: Vec<(&str, usize, usize)> = f
-        .outputs
-        .iter()
-        .map(|o| (o.name.as_str(), o.rows, o.cols))
-        .collect();
-    if got != want {
-        return Err(err(
-            here("function body_poses"),
-            format!("outputs must be {want:?} (name, rows, cols), got {got:?}"),
-        ));
-    }
+    check_outputs(f, &want, here("function body_poses"))?;
     Ok(())
 }
 
@@ -719,17 +719,7 @@ fn check_contact(
                 ("jt", rows, CONTACT_UNKNOWNS * wheels.len()),
                 ("residual", rows, 1),
             ];
-            let got: Vec<(&str, usize, usize)> = f
-                .outputs
-                .iter()
-                .map(|o| (o.name.as_str(), o.rows, o.cols))
-                .collect();
-            if got != want {
-                return Err(err(
-                    here("function contact_problem"),
-                    format!("outputs must be {want:?} (name, rows, cols), got {got:?}"),
-                ));
-            }
+            check_outputs(f, &want, here("function contact_problem"))?;
             Ok(())
         }
     }
