@@ -4,7 +4,7 @@
 //! the forces. Double precision only: the `single` module and the C library have none.
 
 use super::code::{body, Args};
-use super::{doc_lines, ident, usize_lit, Labels};
+use super::{doc_lines, usize_lit, Labels};
 use crate::ir::{Ir, CONTACT_PROBLEM, CONTACT_UNKNOWNS, PERTURBATIONS};
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -64,25 +64,7 @@ pub fn contact(ir: &Ir, args: &Args, labels: &mut Labels) -> TokenStream {
         quote!(SVector<f64, #rows>),
     ];
     let (lets, outs) = body(f, args);
-    let mut decls = TokenStream::new();
-    let mut results = Vec::new();
-    for (o, ty) in tys.iter().enumerate() {
-        if outs[o].is_empty() {
-            results.push(quote!(<#ty>::zeros()));
-            continue;
-        }
-        let var = ident(&format!("tw_out{o}"));
-        let sets: Vec<TokenStream> = outs[o]
-            .iter()
-            .map(|(r, c, v)| {
-                labels.push(super::labels::entry(ir, CONTACT_PROBLEM.0, o, *r, *c));
-                let (r, c) = (usize_lit(*r), usize_lit(*c));
-                quote!(#var[(#r, #c)] = #v;)
-            })
-            .collect();
-        decls.extend(quote!(let mut #var = <#ty>::zeros(); #(#sets)*));
-        results.push(quote!(#var));
-    }
+    let (decls, results) = super::tapes::outputs(ir, CONTACT_PROBLEM.0, &tys, &outs, labels);
     let arg_list = super::tapes::arg_list(f);
     let doc = doc_lines(DOC);
     let [jt_ty, r_ty] = tys;

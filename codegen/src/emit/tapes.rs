@@ -108,25 +108,7 @@ fn matrix_fn(
     let f = ir.function(fname).expect("checked by Ir::parse");
     let tys: Vec<TokenStream> = tys.iter().map(|t| t.parse().expect("a type")).collect();
     let (lets, outs) = body(f, args);
-    let mut decls = TokenStream::new();
-    let mut results = Vec::new();
-    for (o, ty) in tys.iter().enumerate() {
-        // An output with no nonzeros (e.g. SE of a model without inputs, NU = 0) is the
-        // zero matrix itself: no binding to return (clippy::let_and_return).
-        if outs[o].is_empty() {
-            results.push(quote!(<#ty>::zeros()));
-            continue;
-        }
-        let var = ident(&format!("tw_out{o}"));
-        let sets = outs[o].iter().map(|(r, c, v)| {
-            labels.push(labels::entry(ir, fname, o, *r, *c));
-            let (r, c) = (usize_lit(*r), usize_lit(*c));
-            quote!(#var[(#r, #c)] = #v;)
-        });
-        let sets: Vec<TokenStream> = sets.collect();
-        decls.extend(quote!(let mut #var = <#ty>::zeros(); #(#sets)*));
-        results.push(quote!(#var));
-    }
+    let (decls, results) = outputs(ir, fname, &tys, &outs, labels);
     let (arg_list, fid, doc) = (arg_list(f), ident(fname), doc(ir, fname, base));
     let (ty, result) = match (tys.as_slice(), results.as_slice()) {
         ([ty], [result]) => (ty.clone(), result.clone()),
@@ -142,6 +124,39 @@ fn matrix_fn(
             #result
         }
     }
+}
+
+/// The output matrices of tape `fname` (types `tys`, entries `outs`): the `let`s that fill
+/// them and the expressions that return them. An output with no nonzeros (e.g. SE of a
+/// model without inputs, NU = 0) is the zero matrix itself: no binding to return
+/// (clippy::let_and_return).
+pub fn outputs(
+    ir: &Ir,
+    fname: &str,
+    tys: &[TokenStream],
+    outs: &[super::code::Entries],
+    labels: &mut Labels,
+) -> (TokenStream, Vec<TokenStream>) {
+    let mut decls = TokenStream::new();
+    let mut results = Vec::new();
+    for (o, ty) in tys.iter().enumerate() {
+        if outs[o].is_empty() {
+            results.push(quote!(<#ty>::zeros()));
+            continue;
+        }
+        let var = ident(&format!("tw_out{o}"));
+        let sets: Vec<TokenStream> = outs[o]
+            .iter()
+            .map(|(r, c, v)| {
+                labels.push(labels::entry(ir, fname, o, *r, *c));
+                let (r, c) = (usize_lit(*r), usize_lit(*c));
+                quote!(#var[(#r, #c)] = #v;)
+            })
+            .collect();
+        decls.extend(quote!(let mut #var = <#ty>::zeros(); #(#sets)*));
+        results.push(quote!(#var));
+    }
+    (decls, results)
 }
 
 /// `energy`: T, U and the dissipated power as an `Energy`.
