@@ -12,7 +12,7 @@
 use crate::c::{self, Derivative, Terms};
 use crate::{appendix, State, STATES};
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
-use twbr_model::flexible_twbr::{self as fx, NK, NP, NU};
+use twbr_model::flexible_twbr::{self as fx, NK, NP, NQ, NU};
 
 /// Largest difference allowed, relative to each output's scale.
 pub const TOLERANCE: f64 = 1e-12;
@@ -207,6 +207,7 @@ pub fn all(states: &[State], p: &fx::Params, pv: &[f64; NP]) -> Result<Report, S
         ));
     }
     let coef = fx::Coefficients::new(p);
+    let ev = fx::Evaluator::new(p);
     let dm = twbr_model::model("flexible_twbr").ok_or("flexible_twbr is not generated")?;
     let dyn_terms = |q: &[f64], qr: &[f64]| -> Result<Terms, String> {
         let fixed = |m: DMatrix<f64>| m.fixed_view::<NK, NK>(0, 0).into_owned();
@@ -235,11 +236,37 @@ pub fn all(states: &[State], p: &fx::Params, pv: &[f64; NP]) -> Result<Report, S
         report.record("twbr dynamics", "Sᵀ", i, d.s_t.as_slice(), s_t.as_slice())?;
         let e = fx::equations(q, qr, &coef);
         report.terms("twbr equations", i, &(e.m, e.f, e.se), &r)?;
+        let at = ev.at(q);
+        let sep = (at.mass_matrix(), at.forces(qr), at.input_matrix());
+        report.terms("twbr Evaluator::at", i, &sep, &r)?;
+        report.record(
+            "twbr Evaluator::at",
+            "Sᵀ",
+            i,
+            at.velocity_map().as_slice(),
+            s_t.as_slice(),
+        )?;
         report.terms(
             "twbr DynModel",
             i,
             &dyn_terms(q.as_slice(), qr.as_slice())?,
             &r,
+        )?;
+        let t = dm
+            .terms(q.as_slice(), qr.as_slice(), pv)
+            .map_err(|e| e.to_string())?;
+        let fixed = (
+            t.m.fixed_view::<NK, NK>(0, 0).into_owned(),
+            t.f.fixed_rows::<NK>(0).into_owned(),
+            t.se.fixed_view::<NK, NU>(0, 0).into_owned(),
+        );
+        report.terms("twbr DynModel terms", i, &fixed, &r)?;
+        report.record(
+            "twbr DynModel terms",
+            "Sᵀ",
+            i,
+            t.st.as_slice(),
+            s_t.as_slice(),
         )?;
         report.terms("CasADi-C", i, &c::CASADI.m_f_se(q, qr, pv), &r)?;
         report.terms("CasADi-C cse", i, &c::CASADI_CSE.m_f_se(q, qr, pv), &r)?;
@@ -260,6 +287,11 @@ pub fn all(states: &[State], p: &fx::Params, pv: &[f64; NP]) -> Result<Report, S
             .map_err(twbr)?;
         report.record("twbr DynModel", "q̇", i, qd.as_slice(), rd.0.as_slice())?;
         report.record("twbr DynModel", "q̈r", i, qrdd.as_slice(), rd.1.as_slice())?;
+        let mut x_dot = [0.0; NQ + NK];
+        dm.state_derivative_into(q.as_slice(), qr.as_slice(), u.as_slice(), pv, &mut x_dot)
+            .map_err(twbr)?;
+        report.record("twbr DynModel into", "q̇", i, &x_dot[..NQ], rd.0.as_slice())?;
+        report.record("twbr DynModel into", "q̈r", i, &x_dot[NQ..], rd.1.as_slice())?;
         report.derivative(
             "CasADi-C",
             i,
@@ -276,7 +308,24 @@ pub fn all(states: &[State], p: &fx::Params, pv: &[f64; NP]) -> Result<Report, S
         ))?;
         report.record("hand-written", "q̇", i, hand.0.as_slice(), rd.0.as_slice())?;
 
+        let sd = ev.state_derivative(q, qr, u).map_err(twbr)?;
+        report.derivative("twbr Evaluator", i, &(sd.q_dot, sd.qr_ddot), &rd)?;
         let (a, b) = fx::linearize(q, qr, u, p).map_err(twbr)?;
+        let (ea, eb) = ev.linearize(q, qr, u).map_err(twbr)?;
+        report.record(
+            "twbr Evaluator linearize",
+            "A",
+            i,
+            ea.as_slice(),
+            a.as_slice(),
+        )?;
+        report.record(
+            "twbr Evaluator linearize",
+            "B",
+            i,
+            eb.as_slice(),
+            b.as_slice(),
+        )?;
         let l = dm
             .linearize(q.as_slice(), qr.as_slice(), u.as_slice(), pv)
             .map_err(twbr)?;

@@ -122,6 +122,7 @@ fn m_f_se_paths<'a>(
     p: &'a fx::Params,
     pv: &'a [f64; NP],
     coef: &'a fx::Coefficients,
+    ev: &'a fx::Evaluator,
     dm: &'a dyn twbr_model::DynModel,
 ) -> Vec<Path<'a>> {
     vec![
@@ -177,6 +178,16 @@ fn m_f_se_paths<'a>(
         ),
         over(
             "m_f_se",
+            "twbr_evaluator",
+            "twbr `Evaluator::at(q)`: `mass_matrix` + `forces` + `input_matrix`",
+            s,
+            move |(q, qr, _)| {
+                let at = black_box(ev).at(q);
+                black_box((at.mass_matrix(), at.forces(qr), at.input_matrix()));
+            },
+        ),
+        over(
+            "m_f_se",
             "twbr_dynamics",
             "twbr `dynamics`, `Coefficients` precomputed (also Sᵀ)",
             s,
@@ -207,6 +218,18 @@ fn m_f_se_paths<'a>(
                 ));
             },
         ),
+        over(
+            "m_f_se",
+            "twbr_dyn_terms",
+            "twbr `DynModel::terms` (heap, also Sᵀ)",
+            s,
+            move |(q, qr, _)| {
+                black_box(
+                    dm.terms(q.as_slice(), qr.as_slice(), black_box(&pv[..]))
+                        .ok(),
+                );
+            },
+        ),
     ]
 }
 
@@ -216,6 +239,7 @@ fn state_derivative_paths<'a>(
     p: &'a fx::Params,
     pv: &'a [f64; NP],
     coef: &'a fx::Coefficients,
+    ev: &'a fx::Evaluator,
     dm: &'a dyn twbr_model::DynModel,
 ) -> Vec<Path<'a>> {
     vec![
@@ -275,6 +299,15 @@ fn state_derivative_paths<'a>(
         ),
         over(
             "state_derivative",
+            "twbr_evaluator",
+            "twbr `Evaluator::state_derivative`",
+            s,
+            move |(q, qr, u)| {
+                black_box(black_box(ev).state_derivative(q, qr, u).ok());
+            },
+        ),
+        over(
+            "state_derivative",
             "twbr_dyn",
             "twbr `DynModel::state_derivative` (heap)",
             s,
@@ -286,6 +319,27 @@ fn state_derivative_paths<'a>(
                 );
             },
         ),
+        over(
+            "state_derivative",
+            "twbr_dyn_into",
+            "twbr `DynModel::state_derivative_into` (a slice)",
+            s,
+            move |(q, qr, u)| {
+                let mut x_dot = [0.0; NQ + NK];
+                let p = black_box(&pv[..]);
+                black_box(
+                    dm.state_derivative_into(
+                        q.as_slice(),
+                        qr.as_slice(),
+                        u.as_slice(),
+                        p,
+                        &mut x_dot,
+                    )
+                    .ok(),
+                );
+                black_box(x_dot);
+            },
+        ),
     ]
 }
 
@@ -294,6 +348,7 @@ fn linearize_paths<'a>(
     s: &'a [State],
     p: &'a fx::Params,
     pv: &'a [f64; NP],
+    ev: &'a fx::Evaluator,
     dm: &'a dyn twbr_model::DynModel,
 ) -> Vec<Path<'a>> {
     vec![
@@ -304,6 +359,15 @@ fn linearize_paths<'a>(
             s,
             move |(q, qr, u)| {
                 black_box(fx::linearize(q, qr, u, black_box(p)).ok());
+            },
+        ),
+        over(
+            "linearize",
+            "twbr_evaluator",
+            "twbr `Evaluator::linearize`",
+            s,
+            move |(q, qr, u)| {
+                black_box(black_box(ev).linearize(q, qr, u).ok());
             },
         ),
         over(
@@ -328,11 +392,12 @@ fn paths<'a>(
     p: &'a fx::Params,
     pv: &'a [f64; NP],
     coef: &'a fx::Coefficients,
+    ev: &'a fx::Evaluator,
     dm: &'a dyn twbr_model::DynModel,
 ) -> Vec<Path<'a>> {
-    let mut all = m_f_se_paths(s, p, pv, coef, dm);
-    all.extend(state_derivative_paths(s, p, pv, coef, dm));
-    all.extend(linearize_paths(s, p, pv, dm));
+    let mut all = m_f_se_paths(s, p, pv, coef, ev, dm);
+    all.extend(state_derivative_paths(s, p, pv, coef, ev, dm));
+    all.extend(linearize_paths(s, p, pv, ev, dm));
     all
 }
 
@@ -408,8 +473,9 @@ fn main() {
     };
     print!("{}", report.text());
     let coef = fx::Coefficients::new(&p);
+    let ev = fx::Evaluator::new(&p);
     let dm = twbr_model::model("flexible_twbr").expect("flexible_twbr is generated");
-    let rows = best_of(paths(&states, &p, &pv, &coef, dm));
+    let rows = best_of(paths(&states, &p, &pv, &coef, &ev, dm));
     print!("{}", table(&rows));
     if let Some(path) = out {
         if let Err(e) = std::fs::write(&path, json(&rows, &report)) {

@@ -6,7 +6,8 @@
 //! fused `dynamics` also rewrites sin/cos of 2x and x ± y by the double-angle and addition
 //! theorems, which changes rounding: it must agree to 1e-13 relative to the largest entry
 //! of each output (a few ulps of the largest term; a wrong term would be off by O(1)).
-//! `equations` (m, f, SE without Sᵀ) must give `dynamics`' bits.
+//! `equations` (m, f, SE without Sᵀ) and the methods of `Evaluator::at(q)` (m, f, SE and
+//! Sᵀ one at a time) must give `dynamics`' bits.
 
 mod common;
 
@@ -81,6 +82,49 @@ macro_rules! fused_matches_ir {
                 same(n, "equations.m", e.m.as_slice(), d.m.as_slice());
                 same(n, "equations.f", e.f.as_slice(), d.f.as_slice());
                 same(n, "equations.se", e.se.as_slice(), d.se.as_slice());
+                // `Evaluator::at(q)` evaluates `dynamics`' outputs one at a time from one
+                // set of sines and cosines: the same operations, the same bits.
+                let ev = $m::Evaluator::new(&params);
+                let at = ev.at(&sq);
+                same(
+                    n,
+                    "at.mass_matrix",
+                    at.mass_matrix().as_slice(),
+                    d.m.as_slice(),
+                );
+                same(n, "at.forces", at.forces(&sqr).as_slice(), d.f.as_slice());
+                same(
+                    n,
+                    "at.input_matrix",
+                    at.input_matrix().as_slice(),
+                    d.se.as_slice(),
+                );
+                same(
+                    n,
+                    "at.velocity_map",
+                    at.velocity_map().as_slice(),
+                    d.s_t.as_slice(),
+                );
+                // The evaluator's other methods are the free functions at its coefficients.
+                assert_eq!(ev.dynamics(&sq, &sqr), d, "{n}: Evaluator::dynamics");
+                assert_eq!(ev.equations(&sq, &sqr), e, "{n}: Evaluator::equations");
+                assert_eq!(ev.params(), &params);
+                match (
+                    $m::state_derivative(&sq, &sqr, &su, &params),
+                    ev.state_derivative(&sq, &sqr, &su),
+                ) {
+                    (Ok(a), Ok(b)) => assert_eq!(a, b, "{n}: Evaluator::state_derivative"),
+                    (Err(_), Err(_)) => {}
+                    (a, b) => panic!("{n}: state_derivative {a:?} but the evaluator's {b:?}"),
+                }
+                match (
+                    $m::linearize(&sq, &sqr, &su, &params),
+                    ev.linearize(&sq, &sqr, &su),
+                ) {
+                    (Ok(a), Ok(b)) => assert_eq!(a, b, "{n}: Evaluator::linearize"),
+                    (Err(_), Err(_)) => {}
+                    (a, b) => panic!("{n}: linearize {a:?} but the evaluator's {b:?}"),
+                }
                 let (dq, dqr) = $m::residual_jacobian(&sq, &sqr, &sqrdd, &su, &params);
                 let rj = eval("residual_jacobian");
                 same(n, "dr_dq", dq.as_slice(), &rj[0]);

@@ -2,8 +2,9 @@
 //! module named with its full type (so a changed signature fails to compile), for a model
 //! with inputs (`flexible_twbr`) and one without (`double_pendulum`), and a few values:
 //! `state_derivative` is `state_derivative_with` at `Coefficients::new`, `Model` and
-//! `Erased` give the free functions' values, `dynamics` gives the separate functions' values
-//! up to rounding, `MassFactor` solves with m.
+//! `Erased` give the free functions' values (its `terms` the fused pass's,
+//! `state_derivative_into` `state_derivative`'s), `dynamics` gives the separate functions'
+//! values up to rounding, `MassFactor` solves with m.
 
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use std::fmt::Debug;
@@ -19,7 +20,10 @@ fn default_type<T: Default>() {}
 /// function compiles only while the API is unchanged.
 macro_rules! pin_api {
     ($m:ident) => {{
-        use $m::{Coefficients, Dynamics, MassFactor, Model, Params, NC, NK, NP, NQ, NU, NX};
+        use $m::{
+            Coefficients, Configuration, Dynamics, Equations, Evaluator, MassFactor, Model, Params,
+            NC, NK, NP, NQ, NT, NU, NX,
+        };
         type Q = SVector<f64, NQ>;
         type Qr = SVector<f64, NK>;
         type U = SVector<f64, NU>;
@@ -39,6 +43,24 @@ macro_rules! pin_api {
         let _: fn(&Q, &Qr, &U, &Params) -> Lin = $m::linearize;
         let _: fn(&SVector<f64, NP>) -> Params = Params::from_vector;
         let _: fn(&Params) -> SVector<f64, NP> = Params::to_vector;
+        let _: fn(&Params) -> Evaluator = Evaluator::new;
+        let _: fn(&Evaluator) -> &Params = Evaluator::params;
+        let _: fn(&Evaluator) -> &Coefficients = Evaluator::coefficients;
+        let _: for<'a> fn(&'a Evaluator, &'a Q) -> Configuration<'a> = Evaluator::at;
+        let _: fn(&Evaluator, &Q, &Qr) -> Equations = Evaluator::equations;
+        let _: fn(&Evaluator, &Q, &Qr) -> Dynamics = Evaluator::dynamics;
+        let _: fn(&Evaluator, &Q, &Qr, &U) -> Sd = Evaluator::state_derivative;
+        let _: fn(&Evaluator, &Q, &Qr, &U) -> Lin = Evaluator::linearize;
+        let _: fn(&'static Q, &'static Coefficients) -> Configuration<'static> = Configuration::new;
+        let _: fn(&Configuration<'static>) -> SMatrix<f64, NK, NK> =
+            Configuration::<'static>::mass_matrix;
+        let _: fn(&Configuration<'static>, &Qr) -> SVector<f64, NK> =
+            Configuration::<'static>::forces;
+        let _: fn(&Configuration<'static>) -> SMatrix<f64, NK, NU> =
+            Configuration::<'static>::input_matrix;
+        let _: fn(&Configuration<'static>) -> SMatrix<f64, NQ, NK> =
+            Configuration::<'static>::velocity_map;
+        let _: fn(&Q, &Qr, &Coefficients) -> Equations = $m::equations;
         let _: fn(&Params) -> Coefficients = Coefficients::new;
         let _: Coefficients = Coefficients::from(&Params::default());
         let _: fn(&SMatrix<f64, NK, NK>) -> Result<MassFactor, ModelError> = MassFactor::new;
@@ -59,8 +81,11 @@ macro_rules! pin_api {
         let _: &'static ModelInfo = &$m::INFO;
         let _: &'static [(&'static str, &'static str)] = $m::DERIVED_LATEX;
         let _: &'static [&'static str] = $m::NOTES;
-        let _: [usize; 7] = [NQ, NK, NU, NP, NX, NC, NX - NQ - NK];
+        let _: [usize; 8] = [NQ, NK, NU, NP, NX, NC, NT, NX - NQ - NK];
         value_type::<Params>();
+        value_type::<Evaluator>();
+        value_type::<Configuration<'static>>();
+        value_type::<Equations>();
         value_type::<Coefficients>();
         value_type::<Dynamics>();
         value_type::<MassFactor>();
@@ -168,6 +193,31 @@ macro_rules! check_values {
             registered.state_derivative(qs, qrs, us, ps).unwrap().1,
             qr_ddot
         );
+        // Allocation-free into a slice: the same bits; a slice of the wrong length is
+        // refused before anything is written.
+        let mut x_dot = vec![f64::NAN; NQ + NK];
+        erased
+            .state_derivative_into(qs, qrs, us, ps, &mut x_dot)
+            .unwrap();
+        assert_eq!(&x_dot[..NQ], q_dot.as_slice());
+        assert_eq!(&x_dot[NQ..], qr_ddot.as_slice());
+        let mut short = vec![7.0; NQ + NK - 1];
+        assert_eq!(
+            erased.state_derivative_into(qs, qrs, us, ps, &mut short),
+            Err(ModelError::WrongLength {
+                what: "x_dot",
+                expected: NQ + NK,
+                got: NQ + NK - 1
+            })
+        );
+        assert!(short.iter().all(|v| *v == 7.0));
+        // `terms` is the fused pass: `dynamics`' bits.
+        let t = erased.terms(qs, qrs, ps).unwrap();
+        let fused = $m::dynamics(&q, &qr, &Coefficients::new(&p));
+        assert_eq!(t.m.as_slice(), fused.m.as_slice());
+        assert_eq!(t.f.as_slice(), fused.f.as_slice());
+        assert_eq!(t.se.as_slice(), fused.se.as_slice());
+        assert_eq!(t.st.as_slice(), fused.s_t.as_slice());
 
         // The fused pass gives the separate functions' values up to rounding.
         let d = $m::dynamics(&q, &qr, &Coefficients::new(&p));

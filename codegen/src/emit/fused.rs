@@ -1,10 +1,14 @@
 //! The fused pass: m, f, SE and Sᵀ from one merged program (`dynamics`), its
-//! parameter-only values hoisted into `Coefficients::new`; and the same program restricted
-//! to m, f and SE (`equations`), without what only Sᵀ needs.
+//! parameter-only values hoisted into `Coefficients::new`; the same program restricted
+//! to m, f and SE (`equations`), without what only Sᵀ needs; and the same program's
+//! outputs one at a time (`Configuration::mass_matrix`, `forces`, `input_matrix`,
+//! `velocity_map`), its sines and cosines of coordinates hoisted into
+//! `Configuration::new` (once per configuration q, shared by the four).
 
 use super::code::{entries, lets, value, Args, Entries};
-use super::{ident, labels, usize_lit, Labels};
-use crate::ir::{Instr, Ir};
+use super::tapes::outputs as assemble;
+use super::{doc_lines, ident, labels, usize_lit, Labels};
+use crate::ir::{Instr, Ir, UnaryOp};
 use crate::opt::Program;
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -224,11 +228,219 @@ fn pass(
     }
 }
 
-/// `NC`, `Coefficients::new`, `dynamics` and `equations`.
+/// The sines and cosines of coordinates that m, f or SE read, computed once per
+/// configuration by `Configuration::new`: per coordinate (in the order of q), its index
+/// in q and the tape instructions of its sine and its cosine, where the program has them.
+/// (Those only Sᵀ reads, such as a heading's, are `velocity_map`'s own: a loop over the
+/// equations of motion does not pay for them.)
+struct Trig {
+    coordinates: Vec<(usize, Option<usize>, Option<usize>)>,
+}
+
+impl Trig {
+    fn new(prog: &Program, split: &Split) -> Self {
+        let equations = Program {
+            tape: prog.tape.clone(),
+            outputs: prog.outputs[..3].to_vec(),
+        }
+        .live();
+        let mut coordinates: Vec<(usize, Option<usize>, Option<usize>)> = Vec::new();
+        for (k, ins) in prog.tape.iter().enumerate() {
+            let Instr::Unary(op @ (UnaryOp::Sin | UnaryOp::Cos), a) = ins else {
+                continue;
+            };
+            let Instr::Input { arg, index } = &prog.tape[*a] else {
+                continue;
+            };
+            if !(split.state_side[k] && equations[k]) || arg != "q" {
+                continue;
+            }
+            let slot = match coordinates.iter().position(|c| c.0 == *index) {
+                Some(j) => j,
+                None => {
+                    coordinates.push((*index, None, None));
+                    coordinates.len() - 1
+                }
+            };
+            match op {
+                UnaryOp::Sin => coordinates[slot].1 = Some(k),
+                _ => coordinates[slot].2 = Some(k),
+            }
+        }
+        coordinates.sort_by_key(|c| c.0);
+        Trig { coordinates }
+    }
+
+    /// The names of the hoisted values in a method of `Configuration`: coefficients as
+    /// `coefficients.k[i]`, sines and cosines as `self.sin[j]`, `self.cos[j]`.
+    fn hoisted(&self, split: &Split) -> Vec<Option<TokenStream>> {
+        let mut names: Vec<Option<TokenStream>> = split
+            .slot
+            .iter()
+            .map(|s| {
+                s.map(|i| {
+                    let i = usize_lit(i);
+                    quote!(coefficients.k[#i])
+                })
+            })
+            .collect();
+        for (j, (_, sin, cos)) in self.coordinates.iter().enumerate() {
+            let j = usize_lit(j);
+            if let Some(k) = sin {
+                names[*k] = Some(quote!(self.sin[#j]));
+            }
+            if let Some(k) = cos {
+                names[*k] = Some(quote!(self.cos[#j]));
+            }
+        }
+        names
+    }
+}
+
+/// The instructions output `o` needs that are not already named in `hoisted`.
+fn live_below(prog: &Program, o: usize, hoisted: &[Option<TokenStream>]) -> Vec<bool> {
+    let mut live = vec![false; prog.tape.len()];
+    for [_, _, k] in &prog.outputs[o].entries {
+        live[*k] = true;
+    }
+    for k in (0..prog.tape.len()).rev() {
+        if !live[k] || hoisted[k].is_some() {
+            continue;
+        }
+        match prog.tape[k] {
+            Instr::Unary(_, a) => live[a] = true,
+            Instr::Binary(_, a, b) => {
+                live[a] = true;
+                live[b] = true;
+            }
+            _ => {}
+        }
+    }
+    live
+}
+
+/// `NT`, `Configuration::new` and the four methods of one output each.
+fn configuration(
+    ir: &Ir,
+    prog: &Program,
+    args: &Args,
+    split: &Split,
+    labels: &mut Labels,
+) -> TokenStream {
+    let trig = Trig::new(prog, split);
+    let nt = usize_lit(trig.coordinates.len());
+    let mut sc = TokenStream::new();
+    let (mut sines, mut cosines) = (Vec::new(), Vec::new());
+    for (j, (index, _, _)) in trig.coordinates.iter().enumerate() {
+        let (s, c) = (ident(&format!("s{j}")), ident(&format!("c{j}")));
+        let i = usize_lit(*index);
+        sc.extend(quote!(let (#s, #c) = math::sin_cos(q[#i]);));
+        sines.push(s);
+        cosines.push(c);
+    }
+    let hoisted = trig.hoisted(split);
+    let specs = [
+        (
+            "mass_matrix",
+            quote!(),
+            "SMatrix<f64, NK, NK>",
+            "The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.",
+        ),
+        (
+            "forces",
+            quote!(qr_dot: &SVector<f64, NK>),
+            "SVector<f64, NK>",
+            "The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of \
+             [`dynamics`]' `f`.",
+        ),
+        (
+            "input_matrix",
+            quote!(),
+            "SMatrix<f64, NK, NU>",
+            "The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.",
+        ),
+        (
+            "velocity_map",
+            quote!(),
+            "SMatrix<f64, NQ, NK>",
+            "The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` \
+             (the sines and cosines only Sᵀ reads, such as those of a heading, computed \
+             here).",
+        ),
+    ];
+    let methods = specs.iter().enumerate().map(|(o, (name, arg, ty, doc))| {
+        let live = live_below(prog, o, &hoisted);
+        let emit: Vec<bool> = (0..live.len())
+            .map(|k| split.state_side[k] && live[k])
+            .collect();
+        let (lets, names) = lets(prog, args, &emit, &hoisted);
+        let reads = |arg: &str| {
+            prog.tape
+                .iter()
+                .enumerate()
+                .any(|(k, ins)| emit[k] && matches!(ins, Instr::Input { arg: a, .. } if a == arg))
+        };
+        let reads_coefficients = (0..live.len()).any(|k| live[k] && split.slot[k].is_some());
+        let outs = entries(prog, &names);
+        let ty: TokenStream = ty.parse().expect("a type");
+        let (decls, results) = assemble(ir, name, std::slice::from_ref(&ty), &outs[o..=o], labels);
+        let result = &results[0];
+        let q = reads("q").then(|| quote!(let q = self.q;));
+        let c = reads_coefficients.then(|| quote!(let coefficients = self.coefficients;));
+        let arg = if *name == "forces" && !reads("qr_dot") {
+            quote!(_qr_dot: &SVector<f64, NK>)
+        } else {
+            arg.clone()
+        };
+        let (fid, doc) = (ident(name), doc_lines(doc));
+        let sep = if arg.is_empty() { quote!() } else { quote!(,) };
+        quote! {
+            #doc
+            #[inline]
+            pub fn #fid(&self #sep #arg) -> #ty {
+                #q
+                #c
+                #lets
+                #decls
+                #result
+            }
+        }
+    });
+    let methods: Vec<TokenStream> = methods.collect();
+    let (q, q_field) = if trig.coordinates.is_empty() {
+        (quote!(_q), quote!(q: _q))
+    } else {
+        (quote!(q), quote!(q))
+    };
+    quote! {
+        /// Number of coordinates whose sine and cosine m, f or SE read (held by
+        /// [`Configuration`]).
+        pub const NT: usize = #nt;
+
+        impl<'a> Configuration<'a> {
+            /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+            /// per coordinate that m, f or SE read, shared by the four methods.
+            #[inline]
+            pub fn new(#q: &'a SVector<f64, NQ>, coefficients: &'a Coefficients) -> Self {
+                #sc
+                Configuration {
+                    #q_field,
+                    coefficients,
+                    sin: [#(#sines),*],
+                    cos: [#(#cosines),*],
+                }
+            }
+            #(#methods)*
+        }
+    }
+}
+
+/// `NC`, `Coefficients::new`, `dynamics`, `equations`, `NT` and `Configuration`.
 pub fn fused(ir: &Ir, prog: &Program, args: &Args, labels: &mut Labels) -> TokenStream {
     let split = Split::new(prog);
     let coefficients = coefficients(prog, args, &split);
     let dynamics = pass(ir, prog, args, &split, labels, Pass::Dynamics);
     let equations = pass(ir, prog, args, &split, labels, Pass::Equations);
-    quote!(#coefficients #dynamics #equations)
+    let configuration = configuration(ir, prog, args, &split, labels);
+    quote!(#coefficients #dynamics #equations #configuration)
 }

@@ -1,6 +1,7 @@
 //! IR → Rust tokens. One module per model holding only what is specific to it: the
 //! sizes, `INFO` and `Params` (`info`), the eight functions of the IR's tapes
-//! (`tapes`), `Coefficients::new` and the fused `dynamics` (`fused`), the unrolled
+//! (`tapes`), `Coefficients::new`, the fused `dynamics` and `equations` and the
+//! one-output-at-a-time methods of `Configuration` (`fused`), the unrolled
 //! `MassFactor` (`cholesky`), `DERIVED_LATEX` and `NOTES`, the bodies (`bodies`) and the
 //! contact problem of the rolling discs (`contact`). What every model has in
 //! common (`Model`, `state_derivative`, `state_derivative_with`, `linearize`, the structs

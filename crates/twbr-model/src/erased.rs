@@ -192,6 +192,35 @@ pub trait DynModel: Sync + Send {
                 .ok_or(ModelError::SingularMassMatrix)?;
         Ok((&t.st * DVector::from_column_slice(qr_dot), qr_ddot))
     }
+    /// [`state_derivative`] written into `x_dot` = [q̇, q̈r] (NQ + NK entries), for a
+    /// loop that must not allocate (the simulator's right-hand side). The default copies
+    /// the result of [`state_derivative`]; generated models override it allocation-free.
+    ///
+    /// [`state_derivative`]: DynModel::state_derivative
+    fn state_derivative_into(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        u: &[f64],
+        p: &[f64],
+        x_dot: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let (nq, nk) = (
+            self.info().coordinates.len(),
+            self.info().quasi_velocities.len(),
+        );
+        if x_dot.len() != nq + nk {
+            return Err(ModelError::WrongLength {
+                what: "x_dot",
+                expected: nq + nk,
+                got: x_dot.len(),
+            });
+        }
+        let (q_dot, qr_ddot) = self.state_derivative(q, qr_dot, u, p)?;
+        x_dot[..nq].copy_from_slice(q_dot.as_slice());
+        x_dot[nq..].copy_from_slice(qr_ddot.as_slice());
+        Ok(())
+    }
     /// The same model evaluated in single precision (f32 inside, f64 at this interface),
     /// where there is one: a generated model's `single` module. `None` by default.
     fn single_precision(&self) -> Option<&'static dyn DynModel> {
@@ -396,6 +425,18 @@ where
         let problem = (c.problem)(&q, &qr_dot, &qr_ddot, &u, &p).ok_or(ContactError::NoDiscs)?;
         contact::solve(&problem, c.wheels)
     }
+    fn terms(&self, q: &[f64], qr_dot: &[f64], p: &[f64]) -> Result<Terms, ModelError> {
+        let q = fixed::<NQ>("q", q)?;
+        let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
+        let p = fixed::<NP>("params", p)?;
+        let (m, f, se, st) = M::terms(&q, &qr_dot, &p);
+        Ok(Terms {
+            m: dynamic(m),
+            f: DVector::from_column_slice(f.as_slice()),
+            se: dynamic(se),
+            st: dynamic(st),
+        })
+    }
     fn mass_matrix(&self, q: &[f64], p: &[f64]) -> Result<DMatrix<f64>, ModelError> {
         let (q, p) = (fixed::<NQ>("q", q)?, fixed::<NP>("params", p)?);
         Ok(dynamic(M::mass_matrix(&q, &p)))
@@ -438,6 +479,30 @@ where
             DVector::from_column_slice(d.q_dot.as_slice()),
             DVector::from_column_slice(d.qr_ddot.as_slice()),
         ))
+    }
+    fn state_derivative_into(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        u: &[f64],
+        p: &[f64],
+        x_dot: &mut [f64],
+    ) -> Result<(), ModelError> {
+        if x_dot.len() != NQ + NK {
+            return Err(ModelError::WrongLength {
+                what: "x_dot",
+                expected: NQ + NK,
+                got: x_dot.len(),
+            });
+        }
+        let q = fixed::<NQ>("q", q)?;
+        let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
+        let u = fixed::<NU>("u", u)?;
+        let p = fixed::<NP>("params", p)?;
+        let d = M::state_derivative(&q, &qr_dot, &u, &p)?;
+        x_dot[..NQ].copy_from_slice(d.q_dot.as_slice());
+        x_dot[NQ..].copy_from_slice(d.qr_ddot.as_slice());
+        Ok(())
     }
     fn parameter_jacobian(
         &self,

@@ -4,9 +4,11 @@
 //! The macro expands in the generated module and reads its model-specific items by name:
 //! the sizes `NQ NK NU NP NC`, `INFO`, `Params`, the eight functions of the IR's tapes
 //! (`mass_matrix` … `velocity_jacobian`), `Coefficients::new`, `dynamics`, `equations` and
-//! the unrolled `MassFactor::new`/`MassFactor::solve`. It defines `NX`, the structs
-//! `Coefficients`, `Dynamics`, `Equations`, `MassFactor` and `Model` (with its [`crate::Model`] impl), and the free
-//! functions `state_derivative_with`, `state_derivative` and `linearize`.
+//! the unrolled `MassFactor::new`/`MassFactor::solve`, and `NT` with `Configuration`'s
+//! `new` and four methods. It defines `NX`, the structs `Coefficients`, `Dynamics`,
+//! `Equations`, `Configuration`, `Evaluator`, `MassFactor` and `Model` (with its
+//! [`crate::Model`] impl), and the free functions `state_derivative_with`,
+//! `state_derivative` and `linearize`.
 //!
 //! Each generated module also has a submodule `single` with the same tape functions,
 //! `Params`, `Coefficients::new`, `dynamics` and `MassFactor` in f32, ending in
@@ -91,6 +93,28 @@ macro_rules! model_glue {
                 p: &nalgebra::SVector<f64, NP>,
             ) -> nalgebra::SMatrix<f64, NK, NP> {
                 parameter_jacobian(q, qr_dot, qr_ddot, u, &Params::from_vector(p))
+            }
+            fn terms(
+                q: &nalgebra::SVector<f64, NQ>,
+                qr_dot: &nalgebra::SVector<f64, NK>,
+                p: &nalgebra::SVector<f64, NP>,
+            ) -> (
+                nalgebra::SMatrix<f64, NK, NK>,
+                nalgebra::SVector<f64, NK>,
+                nalgebra::SMatrix<f64, NK, NU>,
+                nalgebra::SMatrix<f64, NQ, NK>,
+            ) {
+                let d = dynamics(q, qr_dot, &Coefficients::new(&Params::from_vector(p)));
+                (d.m, d.f, d.se, d.s_t)
+            }
+            fn linearization(
+                q: &nalgebra::SVector<f64, NQ>,
+                qr_dot: &nalgebra::SVector<f64, NK>,
+                u: &nalgebra::SVector<f64, NU>,
+                p: &nalgebra::SVector<f64, NP>,
+            ) -> Result<$crate::LinearizationBlocks<NQ, NK, NU>, $crate::ModelError> {
+                let p = Params::from_vector(p);
+                linearization_with(q, qr_dot, u, &p, &Coefficients::new(&p))
             }
             fn state_derivative(
                 q: &nalgebra::SVector<f64, NQ>,
@@ -260,6 +284,109 @@ macro_rules! model_glue {
             pub se: nalgebra::SMatrix<$t, NK, NU>,
         }
 
+        /// A configuration q at one parameter set, with the sines and cosines of its
+        /// coordinates computed once (`Configuration::new`, or [`Evaluator::at`]): its
+        /// methods `mass_matrix`, `forces`, `input_matrix` and `velocity_map` each
+        /// evaluate one output of [`dynamics`] — the same operations, the same bits —
+        /// sharing those sines and cosines and the parameter-only [`Coefficients`].
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Configuration<'a> {
+            q: &'a nalgebra::SVector<$t, NQ>,
+            coefficients: &'a Coefficients,
+            sin: [$t; NT],
+            cos: [$t; NT],
+        }
+
+        /// The model at one parameter set, the fast path of every call in a loop: the
+        /// parameters and their [`Coefficients`], computed once by `Evaluator::new`.
+        /// `at(q)` gives m, f, SE and Sᵀ one at a time from one set of sines and cosines;
+        /// `equations`, `dynamics`, `state_derivative` and `linearize` are the free
+        /// functions of the same names without recomputing the coefficients.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Evaluator {
+            params: Params,
+            coefficients: Coefficients,
+        }
+
+        impl Evaluator {
+            /// The evaluator of the parameters `p` (their coefficients computed here, once).
+            #[inline]
+            pub fn new(p: &Params) -> Self {
+                Evaluator {
+                    params: *p,
+                    coefficients: Coefficients::new(p),
+                }
+            }
+
+            /// The parameters it was built from.
+            #[inline]
+            pub fn params(&self) -> &Params {
+                &self.params
+            }
+
+            /// Their parameter-only coefficients.
+            #[inline]
+            pub fn coefficients(&self) -> &Coefficients {
+                &self.coefficients
+            }
+
+            /// The configuration `q`: its sines and cosines computed once, for
+            /// `mass_matrix`, `forces`, `input_matrix` and `velocity_map`.
+            #[inline]
+            pub fn at<'a>(&'a self, q: &'a nalgebra::SVector<$t, NQ>) -> Configuration<'a> {
+                Configuration::new(q, &self.coefficients)
+            }
+
+            /// m, f and SE in one pass ([`equations`]).
+            #[inline]
+            pub fn equations(
+                &self,
+                q: &nalgebra::SVector<$t, NQ>,
+                qr_dot: &nalgebra::SVector<$t, NK>,
+            ) -> Equations {
+                equations(q, qr_dot, &self.coefficients)
+            }
+
+            /// m, f, SE and Sᵀ in one pass ([`dynamics`]).
+            #[inline]
+            pub fn dynamics(
+                &self,
+                q: &nalgebra::SVector<$t, NQ>,
+                qr_dot: &nalgebra::SVector<$t, NK>,
+            ) -> Dynamics {
+                dynamics(q, qr_dot, &self.coefficients)
+            }
+
+            /// Forward dynamics ([`state_derivative_with`]).
+            #[inline]
+            pub fn state_derivative(
+                &self,
+                q: &nalgebra::SVector<$t, NQ>,
+                qr_dot: &nalgebra::SVector<$t, NK>,
+                u: &nalgebra::SVector<$t, NU>,
+            ) -> Result<$crate::StateDerivative<NQ, NK, $t>, $crate::ModelError> {
+                state_derivative_with(q, qr_dot, u, &self.coefficients)
+            }
+
+            /// The exact linearization ([`linearize`]).
+            #[allow(clippy::type_complexity)]
+            #[inline]
+            pub fn linearize(
+                &self,
+                q: &nalgebra::SVector<$t, NQ>,
+                qr_dot: &nalgebra::SVector<$t, NK>,
+                u: &nalgebra::SVector<$t, NU>,
+            ) -> Result<
+                (
+                    nalgebra::SMatrix<$t, NX, NX>,
+                    nalgebra::SMatrix<$t, NX, NU>,
+                ),
+                $crate::ModelError,
+            > {
+                linearize_with(q, qr_dot, u, &self.params, &self.coefficients)
+            }
+        }
+
         /// The Cholesky factorisation m = L·Lᵀ of the mass matrix, unrolled over m's zero
         /// pattern (and its fill-in).
         #[derive(Debug, Clone, Copy, PartialEq)]
@@ -318,24 +445,73 @@ macro_rules! model_glue {
             ),
             $crate::ModelError,
         > {
-            let d = dynamics(q, qr_dot, &Coefficients::new(p));
+            linearize_with(q, qr_dot, u, p, &Coefficients::new(p))
+        }
+
+        /// [`linearize`] with the coefficients of `p` precomputed.
+        #[allow(clippy::type_complexity)]
+        #[inline]
+        fn linearize_with(
+            q: &nalgebra::SVector<$t, NQ>,
+            qr_dot: &nalgebra::SVector<$t, NK>,
+            u: &nalgebra::SVector<$t, NU>,
+            p: &Params,
+            coefficients: &Coefficients,
+        ) -> Result<
+            (
+                nalgebra::SMatrix<$t, NX, NX>,
+                nalgebra::SMatrix<$t, NX, NU>,
+            ),
+            $crate::ModelError,
+        > {
+            let l = linearization_with(q, qr_dot, u, p, coefficients)?;
+            let mut a = nalgebra::SMatrix::<$t, NX, NX>::zeros();
+            let mut b = nalgebra::SMatrix::<$t, NX, NU>::zeros();
+            a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&l.dqdot_dq);
+            a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&l.s_t);
+            a.fixed_view_mut::<NK, NQ>(NQ, 0).copy_from(&l.dqrddot_dq);
+            a.fixed_view_mut::<NK, NK>(NQ, NQ).copy_from(&l.dqrddot_dqr);
+            b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&l.dqrddot_du);
+            Ok((a, b))
+        }
+
+        /// The blocks of the exact linearization (`crate::LinearizationBlocks`) from
+        /// `dynamics`, one `MassFactor`, `residual_jacobian` and `velocity_jacobian`;
+        /// an error when m(q) is not positive definite or a block is not finite.
+        #[inline]
+        fn linearization_with(
+            q: &nalgebra::SVector<$t, NQ>,
+            qr_dot: &nalgebra::SVector<$t, NK>,
+            u: &nalgebra::SVector<$t, NU>,
+            p: &Params,
+            coefficients: &Coefficients,
+        ) -> Result<$crate::LinearizationBlocks<NQ, NK, NU, $t>, $crate::ModelError> {
+            let d = dynamics(q, qr_dot, coefficients);
             let m = MassFactor::new(&d.m)?;
             let qr_ddot = m.solve(&(d.f + d.se * u));
             let (dr_dq, dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
-            let mut a = nalgebra::SMatrix::<$t, NX, NX>::zeros();
-            let mut b = nalgebra::SMatrix::<$t, NX, NU>::zeros();
-            a.fixed_view_mut::<NQ, NQ>(0, 0)
-                .copy_from(&velocity_jacobian(q, qr_dot, p));
-            a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&d.s_t);
-            a.fixed_view_mut::<NK, NQ>(NQ, 0)
-                .copy_from(&m.solve(&dr_dq));
-            a.fixed_view_mut::<NK, NK>(NQ, NQ)
-                .copy_from(&m.solve(&dr_dqr));
-            b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&m.solve(&d.se));
-            if !(a.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite())) {
+            let l = $crate::LinearizationBlocks {
+                dqdot_dq: velocity_jacobian(q, qr_dot, p),
+                dqrddot_dq: m.solve(&dr_dq),
+                dqrddot_dqr: m.solve(&dr_dqr),
+                dqrddot_du: m.solve(&d.se),
+                x_dot: $crate::StateDerivative {
+                    q_dot: d.s_t * qr_dot,
+                    qr_ddot,
+                },
+                s_t: d.s_t,
+            };
+            let finite = |s: &[$t]| s.iter().all(|v| v.is_finite());
+            if !(finite(l.dqdot_dq.as_slice())
+                && finite(l.s_t.as_slice())
+                && finite(l.dqrddot_dq.as_slice())
+                && finite(l.dqrddot_dqr.as_slice())
+                && finite(l.dqrddot_du.as_slice())
+                && finite(l.x_dot.qr_ddot.as_slice()))
+            {
                 return Err($crate::ModelError::SingularMassMatrix);
             }
-            Ok((a, b))
+            Ok(l)
         }
 
     };

@@ -19,7 +19,27 @@
 //!
 //! The statically sized functions (for example
 //! [`flexible_twbr::mass_matrix`]) never allocate and never panic, so they
-//! can be called from a 1 kHz control loop.
+//! can be called from a 1 kHz control loop. In a loop, build each model's `Evaluator`
+//! once per parameter set: it holds the parameter-only terms, and `at(q)` computes the
+//! sines and cosines of q once for m, f, SE and Sᵀ:
+//!
+//! ```
+//! use nalgebra::{SVector, Vector2};
+//! use twbr_model::flexible_twbr::{self, Evaluator, Params};
+//!
+//! let ev = Evaluator::new(&Params { k: 40.0, ..Params::default() });
+//! let q = SVector::<f64, 7>::from([0.0, 0.0, 0.0, 0.05, 0.05, 0.0, 0.0]);
+//! let (qr, u) = (SVector::<f64, 4>::zeros(), Vector2::new(0.1, 0.1));
+//! let at = ev.at(&q);
+//! let (m, f, se) = (at.mass_matrix(), at.forces(&qr), at.input_matrix());
+//! let e = ev.equations(&q, &qr);
+//! assert_eq!((m, f, se), (e.m, e.f, e.se));
+//! let d = ev.state_derivative(&q, &qr, &u)?;
+//! let (a, b) = ev.linearize(&q, &qr, &u)?;
+//! assert_eq!(d, flexible_twbr::state_derivative(&q, &qr, &u, ev.params())?);
+//! assert_eq!((a.nrows(), b.ncols()), (11, 2));
+//! # Ok::<(), twbr_model::ModelError>(())
+//! ```
 
 //!
 //! Without its default feature `std` the crate is `#![no_std]` (elementary functions from

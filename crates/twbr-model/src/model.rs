@@ -73,6 +73,37 @@ pub trait Model<const NQ: usize, const NK: usize, const NU: usize, const NP: usi
         u: &SVector<f64, NU>,
         p: &SVector<f64, NP>,
     ) -> SMatrix<f64, NK, NP>;
+    /// m (26), f (28), SE (30) and Sᵀ (21) at once; the default calls the four separate
+    /// functions, generated models their fused `dynamics`.
+    #[allow(clippy::type_complexity)]
+    fn terms(
+        q: &SVector<f64, NQ>,
+        qr_dot: &SVector<f64, NK>,
+        p: &SVector<f64, NP>,
+    ) -> (
+        SMatrix<f64, NK, NK>,
+        SVector<f64, NK>,
+        SMatrix<f64, NK, NU>,
+        SMatrix<f64, NQ, NK>,
+    ) {
+        (
+            Self::mass_matrix(q, p),
+            Self::forces(q, qr_dot, p),
+            Self::input_matrix(q, p),
+            Self::velocity_map(q, p),
+        )
+    }
+    /// The exact linearization's blocks ([`linearization_blocks`]); the default is built
+    /// from the separate functions and nalgebra's Cholesky factorisation, generated
+    /// models use their fused `dynamics` and unrolled `MassFactor`.
+    fn linearization(
+        q: &SVector<f64, NQ>,
+        qr_dot: &SVector<f64, NK>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+    ) -> Result<LinearizationBlocks<NQ, NK, NU>, ModelError> {
+        blocks_from_separate::<Self, NQ, NK, NU, NP>(q, qr_dot, u, p)
+    }
     /// Forward dynamics (21), (24); the default is [`state_derivative`], generated models
     /// use their fused, unrolled version.
     fn state_derivative(
@@ -160,27 +191,41 @@ where
 
 /// The blocks of the exact linearization of ẋ = [Sᵀ(q)q̇r, q̈r] at x = [q, q̇r] and u:
 /// A = [[`dqdot_dq`, `s_t`], [`dqrddot_dq`, `dqrddot_dqr`]], B = [[0], [`dqrddot_du`]].
+/// (`T = f32` for the generated `single` modules.)
 #[derive(Debug, Clone, PartialEq)]
-pub struct LinearizationBlocks<const NQ: usize, const NK: usize, const NU: usize> {
+pub struct LinearizationBlocks<const NQ: usize, const NK: usize, const NU: usize, T = f64> {
     /// ∂(Sᵀq̇r)/∂q (21).
-    pub dqdot_dq: SMatrix<f64, NQ, NQ>,
+    pub dqdot_dq: SMatrix<T, NQ, NQ>,
     /// Sᵀ(q) = ∂q̇/∂q̇r (21).
-    pub s_t: SMatrix<f64, NQ, NK>,
+    pub s_t: SMatrix<T, NQ, NK>,
     /// ∂q̈r/∂q = m⁻¹·∂r/∂q.
-    pub dqrddot_dq: SMatrix<f64, NK, NQ>,
+    pub dqrddot_dq: SMatrix<T, NK, NQ>,
     /// ∂q̈r/∂q̇r = m⁻¹·∂r/∂q̇r.
-    pub dqrddot_dqr: SMatrix<f64, NK, NK>,
+    pub dqrddot_dqr: SMatrix<T, NK, NK>,
     /// ∂q̈r/∂u = m⁻¹·SE.
-    pub dqrddot_du: SMatrix<f64, NK, NU>,
+    pub dqrddot_du: SMatrix<T, NK, NU>,
     /// ẋ at the point: q̇ = Sᵀq̇r and q̈r.
-    pub x_dot: StateDerivative<NQ, NK>,
+    pub x_dot: StateDerivative<NQ, NK, T>,
 }
 
 /// The exact linearization's blocks from the generated Jacobians, with one Cholesky
 /// factorisation of m: r(q, q̇r, q̈r, u) = f + SE·u − m·q̈r vanishes along the motion, so
-/// ∂q̈r/∂(q, q̇r) = m⁻¹·∂r/∂(q, q̇r) at q̈r = m⁻¹(f + SE·u), and ∂q̈r/∂u = m⁻¹·SE.
-/// Allocation-free.
+/// ∂q̈r/∂(q, q̇r) = m⁻¹·∂r/∂(q, q̇r) at q̈r = m⁻¹(f + SE·u), and ∂q̈r/∂u = m⁻¹·SE
+/// ([`Model::linearization`]). Allocation-free.
 pub fn linearization_blocks<M, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>(
+    q: &SVector<f64, NQ>,
+    qr_dot: &SVector<f64, NK>,
+    u: &SVector<f64, NU>,
+    p: &SVector<f64, NP>,
+) -> Result<LinearizationBlocks<NQ, NK, NU>, ModelError>
+where
+    M: Model<NQ, NK, NU, NP> + ?Sized,
+{
+    M::linearization(q, qr_dot, u, p)
+}
+
+/// The default of [`Model::linearization`]: from the separate functions.
+fn blocks_from_separate<M, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>(
     q: &SVector<f64, NQ>,
     qr_dot: &SVector<f64, NK>,
     u: &SVector<f64, NU>,

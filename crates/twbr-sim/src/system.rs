@@ -145,25 +145,25 @@ impl OdeSystem for RobotSystem<'_> {
         let (nq, nk) = (self.nq, self.nk);
         self.torque(t, y)?;
         let (q, qr_dot) = y.split_at(nq);
-        let (q_dot, qr_ddot) = if self.free.len() == nk {
-            self.model
-                .state_derivative(q, qr_dot, &self.u, self.params)
-                .map_err(Fault::Model)?
-        } else {
-            let terms = self
+        if self.free.len() == nk {
+            return self
                 .model
-                .terms(q, qr_dot, self.params)
-                .map_err(Fault::Model)?;
-            let rhs = &terms.f + &terms.se * DVector::from_column_slice(&self.u);
-            let m_ff = terms.m.select_rows(&self.free).select_columns(&self.free);
-            let rhs_f = rhs.select_rows(&self.free);
-            let x = solve_spd(m_ff, rhs_f).ok_or(Fault::SingularReducedMass)?;
-            let mut qr_ddot = DVector::zeros(nk);
-            for (&i, v) in self.free.iter().zip(x.iter()) {
-                qr_ddot[i] = *v;
-            }
-            (&terms.st * DVector::from_column_slice(qr_dot), qr_ddot)
-        };
+                .state_derivative_into(q, qr_dot, &self.u, self.params, dydt)
+                .map_err(Fault::Model);
+        }
+        let terms = self
+            .model
+            .terms(q, qr_dot, self.params)
+            .map_err(Fault::Model)?;
+        let rhs = &terms.f + &terms.se * DVector::from_column_slice(&self.u);
+        let m_ff = terms.m.select_rows(&self.free).select_columns(&self.free);
+        let rhs_f = rhs.select_rows(&self.free);
+        let x = solve_spd(m_ff, rhs_f).ok_or(Fault::SingularReducedMass)?;
+        let mut qr_ddot = DVector::zeros(nk);
+        for (&i, v) in self.free.iter().zip(x.iter()) {
+            qr_ddot[i] = *v;
+        }
+        let q_dot = &terms.st * DVector::from_column_slice(qr_dot);
         dydt[..nq].copy_from_slice(q_dot.as_slice());
         dydt[nq..].copy_from_slice(qr_ddot.as_slice());
         Ok(())

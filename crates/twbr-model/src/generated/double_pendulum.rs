@@ -667,6 +667,93 @@ pub fn equations(
     tw_d.f[(1, 0)] = t35; // f2
     tw_d
 }
+/// Number of coordinates whose sine and cosine m, f or SE read (held by
+/// [`Configuration`]).
+pub const NT: usize = 2;
+impl<'a> Configuration<'a> {
+    /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+    /// per coordinate that m, f or SE read, shared by the four methods.
+    #[inline]
+    pub fn new(q: &'a SVector<f64, NQ>, coefficients: &'a Coefficients) -> Self {
+        let (s0, c0) = math::sin_cos(q[0]);
+        let (s1, c1) = math::sin_cos(q[1]);
+        Configuration {
+            q,
+            coefficients,
+            sin: [s0, s1],
+            cos: [c0, c1],
+        }
+    }
+    /// The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.
+    #[inline]
+    pub fn mass_matrix(&self) -> SMatrix<f64, NK, NK> {
+        let coefficients = self.coefficients;
+        let t0 = self.sin[0] * self.sin[1];
+        let t1 = self.cos[0] * self.cos[1];
+        let t2 = t0 + t1;
+        let t3 = t2 * coefficients.k[3];
+        let t4 = coefficients.k[1] * t3;
+        let t5 = coefficients.k[0] * t4;
+        let t6 = 0.5 * t5;
+        let mut tw_out0 = <SMatrix<f64, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = coefficients.k[2]; // m11
+        tw_out0[(1, 0)] = t6; // m21
+        tw_out0[(0, 1)] = t6; // m12
+        tw_out0[(1, 1)] = coefficients.k[4]; // m22
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of
+    /// [`dynamics`]' `f`.
+    #[inline]
+    pub fn forces(&self, qr_dot: &SVector<f64, NK>) -> SVector<f64, NK> {
+        let coefficients = self.coefficients;
+        let t0 = self.sin[0] * coefficients.k[5];
+        let theta_1_dot = qr_dot[0];
+        let t1 = theta_1_dot * coefficients.k[6];
+        let t2 = 2.0 * t1;
+        let t3 = t0 + t2;
+        let t4 = self.sin[0] * self.cos[1];
+        let t5 = self.sin[1] * self.cos[0];
+        let t6 = t4 - t5;
+        let t7 = coefficients.k[3] * t6;
+        let t8 = coefficients.k[1] * t7;
+        let t9 = coefficients.k[0] * t8;
+        let theta_2_dot = qr_dot[1];
+        let t10 = t9 * theta_2_dot;
+        let t11 = coefficients.k[7] - t10;
+        let t12 = theta_2_dot * t11;
+        let t13 = t3 - t12;
+        let t14 = 0.5 * t13;
+        let t15 = -t14;
+        let t16 = theta_1_dot * t9;
+        let t17 = coefficients.k[7] + t16;
+        let t18 = theta_1_dot * t17;
+        let t19 = coefficients.k[6] * theta_2_dot;
+        let t20 = 2.0 * t19;
+        let t21 = self.sin[1] * coefficients.k[8];
+        let t22 = t20 + t21;
+        let t23 = t18 - t22;
+        let t24 = 0.5 * t23;
+        let mut tw_out0 = <SVector<f64, NK>>::zeros();
+        tw_out0[(0, 0)] = t15; // f1
+        tw_out0[(1, 0)] = t24; // f2
+        tw_out0
+    }
+    /// The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.
+    #[inline]
+    pub fn input_matrix(&self) -> SMatrix<f64, NK, NU> {
+        <SMatrix<f64, NK, NU>>::zeros()
+    }
+    /// The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` (the
+    /// sines and cosines only Sᵀ reads, such as those of a heading, computed here).
+    #[inline]
+    pub fn velocity_map(&self) -> SMatrix<f64, NQ, NK> {
+        let mut tw_out0 = <SMatrix<f64, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = 1.0; // st11
+        tw_out0[(1, 1)] = 1.0; // st22
+        tw_out0
+    }
+}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -1279,6 +1366,93 @@ pub mod single {
         tw_d.f[(0, 0)] = t26; // f1
         tw_d.f[(1, 0)] = t35; // f2
         tw_d
+    }
+    /// Number of coordinates whose sine and cosine m, f or SE read (held by
+    /// [`Configuration`]).
+    pub const NT: usize = 2;
+    impl<'a> Configuration<'a> {
+        /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+        /// per coordinate that m, f or SE read, shared by the four methods.
+        #[inline]
+        pub fn new(q: &'a SVector<f32, NQ>, coefficients: &'a Coefficients) -> Self {
+            let (s0, c0) = math::sin_cos(q[0]);
+            let (s1, c1) = math::sin_cos(q[1]);
+            Configuration {
+                q,
+                coefficients,
+                sin: [s0, s1],
+                cos: [c0, c1],
+            }
+        }
+        /// The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.
+        #[inline]
+        pub fn mass_matrix(&self) -> SMatrix<f32, NK, NK> {
+            let coefficients = self.coefficients;
+            let t0 = self.sin[0] * self.sin[1];
+            let t1 = self.cos[0] * self.cos[1];
+            let t2 = t0 + t1;
+            let t3 = t2 * coefficients.k[3];
+            let t4 = coefficients.k[1] * t3;
+            let t5 = coefficients.k[0] * t4;
+            let t6 = 0.5 * t5;
+            let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+            tw_out0[(0, 0)] = coefficients.k[2]; // m11
+            tw_out0[(1, 0)] = t6; // m21
+            tw_out0[(0, 1)] = t6; // m12
+            tw_out0[(1, 1)] = coefficients.k[4]; // m22
+            tw_out0
+        }
+        /// The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of
+        /// [`dynamics`]' `f`.
+        #[inline]
+        pub fn forces(&self, qr_dot: &SVector<f32, NK>) -> SVector<f32, NK> {
+            let coefficients = self.coefficients;
+            let t0 = self.sin[0] * coefficients.k[5];
+            let theta_1_dot = qr_dot[0];
+            let t1 = theta_1_dot * coefficients.k[6];
+            let t2 = 2.0 * t1;
+            let t3 = t0 + t2;
+            let t4 = self.sin[0] * self.cos[1];
+            let t5 = self.sin[1] * self.cos[0];
+            let t6 = t4 - t5;
+            let t7 = coefficients.k[3] * t6;
+            let t8 = coefficients.k[1] * t7;
+            let t9 = coefficients.k[0] * t8;
+            let theta_2_dot = qr_dot[1];
+            let t10 = t9 * theta_2_dot;
+            let t11 = coefficients.k[7] - t10;
+            let t12 = theta_2_dot * t11;
+            let t13 = t3 - t12;
+            let t14 = 0.5 * t13;
+            let t15 = -t14;
+            let t16 = theta_1_dot * t9;
+            let t17 = coefficients.k[7] + t16;
+            let t18 = theta_1_dot * t17;
+            let t19 = coefficients.k[6] * theta_2_dot;
+            let t20 = 2.0 * t19;
+            let t21 = self.sin[1] * coefficients.k[8];
+            let t22 = t20 + t21;
+            let t23 = t18 - t22;
+            let t24 = 0.5 * t23;
+            let mut tw_out0 = <SVector<f32, NK>>::zeros();
+            tw_out0[(0, 0)] = t15; // f1
+            tw_out0[(1, 0)] = t24; // f2
+            tw_out0
+        }
+        /// The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.
+        #[inline]
+        pub fn input_matrix(&self) -> SMatrix<f32, NK, NU> {
+            <SMatrix<f32, NK, NU>>::zeros()
+        }
+        /// The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` (the
+        /// sines and cosines only Sᵀ reads, such as those of a heading, computed here).
+        #[inline]
+        pub fn velocity_map(&self) -> SMatrix<f32, NQ, NK> {
+            let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+            tw_out0[(0, 0)] = 1.0; // st11
+            tw_out0[(1, 1)] = 1.0; // st22
+            tw_out0
+        }
     }
     impl MassFactor {
         /// Factorises m; an error when m is not positive definite (or not finite).

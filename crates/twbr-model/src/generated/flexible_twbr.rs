@@ -2259,6 +2259,257 @@ pub fn equations(
     tw_d.se[(2, 1)] = -1.0; // se32
     tw_d
 }
+/// Number of coordinates whose sine and cosine m, f or SE read (held by
+/// [`Configuration`]).
+pub const NT: usize = 4;
+impl<'a> Configuration<'a> {
+    /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+    /// per coordinate that m, f or SE read, shared by the four methods.
+    #[inline]
+    pub fn new(q: &'a SVector<f64, NQ>, coefficients: &'a Coefficients) -> Self {
+        let (s0, c0) = math::sin_cos(q[3]);
+        let (s1, c1) = math::sin_cos(q[4]);
+        let (s2, c2) = math::sin_cos(q[5]);
+        let (s3, c3) = math::sin_cos(q[6]);
+        Configuration {
+            q,
+            coefficients,
+            sin: [s0, s1, s2, s3],
+            cos: [c0, c1, c2, c3],
+        }
+    }
+    /// The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.
+    #[inline]
+    pub fn mass_matrix(&self) -> SMatrix<f64, NK, NK> {
+        let coefficients = self.coefficients;
+        let t0 = coefficients.k[3] * self.cos[0];
+        let t1 = t0 * coefficients.k[4];
+        let t2 = 0.5 * t1;
+        let t3 = coefficients.k[6] * self.cos[1];
+        let t4 = 0.5 * t3;
+        let t5 = coefficients.k[8] * self.sin[0];
+        let t6 = coefficients.k[9] * self.sin[1];
+        let t7 = 4.0 * t6;
+        let t8 = t5 + t7;
+        let t9 = self.sin[0] * t8;
+        let t10 = self.sin[3] * self.sin[3];
+        let t11 = 2.0 - t10;
+        let t12 = self.sin[2] * self.sin[2];
+        let t13 = t11 - t12;
+        let t14 = 4.0 * t13;
+        let t15 = t14 * coefficients.k[10];
+        let t16 = self.sin[1] * coefficients.k[11];
+        let t17 = self.sin[1] * t16;
+        let t18 = t10 + t12;
+        let t19 = t18 * coefficients.k[14];
+        let t20 = t19 + coefficients.k[15];
+        let t21 = 2.0 * t20;
+        let t22 = coefficients.k[13] + t21;
+        let t23 = 2.0 * t22;
+        let t24 = t17 + t23;
+        let t25 = t15 + t24;
+        let t26 = t9 + t25;
+        let t27 = 0.25 * t26;
+        let t28 = self.sin[0] * self.sin[1];
+        let t29 = self.cos[0] * self.cos[1];
+        let t30 = t28 + t29;
+        let t31 = coefficients.k[5] * t30;
+        let t32 = coefficients.k[4] * t31;
+        let t33 = coefficients.k[1] * t32;
+        let t34 = 0.5 * t33;
+        let mut tw_out0 = <SMatrix<f64, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = coefficients.k[2]; // m11
+        tw_out0[(2, 0)] = t2; // m31
+        tw_out0[(3, 0)] = t4; // m41
+        tw_out0[(1, 1)] = t27; // m22
+        tw_out0[(0, 2)] = t2; // m13
+        tw_out0[(2, 2)] = coefficients.k[16]; // m33
+        tw_out0[(3, 2)] = t34; // m43
+        tw_out0[(0, 3)] = t4; // m14
+        tw_out0[(2, 3)] = t34; // m34
+        tw_out0[(3, 3)] = coefficients.k[17]; // m44
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of
+    /// [`dynamics`]' `f`.
+    #[inline]
+    pub fn forces(&self, qr_dot: &SVector<f64, NK>) -> SVector<f64, NK> {
+        let q = self.q;
+        let coefficients = self.coefficients;
+        let theta_b1 = q[3];
+        let theta_b2 = q[4];
+        let t0 = self.sin[3] * self.cos[3];
+        let t1 = self.sin[2] * self.cos[2];
+        let t2 = t0 + t1;
+        let t3 = coefficients.k[14] * t2;
+        let t4 = coefficients.k[10] * t2;
+        let t5 = t3 - t4;
+        let t6 = 2.0 * t5;
+        let t7 = t6 * coefficients.k[18];
+        let t8 = coefficients.k[4] * self.sin[0];
+        let t9 = 2.0 * t8;
+        let t10 = coefficients.k[5] * self.sin[1];
+        let t11 = t9 + t10;
+        let t12 = coefficients.k[1] * t11;
+        let t13 = self.sin[0] * coefficients.k[19];
+        let t14 = t12 + t13;
+        let t15 = t7 + t14;
+        let alpha_dot = qr_dot[1];
+        let t16 = t15 * alpha_dot;
+        let t17 = alpha_dot * t16;
+        let t18 = coefficients.k[3] * self.sin[0];
+        let t19 = coefficients.k[4] * t18;
+        let theta_b1_dot = qr_dot[2];
+        let t20 = t19 * theta_b1_dot;
+        let t21 = theta_b1_dot * t20;
+        let theta_b2_dot = qr_dot[3];
+        let t22 = theta_b2_dot * theta_b2_dot;
+        let t23 = coefficients.k[1] * t22;
+        let t24 = coefficients.k[5] * t23;
+        let t25 = self.sin[1] * t24;
+        let t26 = t25 - coefficients.k[20];
+        let t27 = t21 + t26;
+        let t28 = t17 + t27;
+        let t29 = 0.5 * t28;
+        let t30 = 4.0 * t5;
+        let r0_dot = qr_dot[0];
+        let t31 = t30 * r0_dot;
+        let t32 = t0 - t1;
+        let t33 = coefficients.k[14] * t32;
+        let t34 = coefficients.k[10] * t32;
+        let t35 = t33 - t34;
+        let t36 = coefficients.k[12] * t35;
+        let t37 = alpha_dot * t36;
+        let t38 = t31 - t37;
+        let t39 = coefficients.k[18] * t38;
+        let t40 = coefficients.k[4] * theta_b1_dot;
+        let t41 = self.cos[0] * t40;
+        let t42 = 2.0 * t41;
+        let t43 = r0_dot + t42;
+        let t44 = coefficients.k[5] * theta_b2_dot;
+        let t45 = self.cos[1] * t44;
+        let t46 = t43 + t45;
+        let t47 = 2.0 * t46;
+        let t48 = coefficients.k[1] * t47;
+        let t49 = r0_dot + t41;
+        let t50 = coefficients.k[0] * t49;
+        let t51 = t48 + t50;
+        let t52 = coefficients.k[4] * t51;
+        let t53 = self.cos[0] * coefficients.k[7];
+        let t54 = theta_b1_dot * t53;
+        let t55 = 4.0 * t54;
+        let t56 = t52 + t55;
+        let t57 = self.sin[0] * t56;
+        let t58 = self.cos[1] * coefficients.k[11];
+        let t59 = theta_b2_dot * t58;
+        let t60 = coefficients.k[5] * t43;
+        let t61 = coefficients.k[1] * t60;
+        let t62 = t59 + t61;
+        let t63 = self.sin[1] * t62;
+        let t64 = t57 + t63;
+        let t65 = t39 + t64;
+        let t66 = alpha_dot * t65;
+        let t67 = 0.5 * t66;
+        let t68 = -t67;
+        let t69 = theta_b1 - theta_b2;
+        let t70 = t69 * coefficients.k[21];
+        let t71 = theta_b1_dot - theta_b2_dot;
+        let t72 = t71 * coefficients.k[22];
+        let t73 = t70 + t72;
+        let t74 = self.sin[0] * t53;
+        let t75 = alpha_dot * t74;
+        let t76 = alpha_dot * t75;
+        let t77 = t73 - t76;
+        let t78 = 4.0 * t77;
+        let t79 = self.cos[0] * self.sin[1];
+        let t80 = self.cos[1] * self.sin[0];
+        let t81 = t79 - t80;
+        let t82 = theta_b2_dot * t81;
+        let t83 = theta_b2_dot * t82;
+        let t84 = alpha_dot * alpha_dot;
+        let t85 = self.sin[1] * t84;
+        let t86 = self.cos[0] * t85;
+        let t87 = t83 + t86;
+        let t88 = coefficients.k[5] * t87;
+        let t89 = coefficients.k[4] * t84;
+        let t90 = self.cos[0] * t89;
+        let t91 = t90 + coefficients.k[23];
+        let t92 = self.sin[0] * t91;
+        let t93 = 2.0 * t92;
+        let t94 = t88 + t93;
+        let t95 = 2.0 * t94;
+        let t96 = coefficients.k[1] * t95;
+        let t97 = t90 + coefficients.k[24];
+        let t98 = self.sin[0] * t97;
+        let t99 = coefficients.k[0] * t98;
+        let t100 = t96 + t99;
+        let t101 = coefficients.k[4] * t100;
+        let t102 = t78 - t101;
+        let t103 = 0.25 * t102;
+        let t104 = -t103;
+        let t105 = self.cos[1] * t84;
+        let t106 = self.sin[0] * t105;
+        let t107 = theta_b1_dot * t81;
+        let t108 = theta_b1_dot * t107;
+        let t109 = t106 - t108;
+        let t110 = 2.0 * t109;
+        let t111 = coefficients.k[4] * t110;
+        let t112 = coefficients.k[5] * t84;
+        let t113 = self.cos[1] * t112;
+        let t114 = coefficients.k[24] + t113;
+        let t115 = self.sin[1] * t114;
+        let t116 = t111 + t115;
+        let t117 = coefficients.k[5] * t116;
+        let t118 = coefficients.k[1] * t117;
+        let t119 = self.cos[1] * coefficients.k[25];
+        let t120 = self.sin[1] * t119;
+        let t121 = alpha_dot * t120;
+        let t122 = alpha_dot * t121;
+        let t123 = t73 + t122;
+        let t124 = 4.0 * t123;
+        let t125 = t118 + t124;
+        let t126 = 0.25 * t125;
+        let mut tw_out0 = <SVector<f64, NK>>::zeros();
+        tw_out0[(0, 0)] = t29; // f1
+        tw_out0[(1, 0)] = t68; // f2
+        tw_out0[(2, 0)] = t104; // f3
+        tw_out0[(3, 0)] = t126; // f4
+        tw_out0
+    }
+    /// The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.
+    #[inline]
+    pub fn input_matrix(&self) -> SMatrix<f64, NK, NU> {
+        let coefficients = self.coefficients;
+        let mut tw_out0 = <SMatrix<f64, NK, NU>>::zeros();
+        tw_out0[(0, 0)] = coefficients.k[18]; // se11
+        tw_out0[(1, 0)] = coefficients.k[26]; // se21
+        tw_out0[(2, 0)] = -1.0; // se31
+        tw_out0[(0, 1)] = coefficients.k[18]; // se12
+        tw_out0[(1, 1)] = coefficients.k[27]; // se22
+        tw_out0[(2, 1)] = -1.0; // se32
+        tw_out0
+    }
+    /// The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` (the
+    /// sines and cosines only Sᵀ reads, such as those of a heading, computed here).
+    #[inline]
+    pub fn velocity_map(&self) -> SMatrix<f64, NQ, NK> {
+        let q = self.q;
+        let coefficients = self.coefficients;
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let mut tw_out0 = <SMatrix<f64, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = t1; // st11
+        tw_out0[(1, 0)] = t0; // st21
+        tw_out0[(5, 0)] = coefficients.k[18]; // st61
+        tw_out0[(6, 0)] = coefficients.k[18]; // st71
+        tw_out0[(2, 1)] = 1.0; // st32
+        tw_out0[(5, 1)] = coefficients.k[26]; // st62
+        tw_out0[(6, 1)] = coefficients.k[27]; // st72
+        tw_out0[(3, 2)] = 1.0; // st43
+        tw_out0[(4, 3)] = 1.0; // st54
+        tw_out0
+    }
+}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -4342,6 +4593,257 @@ pub mod single {
         tw_d.se[(1, 1)] = coefficients.k[27]; // se22
         tw_d.se[(2, 1)] = -1.0; // se32
         tw_d
+    }
+    /// Number of coordinates whose sine and cosine m, f or SE read (held by
+    /// [`Configuration`]).
+    pub const NT: usize = 4;
+    impl<'a> Configuration<'a> {
+        /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+        /// per coordinate that m, f or SE read, shared by the four methods.
+        #[inline]
+        pub fn new(q: &'a SVector<f32, NQ>, coefficients: &'a Coefficients) -> Self {
+            let (s0, c0) = math::sin_cos(q[3]);
+            let (s1, c1) = math::sin_cos(q[4]);
+            let (s2, c2) = math::sin_cos(q[5]);
+            let (s3, c3) = math::sin_cos(q[6]);
+            Configuration {
+                q,
+                coefficients,
+                sin: [s0, s1, s2, s3],
+                cos: [c0, c1, c2, c3],
+            }
+        }
+        /// The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.
+        #[inline]
+        pub fn mass_matrix(&self) -> SMatrix<f32, NK, NK> {
+            let coefficients = self.coefficients;
+            let t0 = coefficients.k[3] * self.cos[0];
+            let t1 = t0 * coefficients.k[4];
+            let t2 = 0.5 * t1;
+            let t3 = coefficients.k[6] * self.cos[1];
+            let t4 = 0.5 * t3;
+            let t5 = coefficients.k[8] * self.sin[0];
+            let t6 = coefficients.k[9] * self.sin[1];
+            let t7 = 4.0 * t6;
+            let t8 = t5 + t7;
+            let t9 = self.sin[0] * t8;
+            let t10 = self.sin[3] * self.sin[3];
+            let t11 = 2.0 - t10;
+            let t12 = self.sin[2] * self.sin[2];
+            let t13 = t11 - t12;
+            let t14 = 4.0 * t13;
+            let t15 = t14 * coefficients.k[10];
+            let t16 = self.sin[1] * coefficients.k[11];
+            let t17 = self.sin[1] * t16;
+            let t18 = t10 + t12;
+            let t19 = t18 * coefficients.k[14];
+            let t20 = t19 + coefficients.k[15];
+            let t21 = 2.0 * t20;
+            let t22 = coefficients.k[13] + t21;
+            let t23 = 2.0 * t22;
+            let t24 = t17 + t23;
+            let t25 = t15 + t24;
+            let t26 = t9 + t25;
+            let t27 = 0.25 * t26;
+            let t28 = self.sin[0] * self.sin[1];
+            let t29 = self.cos[0] * self.cos[1];
+            let t30 = t28 + t29;
+            let t31 = coefficients.k[5] * t30;
+            let t32 = coefficients.k[4] * t31;
+            let t33 = coefficients.k[1] * t32;
+            let t34 = 0.5 * t33;
+            let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+            tw_out0[(0, 0)] = coefficients.k[2]; // m11
+            tw_out0[(2, 0)] = t2; // m31
+            tw_out0[(3, 0)] = t4; // m41
+            tw_out0[(1, 1)] = t27; // m22
+            tw_out0[(0, 2)] = t2; // m13
+            tw_out0[(2, 2)] = coefficients.k[16]; // m33
+            tw_out0[(3, 2)] = t34; // m43
+            tw_out0[(0, 3)] = t4; // m14
+            tw_out0[(2, 3)] = t34; // m34
+            tw_out0[(3, 3)] = coefficients.k[17]; // m44
+            tw_out0
+        }
+        /// The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of
+        /// [`dynamics`]' `f`.
+        #[inline]
+        pub fn forces(&self, qr_dot: &SVector<f32, NK>) -> SVector<f32, NK> {
+            let q = self.q;
+            let coefficients = self.coefficients;
+            let theta_b1 = q[3];
+            let theta_b2 = q[4];
+            let t0 = self.sin[3] * self.cos[3];
+            let t1 = self.sin[2] * self.cos[2];
+            let t2 = t0 + t1;
+            let t3 = coefficients.k[14] * t2;
+            let t4 = coefficients.k[10] * t2;
+            let t5 = t3 - t4;
+            let t6 = 2.0 * t5;
+            let t7 = t6 * coefficients.k[18];
+            let t8 = coefficients.k[4] * self.sin[0];
+            let t9 = 2.0 * t8;
+            let t10 = coefficients.k[5] * self.sin[1];
+            let t11 = t9 + t10;
+            let t12 = coefficients.k[1] * t11;
+            let t13 = self.sin[0] * coefficients.k[19];
+            let t14 = t12 + t13;
+            let t15 = t7 + t14;
+            let alpha_dot = qr_dot[1];
+            let t16 = t15 * alpha_dot;
+            let t17 = alpha_dot * t16;
+            let t18 = coefficients.k[3] * self.sin[0];
+            let t19 = coefficients.k[4] * t18;
+            let theta_b1_dot = qr_dot[2];
+            let t20 = t19 * theta_b1_dot;
+            let t21 = theta_b1_dot * t20;
+            let theta_b2_dot = qr_dot[3];
+            let t22 = theta_b2_dot * theta_b2_dot;
+            let t23 = coefficients.k[1] * t22;
+            let t24 = coefficients.k[5] * t23;
+            let t25 = self.sin[1] * t24;
+            let t26 = t25 - coefficients.k[20];
+            let t27 = t21 + t26;
+            let t28 = t17 + t27;
+            let t29 = 0.5 * t28;
+            let t30 = 4.0 * t5;
+            let r0_dot = qr_dot[0];
+            let t31 = t30 * r0_dot;
+            let t32 = t0 - t1;
+            let t33 = coefficients.k[14] * t32;
+            let t34 = coefficients.k[10] * t32;
+            let t35 = t33 - t34;
+            let t36 = coefficients.k[12] * t35;
+            let t37 = alpha_dot * t36;
+            let t38 = t31 - t37;
+            let t39 = coefficients.k[18] * t38;
+            let t40 = coefficients.k[4] * theta_b1_dot;
+            let t41 = self.cos[0] * t40;
+            let t42 = 2.0 * t41;
+            let t43 = r0_dot + t42;
+            let t44 = coefficients.k[5] * theta_b2_dot;
+            let t45 = self.cos[1] * t44;
+            let t46 = t43 + t45;
+            let t47 = 2.0 * t46;
+            let t48 = coefficients.k[1] * t47;
+            let t49 = r0_dot + t41;
+            let t50 = coefficients.k[0] * t49;
+            let t51 = t48 + t50;
+            let t52 = coefficients.k[4] * t51;
+            let t53 = self.cos[0] * coefficients.k[7];
+            let t54 = theta_b1_dot * t53;
+            let t55 = 4.0 * t54;
+            let t56 = t52 + t55;
+            let t57 = self.sin[0] * t56;
+            let t58 = self.cos[1] * coefficients.k[11];
+            let t59 = theta_b2_dot * t58;
+            let t60 = coefficients.k[5] * t43;
+            let t61 = coefficients.k[1] * t60;
+            let t62 = t59 + t61;
+            let t63 = self.sin[1] * t62;
+            let t64 = t57 + t63;
+            let t65 = t39 + t64;
+            let t66 = alpha_dot * t65;
+            let t67 = 0.5 * t66;
+            let t68 = -t67;
+            let t69 = theta_b1 - theta_b2;
+            let t70 = t69 * coefficients.k[21];
+            let t71 = theta_b1_dot - theta_b2_dot;
+            let t72 = t71 * coefficients.k[22];
+            let t73 = t70 + t72;
+            let t74 = self.sin[0] * t53;
+            let t75 = alpha_dot * t74;
+            let t76 = alpha_dot * t75;
+            let t77 = t73 - t76;
+            let t78 = 4.0 * t77;
+            let t79 = self.cos[0] * self.sin[1];
+            let t80 = self.cos[1] * self.sin[0];
+            let t81 = t79 - t80;
+            let t82 = theta_b2_dot * t81;
+            let t83 = theta_b2_dot * t82;
+            let t84 = alpha_dot * alpha_dot;
+            let t85 = self.sin[1] * t84;
+            let t86 = self.cos[0] * t85;
+            let t87 = t83 + t86;
+            let t88 = coefficients.k[5] * t87;
+            let t89 = coefficients.k[4] * t84;
+            let t90 = self.cos[0] * t89;
+            let t91 = t90 + coefficients.k[23];
+            let t92 = self.sin[0] * t91;
+            let t93 = 2.0 * t92;
+            let t94 = t88 + t93;
+            let t95 = 2.0 * t94;
+            let t96 = coefficients.k[1] * t95;
+            let t97 = t90 + coefficients.k[24];
+            let t98 = self.sin[0] * t97;
+            let t99 = coefficients.k[0] * t98;
+            let t100 = t96 + t99;
+            let t101 = coefficients.k[4] * t100;
+            let t102 = t78 - t101;
+            let t103 = 0.25 * t102;
+            let t104 = -t103;
+            let t105 = self.cos[1] * t84;
+            let t106 = self.sin[0] * t105;
+            let t107 = theta_b1_dot * t81;
+            let t108 = theta_b1_dot * t107;
+            let t109 = t106 - t108;
+            let t110 = 2.0 * t109;
+            let t111 = coefficients.k[4] * t110;
+            let t112 = coefficients.k[5] * t84;
+            let t113 = self.cos[1] * t112;
+            let t114 = coefficients.k[24] + t113;
+            let t115 = self.sin[1] * t114;
+            let t116 = t111 + t115;
+            let t117 = coefficients.k[5] * t116;
+            let t118 = coefficients.k[1] * t117;
+            let t119 = self.cos[1] * coefficients.k[25];
+            let t120 = self.sin[1] * t119;
+            let t121 = alpha_dot * t120;
+            let t122 = alpha_dot * t121;
+            let t123 = t73 + t122;
+            let t124 = 4.0 * t123;
+            let t125 = t118 + t124;
+            let t126 = 0.25 * t125;
+            let mut tw_out0 = <SVector<f32, NK>>::zeros();
+            tw_out0[(0, 0)] = t29; // f1
+            tw_out0[(1, 0)] = t68; // f2
+            tw_out0[(2, 0)] = t104; // f3
+            tw_out0[(3, 0)] = t126; // f4
+            tw_out0
+        }
+        /// The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.
+        #[inline]
+        pub fn input_matrix(&self) -> SMatrix<f32, NK, NU> {
+            let coefficients = self.coefficients;
+            let mut tw_out0 = <SMatrix<f32, NK, NU>>::zeros();
+            tw_out0[(0, 0)] = coefficients.k[18]; // se11
+            tw_out0[(1, 0)] = coefficients.k[26]; // se21
+            tw_out0[(2, 0)] = -1.0; // se31
+            tw_out0[(0, 1)] = coefficients.k[18]; // se12
+            tw_out0[(1, 1)] = coefficients.k[27]; // se22
+            tw_out0[(2, 1)] = -1.0; // se32
+            tw_out0
+        }
+        /// The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` (the
+        /// sines and cosines only Sᵀ reads, such as those of a heading, computed here).
+        #[inline]
+        pub fn velocity_map(&self) -> SMatrix<f32, NQ, NK> {
+            let q = self.q;
+            let coefficients = self.coefficients;
+            let alpha = q[2];
+            let (t0, t1) = math::sin_cos(alpha);
+            let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+            tw_out0[(0, 0)] = t1; // st11
+            tw_out0[(1, 0)] = t0; // st21
+            tw_out0[(5, 0)] = coefficients.k[18]; // st61
+            tw_out0[(6, 0)] = coefficients.k[18]; // st71
+            tw_out0[(2, 1)] = 1.0; // st32
+            tw_out0[(5, 1)] = coefficients.k[26]; // st62
+            tw_out0[(6, 1)] = coefficients.k[27]; // st72
+            tw_out0[(3, 2)] = 1.0; // st43
+            tw_out0[(4, 3)] = 1.0; // st54
+            tw_out0
+        }
     }
     impl MassFactor {
         /// Factorises m; an error when m is not positive definite (or not finite).

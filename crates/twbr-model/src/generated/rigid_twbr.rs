@@ -1219,6 +1219,146 @@ pub fn equations(
     tw_d.se[(2, 1)] = -1.0; // se32
     tw_d
 }
+/// Number of coordinates whose sine and cosine m, f or SE read (held by
+/// [`Configuration`]).
+pub const NT: usize = 3;
+impl<'a> Configuration<'a> {
+    /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+    /// per coordinate that m, f or SE read, shared by the four methods.
+    #[inline]
+    pub fn new(q: &'a SVector<f64, NQ>, coefficients: &'a Coefficients) -> Self {
+        let (s0, c0) = math::sin_cos(q[3]);
+        let (s1, c1) = math::sin_cos(q[4]);
+        let (s2, c2) = math::sin_cos(q[5]);
+        Configuration {
+            q,
+            coefficients,
+            sin: [s0, s1, s2],
+            cos: [c0, c1, c2],
+        }
+    }
+    /// The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.
+    #[inline]
+    pub fn mass_matrix(&self) -> SMatrix<f64, NK, NK> {
+        let coefficients = self.coefficients;
+        let t0 = coefficients.k[3] * self.cos[0];
+        let t1 = 0.5 * t0;
+        let t2 = self.sin[2] * self.sin[2];
+        let t3 = 2.0 - t2;
+        let t4 = self.sin[1] * self.sin[1];
+        let t5 = t3 - t4;
+        let t6 = 4.0 * t5;
+        let t7 = t6 * coefficients.k[4];
+        let t8 = coefficients.k[6] * self.sin[0];
+        let t9 = self.sin[0] * t8;
+        let t10 = t2 + t4;
+        let t11 = t10 * coefficients.k[9];
+        let t12 = coefficients.k[5] + t11;
+        let t13 = 2.0 * t12;
+        let t14 = coefficients.k[8] + t13;
+        let t15 = 2.0 * t14;
+        let t16 = t9 + t15;
+        let t17 = t7 + t16;
+        let t18 = 0.25 * t17;
+        let mut tw_out0 = <SMatrix<f64, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = coefficients.k[1]; // m11
+        tw_out0[(2, 0)] = t1; // m31
+        tw_out0[(1, 1)] = t18; // m22
+        tw_out0[(0, 2)] = t1; // m13
+        tw_out0[(2, 2)] = coefficients.k[10]; // m33
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of
+    /// [`dynamics`]' `f`.
+    #[inline]
+    pub fn forces(&self, qr_dot: &SVector<f64, NK>) -> SVector<f64, NK> {
+        let coefficients = self.coefficients;
+        let t0 = self.sin[2] * self.cos[2];
+        let t1 = self.sin[1] * self.cos[1];
+        let t2 = t0 + t1;
+        let t3 = coefficients.k[9] * t2;
+        let t4 = coefficients.k[4] * t2;
+        let t5 = t3 - t4;
+        let t6 = 2.0 * t5;
+        let t7 = t6 * coefficients.k[11];
+        let t8 = coefficients.k[3] * self.sin[0];
+        let t9 = t7 + t8;
+        let alpha_dot = qr_dot[1];
+        let t10 = t9 * alpha_dot;
+        let t11 = alpha_dot * t10;
+        let theta_b_dot = qr_dot[2];
+        let t12 = theta_b_dot * theta_b_dot;
+        let t13 = coefficients.k[0] * t12;
+        let t14 = coefficients.k[2] * t13;
+        let t15 = self.sin[0] * t14;
+        let t16 = t15 - coefficients.k[12];
+        let t17 = t11 + t16;
+        let t18 = 0.5 * t17;
+        let t19 = 4.0 * t5;
+        let r0_dot = qr_dot[0];
+        let t20 = t19 * r0_dot;
+        let t21 = t0 - t1;
+        let t22 = coefficients.k[9] * t21;
+        let t23 = coefficients.k[4] * t21;
+        let t24 = t22 - t23;
+        let t25 = coefficients.k[7] * t24;
+        let t26 = alpha_dot * t25;
+        let t27 = t20 - t26;
+        let t28 = coefficients.k[11] * t27;
+        let t29 = self.cos[0] * coefficients.k[6];
+        let t30 = theta_b_dot * t29;
+        let t31 = coefficients.k[0] * r0_dot;
+        let t32 = coefficients.k[2] * t31;
+        let t33 = t30 + t32;
+        let t34 = self.sin[0] * t33;
+        let t35 = t28 + t34;
+        let t36 = alpha_dot * t35;
+        let t37 = 0.5 * t36;
+        let t38 = -t37;
+        let t39 = alpha_dot * t29;
+        let t40 = alpha_dot * t39;
+        let t41 = t40 + coefficients.k[13];
+        let t42 = self.sin[0] * t41;
+        let t43 = 0.25 * t42;
+        let mut tw_out0 = <SVector<f64, NK>>::zeros();
+        tw_out0[(0, 0)] = t18; // f1
+        tw_out0[(1, 0)] = t38; // f2
+        tw_out0[(2, 0)] = t43; // f3
+        tw_out0
+    }
+    /// The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.
+    #[inline]
+    pub fn input_matrix(&self) -> SMatrix<f64, NK, NU> {
+        let coefficients = self.coefficients;
+        let mut tw_out0 = <SMatrix<f64, NK, NU>>::zeros();
+        tw_out0[(0, 0)] = coefficients.k[11]; // se11
+        tw_out0[(1, 0)] = coefficients.k[14]; // se21
+        tw_out0[(2, 0)] = -1.0; // se31
+        tw_out0[(0, 1)] = coefficients.k[11]; // se12
+        tw_out0[(1, 1)] = coefficients.k[15]; // se22
+        tw_out0[(2, 1)] = -1.0; // se32
+        tw_out0
+    }
+    /// The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` (the
+    /// sines and cosines only Sᵀ reads, such as those of a heading, computed here).
+    #[inline]
+    pub fn velocity_map(&self) -> SMatrix<f64, NQ, NK> {
+        let q = self.q;
+        let coefficients = self.coefficients;
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let mut tw_out0 = <SMatrix<f64, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = t1; // st11
+        tw_out0[(1, 0)] = t0; // st21
+        tw_out0[(4, 0)] = coefficients.k[11]; // st51
+        tw_out0[(5, 0)] = coefficients.k[11]; // st61
+        tw_out0[(2, 1)] = 1.0; // st32
+        tw_out0[(4, 1)] = coefficients.k[14]; // st52
+        tw_out0[(5, 1)] = coefficients.k[15]; // st62
+        tw_out0[(3, 2)] = 1.0; // st43
+        tw_out0
+    }
+}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -2307,6 +2447,146 @@ pub mod single {
         tw_d.se[(1, 1)] = coefficients.k[15]; // se22
         tw_d.se[(2, 1)] = -1.0; // se32
         tw_d
+    }
+    /// Number of coordinates whose sine and cosine m, f or SE read (held by
+    /// [`Configuration`]).
+    pub const NT: usize = 3;
+    impl<'a> Configuration<'a> {
+        /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+        /// per coordinate that m, f or SE read, shared by the four methods.
+        #[inline]
+        pub fn new(q: &'a SVector<f32, NQ>, coefficients: &'a Coefficients) -> Self {
+            let (s0, c0) = math::sin_cos(q[3]);
+            let (s1, c1) = math::sin_cos(q[4]);
+            let (s2, c2) = math::sin_cos(q[5]);
+            Configuration {
+                q,
+                coefficients,
+                sin: [s0, s1, s2],
+                cos: [c0, c1, c2],
+            }
+        }
+        /// The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.
+        #[inline]
+        pub fn mass_matrix(&self) -> SMatrix<f32, NK, NK> {
+            let coefficients = self.coefficients;
+            let t0 = coefficients.k[3] * self.cos[0];
+            let t1 = 0.5 * t0;
+            let t2 = self.sin[2] * self.sin[2];
+            let t3 = 2.0 - t2;
+            let t4 = self.sin[1] * self.sin[1];
+            let t5 = t3 - t4;
+            let t6 = 4.0 * t5;
+            let t7 = t6 * coefficients.k[4];
+            let t8 = coefficients.k[6] * self.sin[0];
+            let t9 = self.sin[0] * t8;
+            let t10 = t2 + t4;
+            let t11 = t10 * coefficients.k[9];
+            let t12 = coefficients.k[5] + t11;
+            let t13 = 2.0 * t12;
+            let t14 = coefficients.k[8] + t13;
+            let t15 = 2.0 * t14;
+            let t16 = t9 + t15;
+            let t17 = t7 + t16;
+            let t18 = 0.25 * t17;
+            let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+            tw_out0[(0, 0)] = coefficients.k[1]; // m11
+            tw_out0[(2, 0)] = t1; // m31
+            tw_out0[(1, 1)] = t18; // m22
+            tw_out0[(0, 2)] = t1; // m13
+            tw_out0[(2, 2)] = coefficients.k[10]; // m33
+            tw_out0
+        }
+        /// The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of
+        /// [`dynamics`]' `f`.
+        #[inline]
+        pub fn forces(&self, qr_dot: &SVector<f32, NK>) -> SVector<f32, NK> {
+            let coefficients = self.coefficients;
+            let t0 = self.sin[2] * self.cos[2];
+            let t1 = self.sin[1] * self.cos[1];
+            let t2 = t0 + t1;
+            let t3 = coefficients.k[9] * t2;
+            let t4 = coefficients.k[4] * t2;
+            let t5 = t3 - t4;
+            let t6 = 2.0 * t5;
+            let t7 = t6 * coefficients.k[11];
+            let t8 = coefficients.k[3] * self.sin[0];
+            let t9 = t7 + t8;
+            let alpha_dot = qr_dot[1];
+            let t10 = t9 * alpha_dot;
+            let t11 = alpha_dot * t10;
+            let theta_b_dot = qr_dot[2];
+            let t12 = theta_b_dot * theta_b_dot;
+            let t13 = coefficients.k[0] * t12;
+            let t14 = coefficients.k[2] * t13;
+            let t15 = self.sin[0] * t14;
+            let t16 = t15 - coefficients.k[12];
+            let t17 = t11 + t16;
+            let t18 = 0.5 * t17;
+            let t19 = 4.0 * t5;
+            let r0_dot = qr_dot[0];
+            let t20 = t19 * r0_dot;
+            let t21 = t0 - t1;
+            let t22 = coefficients.k[9] * t21;
+            let t23 = coefficients.k[4] * t21;
+            let t24 = t22 - t23;
+            let t25 = coefficients.k[7] * t24;
+            let t26 = alpha_dot * t25;
+            let t27 = t20 - t26;
+            let t28 = coefficients.k[11] * t27;
+            let t29 = self.cos[0] * coefficients.k[6];
+            let t30 = theta_b_dot * t29;
+            let t31 = coefficients.k[0] * r0_dot;
+            let t32 = coefficients.k[2] * t31;
+            let t33 = t30 + t32;
+            let t34 = self.sin[0] * t33;
+            let t35 = t28 + t34;
+            let t36 = alpha_dot * t35;
+            let t37 = 0.5 * t36;
+            let t38 = -t37;
+            let t39 = alpha_dot * t29;
+            let t40 = alpha_dot * t39;
+            let t41 = t40 + coefficients.k[13];
+            let t42 = self.sin[0] * t41;
+            let t43 = 0.25 * t42;
+            let mut tw_out0 = <SVector<f32, NK>>::zeros();
+            tw_out0[(0, 0)] = t18; // f1
+            tw_out0[(1, 0)] = t38; // f2
+            tw_out0[(2, 0)] = t43; // f3
+            tw_out0
+        }
+        /// The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.
+        #[inline]
+        pub fn input_matrix(&self) -> SMatrix<f32, NK, NU> {
+            let coefficients = self.coefficients;
+            let mut tw_out0 = <SMatrix<f32, NK, NU>>::zeros();
+            tw_out0[(0, 0)] = coefficients.k[11]; // se11
+            tw_out0[(1, 0)] = coefficients.k[14]; // se21
+            tw_out0[(2, 0)] = -1.0; // se31
+            tw_out0[(0, 1)] = coefficients.k[11]; // se12
+            tw_out0[(1, 1)] = coefficients.k[15]; // se22
+            tw_out0[(2, 1)] = -1.0; // se32
+            tw_out0
+        }
+        /// The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` (the
+        /// sines and cosines only Sᵀ reads, such as those of a heading, computed here).
+        #[inline]
+        pub fn velocity_map(&self) -> SMatrix<f32, NQ, NK> {
+            let q = self.q;
+            let coefficients = self.coefficients;
+            let alpha = q[2];
+            let (t0, t1) = math::sin_cos(alpha);
+            let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+            tw_out0[(0, 0)] = t1; // st11
+            tw_out0[(1, 0)] = t0; // st21
+            tw_out0[(4, 0)] = coefficients.k[11]; // st51
+            tw_out0[(5, 0)] = coefficients.k[11]; // st61
+            tw_out0[(2, 1)] = 1.0; // st32
+            tw_out0[(4, 1)] = coefficients.k[14]; // st52
+            tw_out0[(5, 1)] = coefficients.k[15]; // st62
+            tw_out0[(3, 2)] = 1.0; // st43
+            tw_out0
+        }
     }
     impl MassFactor {
         /// Factorises m; an error when m is not positive definite (or not finite).

@@ -1093,6 +1093,147 @@ pub fn equations(
     tw_d.f[(2, 0)] = t60; // f3
     tw_d
 }
+/// Number of coordinates whose sine and cosine m, f or SE read (held by
+/// [`Configuration`]).
+pub const NT: usize = 2;
+impl<'a> Configuration<'a> {
+    /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+    /// per coordinate that m, f or SE read, shared by the four methods.
+    #[inline]
+    pub fn new(q: &'a SVector<f64, NQ>, coefficients: &'a Coefficients) -> Self {
+        let (s0, c0) = math::sin_cos(q[3]);
+        let (s1, c1) = math::sin_cos(q[4]);
+        Configuration {
+            q,
+            coefficients,
+            sin: [s0, s1],
+            cos: [c0, c1],
+        }
+    }
+    /// The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.
+    #[inline]
+    pub fn mass_matrix(&self) -> SMatrix<f64, NK, NK> {
+        let coefficients = self.coefficients;
+        let t0 = coefficients.k[4] * self.sin[1];
+        let t1 = self.sin[1] * t0;
+        let t2 = coefficients.k[3] - t1;
+        let t3 = t2 * self.sin[0];
+        let t4 = self.sin[0] * t3;
+        let t5 = coefficients.k[2] + t1;
+        let t6 = t4 + t5;
+        let t7 = coefficients.k[4] * self.cos[1];
+        let t8 = self.sin[1] * t7;
+        let t9 = t8 * self.cos[0];
+        let t10 = -t9;
+        let t11 = coefficients.k[1] * self.sin[0];
+        let t12 = coefficients.k[5] - t1;
+        let mut tw_out0 = <SMatrix<f64, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = t6; // m11
+        tw_out0[(1, 0)] = t10; // m21
+        tw_out0[(2, 0)] = t11; // m31
+        tw_out0[(0, 1)] = t10; // m12
+        tw_out0[(1, 1)] = t12; // m22
+        tw_out0[(0, 2)] = t11; // m13
+        tw_out0[(2, 2)] = coefficients.k[1]; // m33
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of
+    /// [`dynamics`]' `f`.
+    #[inline]
+    pub fn forces(&self, qr_dot: &SVector<f64, NK>) -> SVector<f64, NK> {
+        let coefficients = self.coefficients;
+        let t0 = coefficients.k[4] * self.sin[1];
+        let t1 = self.sin[1] * t0;
+        let t2 = coefficients.k[3] - t1;
+        let t3 = t2 * self.sin[0];
+        let t4 = coefficients.k[4] * self.cos[1];
+        let t5 = self.sin[1] * t4;
+        let t6 = 2.0 * t3;
+        let psi_dot = qr_dot[0];
+        let t7 = t6 * psi_dot;
+        let t8 = 2.0 * t0;
+        let t9 = self.sin[1] * t8;
+        let t10 = coefficients.k[6] - t9;
+        let phi_dot = qr_dot[2];
+        let t11 = t10 * phi_dot;
+        let t12 = t7 - t11;
+        let t13 = self.cos[0] * t12;
+        let t14 = self.sin[0] * t5;
+        let theta_dot = qr_dot[1];
+        let t15 = t14 * theta_dot;
+        let t16 = t13 + t15;
+        let t17 = theta_dot * t16;
+        let t18 = coefficients.k[4] * self.sin[0];
+        let t19 = self.sin[0] * t18;
+        let t20 = t19 - coefficients.k[4];
+        let t21 = self.cos[1] * t20;
+        let t22 = self.sin[1] * t21;
+        let t23 = phi_dot * t22;
+        let t24 = psi_dot * t23;
+        let t25 = 2.0 * t24;
+        let t26 = t17 - t25;
+        let t27 = -t26;
+        let t28 = coefficients.k[7] - t9;
+        let t29 = phi_dot * t28;
+        let t30 = t3 * psi_dot;
+        let t31 = t29 + t30;
+        let t32 = self.cos[0] * t31;
+        let t33 = psi_dot * t32;
+        let t34 = t5 * phi_dot;
+        let t35 = 2.0 * t34;
+        let t36 = theta_dot * t35;
+        let t37 = self.sin[0] * coefficients.k[8];
+        let t38 = t36 + t37;
+        let t39 = t33 + t38;
+        let t40 = coefficients.k[9] - t9;
+        let t41 = self.cos[0] * t40;
+        let t42 = theta_dot * t41;
+        let t43 = psi_dot * t22;
+        let t44 = t42 + t43;
+        let t45 = psi_dot * t44;
+        let t46 = t5 * theta_dot;
+        let t47 = theta_dot * t46;
+        let t48 = t45 + t47;
+        let t49 = -t48;
+        let mut tw_out0 = <SVector<f64, NK>>::zeros();
+        tw_out0[(0, 0)] = t27; // f1
+        tw_out0[(1, 0)] = t39; // f2
+        tw_out0[(2, 0)] = t49; // f3
+        tw_out0
+    }
+    /// The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.
+    #[inline]
+    pub fn input_matrix(&self) -> SMatrix<f64, NK, NU> {
+        <SMatrix<f64, NK, NU>>::zeros()
+    }
+    /// The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` (the
+    /// sines and cosines only Sᵀ reads, such as those of a heading, computed here).
+    #[inline]
+    pub fn velocity_map(&self) -> SMatrix<f64, NQ, NK> {
+        let q = self.q;
+        let coefficients = self.coefficients;
+        let psi = q[2];
+        let (t0, t1) = math::sin_cos(psi);
+        let t2 = coefficients.k[0] * t1;
+        let t3 = self.sin[0] * t2;
+        let t4 = coefficients.k[0] * t0;
+        let t5 = self.sin[0] * t4;
+        let t6 = self.cos[0] * t4;
+        let t7 = self.cos[0] * t2;
+        let t8 = -t7;
+        let mut tw_out0 = <SMatrix<f64, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = t3; // st11
+        tw_out0[(1, 0)] = t5; // st21
+        tw_out0[(2, 0)] = 1.0; // st31
+        tw_out0[(0, 1)] = t6; // st12
+        tw_out0[(1, 1)] = t8; // st22
+        tw_out0[(3, 1)] = 1.0; // st42
+        tw_out0[(0, 2)] = t2; // st13
+        tw_out0[(1, 2)] = t4; // st23
+        tw_out0[(4, 2)] = 1.0; // st53
+        tw_out0
+    }
+}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -2125,6 +2266,147 @@ pub mod single {
         tw_d.f[(1, 0)] = t50; // f2
         tw_d.f[(2, 0)] = t60; // f3
         tw_d
+    }
+    /// Number of coordinates whose sine and cosine m, f or SE read (held by
+    /// [`Configuration`]).
+    pub const NT: usize = 2;
+    impl<'a> Configuration<'a> {
+        /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+        /// per coordinate that m, f or SE read, shared by the four methods.
+        #[inline]
+        pub fn new(q: &'a SVector<f32, NQ>, coefficients: &'a Coefficients) -> Self {
+            let (s0, c0) = math::sin_cos(q[3]);
+            let (s1, c1) = math::sin_cos(q[4]);
+            Configuration {
+                q,
+                coefficients,
+                sin: [s0, s1],
+                cos: [c0, c1],
+            }
+        }
+        /// The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.
+        #[inline]
+        pub fn mass_matrix(&self) -> SMatrix<f32, NK, NK> {
+            let coefficients = self.coefficients;
+            let t0 = coefficients.k[4] * self.sin[1];
+            let t1 = self.sin[1] * t0;
+            let t2 = coefficients.k[3] - t1;
+            let t3 = t2 * self.sin[0];
+            let t4 = self.sin[0] * t3;
+            let t5 = coefficients.k[2] + t1;
+            let t6 = t4 + t5;
+            let t7 = coefficients.k[4] * self.cos[1];
+            let t8 = self.sin[1] * t7;
+            let t9 = t8 * self.cos[0];
+            let t10 = -t9;
+            let t11 = coefficients.k[1] * self.sin[0];
+            let t12 = coefficients.k[5] - t1;
+            let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+            tw_out0[(0, 0)] = t6; // m11
+            tw_out0[(1, 0)] = t10; // m21
+            tw_out0[(2, 0)] = t11; // m31
+            tw_out0[(0, 1)] = t10; // m12
+            tw_out0[(1, 1)] = t12; // m22
+            tw_out0[(0, 2)] = t11; // m13
+            tw_out0[(2, 2)] = coefficients.k[1]; // m33
+            tw_out0
+        }
+        /// The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of
+        /// [`dynamics`]' `f`.
+        #[inline]
+        pub fn forces(&self, qr_dot: &SVector<f32, NK>) -> SVector<f32, NK> {
+            let coefficients = self.coefficients;
+            let t0 = coefficients.k[4] * self.sin[1];
+            let t1 = self.sin[1] * t0;
+            let t2 = coefficients.k[3] - t1;
+            let t3 = t2 * self.sin[0];
+            let t4 = coefficients.k[4] * self.cos[1];
+            let t5 = self.sin[1] * t4;
+            let t6 = 2.0 * t3;
+            let psi_dot = qr_dot[0];
+            let t7 = t6 * psi_dot;
+            let t8 = 2.0 * t0;
+            let t9 = self.sin[1] * t8;
+            let t10 = coefficients.k[6] - t9;
+            let phi_dot = qr_dot[2];
+            let t11 = t10 * phi_dot;
+            let t12 = t7 - t11;
+            let t13 = self.cos[0] * t12;
+            let t14 = self.sin[0] * t5;
+            let theta_dot = qr_dot[1];
+            let t15 = t14 * theta_dot;
+            let t16 = t13 + t15;
+            let t17 = theta_dot * t16;
+            let t18 = coefficients.k[4] * self.sin[0];
+            let t19 = self.sin[0] * t18;
+            let t20 = t19 - coefficients.k[4];
+            let t21 = self.cos[1] * t20;
+            let t22 = self.sin[1] * t21;
+            let t23 = phi_dot * t22;
+            let t24 = psi_dot * t23;
+            let t25 = 2.0 * t24;
+            let t26 = t17 - t25;
+            let t27 = -t26;
+            let t28 = coefficients.k[7] - t9;
+            let t29 = phi_dot * t28;
+            let t30 = t3 * psi_dot;
+            let t31 = t29 + t30;
+            let t32 = self.cos[0] * t31;
+            let t33 = psi_dot * t32;
+            let t34 = t5 * phi_dot;
+            let t35 = 2.0 * t34;
+            let t36 = theta_dot * t35;
+            let t37 = self.sin[0] * coefficients.k[8];
+            let t38 = t36 + t37;
+            let t39 = t33 + t38;
+            let t40 = coefficients.k[9] - t9;
+            let t41 = self.cos[0] * t40;
+            let t42 = theta_dot * t41;
+            let t43 = psi_dot * t22;
+            let t44 = t42 + t43;
+            let t45 = psi_dot * t44;
+            let t46 = t5 * theta_dot;
+            let t47 = theta_dot * t46;
+            let t48 = t45 + t47;
+            let t49 = -t48;
+            let mut tw_out0 = <SVector<f32, NK>>::zeros();
+            tw_out0[(0, 0)] = t27; // f1
+            tw_out0[(1, 0)] = t39; // f2
+            tw_out0[(2, 0)] = t49; // f3
+            tw_out0
+        }
+        /// The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.
+        #[inline]
+        pub fn input_matrix(&self) -> SMatrix<f32, NK, NU> {
+            <SMatrix<f32, NK, NU>>::zeros()
+        }
+        /// The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` (the
+        /// sines and cosines only Sᵀ reads, such as those of a heading, computed here).
+        #[inline]
+        pub fn velocity_map(&self) -> SMatrix<f32, NQ, NK> {
+            let q = self.q;
+            let coefficients = self.coefficients;
+            let psi = q[2];
+            let (t0, t1) = math::sin_cos(psi);
+            let t2 = coefficients.k[0] * t1;
+            let t3 = self.sin[0] * t2;
+            let t4 = coefficients.k[0] * t0;
+            let t5 = self.sin[0] * t4;
+            let t6 = self.cos[0] * t4;
+            let t7 = self.cos[0] * t2;
+            let t8 = -t7;
+            let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+            tw_out0[(0, 0)] = t3; // st11
+            tw_out0[(1, 0)] = t5; // st21
+            tw_out0[(2, 0)] = 1.0; // st31
+            tw_out0[(0, 1)] = t6; // st12
+            tw_out0[(1, 1)] = t8; // st22
+            tw_out0[(3, 1)] = 1.0; // st42
+            tw_out0[(0, 2)] = t2; // st13
+            tw_out0[(1, 2)] = t4; // st23
+            tw_out0[(4, 2)] = 1.0; // st53
+            tw_out0
+        }
     }
     impl MassFactor {
         /// Factorises m; an error when m is not positive definite (or not finite).

@@ -3439,6 +3439,363 @@ pub fn equations(
     tw_d.se[(2, 1)] = -1.0; // se32
     tw_d
 }
+/// Number of coordinates whose sine and cosine m, f or SE read (held by
+/// [`Configuration`]).
+pub const NT: usize = 5;
+impl<'a> Configuration<'a> {
+    /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+    /// per coordinate that m, f or SE read, shared by the four methods.
+    #[inline]
+    pub fn new(q: &'a SVector<f64, NQ>, coefficients: &'a Coefficients) -> Self {
+        let (s0, c0) = math::sin_cos(q[3]);
+        let (s1, c1) = math::sin_cos(q[4]);
+        let (s2, c2) = math::sin_cos(q[5]);
+        let (s3, c3) = math::sin_cos(q[6]);
+        let (s4, c4) = math::sin_cos(q[7]);
+        Configuration {
+            q,
+            coefficients,
+            sin: [s0, s1, s2, s3, s4],
+            cos: [c0, c1, c2, c3, c4],
+        }
+    }
+    /// The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.
+    #[inline]
+    pub fn mass_matrix(&self) -> SMatrix<f64, NK, NK> {
+        let coefficients = self.coefficients;
+        let t0 = coefficients.k[3] * self.cos[0];
+        let t1 = 0.5 * t0;
+        let t2 = coefficients.k[5] * self.cos[1];
+        let t3 = 0.5 * t2;
+        let t4 = coefficients.k[7] * self.cos[2];
+        let t5 = 0.5 * t4;
+        let t6 = coefficients.k[8] * self.sin[0];
+        let t7 = coefficients.k[9] * self.sin[1];
+        let t8 = coefficients.k[10] * self.sin[2];
+        let t9 = t7 + t8;
+        let t10 = 4.0 * t9;
+        let t11 = t6 + t10;
+        let t12 = self.sin[0] * t11;
+        let t13 = self.sin[1] * coefficients.k[11];
+        let t14 = self.sin[2] * coefficients.k[12];
+        let t15 = 4.0 * t14;
+        let t16 = t13 + t15;
+        let t17 = self.sin[1] * t16;
+        let t18 = self.sin[2] * coefficients.k[13];
+        let t19 = self.sin[2] * t18;
+        let t20 = coefficients.k[14] * self.sin[4];
+        let t21 = 2.0 * t20;
+        let t22 = self.sin[4] * t21;
+        let t23 = coefficients.k[14] * self.sin[3];
+        let t24 = 2.0 * t23;
+        let t25 = self.sin[3] * t24;
+        let t26 = t25 + coefficients.k[15];
+        let t27 = t22 + t26;
+        let t28 = 2.0 * t27;
+        let t29 = t19 + t28;
+        let t30 = t17 + t29;
+        let t31 = t12 + t30;
+        let t32 = 0.25 * t31;
+        let t33 = self.sin[0] * coefficients.k[9];
+        let t34 = self.sin[1] * t33;
+        let t35 = self.cos[0] * coefficients.k[9];
+        let t36 = self.cos[1] * t35;
+        let t37 = t34 + t36;
+        let t38 = 0.5 * t37;
+        let t39 = self.sin[0] * self.sin[2];
+        let t40 = self.cos[0] * self.cos[2];
+        let t41 = t39 + t40;
+        let t42 = coefficients.k[6] * t41;
+        let t43 = coefficients.k[2] * t42;
+        let t44 = coefficients.k[0] * t43;
+        let t45 = 0.5 * t44;
+        let t46 = self.sin[1] * self.sin[2];
+        let t47 = self.cos[1] * self.cos[2];
+        let t48 = t46 + t47;
+        let t49 = coefficients.k[6] * t48;
+        let t50 = coefficients.k[4] * t49;
+        let t51 = coefficients.k[0] * t50;
+        let t52 = 0.5 * t51;
+        let mut tw_out0 = <SMatrix<f64, NK, NK>>::zeros();
+        tw_out0[(0, 0)] = coefficients.k[1]; // m11
+        tw_out0[(2, 0)] = t1; // m31
+        tw_out0[(3, 0)] = t3; // m41
+        tw_out0[(4, 0)] = t5; // m51
+        tw_out0[(1, 1)] = t32; // m22
+        tw_out0[(0, 2)] = t1; // m13
+        tw_out0[(2, 2)] = coefficients.k[16]; // m33
+        tw_out0[(3, 2)] = t38; // m43
+        tw_out0[(4, 2)] = t45; // m53
+        tw_out0[(0, 3)] = t3; // m14
+        tw_out0[(2, 3)] = t38; // m34
+        tw_out0[(3, 3)] = coefficients.k[17]; // m44
+        tw_out0[(4, 3)] = t52; // m54
+        tw_out0[(0, 4)] = t5; // m15
+        tw_out0[(2, 4)] = t45; // m35
+        tw_out0[(3, 4)] = t52; // m45
+        tw_out0[(4, 4)] = coefficients.k[18]; // m55
+        tw_out0
+    }
+    /// The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of
+    /// [`dynamics`]' `f`.
+    #[inline]
+    pub fn forces(&self, qr_dot: &SVector<f64, NK>) -> SVector<f64, NK> {
+        let q = self.q;
+        let coefficients = self.coefficients;
+        let theta_b1 = q[3];
+        let theta_b2 = q[4];
+        let theta_b3 = q[5];
+        let t0 = self.sin[1] * coefficients.k[11];
+        let t1 = self.sin[2] * coefficients.k[12];
+        let t2 = self.sin[2] * coefficients.k[13];
+        let t3 = self.sin[0] * coefficients.k[9];
+        let t4 = self.cos[0] * coefficients.k[9];
+        let t5 = coefficients.k[3] * self.sin[0];
+        let t6 = coefficients.k[5] * self.sin[1];
+        let t7 = coefficients.k[19] * self.cos[4];
+        let t8 = 2.0 * t7;
+        let t9 = self.sin[4] * t8;
+        let t10 = coefficients.k[19] * self.cos[3];
+        let t11 = 2.0 * t10;
+        let t12 = self.sin[3] * t11;
+        let t13 = coefficients.k[7] * self.sin[2];
+        let t14 = t12 + t13;
+        let t15 = t9 + t14;
+        let t16 = t6 + t15;
+        let t17 = t5 + t16;
+        let alpha_dot = qr_dot[1];
+        let t18 = t17 * alpha_dot;
+        let t19 = alpha_dot * t18;
+        let theta_b1_dot = qr_dot[2];
+        let t20 = t5 * theta_b1_dot;
+        let t21 = theta_b1_dot * t20;
+        let theta_b2_dot = qr_dot[3];
+        let t22 = t6 * theta_b2_dot;
+        let t23 = theta_b2_dot * t22;
+        let theta_b3_dot = qr_dot[4];
+        let t24 = theta_b3_dot * theta_b3_dot;
+        let t25 = coefficients.k[0] * t24;
+        let t26 = coefficients.k[6] * t25;
+        let t27 = self.sin[2] * t26;
+        let t28 = t27 - coefficients.k[20];
+        let t29 = t23 + t28;
+        let t30 = t21 + t29;
+        let t31 = t19 + t30;
+        let t32 = 0.5 * t31;
+        let t33 = self.cos[0] * coefficients.k[8];
+        let t34 = theta_b1_dot * t33;
+        let r0_dot = qr_dot[0];
+        let t35 = coefficients.k[3] * r0_dot;
+        let t36 = self.cos[1] * coefficients.k[9];
+        let t37 = theta_b2_dot * t36;
+        let t38 = coefficients.k[0] * theta_b3_dot;
+        let t39 = coefficients.k[2] * t38;
+        let t40 = coefficients.k[6] * t39;
+        let t41 = self.cos[2] * t40;
+        let t42 = t37 + t41;
+        let t43 = 2.0 * t42;
+        let t44 = t35 + t43;
+        let t45 = t34 + t44;
+        let t46 = self.sin[0] * t45;
+        let t47 = self.cos[1] * coefficients.k[11];
+        let t48 = theta_b2_dot * t47;
+        let t49 = coefficients.k[5] * r0_dot;
+        let t50 = t4 * theta_b1_dot;
+        let t51 = coefficients.k[4] * t38;
+        let t52 = coefficients.k[6] * t51;
+        let t53 = self.cos[2] * t52;
+        let t54 = t50 + t53;
+        let t55 = 2.0 * t54;
+        let t56 = t49 + t55;
+        let t57 = t48 + t56;
+        let t58 = self.sin[1] * t57;
+        let t59 = self.cos[2] * coefficients.k[13];
+        let t60 = theta_b3_dot * t59;
+        let t61 = coefficients.k[2] * theta_b1_dot;
+        let t62 = self.cos[0] * t61;
+        let t63 = 2.0 * t62;
+        let t64 = r0_dot + t63;
+        let t65 = coefficients.k[4] * theta_b2_dot;
+        let t66 = self.cos[1] * t65;
+        let t67 = 2.0 * t66;
+        let t68 = t64 + t67;
+        let t69 = coefficients.k[6] * t68;
+        let t70 = coefficients.k[0] * t69;
+        let t71 = t60 + t70;
+        let t72 = self.sin[2] * t71;
+        let t73 = self.sin[4] * t7;
+        let t74 = self.sin[3] * t10;
+        let t75 = t73 + t74;
+        let t76 = 4.0 * t75;
+        let t77 = r0_dot * t76;
+        let t78 = self.cos[4] * coefficients.k[21];
+        let t79 = self.sin[4] * t78;
+        let t80 = self.cos[3] * coefficients.k[21];
+        let t81 = self.sin[3] * t80;
+        let t82 = t79 - t81;
+        let t83 = alpha_dot * t82;
+        let t84 = t77 - t83;
+        let t85 = t72 + t84;
+        let t86 = t58 + t85;
+        let t87 = t46 + t86;
+        let t88 = alpha_dot * t87;
+        let t89 = 0.5 * t88;
+        let t90 = -t89;
+        let t91 = theta_b1 - theta_b2;
+        let t92 = t91 * coefficients.k[22];
+        let t93 = theta_b1_dot - theta_b2_dot;
+        let t94 = t93 * coefficients.k[23];
+        let t95 = t92 + t94;
+        let t96 = 2.0 * t95;
+        let t97 = coefficients.k[9] * alpha_dot;
+        let t98 = alpha_dot * t97;
+        let t99 = coefficients.k[9] * theta_b2_dot;
+        let t100 = theta_b2_dot * t99;
+        let t101 = t98 + t100;
+        let t102 = self.sin[1] * t101;
+        let t103 = alpha_dot * alpha_dot;
+        let t104 = t24 + t103;
+        let t105 = coefficients.k[6] * t104;
+        let t106 = coefficients.k[2] * t105;
+        let t107 = coefficients.k[0] * t106;
+        let t108 = self.sin[2] * t107;
+        let t109 = t102 + t108;
+        let t110 = self.cos[0] * t109;
+        let t111 = t96 - t110;
+        let t112 = 2.0 * t111;
+        let t113 = alpha_dot * t33;
+        let t114 = alpha_dot * t113;
+        let t115 = theta_b2_dot * t37;
+        let t116 = self.cos[2] * t26;
+        let t117 = t116 - coefficients.k[25];
+        let t118 = coefficients.k[2] * t117;
+        let t119 = t115 + t118;
+        let t120 = 2.0 * t119;
+        let t121 = t114 - t120;
+        let t122 = self.sin[0] * t121;
+        let t123 = t112 - t122;
+        let t124 = 0.25 * t123;
+        let t125 = -t124;
+        let t126 = t1 + t3;
+        let t127 = 2.0 * t126;
+        let t128 = t0 + t127;
+        let t129 = alpha_dot * t128;
+        let t130 = alpha_dot * t129;
+        let t131 = t3 * theta_b1_dot;
+        let t132 = theta_b1_dot * t131;
+        let t133 = coefficients.k[4] * t25;
+        let t134 = coefficients.k[6] * t133;
+        let t135 = self.sin[2] * t134;
+        let t136 = t132 + t135;
+        let t137 = 2.0 * t136;
+        let t138 = t130 + t137;
+        let t139 = self.cos[1] * t138;
+        let t140 = theta_b1 * coefficients.k[22];
+        let t141 = theta_b3 * coefficients.k[26];
+        let t142 = t140 + t141;
+        let t143 = theta_b1_dot * coefficients.k[23];
+        let t144 = t142 + t143;
+        let t145 = theta_b3_dot * coefficients.k[27];
+        let t146 = t144 + t145;
+        let t147 = theta_b2_dot * coefficients.k[28];
+        let t148 = t146 - t147;
+        let t149 = theta_b2 * coefficients.k[29];
+        let t150 = t148 - t149;
+        let t151 = 2.0 * t150;
+        let t152 = theta_b1_dot * t50;
+        let t153 = coefficients.k[6] * t24;
+        let t154 = self.cos[2] * t153;
+        let t155 = t154 - coefficients.k[30];
+        let t156 = coefficients.k[0] * t155;
+        let t157 = t156 - coefficients.k[31];
+        let t158 = coefficients.k[4] * t157;
+        let t159 = t152 + t158;
+        let t160 = self.sin[1] * t159;
+        let t161 = t151 - t160;
+        let t162 = 2.0 * t161;
+        let t163 = t139 + t162;
+        let t164 = 0.25 * t163;
+        let t165 = coefficients.k[2] * self.sin[0];
+        let t166 = coefficients.k[4] * self.sin[1];
+        let t167 = t165 + t166;
+        let t168 = coefficients.k[6] * t167;
+        let t169 = coefficients.k[0] * t168;
+        let t170 = 2.0 * t169;
+        let t171 = t2 + t170;
+        let t172 = alpha_dot * t171;
+        let t173 = alpha_dot * t172;
+        let t174 = theta_b1_dot * theta_b1_dot;
+        let t175 = coefficients.k[2] * t174;
+        let t176 = self.sin[0] * t175;
+        let t177 = theta_b2_dot * theta_b2_dot;
+        let t178 = coefficients.k[4] * t177;
+        let t179 = self.sin[1] * t178;
+        let t180 = t176 + t179;
+        let t181 = coefficients.k[6] * t180;
+        let t182 = coefficients.k[0] * t181;
+        let t183 = 2.0 * t182;
+        let t184 = t173 + t183;
+        let t185 = self.cos[2] * t184;
+        let t186 = theta_b2 - theta_b3;
+        let t187 = coefficients.k[26] * t186;
+        let t188 = theta_b2_dot - theta_b3_dot;
+        let t189 = coefficients.k[27] * t188;
+        let t190 = t187 + t189;
+        let t191 = 2.0 * t190;
+        let t192 = self.cos[0] * t175;
+        let t193 = self.cos[1] * t178;
+        let t194 = t192 + t193;
+        let t195 = t194 - coefficients.k[24];
+        let t196 = coefficients.k[6] * t195;
+        let t197 = coefficients.k[0] * t196;
+        let t198 = self.sin[2] * t197;
+        let t199 = t191 - t198;
+        let t200 = 2.0 * t199;
+        let t201 = t185 + t200;
+        let t202 = 0.25 * t201;
+        let mut tw_out0 = <SVector<f64, NK>>::zeros();
+        tw_out0[(0, 0)] = t32; // f1
+        tw_out0[(1, 0)] = t90; // f2
+        tw_out0[(2, 0)] = t125; // f3
+        tw_out0[(3, 0)] = t164; // f4
+        tw_out0[(4, 0)] = t202; // f5
+        tw_out0
+    }
+    /// The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.
+    #[inline]
+    pub fn input_matrix(&self) -> SMatrix<f64, NK, NU> {
+        let coefficients = self.coefficients;
+        let mut tw_out0 = <SMatrix<f64, NK, NU>>::zeros();
+        tw_out0[(0, 0)] = coefficients.k[32]; // se11
+        tw_out0[(1, 0)] = coefficients.k[33]; // se21
+        tw_out0[(2, 0)] = -1.0; // se31
+        tw_out0[(0, 1)] = coefficients.k[32]; // se12
+        tw_out0[(1, 1)] = coefficients.k[34]; // se22
+        tw_out0[(2, 1)] = -1.0; // se32
+        tw_out0
+    }
+    /// The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` (the
+    /// sines and cosines only Sᵀ reads, such as those of a heading, computed here).
+    #[inline]
+    pub fn velocity_map(&self) -> SMatrix<f64, NQ, NK> {
+        let q = self.q;
+        let coefficients = self.coefficients;
+        let alpha = q[2];
+        let (t0, t1) = math::sin_cos(alpha);
+        let mut tw_out0 = <SMatrix<f64, NQ, NK>>::zeros();
+        tw_out0[(0, 0)] = t1; // st11
+        tw_out0[(1, 0)] = t0; // st21
+        tw_out0[(6, 0)] = coefficients.k[32]; // st71
+        tw_out0[(7, 0)] = coefficients.k[32]; // st81
+        tw_out0[(2, 1)] = 1.0; // st32
+        tw_out0[(6, 1)] = coefficients.k[33]; // st72
+        tw_out0[(7, 1)] = coefficients.k[34]; // st82
+        tw_out0[(3, 2)] = 1.0; // st43
+        tw_out0[(4, 3)] = 1.0; // st54
+        tw_out0[(5, 4)] = 1.0; // st65
+        tw_out0
+    }
+}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -6660,6 +7017,363 @@ pub mod single {
         tw_d.se[(1, 1)] = coefficients.k[34]; // se22
         tw_d.se[(2, 1)] = -1.0; // se32
         tw_d
+    }
+    /// Number of coordinates whose sine and cosine m, f or SE read (held by
+    /// [`Configuration`]).
+    pub const NT: usize = 5;
+    impl<'a> Configuration<'a> {
+        /// The configuration `q` at the parameters of `coefficients`: one `sin_cos`
+        /// per coordinate that m, f or SE read, shared by the four methods.
+        #[inline]
+        pub fn new(q: &'a SVector<f32, NQ>, coefficients: &'a Coefficients) -> Self {
+            let (s0, c0) = math::sin_cos(q[3]);
+            let (s1, c1) = math::sin_cos(q[4]);
+            let (s2, c2) = math::sin_cos(q[5]);
+            let (s3, c3) = math::sin_cos(q[6]);
+            let (s4, c4) = math::sin_cos(q[7]);
+            Configuration {
+                q,
+                coefficients,
+                sin: [s0, s1, s2, s3, s4],
+                cos: [c0, c1, c2, c3, c4],
+            }
+        }
+        /// The reduced mass matrix m(q) at this configuration: the bits of [`dynamics`]' `m`.
+        #[inline]
+        pub fn mass_matrix(&self) -> SMatrix<f32, NK, NK> {
+            let coefficients = self.coefficients;
+            let t0 = coefficients.k[3] * self.cos[0];
+            let t1 = 0.5 * t0;
+            let t2 = coefficients.k[5] * self.cos[1];
+            let t3 = 0.5 * t2;
+            let t4 = coefficients.k[7] * self.cos[2];
+            let t5 = 0.5 * t4;
+            let t6 = coefficients.k[8] * self.sin[0];
+            let t7 = coefficients.k[9] * self.sin[1];
+            let t8 = coefficients.k[10] * self.sin[2];
+            let t9 = t7 + t8;
+            let t10 = 4.0 * t9;
+            let t11 = t6 + t10;
+            let t12 = self.sin[0] * t11;
+            let t13 = self.sin[1] * coefficients.k[11];
+            let t14 = self.sin[2] * coefficients.k[12];
+            let t15 = 4.0 * t14;
+            let t16 = t13 + t15;
+            let t17 = self.sin[1] * t16;
+            let t18 = self.sin[2] * coefficients.k[13];
+            let t19 = self.sin[2] * t18;
+            let t20 = coefficients.k[14] * self.sin[4];
+            let t21 = 2.0 * t20;
+            let t22 = self.sin[4] * t21;
+            let t23 = coefficients.k[14] * self.sin[3];
+            let t24 = 2.0 * t23;
+            let t25 = self.sin[3] * t24;
+            let t26 = t25 + coefficients.k[15];
+            let t27 = t22 + t26;
+            let t28 = 2.0 * t27;
+            let t29 = t19 + t28;
+            let t30 = t17 + t29;
+            let t31 = t12 + t30;
+            let t32 = 0.25 * t31;
+            let t33 = self.sin[0] * coefficients.k[9];
+            let t34 = self.sin[1] * t33;
+            let t35 = self.cos[0] * coefficients.k[9];
+            let t36 = self.cos[1] * t35;
+            let t37 = t34 + t36;
+            let t38 = 0.5 * t37;
+            let t39 = self.sin[0] * self.sin[2];
+            let t40 = self.cos[0] * self.cos[2];
+            let t41 = t39 + t40;
+            let t42 = coefficients.k[6] * t41;
+            let t43 = coefficients.k[2] * t42;
+            let t44 = coefficients.k[0] * t43;
+            let t45 = 0.5 * t44;
+            let t46 = self.sin[1] * self.sin[2];
+            let t47 = self.cos[1] * self.cos[2];
+            let t48 = t46 + t47;
+            let t49 = coefficients.k[6] * t48;
+            let t50 = coefficients.k[4] * t49;
+            let t51 = coefficients.k[0] * t50;
+            let t52 = 0.5 * t51;
+            let mut tw_out0 = <SMatrix<f32, NK, NK>>::zeros();
+            tw_out0[(0, 0)] = coefficients.k[1]; // m11
+            tw_out0[(2, 0)] = t1; // m31
+            tw_out0[(3, 0)] = t3; // m41
+            tw_out0[(4, 0)] = t5; // m51
+            tw_out0[(1, 1)] = t32; // m22
+            tw_out0[(0, 2)] = t1; // m13
+            tw_out0[(2, 2)] = coefficients.k[16]; // m33
+            tw_out0[(3, 2)] = t38; // m43
+            tw_out0[(4, 2)] = t45; // m53
+            tw_out0[(0, 3)] = t3; // m14
+            tw_out0[(2, 3)] = t38; // m34
+            tw_out0[(3, 3)] = coefficients.k[17]; // m44
+            tw_out0[(4, 3)] = t52; // m54
+            tw_out0[(0, 4)] = t5; // m15
+            tw_out0[(2, 4)] = t45; // m35
+            tw_out0[(3, 4)] = t52; // m45
+            tw_out0[(4, 4)] = coefficients.k[18]; // m55
+            tw_out0
+        }
+        /// The force vector f(q, q̇r) at this configuration and `qr_dot`: the bits of
+        /// [`dynamics`]' `f`.
+        #[inline]
+        pub fn forces(&self, qr_dot: &SVector<f32, NK>) -> SVector<f32, NK> {
+            let q = self.q;
+            let coefficients = self.coefficients;
+            let theta_b1 = q[3];
+            let theta_b2 = q[4];
+            let theta_b3 = q[5];
+            let t0 = self.sin[1] * coefficients.k[11];
+            let t1 = self.sin[2] * coefficients.k[12];
+            let t2 = self.sin[2] * coefficients.k[13];
+            let t3 = self.sin[0] * coefficients.k[9];
+            let t4 = self.cos[0] * coefficients.k[9];
+            let t5 = coefficients.k[3] * self.sin[0];
+            let t6 = coefficients.k[5] * self.sin[1];
+            let t7 = coefficients.k[19] * self.cos[4];
+            let t8 = 2.0 * t7;
+            let t9 = self.sin[4] * t8;
+            let t10 = coefficients.k[19] * self.cos[3];
+            let t11 = 2.0 * t10;
+            let t12 = self.sin[3] * t11;
+            let t13 = coefficients.k[7] * self.sin[2];
+            let t14 = t12 + t13;
+            let t15 = t9 + t14;
+            let t16 = t6 + t15;
+            let t17 = t5 + t16;
+            let alpha_dot = qr_dot[1];
+            let t18 = t17 * alpha_dot;
+            let t19 = alpha_dot * t18;
+            let theta_b1_dot = qr_dot[2];
+            let t20 = t5 * theta_b1_dot;
+            let t21 = theta_b1_dot * t20;
+            let theta_b2_dot = qr_dot[3];
+            let t22 = t6 * theta_b2_dot;
+            let t23 = theta_b2_dot * t22;
+            let theta_b3_dot = qr_dot[4];
+            let t24 = theta_b3_dot * theta_b3_dot;
+            let t25 = coefficients.k[0] * t24;
+            let t26 = coefficients.k[6] * t25;
+            let t27 = self.sin[2] * t26;
+            let t28 = t27 - coefficients.k[20];
+            let t29 = t23 + t28;
+            let t30 = t21 + t29;
+            let t31 = t19 + t30;
+            let t32 = 0.5 * t31;
+            let t33 = self.cos[0] * coefficients.k[8];
+            let t34 = theta_b1_dot * t33;
+            let r0_dot = qr_dot[0];
+            let t35 = coefficients.k[3] * r0_dot;
+            let t36 = self.cos[1] * coefficients.k[9];
+            let t37 = theta_b2_dot * t36;
+            let t38 = coefficients.k[0] * theta_b3_dot;
+            let t39 = coefficients.k[2] * t38;
+            let t40 = coefficients.k[6] * t39;
+            let t41 = self.cos[2] * t40;
+            let t42 = t37 + t41;
+            let t43 = 2.0 * t42;
+            let t44 = t35 + t43;
+            let t45 = t34 + t44;
+            let t46 = self.sin[0] * t45;
+            let t47 = self.cos[1] * coefficients.k[11];
+            let t48 = theta_b2_dot * t47;
+            let t49 = coefficients.k[5] * r0_dot;
+            let t50 = t4 * theta_b1_dot;
+            let t51 = coefficients.k[4] * t38;
+            let t52 = coefficients.k[6] * t51;
+            let t53 = self.cos[2] * t52;
+            let t54 = t50 + t53;
+            let t55 = 2.0 * t54;
+            let t56 = t49 + t55;
+            let t57 = t48 + t56;
+            let t58 = self.sin[1] * t57;
+            let t59 = self.cos[2] * coefficients.k[13];
+            let t60 = theta_b3_dot * t59;
+            let t61 = coefficients.k[2] * theta_b1_dot;
+            let t62 = self.cos[0] * t61;
+            let t63 = 2.0 * t62;
+            let t64 = r0_dot + t63;
+            let t65 = coefficients.k[4] * theta_b2_dot;
+            let t66 = self.cos[1] * t65;
+            let t67 = 2.0 * t66;
+            let t68 = t64 + t67;
+            let t69 = coefficients.k[6] * t68;
+            let t70 = coefficients.k[0] * t69;
+            let t71 = t60 + t70;
+            let t72 = self.sin[2] * t71;
+            let t73 = self.sin[4] * t7;
+            let t74 = self.sin[3] * t10;
+            let t75 = t73 + t74;
+            let t76 = 4.0 * t75;
+            let t77 = r0_dot * t76;
+            let t78 = self.cos[4] * coefficients.k[21];
+            let t79 = self.sin[4] * t78;
+            let t80 = self.cos[3] * coefficients.k[21];
+            let t81 = self.sin[3] * t80;
+            let t82 = t79 - t81;
+            let t83 = alpha_dot * t82;
+            let t84 = t77 - t83;
+            let t85 = t72 + t84;
+            let t86 = t58 + t85;
+            let t87 = t46 + t86;
+            let t88 = alpha_dot * t87;
+            let t89 = 0.5 * t88;
+            let t90 = -t89;
+            let t91 = theta_b1 - theta_b2;
+            let t92 = t91 * coefficients.k[22];
+            let t93 = theta_b1_dot - theta_b2_dot;
+            let t94 = t93 * coefficients.k[23];
+            let t95 = t92 + t94;
+            let t96 = 2.0 * t95;
+            let t97 = coefficients.k[9] * alpha_dot;
+            let t98 = alpha_dot * t97;
+            let t99 = coefficients.k[9] * theta_b2_dot;
+            let t100 = theta_b2_dot * t99;
+            let t101 = t98 + t100;
+            let t102 = self.sin[1] * t101;
+            let t103 = alpha_dot * alpha_dot;
+            let t104 = t24 + t103;
+            let t105 = coefficients.k[6] * t104;
+            let t106 = coefficients.k[2] * t105;
+            let t107 = coefficients.k[0] * t106;
+            let t108 = self.sin[2] * t107;
+            let t109 = t102 + t108;
+            let t110 = self.cos[0] * t109;
+            let t111 = t96 - t110;
+            let t112 = 2.0 * t111;
+            let t113 = alpha_dot * t33;
+            let t114 = alpha_dot * t113;
+            let t115 = theta_b2_dot * t37;
+            let t116 = self.cos[2] * t26;
+            let t117 = t116 - coefficients.k[25];
+            let t118 = coefficients.k[2] * t117;
+            let t119 = t115 + t118;
+            let t120 = 2.0 * t119;
+            let t121 = t114 - t120;
+            let t122 = self.sin[0] * t121;
+            let t123 = t112 - t122;
+            let t124 = 0.25 * t123;
+            let t125 = -t124;
+            let t126 = t1 + t3;
+            let t127 = 2.0 * t126;
+            let t128 = t0 + t127;
+            let t129 = alpha_dot * t128;
+            let t130 = alpha_dot * t129;
+            let t131 = t3 * theta_b1_dot;
+            let t132 = theta_b1_dot * t131;
+            let t133 = coefficients.k[4] * t25;
+            let t134 = coefficients.k[6] * t133;
+            let t135 = self.sin[2] * t134;
+            let t136 = t132 + t135;
+            let t137 = 2.0 * t136;
+            let t138 = t130 + t137;
+            let t139 = self.cos[1] * t138;
+            let t140 = theta_b1 * coefficients.k[22];
+            let t141 = theta_b3 * coefficients.k[26];
+            let t142 = t140 + t141;
+            let t143 = theta_b1_dot * coefficients.k[23];
+            let t144 = t142 + t143;
+            let t145 = theta_b3_dot * coefficients.k[27];
+            let t146 = t144 + t145;
+            let t147 = theta_b2_dot * coefficients.k[28];
+            let t148 = t146 - t147;
+            let t149 = theta_b2 * coefficients.k[29];
+            let t150 = t148 - t149;
+            let t151 = 2.0 * t150;
+            let t152 = theta_b1_dot * t50;
+            let t153 = coefficients.k[6] * t24;
+            let t154 = self.cos[2] * t153;
+            let t155 = t154 - coefficients.k[30];
+            let t156 = coefficients.k[0] * t155;
+            let t157 = t156 - coefficients.k[31];
+            let t158 = coefficients.k[4] * t157;
+            let t159 = t152 + t158;
+            let t160 = self.sin[1] * t159;
+            let t161 = t151 - t160;
+            let t162 = 2.0 * t161;
+            let t163 = t139 + t162;
+            let t164 = 0.25 * t163;
+            let t165 = coefficients.k[2] * self.sin[0];
+            let t166 = coefficients.k[4] * self.sin[1];
+            let t167 = t165 + t166;
+            let t168 = coefficients.k[6] * t167;
+            let t169 = coefficients.k[0] * t168;
+            let t170 = 2.0 * t169;
+            let t171 = t2 + t170;
+            let t172 = alpha_dot * t171;
+            let t173 = alpha_dot * t172;
+            let t174 = theta_b1_dot * theta_b1_dot;
+            let t175 = coefficients.k[2] * t174;
+            let t176 = self.sin[0] * t175;
+            let t177 = theta_b2_dot * theta_b2_dot;
+            let t178 = coefficients.k[4] * t177;
+            let t179 = self.sin[1] * t178;
+            let t180 = t176 + t179;
+            let t181 = coefficients.k[6] * t180;
+            let t182 = coefficients.k[0] * t181;
+            let t183 = 2.0 * t182;
+            let t184 = t173 + t183;
+            let t185 = self.cos[2] * t184;
+            let t186 = theta_b2 - theta_b3;
+            let t187 = coefficients.k[26] * t186;
+            let t188 = theta_b2_dot - theta_b3_dot;
+            let t189 = coefficients.k[27] * t188;
+            let t190 = t187 + t189;
+            let t191 = 2.0 * t190;
+            let t192 = self.cos[0] * t175;
+            let t193 = self.cos[1] * t178;
+            let t194 = t192 + t193;
+            let t195 = t194 - coefficients.k[24];
+            let t196 = coefficients.k[6] * t195;
+            let t197 = coefficients.k[0] * t196;
+            let t198 = self.sin[2] * t197;
+            let t199 = t191 - t198;
+            let t200 = 2.0 * t199;
+            let t201 = t185 + t200;
+            let t202 = 0.25 * t201;
+            let mut tw_out0 = <SVector<f32, NK>>::zeros();
+            tw_out0[(0, 0)] = t32; // f1
+            tw_out0[(1, 0)] = t90; // f2
+            tw_out0[(2, 0)] = t125; // f3
+            tw_out0[(3, 0)] = t164; // f4
+            tw_out0[(4, 0)] = t202; // f5
+            tw_out0
+        }
+        /// The input matrix SE(q) at this configuration: the bits of [`dynamics`]' `se`.
+        #[inline]
+        pub fn input_matrix(&self) -> SMatrix<f32, NK, NU> {
+            let coefficients = self.coefficients;
+            let mut tw_out0 = <SMatrix<f32, NK, NU>>::zeros();
+            tw_out0[(0, 0)] = coefficients.k[32]; // se11
+            tw_out0[(1, 0)] = coefficients.k[33]; // se21
+            tw_out0[(2, 0)] = -1.0; // se31
+            tw_out0[(0, 1)] = coefficients.k[32]; // se12
+            tw_out0[(1, 1)] = coefficients.k[34]; // se22
+            tw_out0[(2, 1)] = -1.0; // se32
+            tw_out0
+        }
+        /// The velocity map Sᵀ(q) at this configuration: the bits of [`dynamics`]' `s_t` (the
+        /// sines and cosines only Sᵀ reads, such as those of a heading, computed here).
+        #[inline]
+        pub fn velocity_map(&self) -> SMatrix<f32, NQ, NK> {
+            let q = self.q;
+            let coefficients = self.coefficients;
+            let alpha = q[2];
+            let (t0, t1) = math::sin_cos(alpha);
+            let mut tw_out0 = <SMatrix<f32, NQ, NK>>::zeros();
+            tw_out0[(0, 0)] = t1; // st11
+            tw_out0[(1, 0)] = t0; // st21
+            tw_out0[(6, 0)] = coefficients.k[32]; // st71
+            tw_out0[(7, 0)] = coefficients.k[32]; // st81
+            tw_out0[(2, 1)] = 1.0; // st32
+            tw_out0[(6, 1)] = coefficients.k[33]; // st72
+            tw_out0[(7, 1)] = coefficients.k[34]; // st82
+            tw_out0[(3, 2)] = 1.0; // st43
+            tw_out0[(4, 3)] = 1.0; // st54
+            tw_out0[(5, 4)] = 1.0; // st65
+            tw_out0
+        }
     }
     impl MassFactor {
         /// Factorises m; an error when m is not positive definite (or not finite).

@@ -172,6 +172,15 @@ pub fn operations(root: &Path, c: &Path) -> Result<Vec<((&'static str, &'static 
     let separate = ops::count_all(&twbr, &["mass_matrix", "forces", "input_matrix"])?;
     let fused = ops::count(&twbr, "dynamics")?;
     let equations = ops::count(&twbr, "equations")?;
+    let at = ops::count_all(
+        &twbr,
+        &[
+            "Configuration::new",
+            "Configuration::mass_matrix",
+            "Configuration::forces",
+            "Configuration::input_matrix",
+        ],
+    )?;
     let solve = ops::count_all(&twbr, &["MassFactor::new", "MassFactor::solve"])?;
     let with = fused + solve + dense_products();
     let params = with + ops::count(&twbr, "Coefficients::new")?;
@@ -189,7 +198,12 @@ pub fn operations(root: &Path, c: &Path) -> Result<Vec<((&'static str, &'static 
         (("m_f_se", "twbr_separate"), separate),
         (("m_f_se", "twbr_dynamics"), fused),
         (("m_f_se", "twbr_equations"), equations),
+        (("m_f_se", "twbr_evaluator"), at),
         (("m_f_se", "twbr_dyn"), separate),
+        (
+            ("m_f_se", "twbr_dyn_terms"),
+            fused + ops::count(&twbr, "Coefficients::new")?,
+        ),
         (("state_derivative", "handwritten"), hand_sd),
         (
             ("state_derivative", "sympy"),
@@ -202,7 +216,9 @@ pub fn operations(root: &Path, c: &Path) -> Result<Vec<((&'static str, &'static 
         ),
         (("state_derivative", "twbr_params"), params),
         (("state_derivative", "twbr_with"), with),
+        (("state_derivative", "twbr_evaluator"), with),
         (("state_derivative", "twbr_dyn"), params),
+        (("state_derivative", "twbr_dyn_into"), params),
     ])
 }
 

@@ -182,13 +182,19 @@ fn closing(t: &[Tok], open: usize, (o, c): (&str, &str)) -> Option<usize> {
 
 /// The tokens of the body of the first function named `name` that has a body: a C
 /// definition `NAME(…) {…}` or a Rust `fn NAME(…) -> T {…}` (also `fn NAME<…>(…)`).
-/// `Type::name` finds `name` after the first `impl Type`.
+/// `Type::name` finds `name` after the first `impl Type` (also `impl<…> Type`).
 fn body(t: &[Tok], name: &str) -> Option<Vec<Tok>> {
     let (start, name) = match name.split_once("::") {
         Some((ty, f)) => {
-            let at = t
-                .windows(2)
-                .position(|w| w[0] == Tok::Ident("impl".into()) && w[1] == Tok::Ident(ty.into()))?;
+            let names_ty = |k: usize| {
+                let mut j = k + 1;
+                if is(t.get(j), "<") {
+                    j += t[j..].iter().position(|x| is(Some(x), ">"))? + 1;
+                }
+                Some(t.get(j) == Some(&Tok::Ident(ty.into())))
+            };
+            let at = (0..t.len())
+                .position(|k| t[k] == Tok::Ident("impl".into()) && names_ty(k) == Some(true))?;
             (at, f)
         }
         None => (0, name),
@@ -454,5 +460,17 @@ mod tests {
             m + s
         );
         assert!(count(src, "forces").is_err());
+    }
+
+    #[test]
+    fn finds_a_method_of_an_impl_with_generics() {
+        let src = "pub fn forces(q: &Q) -> V { let t0 = q[0] * q[1]; t0 }\n\
+            impl<'a> Configuration<'a> {\n\
+                pub fn forces(&self, qr_dot: &V) -> V { let t0 = self.sin[0] + qr_dot[0]; t0 }\n\
+            }\n";
+        let free = count(src, "forces").unwrap();
+        let method = count(src, "Configuration::forces").unwrap();
+        assert_eq!((free.mul, free.add), (1, 0));
+        assert_eq!((method.mul, method.add), (0, 1));
     }
 }
