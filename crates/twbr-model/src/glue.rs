@@ -418,6 +418,7 @@ macro_rules! model_glue {
 
         /// Forward dynamics: q̇ = Sᵀ q̇r (21) and q̈r from m q̈r = f + SE u (24).
         /// Allocation-free; an error only when m(q) is not positive definite.
+        #[inline]
         pub fn state_derivative(
             q: &nalgebra::SVector<$t, NQ>,
             qr_dot: &nalgebra::SVector<$t, NK>,
@@ -433,6 +434,7 @@ macro_rules! model_glue {
         /// `velocity_jacobian` at q̈r = m⁻¹(f + SE u), with one factorisation of m.
         /// Allocation-free; an error only when m(q) is not positive definite.
         #[allow(clippy::type_complexity)]
+        #[inline]
         pub fn linearize(
             q: &nalgebra::SVector<$t, NQ>,
             qr_dot: &nalgebra::SVector<$t, NK>,
