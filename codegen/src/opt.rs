@@ -272,14 +272,20 @@ impl Program {
 
     /// Which instructions are needed by the outputs (dead code is not emitted).
     pub fn live(&self) -> Vec<bool> {
+        self.live_below(0..self.outputs.len(), &vec![false; self.tape.len()])
+    }
+
+    /// Which instructions the outputs `outputs` need, an instruction marked in `leaf`
+    /// (a value computed elsewhere) needing none of its operands.
+    pub fn live_below(&self, outputs: std::ops::Range<usize>, leaf: &[bool]) -> Vec<bool> {
         let mut live = vec![false; self.tape.len()];
-        for o in &self.outputs {
+        for o in &self.outputs[outputs] {
             for [_, _, k] in &o.entries {
                 live[*k] = true;
             }
         }
         for k in (0..self.tape.len()).rev() {
-            if !live[k] {
+            if !live[k] || leaf[k] {
                 continue;
             }
             match self.tape[k] {

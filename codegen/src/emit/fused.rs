@@ -78,6 +78,21 @@ impl Split {
     }
 }
 
+impl Split {
+    /// How the state side names each hoisted value: `coefficients.k[i]`.
+    fn coefficient_names(&self) -> Vec<Option<TokenStream>> {
+        self.slot
+            .iter()
+            .map(|s| {
+                s.map(|i| {
+                    let i = usize_lit(i);
+                    quote!(coefficients.k[#i])
+                })
+            })
+            .collect()
+    }
+}
+
 /// `NC` and `Coefficients::new`: the parameter side.
 fn coefficients(prog: &Program, args: &Args, split: &Split) -> TokenStream {
     let nc = usize_lit(split.n_slots);
@@ -148,24 +163,11 @@ fn pass(
     which: Pass,
 ) -> TokenStream {
     let n_out = which.outputs();
-    let live = Program {
-        tape: prog.tape.clone(),
-        outputs: prog.outputs[..n_out].to_vec(),
-    }
-    .live();
+    let live = prog.live_below(0..n_out, &vec![false; prog.tape.len()]);
     let emit: Vec<bool> = (0..live.len())
         .map(|k| split.state_side[k] && live[k])
         .collect();
-    let hoisted: Vec<Option<TokenStream>> = split
-        .slot
-        .iter()
-        .map(|s| {
-            s.map(|i| {
-                let i = usize_lit(i);
-                quote!(coefficients.k[#i])
-            })
-        })
-        .collect();
+    let hoisted = split.coefficient_names();
     let (dyn_lets, dyn_names) = lets(prog, args, &emit, &hoisted);
     let outs = entries(prog, &dyn_names);
     let reads = |arg: &str| {
@@ -239,11 +241,7 @@ struct Trig {
 
 impl Trig {
     fn new(prog: &Program, split: &Split) -> Self {
-        let equations = Program {
-            tape: prog.tape.clone(),
-            outputs: prog.outputs[..3].to_vec(),
-        }
-        .live();
+        let equations = prog.live_below(0..3, &vec![false; prog.tape.len()]);
         let mut coordinates: Vec<(usize, Option<usize>, Option<usize>)> = Vec::new();
         for (k, ins) in prog.tape.iter().enumerate() {
             let Instr::Unary(op @ (UnaryOp::Sin | UnaryOp::Cos), a) = ins else {
@@ -274,16 +272,7 @@ impl Trig {
     /// The names of the hoisted values in a method of `Configuration`: coefficients as
     /// `coefficients.k[i]`, sines and cosines as `self.sin[j]`, `self.cos[j]`.
     fn hoisted(&self, split: &Split) -> Vec<Option<TokenStream>> {
-        let mut names: Vec<Option<TokenStream>> = split
-            .slot
-            .iter()
-            .map(|s| {
-                s.map(|i| {
-                    let i = usize_lit(i);
-                    quote!(coefficients.k[#i])
-                })
-            })
-            .collect();
+        let mut names = split.coefficient_names();
         for (j, (_, sin, cos)) in self.coordinates.iter().enumerate() {
             let j = usize_lit(j);
             if let Some(k) = sin {
@@ -295,28 +284,6 @@ impl Trig {
         }
         names
     }
-}
-
-/// The instructions output `o` needs that are not already named in `hoisted`.
-fn live_below(prog: &Program, o: usize, hoisted: &[Option<TokenStream>]) -> Vec<bool> {
-    let mut live = vec![false; prog.tape.len()];
-    for [_, _, k] in &prog.outputs[o].entries {
-        live[*k] = true;
-    }
-    for k in (0..prog.tape.len()).rev() {
-        if !live[k] || hoisted[k].is_some() {
-            continue;
-        }
-        match prog.tape[k] {
-            Instr::Unary(_, a) => live[a] = true,
-            Instr::Binary(_, a, b) => {
-                live[a] = true;
-                live[b] = true;
-            }
-            _ => {}
-        }
-    }
-    live
 }
 
 /// `NT`, `Configuration::new` and the four methods of one output each.
@@ -339,6 +306,7 @@ fn configuration(
         cosines.push(c);
     }
     let hoisted = trig.hoisted(split);
+    let leaf: Vec<bool> = hoisted.iter().map(Option::is_some).collect();
     let specs = [
         (
             "mass_matrix",
@@ -369,7 +337,7 @@ fn configuration(
         ),
     ];
     let methods = specs.iter().enumerate().map(|(o, (name, arg, ty, doc))| {
-        let live = live_below(prog, o, &hoisted);
+        let live = prog.live_below(o..o + 1, &leaf);
         let emit: Vec<bool> = (0..live.len())
             .map(|k| split.state_side[k] && live[k])
             .collect();

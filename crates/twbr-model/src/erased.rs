@@ -209,13 +209,7 @@ pub trait DynModel: Sync + Send {
             self.info().coordinates.len(),
             self.info().quasi_velocities.len(),
         );
-        if x_dot.len() != nq + nk {
-            return Err(ModelError::WrongLength {
-                what: "x_dot",
-                expected: nq + nk,
-                got: x_dot.len(),
-            });
-        }
+        check_x_dot(x_dot, nq + nk)?;
         let (q_dot, qr_ddot) = self.state_derivative(q, qr_dot, u, p)?;
         x_dot[..nq].copy_from_slice(q_dot.as_slice());
         x_dot[nq..].copy_from_slice(qr_ddot.as_slice());
@@ -340,6 +334,18 @@ where
             problem: M::contact_problem,
         }),
     );
+}
+
+/// The output slice of `state_derivative_into` has the `n` = NQ + NK entries of ẋ.
+fn check_x_dot(x_dot: &[f64], n: usize) -> Result<(), ModelError> {
+    if x_dot.len() != n {
+        return Err(ModelError::WrongLength {
+            what: "x_dot",
+            expected: n,
+            got: x_dot.len(),
+        });
+    }
+    Ok(())
 }
 
 fn fixed<const N: usize>(what: &'static str, v: &[f64]) -> Result<SVector<f64, N>, ModelError> {
@@ -488,13 +494,7 @@ where
         p: &[f64],
         x_dot: &mut [f64],
     ) -> Result<(), ModelError> {
-        if x_dot.len() != NQ + NK {
-            return Err(ModelError::WrongLength {
-                what: "x_dot",
-                expected: NQ + NK,
-                got: x_dot.len(),
-            });
-        }
+        check_x_dot(x_dot, NQ + NK)?;
         let q = fixed::<NQ>("q", q)?;
         let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
         let u = fixed::<NU>("u", u)?;
