@@ -230,6 +230,15 @@ fn m_f_se_paths<'a>(
                 );
             },
         ),
+        over(
+            "m_f_se",
+            "floor_trig",
+            "floor: the 4 `sin_cos` calls alone (θ_b1, θ_b2, φ_l, φ_r)",
+            s,
+            move |(q, _, _)| {
+                black_box([3, 4, 5, 6].map(|i| twbr_model::math::sin_cos(q[i])));
+            },
+        ),
     ]
 }
 
