@@ -105,6 +105,19 @@ macro_rules! fused_matches_ir {
                     at.velocity_map().as_slice(),
                     d.s_t.as_slice(),
                 );
+                // The same in single precision.
+                let (q32, qr32) = (sq.map(|v| v as f32), sqr.map(|v| v as f32));
+                let p32 = $m::single::Params::from_vector(&params.to_vector().map(|v| v as f32));
+                let ev32 = $m::single::Evaluator::new(&p32);
+                let (at32, d32) = (ev32.at(&q32), ev32.dynamics(&q32, &qr32));
+                assert_eq!(at32.mass_matrix(), d32.m, "{n}: f32 at.mass_matrix");
+                assert_eq!(at32.forces(&qr32), d32.f, "{n}: f32 at.forces");
+                assert_eq!(at32.input_matrix(), d32.se, "{n}: f32 at.input_matrix");
+                assert_eq!(at32.velocity_map(), d32.s_t, "{n}: f32 at.velocity_map");
+                assert_eq!(
+                    d32,
+                    $m::single::dynamics(&q32, &qr32, &$m::single::Coefficients::new(&p32))
+                );
                 // The evaluator's other methods are the free functions at its coefficients.
                 assert_eq!(ev.dynamics(&sq, &sqr), d, "{n}: Evaluator::dynamics");
                 assert_eq!(ev.equations(&sq, &sqr), e, "{n}: Evaluator::equations");
