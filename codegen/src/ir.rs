@@ -129,6 +129,10 @@ pub struct ModelMeta {
     /// `"(28)–(29)"`); empty when it gives none. Generated docs cite only these.
     #[serde(default)]
     pub equations: BTreeMap<String, String>,
+    /// The non-default Cargo feature of twbr-model that compiles this model's module in
+    /// (`#[cfg(feature = "…")]` on the module and its `MODELS` entry); `None`: always.
+    #[serde(default)]
+    pub cargo_feature: Option<String>,
 }
 
 /// Sizes of the arguments.
@@ -428,6 +432,27 @@ fn check_equations(file: &str, model: &ModelMeta) -> Result<(), IrError> {
         if numbers.trim().is_empty() || numbers.contains(['\n', '\r']) {
             return Err(err(loc(), "must be one line of equation numbers"));
         }
+    }
+    Ok(())
+}
+
+/// `model.cargo_feature`, when given, is a kebab-case Cargo feature name other than the
+/// default ones (`std`, `default`).
+fn check_cargo_feature(file: &str, model: &ModelMeta) -> Result<(), IrError> {
+    let Some(name) = &model.cargo_feature else {
+        return Ok(());
+    };
+    let kebab = name.split('-').all(|part| {
+        !part.is_empty()
+            && part
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit())
+    }) && name.starts_with(|c: char| c.is_ascii_lowercase());
+    if !kebab || name == "std" || name == "default" {
+        return Err(err(
+            format!("{file}: model.cargo_feature"),
+            format!("'{name}' must be a kebab-case name other than std and default"),
+        ));
     }
     Ok(())
 }
@@ -745,6 +770,7 @@ impl Ir {
         let _ = (raw.ir_version, &raw.generator);
         check_quantities(file, &raw)?;
         check_equations(file, &raw.model)?;
+        check_cargo_feature(file, &raw.model)?;
         let functions = raw
             .functions
             .into_iter()

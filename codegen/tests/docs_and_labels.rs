@@ -145,3 +145,56 @@ fn output_assignments_are_labelled_with_their_entry() {
         .count();
     assert_eq!(unlabelled, 0);
 }
+
+/// The pendulum with `model.cargo_feature` set.
+fn gated(feature: &str) -> String {
+    let mut ir: Value = serde_json::from_str(&pendulum(None)).unwrap();
+    ir["model"]["cargo_feature"] = json!(feature);
+    ir.to_string()
+}
+
+#[test]
+fn a_model_with_a_cargo_feature_is_gated_in_mod_rs_only() {
+    let files = generate(&[("pendulum.json".into(), gated("segments-32"))]).unwrap();
+    let file = |end: &str| &files.iter().find(|(p, _)| p.ends_with(end)).unwrap().1;
+    let mod_rs = file("generated/mod.rs");
+    assert!(
+        mod_rs.contains("#[cfg(feature = \"segments-32\")]\npub mod pendulum;"),
+        "{mod_rs}"
+    );
+    assert!(
+        mod_rs.contains(
+            "    #[cfg(feature = \"segments-32\")]\n    &crate::Erased::<pendulum::Model"
+        ),
+        "{mod_rs}"
+    );
+    // The module itself and the C library are the same as without the feature.
+    assert_eq!(file("pendulum.rs"), &module(None));
+    let plain = generate(&[("pendulum.json".into(), pendulum(None))]).unwrap();
+    for (path, text) in plain.iter().filter(|(p, _)| !p.ends_with("mod.rs")) {
+        assert_eq!(file(path), text, "{path}");
+    }
+    assert!(!plain.iter().any(|(_, text)| text.contains("cfg(feature")));
+}
+
+#[test]
+fn a_cargo_feature_must_be_a_kebab_case_name_other_than_the_defaults() {
+    for bad in [
+        "std",
+        "default",
+        "Segments",
+        "segments_32",
+        "-x",
+        "x-",
+        "a--b",
+        "",
+    ] {
+        let e = Ir::parse("pendulum.json", &gated(bad))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("model.cargo_feature"), "{bad}: {e}");
+    }
+    for good in ["segments-32", "big", "n32"] {
+        Ir::parse("pendulum.json", &gated(good)).unwrap();
+    }
+}

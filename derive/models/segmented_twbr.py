@@ -46,8 +46,12 @@ H_B1, H_B2, L_B1, R_W = 0.4, 0.25, 0.4, 0.15
 K_WAIST, C_WAIST = 25.0, 1.0
 DEPTH = 0.1  # front-to-back depth of the chassis and the trunk, m (an assumption)
 
-SEGMENT_COUNTS = (1, 2, 4, 8, 16)
+SEGMENT_COUNTS = (1, 2, 4, 8, 16, 32)
 """The members of the family that ``build()`` returns."""
+
+OPT_IN = {32: "segments-32"}
+"""Members whose generated Rust (N = 32: about 14 MB) is compiled only with a non-default
+Cargo feature of twbr-model (``Model.cargo_feature``)."""
 
 
 def segment_defaults(n: int) -> dict[str, float]:
@@ -273,5 +277,9 @@ def build_segmented(n: int) -> Model:
 
 
 def build() -> list[Model]:
-    """The family segmented_twbr_n1, _n2, _n4, _n8, _n16 (SEGMENT_COUNTS)."""
-    return [build_segmented(n) for n in SEGMENT_COUNTS]
+    """The family segmented_twbr_n1, _n2, _n4, _n8, _n16, _n32 (SEGMENT_COUNTS)."""
+    members = [build_segmented(n) for n in SEGMENT_COUNTS]
+    for n, mdl in zip(SEGMENT_COUNTS, members, strict=True):
+        if n in OPT_IN:
+            mdl.cargo_feature(OPT_IN[n])
+    return members

@@ -214,3 +214,31 @@ def test_equation_numbers_reach_the_ir_in_the_order_of_the_functions() -> None:
         "energy": "(1)–(2)",
     }
     assert derive(cart_pole(), "test/cart_pole.py", b"").ir["model"]["equations"] == {}
+
+
+@pytest.mark.parametrize(
+    ("name", "words"),
+    [
+        ("segments_32", "kebab-case"),
+        ("Segments-32", "kebab-case"),
+        ("a--b", "kebab-case"),
+        ("std", "default feature"),
+        ("default", "default feature"),
+    ],
+)
+def test_cargo_feature_is_checked_when_declared(name: str, words: str) -> None:
+    mdl = cart_pole()
+    with pytest.raises(ModelError) as e:
+        mdl.cargo_feature(name)
+    assert (e.value.model, e.value.item) == ("cart_pole", "cargo_feature")
+    assert words in e.value.problem, str(e.value)
+
+
+def test_cargo_feature_goes_into_the_ir_and_only_when_declared() -> None:
+    plain = derive(cart_pole(), "test/cart_pole.py", b"").ir
+    assert "cargo_feature" not in plain["model"]
+    mdl = cart_pole()
+    mdl.cargo_feature("big-models")
+    assert derive(mdl, "test/cart_pole.py", b"").ir["model"]["cargo_feature"] == "big-models"
+    with pytest.raises(ModelError, match="declared twice"):
+        mdl.cargo_feature("other")

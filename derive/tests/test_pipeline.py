@@ -134,6 +134,7 @@ def test_every_model_file_is_discovered() -> None:
         "segmented_twbr_n4",
         "segmented_twbr_n8",
         "segmented_twbr_n16",
+        "segmented_twbr_n32",
     ]
 
 

@@ -115,7 +115,7 @@ def test_every_member_passes_the_self_checks(family: list[ModelSource], index: i
     assert report.min_mass_eigenvalue > 0
 
 
-@pytest.mark.parametrize("index", [1, 2, 3, 4], ids=["n2", "n4", "n8", "n16"])
+@pytest.mark.parametrize("index", [1, 2, 3, 4, 5], ids=["n2", "n4", "n8", "n16", "n32"])
 def test_defaults_split_the_trunk(family: list[ModelSource], index: int) -> None:
     """N segments of m_b2/N and h_b2/N; N joints of N·k, N·c in series (compliance 1/k)."""
     model = family[index].model

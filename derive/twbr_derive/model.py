@@ -206,6 +206,8 @@ SHAPE_DIMS: dict[str, tuple[str, ...]] = {
 """The drawing shapes of ``Model.shape`` and the dimensions each takes, in order."""
 
 COLOUR_RE = re.compile(r"^#[0-9a-f]{6}$")
+CARGO_FEATURE_RE = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
+"""A Cargo feature name a model may be gated by (``Model.cargo_feature``): kebab-case."""
 
 
 @dataclass(frozen=True)
@@ -254,6 +256,8 @@ class Model:
     shapes: list[Shape] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     equation_numbers: dict[str, str] = field(default_factory=dict)
+    # The non-default Cargo feature of twbr-model that compiles this model in (None: always).
+    feature: str | None = None
     # Set by the derivation (contact.with_rolling_constraints), never by a model file: why a
     # typed A disagrees with the rolling discs (then the contact forces are not derived).
     rolling_mismatch: str | None = None
@@ -494,6 +498,24 @@ class Model:
             if function in self.equation_numbers:
                 raise ModelError(self.name, item, f"{function}: declared twice")
             self.equation_numbers = {**self.equation_numbers, function: text}
+
+    def cargo_feature(self, name: str) -> None:
+        """Makes the generated module opt-in: compiled only with the non-default Cargo
+        feature ``name`` of twbr-model (which its Cargo.toml must declare), for a model
+        whose generated code is too large for every build. Everything is still derived and
+        generated (Rust and C) and checked by ``regen --check``; only the Rust module and its
+        entry in ``MODELS`` are behind ``#[cfg(feature = "name")]``. Written to the IR
+        (``model.cargo_feature``)."""
+        item = "cargo_feature"
+        if not CARGO_FEATURE_RE.match(name):
+            raise ModelError(
+                self.name, item, f"{name!r} must be a kebab-case name, e.g. 'segments-32'"
+            )
+        if name in ("std", "default"):
+            raise ModelError(self.name, item, f"{name!r} is a default feature of twbr-model")
+        if self.feature is not None:
+            raise ModelError(self.name, item, "declared twice")
+        self.feature = name
 
     def note(self, text: str) -> None:
         """Records a reading of the paper (e.g. a misprint) in the IR."""

@@ -230,6 +230,7 @@ def derive(
             "source": source,
             "source_sha256": hashlib.sha256(source_bytes).hexdigest(),
             "equations": equations(model),
+            **({"cargo_feature": model.feature} if model.feature is not None else {}),
         },
         "generator": {
             "twbr_derive": __version__,

@@ -8,13 +8,20 @@ mod common;
 use nalgebra::DVector;
 use twbr_model::{flexible_twbr, model, segmented_twbr_n1, DynModel};
 
-const FAMILY: [(usize, &str); 5] = [
+/// The members compiled into this build: N = 32 only with the feature `segments-32`
+/// (`cargo test -p twbr-tests --features segments-32`).
+const FAMILY: &[(usize, &str)] = &[
     (1, "segmented_twbr_n1"),
     (2, "segmented_twbr_n2"),
     (4, "segmented_twbr_n4"),
     (8, "segmented_twbr_n8"),
     (16, "segmented_twbr_n16"),
+    #[cfg(feature = "segments-32")]
+    (32, "segmented_twbr_n32"),
 ];
+
+/// The opt-in members: generated and committed, compiled only with their feature.
+const OPT_IN: &[(usize, &str, &str)] = &[(32, "segmented_twbr_n32", "segments-32")];
 
 fn member(name: &str) -> &'static dyn DynModel {
     model(name).unwrap_or_else(|| panic!("{name} is not generated: run `cargo xtask regen`"))
@@ -126,7 +133,7 @@ fn the_comparison_sees_a_changed_stiffness() {
 
 #[test]
 fn every_member_is_generated_with_the_family_names() {
-    for (n, name) in FAMILY {
+    for &(n, name) in FAMILY {
         let info = member(name).info();
         assert_eq!(info.sizes(), (6 + n, 3 + n, 2, 13 + 7 * n), "{name}");
         let q: Vec<_> = info
@@ -147,8 +154,35 @@ fn every_member_is_generated_with_the_family_names() {
 }
 
 #[test]
+fn opt_in_members_are_generated_and_compiled_exactly_with_their_feature() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    for &(n, name, feature) in OPT_IN {
+        for file in [
+            format!("crates/twbr-model/ir/{name}.json"),
+            format!("crates/twbr-model/src/generated/{name}.rs"),
+            format!("crates/twbr-model/c/twbr_{name}.c"),
+        ] {
+            assert!(
+                std::path::Path::new(root).join(&file).is_file(),
+                "{file} is missing: run `cargo xtask regen`"
+            );
+        }
+        let ir =
+            std::fs::read_to_string(format!("{root}/crates/twbr-model/ir/{name}.json")).unwrap();
+        let ir: serde_json::Value = serde_json::from_str(&ir).unwrap();
+        assert_eq!(ir["model"]["cargo_feature"], feature, "{name}");
+        let compiled = model(name).is_some();
+        assert_eq!(
+            compiled,
+            FAMILY.contains(&(n, name)),
+            "{name}: compiled in {compiled}, but FAMILY disagrees (feature {feature})"
+        );
+    }
+}
+
+#[test]
 fn defaults_split_the_trunk_of_table_1() {
-    for (n, name) in FAMILY {
+    for &(n, name) in FAMILY {
         let info = member(name).info();
         let p = |x: &str| info.parameters[index(info, x)].default;
         let mass: f64 = (2..n + 2).map(|i| p(&format!("m_b{i}"))).sum();
@@ -173,7 +207,7 @@ fn defaults_split_the_trunk_of_table_1() {
 /// of the top segment alone pulls it back through the spring of its joint.
 #[test]
 fn upright_is_an_equilibrium_and_springs_pull_back() {
-    for (n, name) in FAMILY {
+    for &(n, name) in FAMILY {
         let m = member(name);
         let (nq, nk, nu, _) = m.info().sizes();
         let mut p = defaults(m.info());
@@ -205,7 +239,7 @@ fn upright_is_an_equilibrium_and_springs_pull_back() {
 #[test]
 fn every_member_has_a_positive_definite_mass_matrix_and_keeps_the_power_balance() {
     let mut rng = common::Rng::new(82);
-    for (_, name) in FAMILY {
+    for &(_, name) in FAMILY {
         let m = member(name);
         let (nq, nk, nu, _) = m.info().sizes();
         for _ in 0..50 {

@@ -167,15 +167,25 @@ fn retype_f64_as_f32(tokens: TokenStream) -> TokenStream {
 
 /// `generated/mod.rs`: the model modules and the list of models.
 pub fn mod_file(irs: &[Ir]) -> TokenStream {
+    // A model with `model.cargo_feature` is compiled only with that feature of twbr-model.
+    let gate = |ir: &Ir| match &ir.model.cargo_feature {
+        Some(feature) => quote!(#[cfg(feature = #feature)]),
+        None => TokenStream::new(),
+    };
     let mods = irs.iter().map(|ir| {
         let m = ident(&ir.model.name);
-        let doc = format!(" {}.", ir.model.title);
-        quote!(#[doc = #doc] pub mod #m;)
+        let doc = match &ir.model.cargo_feature {
+            Some(feature) => format!(" {} (feature `{feature}`).", ir.model.title),
+            None => format!(" {}.", ir.model.title),
+        };
+        let cfg = gate(ir);
+        quote!(#[doc = #doc] #cfg pub mod #m;)
     });
     let entries = irs.iter().map(|ir| {
         let m = ident(&ir.model.name);
         let (nq, nk, nu, np) = size_lits(ir);
-        quote!(&crate::Erased::<#m::Model, #nq, #nk, #nu, #np>::DRAWN)
+        let cfg = gate(ir);
+        quote!(#cfg &crate::Erased::<#m::Model, #nq, #nk, #nu, #np>::DRAWN)
     });
     quote! {
         #![doc = " The generated models (see `crates/twbr-model/ir/`)."]

@@ -16,6 +16,9 @@ pub mod segmented_twbr_n1;
 pub mod segmented_twbr_n16;
 /// Hominid 1 with a trunk of 2 elastic segments.
 pub mod segmented_twbr_n2;
+/// Hominid 1 with a trunk of 32 elastic segments (feature `segments-32`).
+#[cfg(feature = "segments-32")]
+pub mod segmented_twbr_n32;
 /// Hominid 1 with a trunk of 4 elastic segments.
 pub mod segmented_twbr_n4;
 /// Hominid 1 with a trunk of 8 elastic segments.
@@ -31,6 +34,8 @@ pub static MODELS: &[&dyn crate::DynModel] = &[
     &crate::Erased::<segmented_twbr_n1::Model, 7, 4, 2, 20>::DRAWN,
     &crate::Erased::<segmented_twbr_n16::Model, 22, 19, 2, 125>::DRAWN,
     &crate::Erased::<segmented_twbr_n2::Model, 8, 5, 2, 27>::DRAWN,
+    #[cfg(feature = "segments-32")]
+    &crate::Erased::<segmented_twbr_n32::Model, 38, 35, 2, 237>::DRAWN,
     &crate::Erased::<segmented_twbr_n4::Model, 10, 7, 2, 41>::DRAWN,
     &crate::Erased::<segmented_twbr_n8::Model, 14, 11, 2, 69>::DRAWN,
 ];

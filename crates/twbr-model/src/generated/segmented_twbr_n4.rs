@@ -3,7 +3,7 @@
 //!
 //! Generated from `crates/twbr-model/ir/segmented_twbr_n4.json` (model source
 //! `derive/models/segmented_twbr.py`, SHA-256
-//! `4d2a33c7f806a114bb02bdaeb27ccac7ee5173337fb102e459f053725f55ed77`).
+//! `8a3c2d2e1453bbecbb63851feac8ac07a1f5cd4075aa01fad44f52ae85dad195`).
 //!
 //! Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, theta_b4, theta_b5, phi_l,
 //! phi_r], quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot,
@@ -33,7 +33,7 @@ pub static INFO: ModelInfo = ModelInfo {
     name: "segmented_twbr_n4",
     title: "Hominid 1 with a trunk of 4 elastic segments",
     source: "derive/models/segmented_twbr.py",
-    source_sha256: "4d2a33c7f806a114bb02bdaeb27ccac7ee5173337fb102e459f053725f55ed77",
+    source_sha256: "8a3c2d2e1453bbecbb63851feac8ac07a1f5cd4075aa01fad44f52ae85dad195",
     ir_version: 1u32,
     coordinates: &[
         crate::Symbol {
