@@ -57,14 +57,23 @@ impl Rng {
     }
 }
 
-/// How much larger than scipy's own residual ours may be. A case's residual is judged
-/// against its conditioning, and scipy's residual on the same matrices (by the same measure)
-/// is that conditioning made a number: a self-check must never reject a correct solution of
-/// an ill-conditioned case only because the absolute bound was written for a small one.
-const RESIDUAL_FACTOR: f64 = 100.0;
+/// How far beyond scipy's own residual our numbers may go. A case is judged against its
+/// conditioning, and scipy's relative residual on the same matrices (by the same measure)
+/// is that conditioning made a number: a self-check must never reject a correct solution
+/// of an ill-conditioned case because an absolute bound was written for small ones.
+///
+/// - Our residual must be below `max_residual` or below `SCIPY_FACTOR` × scipy's.
+/// - Our X must be within `max_diff` of scipy's, or within `SCIPY_FACTOR` × scipy's
+///   residual: scipy's X is then itself only that accurate (its forward error is its
+///   residual times the case's condition number, which the factor allows up to 100).
+/// - Our closed loop A − G·X must be stable: the stabilising solution is the only one, so a
+///   small residual and a stable closed loop leave no other solution to agree with.
+///
+/// Seen: `segmented_twbr_n32`'s design model (n = 68) gives scipy a residual of 1.1e-7 and
+/// ours 2.8e-10; the two X differ by 1.2e-7, scipy's residual, not ours.
+const SCIPY_FACTOR: f64 = 100.0;
 
-/// Compares each case with scipy: our relative residual below `max_residual` or below
-/// `RESIDUAL_FACTOR` × scipy's (whichever is larger), and our X within `max_diff` of scipy's.
+/// Compares each case with scipy by the bounds of [`SCIPY_FACTOR`].
 fn compare(label: &str, cases: &[[DMatrix<f64>; 4]], max_residual: f64, max_diff: f64) -> f64 {
     let reference = scipy(cases);
     let (mut worst, mut worst_res, mut worst_scipy_res): (f64, f64, f64) = (0.0, 0.0, 0.0);
@@ -86,24 +95,38 @@ fn compare(label: &str, cases: &[[DMatrix<f64>; 4]], max_residual: f64, max_diff
             Err(e) => panic!("{label} case {i}: {e} (scipy's residual {scipy_res:.3e})"),
         };
         let diff = (&sol.x - xs).norm() / xs.norm();
-        let bound = max_residual.max(RESIDUAL_FACTOR * scipy_res);
+        let bound = max_residual.max(SCIPY_FACTOR * scipy_res);
         assert!(
             sol.residual < bound,
             "{label} case {i} (n = {}): residual {:.3e}, bound {bound:.3e} \
-             (max of {max_residual:.0e} and {RESIDUAL_FACTOR} × scipy's {scipy_res:.3e})",
+             (max of {max_residual:.0e} and {SCIPY_FACTOR} × scipy's {scipy_res:.3e})",
             a.nrows(),
             sol.residual
         );
+        let slowest = sol
+            .closed_loop
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::MIN, f64::max);
         assert!(
-            diff < max_diff,
-            "{label} case {i}: relative difference {diff:.3e} from scipy"
+            slowest < 0.0,
+            "{label} case {i}: closed loop not stable ({slowest:.3e})"
+        );
+        let diff_bound = max_diff.max(SCIPY_FACTOR * scipy_res);
+        assert!(
+            diff < diff_bound,
+            "{label} case {i} (n = {}): relative difference {diff:.3e} from scipy; residual \
+             {:.3e}, scipy's {scipy_res:.3e}; slowest closed-loop eigenvalue {slowest:.3e}",
+            a.nrows(),
+            sol.residual
         );
         worst = worst.max(diff);
         worst_res = worst_res.max(sol.residual);
-        if sol.residual >= max_residual {
+        if sol.residual >= max_residual || diff >= max_diff {
             println!(
-                "{label} case {i} (n = {}): residual {:.3e} above {max_residual:.0e}, \
-                 scipy's {scipy_res:.3e}",
+                "{label} case {i} (n = {}): residual {:.3e}, difference from scipy \
+                 {diff:.3e}, beyond the absolute bounds ({max_residual:.0e}, {max_diff:.0e}) \
+                 but within {SCIPY_FACTOR} × scipy's residual {scipy_res:.3e}",
                 a.nrows(),
                 sol.residual
             );
