@@ -2,13 +2,16 @@
 //! the Cholesky solve and q̇ = Sᵀq̇r) of each generated member `segmented_twbr_n{N}`, and
 //! of `flexible_twbr` in the same run for reference.
 //!
-//! Run: `cargo bench -p twbr-model --bench segments`. Criterion writes
+//! Run: `cargo bench -p twbr-model --bench segments` (add `--features segments-32` for
+//! N = 32, the opt-in member; `cargo xtask scale-report --bench` does). Criterion writes
 //! `target/criterion/segments/state_derivative/<N>/new/estimates.json`, which
 //! `cargo xtask scale-report` reads for its table and plot.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use nalgebra::SVector;
 use std::hint::black_box;
+#[cfg(feature = "segments-32")]
+use twbr_model::segmented_twbr_n32;
 use twbr_model::{
     flexible_twbr, segmented_twbr_n1, segmented_twbr_n16, segmented_twbr_n2, segmented_twbr_n4,
     segmented_twbr_n8,
@@ -59,6 +62,12 @@ fn segments(c: &mut Criterion) {
         g,
         BenchmarkId::new("state_derivative", 16),
         segmented_twbr_n16
+    );
+    #[cfg(feature = "segments-32")]
+    bench_member!(
+        g,
+        BenchmarkId::new("state_derivative", 32),
+        segmented_twbr_n32
     );
     bench_member!(g, "flexible_twbr_state_derivative", flexible_twbr);
     g.finish();

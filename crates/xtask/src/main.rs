@@ -52,7 +52,8 @@ enum Cmd {
     /// evaluation time and the trunk's first bending frequency, as a table and
     /// docs/figures/scale.{svg,png}.
     ScaleReport {
-        /// Run `cargo bench -p twbr-model --bench segments` first (else read its last results).
+        /// Run `cargo bench -p twbr-model --features segments-32 --bench segments` first (else
+        /// read its last results).
         #[arg(long)]
         bench: bool,
         /// Derive with the pipeline's sympy shortening (`on`) or with it bypassed (`off`).
@@ -264,7 +265,22 @@ fn test_cmd() -> Result<()> {
         "-D",
         "warnings",
     ];
-    let steps: [Step; 8] = [
+    // The opt-in member segmented_twbr_n32 (twbr-model's feature segments-32): compiled and
+    // tested here, since no default build compiles it.
+    let opt_in = [
+        "test",
+        "-p",
+        "twbr-tests",
+        "--features",
+        "segments-32",
+        "--test",
+        "segments",
+        "--test",
+        "generated_matches_ir",
+        "--test",
+        "care_scipy",
+    ];
+    let steps: [Step; 9] = [
         (
             "python format (ruff format --check)",
             &py,
@@ -303,10 +319,16 @@ fn test_cmd() -> Result<()> {
             &["test", "--workspace", "--features", "xtask/scale-report"],
             &test_env,
         ),
+        (
+            "segmented_twbr_n32 (cargo test -p twbr-tests --features segments-32 …)",
+            &cargo,
+            &opt_in,
+            &test_env,
+        ),
     ];
     // The firmware before the Rust tests: it installs QEMU and the Rust target when missing,
     // and the walk-through test of docs/control.md runs it again.
-    let (before, tests) = steps.split_at(steps.len() - 1);
+    let (before, tests) = steps.split_at(steps.len() - 2);
     let mut results = run_steps(before);
     println!("\n=== xtask test: firmware in QEMU (cargo xtask firmware)");
     let fw = firmware::run(&root, &firmware_options(false, 120))

@@ -2,7 +2,8 @@
 //! derivation time, operation count and the trunk's first bending frequency (from
 //! `python -m twbr_compare.scale`, which derives each member `segmented_twbr_n{N}` with the
 //! pipeline, generated in the crate or not) and evaluation time of the generated
-//! `state_derivative` (criterion, `cargo bench -p twbr-model --bench segments`) — as a
+//! `state_derivative` (criterion, `cargo bench -p twbr-model --features segments-32 --bench
+//! segments`) — as a
 //! Markdown table on stdout and a figure `docs/figures/scale.svg` / `.png`.
 //!
 //! The figure (module `figure`, crate twbr-plot) and [`run`] are built only with the
@@ -20,8 +21,10 @@ use std::path::{Path, PathBuf};
 #[cfg(feature = "scale-report")]
 use std::process::Command;
 
-/// The members of the report: N = 1 … 32 (derived by `twbr_compare.scale`; those in
-/// `SEGMENT_COUNTS` of derive/models/segmented_twbr.py are also generated and benchmarked).
+/// The members of the report: N = 1 … 32 (derived by `twbr_compare.scale`). All of them are
+/// in `SEGMENT_COUNTS` of derive/models/segmented_twbr.py, so also generated into twbr-model
+/// and benchmarked; N = 32 is compiled only with twbr-model's feature `segments-32`, which
+/// `--bench` turns on.
 pub const SEGMENTS: [u32; 6] = [1, 2, 4, 8, 16, 32];
 
 /// The growth exponents are fitted over the rows with N at least this (8 → 32).
@@ -224,14 +227,18 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
     }
     if opts.bench {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        eprintln!("xtask: cargo bench -p twbr-model --bench segments");
+        eprintln!("xtask: cargo bench -p twbr-model --features segments-32 --bench segments");
         let status = Command::new(cargo)
-            .args(["bench", "-p", "twbr-model", "--bench", "segments"])
+            .args(["bench", "-p", "twbr-model", "--features", "segments-32"])
+            .args(["--bench", "segments"])
             .current_dir(root)
             .status()
             .context("running cargo bench")?;
         if !status.success() {
-            bail!("cargo bench -p twbr-model --bench segments failed ({status})");
+            bail!(
+                "cargo bench -p twbr-model --features segments-32 --bench segments failed \
+                 ({status})"
+            );
         }
     }
     let target = target_dir(root);
@@ -242,7 +249,7 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
     if evals.iter().all(Option::is_none) {
         bail!(
             "no benchmark results under {}/criterion/segments: run `cargo bench -p twbr-model \
-             --bench segments` first, or pass --bench",
+             --features segments-32 --bench segments` first, or pass --bench",
             target.display()
         );
     }
