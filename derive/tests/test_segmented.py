@@ -51,10 +51,13 @@ def _outputs(model: Model, red: Reduced) -> ca.Function:
 
 
 def test_family_members_and_sizes(family: list[ModelSource]) -> None:
-    assert [ms.model.name for ms in family] == [f"segmented_twbr_n{n}" for n in (1, 2, 4, 8, 16)]
-    for ms, n in zip(family, (1, 2, 4, 8, 16), strict=True):
+    counts = (1, 2, 4, 8, 16, 32)
+    assert [ms.model.name for ms in family] == [f"segmented_twbr_n{n}" for n in counts]
+    for ms, n in zip(family, counts, strict=True):
         assert ms.model.sizes() == (6 + n, 3 + n, 2, 13 + 7 * n)
         assert ms.path == "derive/models/segmented_twbr.py"
+        # Only N = 32 is opt-in (compiled with twbr-model's feature segments-32).
+        assert ms.model.feature == ("segments-32" if n == 32 else None)
 
 
 def test_n1_declares_what_flexible_twbr_declares(
