@@ -137,6 +137,12 @@ fn single_precision_is_close_to_double_at_random_states() {
             e.m, e.f, e.se, e.qr_ddot, e.qr_ddot_per_cond, e.worst_cond, e.a
         ));
     }
+    // The table of docs/crate.md is that of the default build: with an opt-in member
+    // compiled in (feature segments-32) it has one more row, printed, not compared.
+    if cfg!(feature = "segments-32") {
+        println!("{table}");
+        return;
+    }
     let path = root().join("docs/crate.md");
     let doc = std::fs::read_to_string(&path).unwrap();
     let (Some(s), Some(t)) = (doc.find(START), doc.find(END)) else {
