@@ -174,7 +174,7 @@ fn a_model_with_a_cargo_feature_is_gated_in_mod_rs_only() {
     for (path, text) in plain.iter().filter(|(p, _)| !p.ends_with("mod.rs")) {
         assert_eq!(file(path), text, "{path}");
     }
-    assert!(!plain.iter().any(|(_, text)| text.contains("cfg(feature")));
+    assert!(!plain.iter().any(|(_, text)| text.contains("segments-32")));
 }
 
 #[test]
