@@ -10,11 +10,24 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-/// One criterion bench target: `cargo bench -p <package> --bench <name>`.
+/// One criterion bench target: `cargo bench -p <package> [--features …] --bench <name>`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Bench {
     pub package: &'static str,
     pub name: &'static str,
+    /// Features of the package it is built with (the opt-in members it measures).
+    pub features: &'static [&'static str],
+}
+
+impl Bench {
+    /// ` --features a,b` (empty without features), as the command line has it.
+    pub fn with_features(&self) -> String {
+        if self.features.is_empty() {
+            String::new()
+        } else {
+            format!(" --features {}", self.features.join(","))
+        }
+    }
 }
 
 /// Every bench the page reports, in the order they run.
@@ -22,26 +35,32 @@ pub const BENCHES: &[Bench] = &[
     Bench {
         package: "twbr-model",
         name: "vs_handwritten",
+        features: &[],
     },
     Bench {
         package: "twbr-model",
         name: "linearize",
+        features: &[],
     },
     Bench {
         package: "twbr-model",
         name: "segments",
+        features: &["segments-32"],
     },
     Bench {
         package: "twbr-model",
         name: "precision",
+        features: &[],
     },
     Bench {
         package: "twbr-sim",
         name: "stiff",
+        features: &[],
     },
     Bench {
         package: "twbr-sim",
         name: "simulate",
+        features: &[],
     },
 ];
 
@@ -156,7 +175,7 @@ const TABLES: &[Table] = &[
         title: "The N-segment trunk",
         bench: "segments",
         about: "`state_derivative` of `segmented_twbr_n{N}` against `flexible_twbr` \
-                (the same robot as N = 1).",
+                (the same robot as N = 1); N = 32 with the feature `segments-32`.",
         rows: &[
             reference("segments/flexible_twbr_state_derivative", "`flexible_twbr`"),
             row("segments/state_derivative/1", "N = 1"),
@@ -164,6 +183,7 @@ const TABLES: &[Table] = &[
             row("segments/state_derivative/4", "N = 4"),
             row("segments/state_derivative/8", "N = 8"),
             row("segments/state_derivative/16", "N = 16"),
+            row("segments/state_derivative/32", "N = 32"),
         ],
     },
     Table {
@@ -323,14 +343,20 @@ pub fn baseline(args: &[String]) -> String {
 }
 
 fn run_bench(root: &Path, target: &Path, b: &Bench, opts: &Options) -> Result<()> {
+    let features = b.features.join(",");
     println!(
-        "\n=== xtask benchmarks: cargo bench -p {} --bench {}",
-        b.package, b.name
+        "\n=== xtask benchmarks: cargo bench -p {}{} --bench {}",
+        b.package,
+        b.with_features(),
+        b.name
     );
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(cargo);
-    cmd.args(["bench", "-p", b.package, "--bench", b.name, "--"])
-        .current_dir(root);
+    cmd.args(["bench", "-p", b.package]);
+    if !features.is_empty() {
+        cmd.args(["--features", &features]);
+    }
+    cmd.args(["--bench", b.name, "--"]).current_dir(root);
     if opts.quick {
         cmd.args(QUICK);
     }
@@ -554,8 +580,12 @@ pub fn page(
             .find(|b| b.name == t.bench)
             .expect("every table reads a listed bench");
         s.push_str(&format!(
-            "## {}\n\n`cargo bench -p {} --bench {}`: {}\n\n",
-            t.title, b.package, b.name, t.about
+            "## {}\n\n`cargo bench -p {}{} --bench {}`: {}\n\n",
+            t.title,
+            b.package,
+            b.with_features(),
+            b.name,
+            t.about
         ));
         s.push_str(&table(t, medians));
         if t.bench == "stiff" {
