@@ -348,6 +348,23 @@ fn check_x_dot(x_dot: &[f64], n: usize) -> Result<(), ModelError> {
     Ok(())
 }
 
+/// `M::state_derivative` of slices, each checked to have its length.
+fn derivative<M, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>(
+    q: &[f64],
+    qr_dot: &[f64],
+    u: &[f64],
+    p: &[f64],
+) -> Result<crate::StateDerivative<NQ, NK>, ModelError>
+where
+    M: Model<NQ, NK, NU, NP>,
+{
+    let q = fixed::<NQ>("q", q)?;
+    let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
+    let u = fixed::<NU>("u", u)?;
+    let p = fixed::<NP>("params", p)?;
+    M::state_derivative(&q, &qr_dot, &u, &p)
+}
+
 fn fixed<const N: usize>(what: &'static str, v: &[f64]) -> Result<SVector<f64, N>, ModelError> {
     if v.len() != N {
         return Err(ModelError::WrongLength {
@@ -476,11 +493,7 @@ where
         u: &[f64],
         p: &[f64],
     ) -> Result<(DVector<f64>, DVector<f64>), ModelError> {
-        let q = fixed::<NQ>("q", q)?;
-        let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
-        let u = fixed::<NU>("u", u)?;
-        let p = fixed::<NP>("params", p)?;
-        let d = M::state_derivative(&q, &qr_dot, &u, &p)?;
+        let d = derivative::<M, NQ, NK, NU, NP>(q, qr_dot, u, p)?;
         Ok((
             DVector::from_column_slice(d.q_dot.as_slice()),
             DVector::from_column_slice(d.qr_ddot.as_slice()),
@@ -495,11 +508,7 @@ where
         x_dot: &mut [f64],
     ) -> Result<(), ModelError> {
         check_x_dot(x_dot, NQ + NK)?;
-        let q = fixed::<NQ>("q", q)?;
-        let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
-        let u = fixed::<NU>("u", u)?;
-        let p = fixed::<NP>("params", p)?;
-        let d = M::state_derivative(&q, &qr_dot, &u, &p)?;
+        let d = derivative::<M, NQ, NK, NU, NP>(q, qr_dot, u, p)?;
         x_dot[..NQ].copy_from_slice(d.q_dot.as_slice());
         x_dot[NQ..].copy_from_slice(d.qr_ddot.as_slice());
         Ok(())

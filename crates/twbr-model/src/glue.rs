@@ -231,9 +231,10 @@ macro_rules! model_glue {
                 let qr_dot = $crate::erased::narrow::<NK>("qr_dot", qr_dot)?;
                 let u = $crate::erased::narrow::<NU>("u", u)?;
                 let p = params(p)?;
-                let (a, b) = linearize(&q, &qr_dot, &u, &p)?;
-                let d = state_derivative(&q, &qr_dot, &u, &p)?;
-                let x_dot = d.q_dot.iter().chain(d.qr_ddot.iter());
+                // One pass for A, B and ẋ (the blocks hold ẋ at the point).
+                let l = linearization_with(&q, &qr_dot, &u, &p, &Coefficients::new(&p))?;
+                let (a, b) = assemble(&l);
+                let x_dot = l.x_dot.q_dot.iter().chain(l.x_dot.qr_ddot.iter());
                 Ok($crate::Linearization {
                     a: $crate::erased::widen(&a),
                     b: $crate::erased::widen(&b),
@@ -466,7 +467,19 @@ macro_rules! model_glue {
             ),
             $crate::ModelError,
         > {
-            let l = linearization_with(q, qr_dot, u, p, coefficients)?;
+            Ok(assemble(&linearization_with(q, qr_dot, u, p, coefficients)?))
+        }
+
+        /// A = [[∂(Sᵀq̇r)/∂q, Sᵀ], [∂q̈r/∂q, ∂q̈r/∂q̇r]] and B = [[0], [∂q̈r/∂u]] from the
+        /// blocks.
+        #[allow(clippy::type_complexity)]
+        #[inline]
+        fn assemble(
+            l: &$crate::LinearizationBlocks<NQ, NK, NU, $t>,
+        ) -> (
+            nalgebra::SMatrix<$t, NX, NX>,
+            nalgebra::SMatrix<$t, NX, NU>,
+        ) {
             let mut a = nalgebra::SMatrix::<$t, NX, NX>::zeros();
             let mut b = nalgebra::SMatrix::<$t, NX, NU>::zeros();
             a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&l.dqdot_dq);
@@ -474,7 +487,7 @@ macro_rules! model_glue {
             a.fixed_view_mut::<NK, NQ>(NQ, 0).copy_from(&l.dqrddot_dq);
             a.fixed_view_mut::<NK, NK>(NQ, NQ).copy_from(&l.dqrddot_dqr);
             b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&l.dqrddot_du);
-            Ok((a, b))
+            (a, b)
         }
 
         /// The blocks of the exact linearization (`crate::LinearizationBlocks`) from
