@@ -33,6 +33,12 @@ pub const BODY_POSES: (&str, &[&str]) = ("body_poses", &["q", "p"]);
 pub const CONTACT_PROBLEM: (&str, &[&str]) =
     ("contact_problem", &["q", "qr_dot", "qr_ddot", "u", "p"]);
 
+/// The optional function of the IR: the forward dynamics q̈r(q, q̇r, u) of a model whose
+/// bodies form a kinematic tree, by the articulated-body recursion (derive's
+/// `articulated.py`), with its pivots (all positive exactly when m(q) is positive
+/// definite).
+pub const FORWARD_DYNAMICS: (&str, &[&str]) = ("forward_dynamics", &["q", "qr_dot", "u", "p"]);
+
 /// The number of perturbation coordinates ξ (a rigid motion of the whole system) of the
 /// contact problem: rows NQ…NQ+5 of its outputs.
 pub const PERTURBATIONS: usize = 6;
@@ -585,7 +591,20 @@ fn check_required(file: &str, functions: &[Function], sizes: Sizes) -> Result<()
         };
         check_outputs(f, want, here(&format!("function {name}")))?;
     }
-    let optional = [BODY_POSES.0, CONTACT_PROBLEM.0]
+    if let Some(f) = functions.iter().find(|f| f.name == FORWARD_DYNAMICS.0) {
+        let here = here(&format!("function {}", FORWARD_DYNAMICS.0));
+        if f.arguments != FORWARD_DYNAMICS.1 {
+            return Err(err(
+                here,
+                format!(
+                    "arguments must be {:?}, got {:?}",
+                    FORWARD_DYNAMICS.1, f.arguments
+                ),
+            ));
+        }
+        check_outputs(f, &[("qr_ddot", nk, 1), ("pivots", nk, 1)], here)?;
+    }
+    let optional = [BODY_POSES.0, CONTACT_PROBLEM.0, FORWARD_DYNAMICS.0]
         .iter()
         .filter(|name| functions.iter().any(|f| f.name == **name))
         .count();
@@ -593,10 +612,11 @@ fn check_required(file: &str, functions: &[Function], sizes: Sizes) -> Result<()
         return Err(err(
             here("functions"),
             format!(
-                "expected exactly {} functions (and optionally {} and {})",
+                "expected exactly {} functions (and optionally {}, {} and {})",
                 FUNCTIONS.len(),
                 BODY_POSES.0,
-                CONTACT_PROBLEM.0
+                CONTACT_PROBLEM.0,
+                FORWARD_DYNAMICS.0
             ),
         ));
     }

@@ -168,6 +168,7 @@ def build_segmented(n: int) -> Model:
     # The foot of segment 1 is the top of body1 (the waist B); each segment's foot is the
     # top of the one below. A segment's centroid is half its height up its own axis (3).
     foot = [h_b1 * s1 * ca_, h_b1 * s1 * sa, h_b1 * c1]
+    parent = "body1"  # the chain for the articulated-body recursion: each on the one below
     for i, b in enumerate(bodies):
         si, ci = ca.sin(th_seg[i]), ca.cos(th_seg[i])
         half = h_seg[i] / 2
@@ -181,7 +182,9 @@ def build_segmented(n: int) -> Model:
             ],
             [("z", alpha), ("y", th_seg[i])],
             j_seg[i],
+            parent=parent,
         )
+        parent = "body2" if n == 1 else f"segment{i + 1}"
         foot = [
             foot[0] + h_seg[i] * si * ca_,
             foot[1] + h_seg[i] * si * sa,

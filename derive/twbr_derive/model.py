@@ -182,6 +182,8 @@ class Body:
     position: ca.SX  # 3×1, in {OXYZ}
     rotations: tuple[tuple[str, ca.SX], ...]  # R = R_1(a_1) R_2(a_2) …, body frame → {OXYZ}
     inertia: tuple[ca.SX, ca.SX, ca.SX]  # principal Jxx, Jyy, Jzz in the body frame (7)
+    # The body it hangs from in a kinematic tree (articulated.py); None: a base body.
+    parent: str | None = None
 
 
 AXES = ("x", "y", "z")
@@ -368,12 +370,18 @@ class Model:
         position: Sequence[Scalar] | ca.SX,
         rotations: Sequence[tuple[str, Scalar]],
         inertia: tuple[Scalar, Scalar, Scalar],
+        parent: str | None = None,
     ) -> None:
         """Declares a rigid body (kinetic energy (8) enters T (9)).
 
         ``rotations`` lists elementary rotations about fixed axes, outermost first:
         ``[("z", alpha), ("y", theta)]`` is R = Rz(α)·Ry(θ), "turning θ around Y and then α
         around Z" as the paper words (6).
+
+        ``parent`` (optional) names an earlier body this one hangs from by one joint: a
+        model whose bodies form such a tree also gets its forward dynamics by the
+        articulated-body recursion (``articulated.py``), O(bodies) instead of m's O(k³)
+        factorisation. The joints are read off the positions and rotations, not typed in.
         """
         pos = ca.vertcat(*position) if isinstance(position, (list, tuple)) else position
         pos = cast(ca.SX, pos)
@@ -387,9 +395,11 @@ class Model:
                 raise ModelError(self.name, item, "a rotation angle must be a scalar")
         if len(inertia) != 3:
             raise ModelError(self.name, item, "inertia must be (Jxx, Jyy, Jzz)")
+        if parent is not None and parent not in (b.name for b in self.bodies):
+            raise ModelError(self.name, item, f"parent {parent!r} is not a body declared before it")
         rots = tuple((axis, ca.SX(angle)) for axis, angle in rotations)
         j = (ca.SX(inertia[0]), ca.SX(inertia[1]), ca.SX(inertia[2]))
-        self.bodies.append(Body(name, ca.SX(mass), pos, rots, j))
+        self.bodies.append(Body(name, ca.SX(mass), pos, rots, j, parent))
 
     def gravity(self, g: ca.SX) -> None:
         """Uniform gravity g along −Z: U^G = Σ m g z (10)."""

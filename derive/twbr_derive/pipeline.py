@@ -14,6 +14,7 @@ import casadi as ca
 import numpy as np
 
 from . import __version__
+from .articulated import forward_dynamics
 from .bodies import bodies_ir, body_poses_tape
 from .cache import IR_VERSION, package_sha256
 from .checks import CheckReport, random_parameters, random_state, self_check
@@ -180,6 +181,9 @@ def derive(
         simple["dissipation"],
     )
     checks = self_check(model, final, rng)
+    recursion = forward_dynamics(
+        model, lg, final, lambda name, e: _simplified(model, ring, name, e, rng, shorten)[0], rng
+    )
 
     q, qr, p = model.q(), model.qr_dot(), model.p()
     functions = [
@@ -199,6 +203,14 @@ def derive(
         *jacobian_tapes(model, final),
         body_poses_tape(model),
     ]
+    if recursion is not None:
+        functions.append(
+            build_tape(
+                "forward_dynamics",
+                [("q", q), ("qr_dot", qr), ("u", model.u()), ("p", p)],
+                [("qr_ddot", recursion.qr_ddot), ("pivots", recursion.pivots)],
+            )
+        )
     contact, contact_functions = contact_ir(model, final, rng)
     functions += contact_functions
     _, _, latex_names = _symbols(model)

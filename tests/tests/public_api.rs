@@ -116,6 +116,21 @@ fn the_api_of_a_model_module_is_unchanged() {
 }
 
 #[test]
+fn a_tree_model_that_uses_the_recursion_has_forward_dynamics() {
+    use twbr_model::segmented_twbr_n16::{forward_dynamics, Coefficients, Forward, NK, NQ, NU};
+    type Q = SVector<f64, NQ>;
+    let _: fn(&Q, &SVector<f64, NK>, &SVector<f64, NU>, &Coefficients) -> Forward =
+        forward_dynamics;
+    value_type::<Forward>();
+    let f = Forward {
+        s_t: SMatrix::<f64, NQ, NK>::zeros(),
+        qr_ddot: SVector::<f64, NK>::zeros(),
+        pivots: SVector::<f64, NK>::zeros(),
+    };
+    let _: [f64; 3] = [f.s_t[(0, 0)], f.qr_ddot[0], f.pivots[0]];
+}
+
+#[test]
 fn sizes_match_info() {
     use twbr_model::{double_pendulum as dp, flexible_twbr as ft};
     assert_eq!(ft::INFO.sizes(), (ft::NQ, ft::NK, ft::NU, ft::NP));

@@ -8,22 +8,57 @@
 use super::code::{entries, lets, value, Args, Entries};
 use super::tapes::outputs as assemble;
 use super::{doc_lines, ident, labels, usize_lit, Labels};
-use crate::ir::{Instr, Ir, UnaryOp};
+use crate::ir::{Instr, Ir, UnaryOp, FORWARD_DYNAMICS};
 use crate::opt::Program;
 use proc_macro2::TokenStream;
 use quote::quote;
 
-/// The merged program of m, f, SE and Sᵀ, with the inexact passes of the fused code.
+/// The merged program of m, f, SE and Sᵀ (outputs 0–3), with the inexact passes of the
+/// fused code; and of a tree model's `forward_dynamics` too (q̈r and the pivots, outputs
+/// 4–5) when `state_derivative` is to use it ([`cheaper`]), so that its parameter-only
+/// values are hoisted into `Coefficients` with the others.
 pub fn program(ir: &Ir) -> Program {
     let f = |name: &str| ir.function(name).expect("checked by Ir::parse");
-    Program::merge(&[
+    let lagrange = [
         f("mass_matrix"),
         f("forces"),
         f("input_matrix"),
         f("velocity_map"),
-    ])
-    .expand_trig()
-    .reciprocal_parameters("p")
+    ];
+    let build = |functions: &[&crate::ir::Function]| {
+        Program::merge(functions)
+            .expand_trig()
+            .reciprocal_parameters("p")
+    };
+    if let Some(fd) = ir.function(FORWARD_DYNAMICS.0) {
+        let with = build(&[lagrange[0], lagrange[1], lagrange[2], lagrange[3], fd]);
+        if cheaper(ir, &with) {
+            return with;
+        }
+    }
+    build(&lagrange)
+}
+
+/// Whether the generated `state_derivative` of the model of `ir` takes q̈r from the
+/// articulated-body recursion (`forward_dynamics`) rather than from m and `MassFactor`.
+pub fn uses_recursion(ir: &Ir) -> bool {
+    program(ir).outputs.len() == 6
+}
+
+/// Whether the program's articulated-body recursion (outputs 3–5: Sᵀ, q̈r, pivots) has
+/// fewer state-side operations than m, f, SE and Sᵀ (outputs 0–3) plus the dense
+/// factorisation and solve (k³/3 + 2k² for k = NK): then `state_derivative` uses it.
+fn cheaper(ir: &Ir, prog: &Program) -> bool {
+    let split = Split::new(prog);
+    let ops = |range| {
+        let live = prog.live_below(range, &split.param_side);
+        (0..live.len())
+            .filter(|k| live[*k] && split.state_side[*k])
+            .filter(|k| matches!(prog.tape[*k], Instr::Unary(..) | Instr::Binary(..)))
+            .count()
+    };
+    let k = ir.sizes.qr_dot;
+    ops(3..6) < ops(0..4) + k * k * k / 3 + 2 * k * k
 }
 
 /// The split of a program into its parameter side and its state side.
@@ -119,15 +154,17 @@ fn coefficients(prog: &Program, args: &Args, split: &Split) -> TokenStream {
 
 /// The assignments of one output to its field of `tw_d`.
 fn sets(ir: &Ir, outs: &[Entries], o: usize, labels: &mut Labels) -> TokenStream {
-    let (field, function) = [
-        ("m", "mass_matrix"),
-        ("f", "forces"),
-        ("se", "input_matrix"),
-        ("s_t", "velocity_map"),
+    let (field, function, output) = [
+        ("m", "mass_matrix", 0),
+        ("f", "forces", 0),
+        ("se", "input_matrix", 0),
+        ("s_t", "velocity_map", 0),
+        ("qr_ddot", FORWARD_DYNAMICS.0, 0),
+        ("pivots", FORWARD_DYNAMICS.0, 1),
     ][o];
     let f = ident(field);
     let sets = outs[o].iter().map(|(r, c, v)| {
-        labels.push(labels::entry(ir, function, 0, *r, *c));
+        labels.push(labels::entry(ir, function, output, *r, *c));
         let (r, c) = (usize_lit(*r), usize_lit(*c));
         quote!(tw_d.#f[(#r, #c)] = #v;)
     });
@@ -142,14 +179,18 @@ fn sets(ir: &Ir, outs: &[Entries], o: usize, labels: &mut Labels) -> TokenStream
 enum Pass {
     Dynamics,
     Equations,
+    /// Sᵀ, q̈r and the pivots of the articulated-body recursion (`forward_dynamics`).
+    Forward,
 }
 
 impl Pass {
-    /// How many of the program's outputs (m, f, SE, Sᵀ in that order) it computes.
-    fn outputs(self) -> usize {
+    /// Which of the program's outputs (m, f, SE, Sᵀ, q̈r, pivots in that order) it
+    /// computes.
+    fn outputs(self) -> std::ops::Range<usize> {
         match self {
-            Pass::Dynamics => 4,
-            Pass::Equations => 3,
+            Pass::Dynamics => 0..4,
+            Pass::Equations => 0..3,
+            Pass::Forward => 3..6,
         }
     }
 }
@@ -162,8 +203,8 @@ fn pass(
     labels: &mut Labels,
     which: Pass,
 ) -> TokenStream {
-    let n_out = which.outputs();
-    let live = prog.live_below(0..n_out, &vec![false; prog.tape.len()]);
+    let range = which.outputs();
+    let live = prog.live_below(range.clone(), &vec![false; prog.tape.len()]);
     let emit: Vec<bool> = (0..live.len())
         .map(|k| split.state_side[k] && live[k])
         .collect();
@@ -178,8 +219,9 @@ fn pass(
     };
     let q = ident(if reads("q") { "q" } else { "_q" });
     let qr = ident(if reads("qr_dot") { "qr_dot" } else { "_qr_dot" });
-    let all: Vec<TokenStream> = (0..n_out).map(|o| sets(ir, &outs, o, labels)).collect();
-    let mutable = if outs[..n_out].iter().any(|o| !o.is_empty()) {
+    let u = ident(if reads("u") { "u" } else { "_u" });
+    let all: Vec<TokenStream> = range.clone().map(|o| sets(ir, &outs, o, labels)).collect();
+    let mutable = if outs[range.clone()].iter().any(|o| !o.is_empty()) {
         quote!(mut)
     } else {
         quote!()
@@ -205,22 +247,34 @@ fn pass(
             "equations",
             "Equations",
         ),
+        Pass::Forward => (
+            " Sᵀ, q̈r and the pivots of the articulated-body recursion along the model's\n \
+             kinematic tree (derive's `articulated.py`): the forward dynamics in O(bodies)\n \
+             operations, without forming or factorising m. Its pivots are all positive\n \
+             exactly when m(q) is positive definite; q̈r is that of m q̈r = f + SE u up to\n \
+             rounding. One pass, parameter-only values read from `coefficients`.",
+            "forward_dynamics",
+            "Forward",
+        ),
     };
     let (name, ty) = (ident(name), ident(ty));
-    let fields = ["m", "f", "se", "s_t"][..n_out].iter().map(|f| {
-        let kind = if *f == "f" {
-            quote!(SVector)
-        } else {
-            quote!(SMatrix)
-        };
-        let f = ident(f);
-        quote!(#f: #kind::zeros(),)
-    });
+    let fields = ["m", "f", "se", "s_t", "qr_ddot", "pivots"][range]
+        .iter()
+        .map(|f| {
+            let kind = if matches!(*f, "f" | "qr_ddot" | "pivots") {
+                quote!(SVector)
+            } else {
+                quote!(SMatrix)
+            };
+            let f = ident(f);
+            quote!(#f: #kind::zeros(),)
+        });
     let doc = doc.lines();
+    let u_arg = matches!(which, Pass::Forward).then(|| quote!(#u: &SVector<f64, NU>,));
     quote! {
         #(#[doc = #doc])*
         #[inline]
-        pub fn #name(#q: &SVector<f64, NQ>, #qr: &SVector<f64, NK>, coefficients: &Coefficients) -> #ty {
+        pub fn #name(#q: &SVector<f64, NQ>, #qr: &SVector<f64, NK>, #u_arg coefficients: &Coefficients) -> #ty {
             let _ = coefficients;
             #dyn_lets
             let #mutable tw_d = #ty { #(#fields)* };
@@ -410,5 +464,62 @@ pub fn fused(ir: &Ir, prog: &Program, args: &Args, labels: &mut Labels) -> Token
     let dynamics = pass(ir, prog, args, &split, labels, Pass::Dynamics);
     let equations = pass(ir, prog, args, &split, labels, Pass::Equations);
     let configuration = configuration(ir, prog, args, &split, labels);
-    quote!(#coefficients #dynamics #equations #configuration)
+    let forward = (prog.outputs.len() == 6).then(|| {
+        let f = pass(ir, prog, args, &split, labels, Pass::Forward);
+        quote! {
+            /// The result of [`forward_dynamics`].
+            #[derive(Debug, Clone, Copy, PartialEq)]
+            pub struct Forward {
+                /// The velocity map Sᵀ(q).
+                pub s_t: SMatrix<f64, NQ, NK>,
+                /// The accelerations q̈r of m q̈r = f + SE u.
+                pub qr_ddot: SVector<f64, NK>,
+                /// The recursion's pivots (the base's LDLᵀ pivots, then each joint's
+                /// articulated inertia): all positive exactly when m(q) is positive
+                /// definite.
+                pub pivots: SVector<f64, NK>,
+            }
+            #f
+        }
+    });
+    let recursive = prog.outputs.len() == 6;
+    let accelerations = if recursive {
+        quote! {
+            let tw_d = forward_dynamics(q, qr_dot, u, coefficients);
+            if !tw_d.pivots.iter().all(|v| *v > 0.0 && v.is_finite()) {
+                return Err(ModelError::SingularMassMatrix);
+            }
+            Ok((tw_d.s_t * qr_dot, tw_d.qr_ddot))
+        }
+    } else {
+        quote! {
+            let tw_d = dynamics(q, qr_dot, coefficients);
+            let tw_a = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
+            Ok((tw_d.s_t * qr_dot, tw_a))
+        }
+    };
+    let how = if recursive {
+        " by the articulated-body recursion ([`forward_dynamics`]), which takes fewer\n \
+         operations for this model than m, f, SE and the factorisation of m"
+    } else {
+        " from [`dynamics`] and the Cholesky factorisation of m ([`MassFactor`])"
+    };
+    let doc = format!(
+        " q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u:\n{how};\n an error when m(q) is not \
+         positive definite. What `state_derivative_with` computes."
+    );
+    let doc = doc.lines();
+    quote! {
+        #coefficients #dynamics #equations #configuration #forward
+        #(#[doc = #doc])*
+        #[inline]
+        fn velocities_and_accelerations(
+            q: &SVector<f64, NQ>,
+            qr_dot: &SVector<f64, NK>,
+            u: &SVector<f64, NU>,
+            coefficients: &Coefficients,
+        ) -> Result<(SVector<f64, NQ>, SVector<f64, NK>), ModelError> {
+            #accelerations
+        }
+    }
 }

@@ -14,6 +14,7 @@
 //! - `body_poses`: `r<i>/<body>` (centroid), `R<i><k>/<body>` (rotation), `p<i>/contact<j>`,
 //!   `m/<body>`, `jxx/<body>`…, `dim<i>/<body>`.
 //! - `contact_problem`: `jt<i>/<normal|longitudinal|lateral|moment>/<wheel>`, `ra<i>`.
+//! - `forward_dynamics` (`Forward::qr_ddot`, `Forward::pivots`): `qrdd<i>`, `pivot<i>`.
 //!
 //! As in the IR's LaTeX keys (`m1_10`), the two indices of a matrix with more than 9 rows
 //! or columns are separated by `_`.
@@ -50,6 +51,8 @@ pub fn entry(ir: &Ir, function: &str, output: usize, r: usize, c: usize) -> Stri
             format!("jt{i}/{what}/{}", wheel_name(ir, c / 4))
         }
         ("contact_problem", _) => format!("ra{i}"),
+        ("forward_dynamics", 0) => format!("qrdd{i}"),
+        ("forward_dynamics", _) => format!("pivot{i}"),
         _ => format!("{function}.{output}[{i}, {j}]"),
     }
 }

@@ -15,6 +15,7 @@ mod cholesky;
 mod code;
 mod contact;
 mod fused;
+pub use fused::uses_recursion;
 mod info;
 mod labels;
 mod tapes;

@@ -397,8 +397,10 @@ macro_rules! model_glue {
         }
 
         /// Forward dynamics with precomputed coefficients: q̇ = Sᵀ q̇r (21) and q̈r from
-        /// m q̈r = f + SE u (24) through `dynamics` and `MassFactor`. Allocation-free;
-        /// an error only when m(q) is not positive definite.
+        /// m q̈r = f + SE u (24), through `dynamics` and `MassFactor`, or through the
+        /// articulated-body recursion `forward_dynamics` where the model has one and it
+        /// is the cheaper. Allocation-free; an error only when m(q) is not positive
+        /// definite.
         #[inline]
         pub fn state_derivative_with(
             q: &nalgebra::SVector<$t, NQ>,
@@ -406,15 +408,11 @@ macro_rules! model_glue {
             u: &nalgebra::SVector<$t, NU>,
             coefficients: &Coefficients,
         ) -> Result<$crate::StateDerivative<NQ, NK, $t>, $crate::ModelError> {
-            let d = dynamics(q, qr_dot, coefficients);
-            let qr_ddot = MassFactor::new(&d.m)?.solve(&(d.f + d.se * u));
+            let (q_dot, qr_ddot) = velocities_and_accelerations(q, qr_dot, u, coefficients)?;
             if !qr_ddot.iter().all(|v| v.is_finite()) {
                 return Err($crate::ModelError::SingularMassMatrix);
             }
-            Ok($crate::StateDerivative {
-                q_dot: d.s_t * qr_dot,
-                qr_ddot,
-            })
+            Ok($crate::StateDerivative { q_dot, qr_ddot })
         }
 
         /// Forward dynamics: q̇ = Sᵀ q̇r (21) and q̈r from m q̈r = f + SE u (24).

@@ -279,6 +279,8 @@ fn test_cmd() -> Result<()> {
         "generated_matches_ir",
         "--test",
         "care_scipy",
+        "--test",
+        "articulated",
     ];
     let steps: [Step; 9] = [
         (

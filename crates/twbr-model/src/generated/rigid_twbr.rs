@@ -1359,6 +1359,20 @@ impl<'a> Configuration<'a> {
         tw_out0
     }
 }
+/// q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u:
+/// from [`dynamics`] and the Cholesky factorisation of m ([`MassFactor`]);
+/// an error when m(q) is not positive definite. What `state_derivative_with` computes.
+#[inline]
+fn velocities_and_accelerations(
+    q: &SVector<f64, NQ>,
+    qr_dot: &SVector<f64, NK>,
+    u: &SVector<f64, NU>,
+    coefficients: &Coefficients,
+) -> Result<(SVector<f64, NQ>, SVector<f64, NK>), ModelError> {
+    let tw_d = dynamics(q, qr_dot, coefficients);
+    let tw_a = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
+    Ok((tw_d.s_t * qr_dot, tw_a))
+}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -2587,6 +2601,20 @@ pub mod single {
             tw_out0[(3, 2)] = 1.0; // st43
             tw_out0
         }
+    }
+    /// q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u:
+    /// from [`dynamics`] and the Cholesky factorisation of m ([`MassFactor`]);
+    /// an error when m(q) is not positive definite. What `state_derivative_with` computes.
+    #[inline]
+    fn velocities_and_accelerations(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        u: &SVector<f32, NU>,
+        coefficients: &Coefficients,
+    ) -> Result<(SVector<f32, NQ>, SVector<f32, NK>), ModelError> {
+        let tw_d = dynamics(q, qr_dot, coefficients);
+        let tw_a = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
+        Ok((tw_d.s_t * qr_dot, tw_a))
     }
     impl MassFactor {
         /// Factorises m; an error when m is not positive definite (or not finite).

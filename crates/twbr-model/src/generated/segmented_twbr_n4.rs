@@ -3,7 +3,7 @@
 //!
 //! Generated from `crates/twbr-model/ir/segmented_twbr_n4.json` (model source
 //! `derive/models/segmented_twbr.py`, SHA-256
-//! `8a3c2d2e1453bbecbb63851feac8ac07a1f5cd4075aa01fad44f52ae85dad195`).
+//! `3aa2f9bcd7fa067179da175a2c0691d740d65a086a2db69f291b34dc59a0e8b4`).
 //!
 //! Coordinates q = [x, y, alpha, theta_b1, theta_b2, theta_b3, theta_b4, theta_b5, phi_l,
 //! phi_r], quasi-velocities q̇r = [r0_dot, alpha_dot, theta_b1_dot, theta_b2_dot,
@@ -33,7 +33,7 @@ pub static INFO: ModelInfo = ModelInfo {
     name: "segmented_twbr_n4",
     title: "Hominid 1 with a trunk of 4 elastic segments",
     source: "derive/models/segmented_twbr.py",
-    source_sha256: "8a3c2d2e1453bbecbb63851feac8ac07a1f5cd4075aa01fad44f52ae85dad195",
+    source_sha256: "3aa2f9bcd7fa067179da175a2c0691d740d65a086a2db69f291b34dc59a0e8b4",
     ir_version: 1u32,
     coordinates: &[
         crate::Symbol {
@@ -7275,6 +7275,20 @@ impl<'a> Configuration<'a> {
         tw_out0
     }
 }
+/// q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u:
+/// from [`dynamics`] and the Cholesky factorisation of m ([`MassFactor`]);
+/// an error when m(q) is not positive definite. What `state_derivative_with` computes.
+#[inline]
+fn velocities_and_accelerations(
+    q: &SVector<f64, NQ>,
+    qr_dot: &SVector<f64, NK>,
+    u: &SVector<f64, NU>,
+    coefficients: &Coefficients,
+) -> Result<(SVector<f64, NQ>, SVector<f64, NK>), ModelError> {
+    let tw_d = dynamics(q, qr_dot, coefficients);
+    let tw_a = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
+    Ok((tw_d.s_t * qr_dot, tw_a))
+}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -14261,6 +14275,20 @@ pub mod single {
             tw_out0[(7, 6)] = 1.0; // st8_7
             tw_out0
         }
+    }
+    /// q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u:
+    /// from [`dynamics`] and the Cholesky factorisation of m ([`MassFactor`]);
+    /// an error when m(q) is not positive definite. What `state_derivative_with` computes.
+    #[inline]
+    fn velocities_and_accelerations(
+        q: &SVector<f32, NQ>,
+        qr_dot: &SVector<f32, NK>,
+        u: &SVector<f32, NU>,
+        coefficients: &Coefficients,
+    ) -> Result<(SVector<f32, NQ>, SVector<f32, NK>), ModelError> {
+        let tw_d = dynamics(q, qr_dot, coefficients);
+        let tw_a = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
+        Ok((tw_d.s_t * qr_dot, tw_a))
     }
     impl MassFactor {
         /// Factorises m; an error when m is not positive definite (or not finite).
