@@ -2,6 +2,12 @@
 //! the Cholesky solve and q̇ = Sᵀq̇r) of each generated member `segmented_twbr_n{N}`, and
 //! of `flexible_twbr` in the same run for reference.
 //!
+//! Group `recursion` (N = 16 and 32, where `state_derivative` uses the articulated-body
+//! recursion): `state_derivative_with` against the Cholesky path it replaces (`dynamics`,
+//! `MassFactor`, q̇ = Sᵀq̇r), as a caller uses them: 256 random states per iteration,
+//! coefficients from parameters the compiler cannot see, both checked to solve
+//! m q̈r = f + SE u first.
+//!
 //! Run: `cargo bench -p twbr-model --bench segments` (add `--features segments-32` for
 //! N = 32, the opt-in member; `cargo xtask scale-report --bench` does). Criterion writes
 //! `target/criterion/segments/state_derivative/<N>/new/estimates.json`, which
@@ -16,6 +22,10 @@ use twbr_model::{
     flexible_twbr, segmented_twbr_n1, segmented_twbr_n16, segmented_twbr_n2, segmented_twbr_n4,
     segmented_twbr_n8,
 };
+
+#[path = "common/uniform.rs"]
+mod uniform;
+use uniform::Uniform;
 
 /// A fixed, generic state: every angle and rate nonzero and different.
 fn state<const N: usize>(scale: f64, phase: f64) -> SVector<f64, N> {
@@ -34,6 +44,70 @@ macro_rules! bench_member {
             })
         });
     }};
+}
+
+/// Random states per iteration of the `recursion` group.
+const STATES: usize = 256;
+
+/// |m a − r| over |m| |a| + |r|: how well `a` solves m a = r.
+fn backward_error<const K: usize>(
+    m: &nalgebra::SMatrix<f64, K, K>,
+    a: &SVector<f64, K>,
+    r: &SVector<f64, K>,
+) -> f64 {
+    (m * a - r).amax() / (m.amax() * a.amax() + r.amax())
+}
+
+macro_rules! recursion_vs_cholesky {
+    ($group:expr, $n:expr, $m:ident) => {{
+        use $m::*;
+        let mut rng = Uniform(u64::from($n as u32));
+        let states: Vec<_> = (0..STATES)
+            .map(|_| (rng.vector::<NQ>(), rng.vector::<NK>(), rng.vector::<NU>()))
+            .collect();
+        let c = Coefficients::new(&black_box(Params::default()));
+        let cholesky = |q: &SVector<f64, NQ>, qr: &SVector<f64, NK>, u: &SVector<f64, NU>| {
+            let d = dynamics(q, qr, &c);
+            let a = MassFactor::new(&d.m).unwrap().solve(&(d.f + d.se * u));
+            (d.s_t * qr, a)
+        };
+        for (q, qr, u) in &states {
+            let d = dynamics(q, qr, &c);
+            let rhs = d.f + d.se * u;
+            let fast = state_derivative_with(q, qr, u, &c).unwrap();
+            let (q_dot, slow) = cholesky(q, qr, u);
+            assert_eq!(fast.q_dot, q_dot);
+            for a in [&fast.qr_ddot, &slow] {
+                let e = backward_error(&d.m, a, &rhs);
+                assert!(e < 1e-13, "N = {}: backward error {e:e}", $n);
+            }
+        }
+        $group.bench_function(BenchmarkId::new("cholesky", $n), |b| {
+            b.iter(|| {
+                for (q, qr, u) in &states {
+                    black_box(cholesky(black_box(q), black_box(qr), black_box(u)));
+                }
+            })
+        });
+        $group.bench_function(BenchmarkId::new("recursion", $n), |b| {
+            b.iter(|| {
+                for (q, qr, u) in &states {
+                    black_box(
+                        state_derivative_with(black_box(q), black_box(qr), black_box(u), &c)
+                            .unwrap(),
+                    );
+                }
+            })
+        });
+    }};
+}
+
+fn recursion(c: &mut Criterion) {
+    let mut g = c.benchmark_group("recursion");
+    recursion_vs_cholesky!(g, 16, segmented_twbr_n16);
+    #[cfg(feature = "segments-32")]
+    recursion_vs_cholesky!(g, 32, segmented_twbr_n32);
+    g.finish();
 }
 
 fn segments(c: &mut Criterion) {
@@ -73,5 +147,5 @@ fn segments(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, segments);
+criterion_group!(benches, segments, recursion);
 criterion_main!(benches);

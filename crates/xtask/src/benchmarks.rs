@@ -187,6 +187,21 @@ const TABLES: &[Table] = &[
         ],
     },
     Table {
+        title: "The articulated-body recursion against the Cholesky solve",
+        bench: "segments",
+        about: "q̇ and q̈r of `segmented_twbr_n16` and `_n32` (the members whose \
+                `state_derivative` uses the recursion) for 256 random states (angles, rates \
+                and torques in [−1, 1]), coefficients precomputed from opaque parameters, \
+                both checked to solve m q̈r = f + SE u first: `state_derivative_with` (the \
+                recursion, `forward_dynamics`) against `dynamics` + `MassFactor` + Sᵀq̇r.",
+        rows: &[
+            reference("recursion/cholesky/16", "N = 16: m, f, SE + Cholesky"),
+            row("recursion/recursion/16", "N = 16: recursion"),
+            reference("recursion/cholesky/32", "N = 32: m, f, SE + Cholesky"),
+            row("recursion/recursion/32", "N = 32: recursion"),
+        ],
+    },
+    Table {
         title: "Single against double precision",
         bench: "precision",
         about: "`flexible_twbr::single` against `flexible_twbr` on this (x86-64) host: \

@@ -39,6 +39,11 @@ pub struct Row {
     pub derive_seconds: Option<f64>,
     /// Operations of the IR's `mass_matrix` + `forces` + `input_matrix`.
     pub operations: Option<u64>,
+    /// Operations of the IR's `forward_dynamics` (the articulated-body recursion).
+    pub recursion_operations: Option<u64>,
+    /// Whether the generated `state_derivative` uses that recursion (else m's Cholesky
+    /// factorisation); None when the committed IR is absent.
+    pub recursive: Option<bool>,
     /// Mean time of one generated `state_derivative` call (ns).
     pub eval_ns: Option<f64>,
     /// Wall time of codegen (IR → Rust) of the committed IR (s); None when it is absent.
@@ -47,15 +52,20 @@ pub struct Row {
     pub bending_hz: Option<f64>,
 }
 
-/// Times codegen of the committed IR of member N (`crates/twbr-model/ir/…`).
-pub fn codegen_seconds(root: &Path, n: u32) -> Result<Option<f64>> {
+/// Times codegen of the committed IR of member N (`crates/twbr-model/ir/…`), and says
+/// whether its `state_derivative` uses the articulated-body recursion; None when the IR
+/// is absent.
+pub fn codegen_seconds(root: &Path, n: u32) -> Result<Option<(f64, bool)>> {
     let rel = format!("{}/segmented_twbr_n{n}.json", twbr_codegen::IR_DIR);
     let Ok(text) = std::fs::read_to_string(root.join(&rel)) else {
         return Ok(None);
     };
     let t0 = std::time::Instant::now();
-    twbr_codegen::generate(&[(rel.clone(), text)]).map_err(|e| anyhow::anyhow!("codegen: {e}"))?;
-    Ok(Some(t0.elapsed().as_secs_f64()))
+    twbr_codegen::generate(&[(rel.clone(), text.clone())])
+        .map_err(|e| anyhow::anyhow!("codegen: {e}"))?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let ir = twbr_codegen::Ir::parse(&rel, &text).map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(Some((seconds, twbr_codegen::emit::uses_recursion(&ir))))
 }
 
 /// Options of the report.
@@ -80,6 +90,8 @@ pub struct Derivation {
     pub seconds: Option<f64>,
     /// Operations of m + f + SE.
     pub operations: Option<u64>,
+    /// Operations of the articulated-body recursion (`forward_dynamics`).
+    pub recursion_operations: Option<u64>,
     /// First bending frequency of the trunk (Hz).
     pub bending_hz: Option<f64>,
 }
@@ -108,6 +120,7 @@ pub fn parse_derivations(text: &str) -> Result<Vec<Derivation>> {
             n: n as u32,
             seconds,
             operations: ops,
+            recursion_operations: v["operations"]["forward_dynamics"].as_u64(),
             bending_hz: v["bending_hz"].as_f64(),
         });
     }
@@ -160,23 +173,29 @@ pub fn growth_exponent(points: &[(f64, f64)]) -> Option<f64> {
 /// The Markdown table and the growth exponents.
 pub fn table(rows: &[Row], timeout: f64) -> String {
     let mut s = String::from(
-        "| N | derivation | codegen | operations m + f + SE | state_derivative | first bending \
-         frequency |\n\
-         |---|---|---|---|---|---|\n",
+        "| N | derivation | codegen | operations m + f + SE | operations of the recursion | \
+         state_derivative | first bending frequency |\n\
+         |---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let d = r
             .derive_seconds
             .map_or(format!("> {timeout} s"), |t| format!("{t:.2} s"));
         let o = r.operations.map_or("–".into(), |o| o.to_string());
+        let a = r.recursion_operations.map_or("–".into(), |o| o.to_string());
+        let by = match r.recursive {
+            Some(true) => " (recursion)",
+            Some(false) => " (Cholesky)",
+            None => "",
+        };
         let e = r
             .eval_ns
-            .map_or("–".into(), |t| format!("{:.2} µs", t / 1e3));
+            .map_or("–".into(), |t| format!("{:.2} µs{by}", t / 1e3));
         let c = r
             .codegen_seconds
             .map_or("–".into(), |t| format!("{t:.2} s"));
         let b = r.bending_hz.map_or("–".into(), |f| format!("{f:.3} Hz"));
-        s += &format!("| {} | {d} | {c} | {o} | {e} | {b} |\n", r.n);
+        s += &format!("| {} | {d} | {c} | {o} | {a} | {e} | {b} |\n", r.n);
     }
     let fit = |f: &dyn Fn(&Row) -> Option<f64>| {
         let pts: Vec<(f64, f64)> = rows
@@ -200,14 +219,17 @@ pub fn table(rows: &[Row], timeout: f64) -> String {
         }
     };
     let ops = |r: &Row| r.operations.map(|o| o as f64);
+    let rec = |r: &Row| r.recursion_operations.map(|o| o as f64);
     let der = |r: &Row| r.derive_seconds;
     let ev = |r: &Row| r.eval_ns;
     s += &format!(
         "\ngrowth exponent p of cost ∝ N^p (least squares over the rows with N ≥ {FIT_FROM}; \
-         between the last two rows with a value): operations {} ({}), derivation {} ({}), \
-         state_derivative {} ({})\n",
+         between the last two rows with a value): operations {} ({}), recursion's \
+         operations {} ({}), derivation {} ({}), state_derivative {} ({})\n",
         fit(&ops),
         last_two(&ops),
+        fit(&rec),
+        last_two(&rec),
         fit(&der),
         last_two(&der),
         fit(&ev),
@@ -284,12 +306,15 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
     let mut rows = Vec::new();
     for (&n, &eval_ns) in SEGMENTS.iter().zip(&evals) {
         let d = derived.iter().find(|d| d.n == n);
+        let codegen = codegen_seconds(root, n)?;
         rows.push(Row {
             n,
             derive_seconds: d.and_then(|d| d.seconds),
             operations: d.and_then(|d| d.operations),
+            recursion_operations: d.and_then(|d| d.recursion_operations),
+            recursive: codegen.map(|c| c.1),
             eval_ns,
-            codegen_seconds: codegen_seconds(root, n)?,
+            codegen_seconds: codegen.map(|c| c.0),
             bending_hz: d.and_then(|d| d.bending_hz),
         });
     }
@@ -330,20 +355,22 @@ mod tests {
     fn derivation_lines_parse_with_timeouts() {
         let text = "{\"model\": \"segmented_twbr_n1\", \"n\": 1, \"seconds\": 0.5, \
                     \"operations\": {\"mass_matrix\": 10, \"forces\": 20, \"input_matrix\": 3, \
-                    \"energy\": 99}, \"bending_hz\": 1.25}\n{\"model\": \"segmented_twbr_n2\", \
-                    \"n\": 2, \"seconds\": null, \"operations\": null, \"bending_hz\": null}\n";
+                    \"energy\": 99, \"forward_dynamics\": 70}, \"bending_hz\": 1.25}\n\
+                    {\"model\": \"segmented_twbr_n2\", \"n\": 2, \"seconds\": null, \
+                    \"operations\": null, \"bending_hz\": null}\n";
         let rows = parse_derivations(text).unwrap();
-        let row = |n, seconds, operations, bending_hz| Derivation {
+        let row = |n, seconds, operations, recursion_operations, bending_hz| Derivation {
             n,
             seconds,
             operations,
+            recursion_operations,
             bending_hz,
         };
         assert_eq!(
             rows,
             vec![
-                row(1, Some(0.5), Some(33), Some(1.25)),
-                row(2, None, None, None)
+                row(1, Some(0.5), Some(33), Some(70), Some(1.25)),
+                row(2, None, None, None, None)
             ]
         );
         assert!(parse_derivations("not json").is_err());
@@ -362,6 +389,8 @@ mod tests {
                 } else {
                     1000
                 }),
+                recursion_operations: Some(300 * u64::from(n)),
+                recursive: Some(n >= 16),
                 eval_ns: Some(50.0 * f64::from(n)),
                 codegen_seconds: (n < 32).then_some(0.25),
                 bending_hz: Some(3.0 - 1.0 / f64::from(n)),
@@ -369,13 +398,19 @@ mod tests {
             .collect();
         let t = table(&rows, 60.0);
         assert!(
-            t.contains("| 8 | 8.00 s | 0.25 s | 6400 | 0.40 µs | 2.875 Hz |"),
+            t.contains("| 8 | 8.00 s | 0.25 s | 6400 | 2400 | 0.40 µs (Cholesky) | 2.875 Hz |"),
             "{t}"
         );
-        assert!(t.contains("| 32 | > 60 s | – | 102400 | 1.60 µs |"), "{t}");
+        assert!(
+            t.contains("| 32 | > 60 s | – | 102400 | 9600 | 1.60 µs (recursion) |"),
+            "{t}"
+        );
         // Derivation: 8 and 16 only (32 timed out), slope 1.
         assert!(
-            t.contains("operations 2.00 (2.00), derivation 1.00 (1.00)"),
+            t.contains(
+                "operations 2.00 (2.00), recursion's operations 1.00 (1.00), derivation 1.00 \
+                 (1.00)"
+            ),
             "{t}"
         );
     }

@@ -1,5 +1,6 @@
 //! The scale figure: four log–log panels against N, side by side (twbr-plot): derivation
-//! time, operations, `state_derivative` time, and the trunk's first bending frequency.
+//! time, operations (of m, f, SE and of the articulated-body recursion), `state_derivative`
+//! time, and the trunk's first bending frequency.
 
 use super::{Row, SEGMENTS};
 use anyhow::Result;
@@ -11,6 +12,7 @@ use twbr_plot::{
 const SIZE: (u32, u32) = (2000, 520);
 const BLUE: Rgb = Rgb(31, 119, 180);
 const GREY: Rgb = Rgb(120, 120, 120);
+const ORANGE: Rgb = Rgb(255, 127, 14);
 
 /// 1-2-5 steps of each decade within [lo, hi]: the labelled values of a log axis.
 fn key_points(lo: f64, hi: f64) -> Vec<f64> {
@@ -40,9 +42,22 @@ fn whole(v: f64) -> String {
     format!("{v:.0}")
 }
 
-/// One panel: y against N on log–log axes, with an optional N² reference line.
-fn panel(title: &str, y_desc: &str, points: &[(f64, f64)], square_reference: bool) -> Panel {
+/// A second measured series of a panel: the first's name, its own, its points.
+type Second<'a> = Option<(&'a str, &'a str, &'a [(f64, f64)])>;
+
+/// One panel: y against N on log–log axes, with an optional N² reference line and an
+/// optional second measured series.
+fn panel(
+    title: &str,
+    y_desc: &str,
+    points: &[(f64, f64)],
+    square_reference: bool,
+    second: Second,
+) -> Panel {
     let mut ys: Vec<f64> = points.iter().map(|p| p.1).collect();
+    if let Some((_, _, more)) = second {
+        ys.extend(more.iter().map(|p| p.1));
+    }
     let reference: Vec<(f64, f64)> = match (square_reference, points.first()) {
         (true, Some(&(x0, y0))) => SEGMENTS
             .iter()
@@ -69,9 +84,15 @@ fn panel(title: &str, y_desc: &str, points: &[(f64, f64)], square_reference: boo
         let line = Line::new(reference, Stroke::dashed(GREY, 1, 6, 5));
         items.push(Item::Line(line.named("∝ N²", 20)));
     }
-    let mut measured = Line::new(points.to_vec(), Stroke::solid(BLUE, 2)).named("measured", 20);
+    let first = second.map_or("measured", |s| s.0);
+    let mut measured = Line::new(points.to_vec(), Stroke::solid(BLUE, 2)).named(first, 20);
     measured.markers = Some(4);
     items.push(Item::Line(measured));
+    if let Some((_, name, more)) = second {
+        let mut line = Line::new(more.to_vec(), Stroke::solid(ORANGE, 2)).named(name, 20);
+        line.markers = Some(4);
+        items.push(Item::Line(line));
+    }
     Panel {
         title: Some(title.to_string()),
         x: Axis {
@@ -118,25 +139,34 @@ pub fn render_svg(rows: &[Row], derivation_label: &str) -> Result<String> {
     };
     let derive = pick(&|r| r.derive_seconds);
     let ops = pick(&|r| r.operations.map(|o| o as f64));
+    let recursion = pick(&|r| r.recursion_operations.map(|o| o as f64));
     let eval = pick(&|r| r.eval_ns.map(|t| t / 1e3));
     let bending = pick(&|r| r.bending_hz);
     let figure = Figure {
         size: SIZE,
         layout: Layout::Columns,
         panels: vec![
-            panel(derivation_label, "wall time (s)", &derive, false),
-            panel("operations of m, f, SE (IR)", "operations", &ops, true),
+            panel(derivation_label, "wall time (s)", &derive, false, None),
+            panel(
+                "operations (IR)",
+                "operations",
+                &ops,
+                true,
+                Some(("m, f, SE", "articulated-body recursion", &recursion)),
+            ),
             panel(
                 "state_derivative (criterion)",
                 "time per call (µs)",
                 &eval,
                 true,
+                None,
             ),
             panel(
                 "first bending frequency (trunk on a held chassis)",
                 "frequency (Hz)",
                 &bending,
                 false,
+                None,
             ),
         ],
     };
@@ -155,6 +185,8 @@ mod tests {
                 n,
                 derive_seconds: (n < 8).then_some(f64::from(n)),
                 operations: Some(100 * u64::from(n * n)),
+                recursion_operations: Some(300 * u64::from(n)),
+                recursive: Some(n >= 16),
                 eval_ns: Some(50.0 * f64::from(n)),
                 codegen_seconds: Some(0.25),
                 bending_hz: Some(3.0 - 1.0 / f64::from(n)),
