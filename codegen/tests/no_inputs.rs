@@ -37,7 +37,7 @@ fn a_model_without_inputs_generates() {
         .unwrap();
     assert!(code.contains("pub const NU: usize = 0;"));
     assert!(
-        code.contains("crate::glue::model_glue!();"),
+        code.contains("crate::glue::model_glue!(cholesky);"),
         "linearize, B NX×NU"
     );
     assert!(

@@ -42,7 +42,12 @@ pub fn program(ir: &Ir) -> Program {
 /// Whether the generated `state_derivative` of the model of `ir` takes q̈r from the
 /// articulated-body recursion (`forward_dynamics`) rather than from m and `MassFactor`.
 pub fn uses_recursion(ir: &Ir) -> bool {
-    program(ir).outputs.len() == 6
+    recursive(&program(ir))
+}
+
+/// Whether `prog` (from [`program`]) has the articulated-body recursion merged in.
+pub(super) fn recursive(prog: &Program) -> bool {
+    prog.outputs.len() == 6
 }
 
 /// Whether the program's articulated-body recursion (outputs 3–5: Sᵀ, q̈r, pivots) has
@@ -457,14 +462,16 @@ fn configuration(
     }
 }
 
-/// `NC`, `Coefficients::new`, `dynamics`, `equations`, `NT` and `Configuration`.
+/// `NC`, `Coefficients::new`, `dynamics`, `equations`, `NT` and `Configuration`; and,
+/// where the program has the recursion, `Forward` and `forward_dynamics`, which the glue's
+/// `state_derivative_with` then calls (`model_glue!(recursion)`).
 pub fn fused(ir: &Ir, prog: &Program, args: &Args, labels: &mut Labels) -> TokenStream {
     let split = Split::new(prog);
     let coefficients = coefficients(prog, args, &split);
     let dynamics = pass(ir, prog, args, &split, labels, Pass::Dynamics);
     let equations = pass(ir, prog, args, &split, labels, Pass::Equations);
     let configuration = configuration(ir, prog, args, &split, labels);
-    let forward = (prog.outputs.len() == 6).then(|| {
+    let forward = recursive(prog).then(|| {
         let f = pass(ir, prog, args, &split, labels, Pass::Forward);
         quote! {
             /// The result of [`forward_dynamics`].
@@ -482,44 +489,5 @@ pub fn fused(ir: &Ir, prog: &Program, args: &Args, labels: &mut Labels) -> Token
             #f
         }
     });
-    let recursive = prog.outputs.len() == 6;
-    let accelerations = if recursive {
-        quote! {
-            let tw_d = forward_dynamics(q, qr_dot, u, coefficients);
-            if !tw_d.pivots.iter().all(|v| *v > 0.0 && v.is_finite()) {
-                return Err(ModelError::SingularMassMatrix);
-            }
-            Ok((tw_d.s_t * qr_dot, tw_d.qr_ddot))
-        }
-    } else {
-        quote! {
-            let tw_d = dynamics(q, qr_dot, coefficients);
-            let tw_a = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
-            Ok((tw_d.s_t * qr_dot, tw_a))
-        }
-    };
-    let how = if recursive {
-        " by the articulated-body recursion ([`forward_dynamics`]), which takes fewer\n \
-         operations for this model than m, f, SE and the factorisation of m"
-    } else {
-        " from [`dynamics`] and the Cholesky factorisation of m ([`MassFactor`])"
-    };
-    let doc = format!(
-        " q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u:\n{how};\n an error when m(q) is not \
-         positive definite. What `state_derivative_with` computes."
-    );
-    let doc = doc.lines();
-    quote! {
-        #coefficients #dynamics #equations #configuration #forward
-        #(#[doc = #doc])*
-        #[inline]
-        fn velocities_and_accelerations(
-            q: &SVector<f64, NQ>,
-            qr_dot: &SVector<f64, NK>,
-            u: &SVector<f64, NU>,
-            coefficients: &Coefficients,
-        ) -> Result<(SVector<f64, NQ>, SVector<f64, NK>), ModelError> {
-            #accelerations
-        }
-    }
+    quote! { #coefficients #dynamics #equations #configuration #forward }
 }

@@ -106,8 +106,15 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
     let header = info::header(ir, ir_path);
     let sizes = info::sizes(ir);
     let model_info = info::info(ir);
-    let double = numeric(ir, &mut labels);
-    let single = retype_f64_as_f32(numeric(ir, &mut labels));
+    let (double, recursive) = numeric(ir, &mut labels);
+    let single = retype_f64_as_f32(numeric(ir, &mut labels).0);
+    // How the glue's `state_derivative_with` gets q̈r: the module's `forward_dynamics`, or
+    // `dynamics` and `MassFactor`.
+    let path = if recursive {
+        quote!(recursion)
+    } else {
+        quote!(cholesky)
+    };
     let from_double = info::params_from_double(ir);
     let tail = info::latex_and_notes(ir);
     let bodies = bodies::bodies(ir, &code::Args::new(ir), &mut labels);
@@ -117,7 +124,7 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
         #sizes
         #model_info
         #double
-        crate::glue::model_glue!();
+        crate::glue::model_glue!(#path);
 
         /// The same functions in single precision (f32), for an FPU without doubles
         /// (Cortex-M4F, M7): the IR's constants rounded to f32, every operation in f32.
@@ -128,7 +135,7 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
             type Energy = crate::Energy<f32>;
             #single
             #from_double
-            crate::glue::model_glue!(single);
+            crate::glue::model_glue!(single, #path);
         }
         #tail
         #bodies
@@ -138,15 +145,17 @@ pub fn model_module(ir: &Ir, ir_path: &str) -> Module {
 }
 
 /// What a model's module computes, in f64: `Params`, the tape functions, the fused pass
-/// and the unrolled Cholesky factor.
-fn numeric(ir: &Ir, labels: &mut Labels) -> TokenStream {
+/// and the unrolled Cholesky factor; and whether the fused program has the
+/// articulated-body recursion (`forward_dynamics`).
+fn numeric(ir: &Ir, labels: &mut Labels) -> (TokenStream, bool) {
     let args = code::Args::new(ir);
     let params = info::params(ir);
     let functions = tapes::functions(ir, &args, labels);
     let prog = fused::program(ir);
     let fused = fused::fused(ir, &prog, &args, labels);
     let factor = cholesky::mass_factor(ir.sizes.qr_dot, &prog.outputs[0].entries);
-    quote!(#params #functions #fused #factor)
+    let recursive = fused::recursive(&prog);
+    (quote!(#params #functions #fused #factor), recursive)
 }
 
 /// `tokens` with the type `f64` written as `f32`. The numeric code names its scalar type

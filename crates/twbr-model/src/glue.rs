@@ -1,29 +1,34 @@
-//! What every generated model module has in common, written once: `model_glue!()`,
-//! invoked at the end of each module under `generated/`.
+//! What every generated model module has in common, written once: `model_glue!(cholesky)`
+//! or `model_glue!(recursion)`, invoked at the end of each module under `generated/`.
 //!
 //! The macro expands in the generated module and reads its model-specific items by name:
 //! the sizes `NQ NK NU NP NC`, `INFO`, `Params`, the eight functions of the IR's tapes
 //! (`mass_matrix` … `velocity_jacobian`), `Coefficients::new`, `dynamics`, `equations` and
 //! the unrolled `MassFactor::new`/`MassFactor::solve`, and `NT` with `Configuration`'s
-//! `new` and four methods. It defines `NX`, the structs `Coefficients`, `Dynamics`,
+//! `new` and four methods; with `recursion`, also `forward_dynamics` (the articulated-body
+//! recursion, which codegen emits where it has fewer operations than m, f, SE and the
+//! factorisation of m). It defines `NX`, the structs `Coefficients`, `Dynamics`,
 //! `Equations`, `Configuration`, `Evaluator`, `MassFactor` and `Model` (with its
 //! [`crate::Model`] impl), and the free functions `state_derivative_with`,
-//! `state_derivative` and `linearize`.
+//! `state_derivative` and `linearize`; `state_derivative_with` takes q̈r from
+//! `forward_dynamics` (`recursion`) or from `dynamics` and `MassFactor` (`cholesky`).
 //!
 //! Each generated module also has a submodule `single` with the same tape functions,
-//! `Params`, `Coefficients::new`, `dynamics` and `MassFactor` in f32, ending in
-//! `model_glue!(single)`: the same items in single precision (`@scalar f32`), and a unit
-//! struct `Model` that is the single-precision model as a [`crate::DynModel`] (what
-//! `twbr eval --precision f32` evaluates).
+//! `Params`, `Coefficients::new`, `dynamics`, `MassFactor` (and `forward_dynamics`) in f32,
+//! ending in `model_glue!(single, cholesky)` or `model_glue!(single, recursion)`: the same
+//! items in single precision (`@scalar f32`), and a unit struct `Model` that is the
+//! single-precision model as a [`crate::DynModel`] (what `twbr eval --precision f32`
+//! evaluates).
 
 /// The items common to every generated model (see the module doc).
 macro_rules! model_glue {
     // A model module: the double-precision items and the statically sized `Model`.
-    () => {
+    // `$path` is how `state_derivative_with` gets q̈r (see the `@accelerations` arms).
+    ($path:ident) => {
         /// Number of states x = [q, q̇r].
         pub const NX: usize = NQ + NK;
 
-        $crate::glue::model_glue!(@scalar f64);
+        $crate::glue::model_glue!(@scalar f64, $path);
 
         /// This model as a [`crate::Model`] (statically sized) and, through
         /// `crate::Erased`, a `crate::DynModel`.
@@ -127,8 +132,8 @@ macro_rules! model_glue {
         }
     };
     // Its `single` submodule: the same items in f32, and `Model` as a `DynModel`.
-    (single) => {
-        $crate::glue::model_glue!(@scalar f32);
+    (single, $path:ident) => {
+        $crate::glue::model_glue!(@scalar f32, $path);
 
         /// This model in single precision behind the one model interface: f64 slices in,
         /// converted to f32, evaluated by this module's functions, widened back.
@@ -247,7 +252,9 @@ macro_rules! model_glue {
         }
     };
     // What both precisions have, over the scalar type `$t`.
-    (@scalar $t:ty) => {
+    (@scalar $t:ty, $path:ident) => {
+        $crate::glue::model_glue!(@accelerations $t, $path);
+
         /// The parameter-only subexpressions of m, f, SE and Sᵀ, computed once per
         /// parameter set by `Coefficients::new` and read by `dynamics` and `equations`.
         #[derive(Debug, Clone, Copy, PartialEq)]
@@ -527,6 +534,51 @@ macro_rules! model_glue {
             Ok(l)
         }
 
+    };
+    // q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u, what `state_derivative_with` calls: from
+    // `dynamics` and the Cholesky factorisation of m (`MassFactor`)…
+    (@accelerations $t:ty, cholesky) => {
+        /// q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u, from [`dynamics`] and the Cholesky
+        /// factorisation of m ([`MassFactor`]); an error when m(q) is not positive
+        /// definite. What `state_derivative_with` computes.
+        #[inline]
+        fn velocities_and_accelerations(
+            q: &nalgebra::SVector<$t, NQ>,
+            qr_dot: &nalgebra::SVector<$t, NK>,
+            u: &nalgebra::SVector<$t, NU>,
+            coefficients: &Coefficients,
+        ) -> Result<
+            (nalgebra::SVector<$t, NQ>, nalgebra::SVector<$t, NK>),
+            $crate::ModelError,
+        > {
+            let d = dynamics(q, qr_dot, coefficients);
+            let qr_ddot = MassFactor::new(&d.m)?.solve(&(d.f + d.se * u));
+            Ok((d.s_t * qr_dot, qr_ddot))
+        }
+    };
+    // … or from the module's articulated-body recursion, where codegen found it has fewer
+    // operations than m, f, SE and the factorisation.
+    (@accelerations $t:ty, recursion) => {
+        /// q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u, by the articulated-body recursion
+        /// ([`forward_dynamics`]), which takes fewer operations for this model than m, f, SE
+        /// and the factorisation of m; an error when m(q) is not positive definite (a
+        /// pivot that is not positive). What `state_derivative_with` computes.
+        #[inline]
+        fn velocities_and_accelerations(
+            q: &nalgebra::SVector<$t, NQ>,
+            qr_dot: &nalgebra::SVector<$t, NK>,
+            u: &nalgebra::SVector<$t, NU>,
+            coefficients: &Coefficients,
+        ) -> Result<
+            (nalgebra::SVector<$t, NQ>, nalgebra::SVector<$t, NK>),
+            $crate::ModelError,
+        > {
+            let d = forward_dynamics(q, qr_dot, u, coefficients);
+            if !d.pivots.iter().all(|v| *v > 0.0 && v.is_finite()) {
+                return Err($crate::ModelError::SingularMassMatrix);
+            }
+            Ok((d.s_t * qr_dot, d.qr_ddot))
+        }
     };
 }
 

@@ -1234,20 +1234,6 @@ impl<'a> Configuration<'a> {
         tw_out0
     }
 }
-/// q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u:
-/// from [`dynamics`] and the Cholesky factorisation of m ([`MassFactor`]);
-/// an error when m(q) is not positive definite. What `state_derivative_with` computes.
-#[inline]
-fn velocities_and_accelerations(
-    q: &SVector<f64, NQ>,
-    qr_dot: &SVector<f64, NK>,
-    u: &SVector<f64, NU>,
-    coefficients: &Coefficients,
-) -> Result<(SVector<f64, NQ>, SVector<f64, NK>), ModelError> {
-    let tw_d = dynamics(q, qr_dot, coefficients);
-    let tw_a = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
-    Ok((tw_d.s_t * qr_dot, tw_a))
-}
 impl MassFactor {
     /// Factorises m; an error when m is not positive definite (or not finite).
     #[inline]
@@ -1300,7 +1286,7 @@ impl MassFactor {
         tw_x
     }
 }
-crate::glue::model_glue!();
+crate::glue::model_glue!(cholesky);
 /// The same functions in single precision (f32), for an FPU without doubles
 /// (Cortex-M4F, M7): the IR's constants rounded to f32, every operation in f32.
 pub mod single {
@@ -2422,20 +2408,6 @@ pub mod single {
             tw_out0
         }
     }
-    /// q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u:
-    /// from [`dynamics`] and the Cholesky factorisation of m ([`MassFactor`]);
-    /// an error when m(q) is not positive definite. What `state_derivative_with` computes.
-    #[inline]
-    fn velocities_and_accelerations(
-        q: &SVector<f32, NQ>,
-        qr_dot: &SVector<f32, NK>,
-        u: &SVector<f32, NU>,
-        coefficients: &Coefficients,
-    ) -> Result<(SVector<f32, NQ>, SVector<f32, NK>), ModelError> {
-        let tw_d = dynamics(q, qr_dot, coefficients);
-        let tw_a = MassFactor::new(&tw_d.m)?.solve(&(tw_d.f + tw_d.se * u));
-        Ok((tw_d.s_t * qr_dot, tw_a))
-    }
     impl MassFactor {
         /// Factorises m; an error when m is not positive definite (or not finite).
         #[inline]
@@ -2503,7 +2475,7 @@ pub mod single {
             }
         }
     }
-    crate::glue::model_glue!(single);
+    crate::glue::model_glue!(single, cholesky);
 }
 /// The derived entries, simplified, in LaTeX: `m11`… (upper triangle of m), `f1`…,
 /// and `se1`… (row i of SE·u).
