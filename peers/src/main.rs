@@ -25,23 +25,10 @@ pub const STATES: usize = 1024;
 /// Timed runs per path; the best is reported.
 pub const RUNS: usize = 15;
 
-/// A fixed-seed splitmix64 stream, uniform in [−1, 1) (as the precision bench).
-struct Uniform(u64);
-
-impl Uniform {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        2.0 * ((z >> 11) as f64 / (1u64 << 53) as f64) - 1.0
-    }
-
-    fn vector<const N: usize>(&mut self) -> SVector<f64, N> {
-        SVector::from_fn(|_, _| self.next())
-    }
-}
+// The benches' fixed-seed random states (the precision and segments benches use the same).
+#[path = "../../crates/twbr-model/benches/common/uniform.rs"]
+mod uniform;
+use uniform::Uniform;
 
 /// q, q̇r, u.
 pub type State = (SVector<f64, NQ>, SVector<f64, NK>, SVector<f64, NU>);

@@ -253,8 +253,6 @@ macro_rules! model_glue {
     };
     // What both precisions have, over the scalar type `$t`.
     (@scalar $t:ty, $path:ident) => {
-        $crate::glue::model_glue!(@accelerations $t, $path);
-
         /// The parameter-only subexpressions of m, f, SE and Sᵀ, computed once per
         /// parameter set by `Coefficients::new` and read by `dynamics` and `equations`.
         #[derive(Debug, Clone, Copy, PartialEq)]
@@ -415,7 +413,8 @@ macro_rules! model_glue {
             u: &nalgebra::SVector<$t, NU>,
             coefficients: &Coefficients,
         ) -> Result<$crate::StateDerivative<NQ, NK, $t>, $crate::ModelError> {
-            let (q_dot, qr_ddot) = velocities_and_accelerations(q, qr_dot, u, coefficients)?;
+            let (q_dot, qr_ddot) =
+                $crate::glue::model_glue!(@accelerations $path, q, qr_dot, u, coefficients);
             if !qr_ddot.iter().all(|v| v.is_finite()) {
                 return Err($crate::ModelError::SingularMassMatrix);
             }
@@ -535,51 +534,23 @@ macro_rules! model_glue {
         }
 
     };
-    // q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u, what `state_derivative_with` calls: from
-    // `dynamics` and the Cholesky factorisation of m (`MassFactor`)…
-    (@accelerations $t:ty, cholesky) => {
-        /// q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u, from [`dynamics`] and the Cholesky
-        /// factorisation of m ([`MassFactor`]); an error when m(q) is not positive
-        /// definite. What `state_derivative_with` computes.
-        #[inline]
-        fn velocities_and_accelerations(
-            q: &nalgebra::SVector<$t, NQ>,
-            qr_dot: &nalgebra::SVector<$t, NK>,
-            u: &nalgebra::SVector<$t, NU>,
-            coefficients: &Coefficients,
-        ) -> Result<
-            (nalgebra::SVector<$t, NQ>, nalgebra::SVector<$t, NK>),
-            $crate::ModelError,
-        > {
-            let d = dynamics(q, qr_dot, coefficients);
-            let qr_ddot = MassFactor::new(&d.m)?.solve(&(d.f + d.se * u));
-            Ok((d.s_t * qr_dot, qr_ddot))
+    // q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u, in `state_derivative_with`: from `dynamics` and
+    // the Cholesky factorisation of m (`MassFactor`)…
+    (@accelerations cholesky, $q:ident, $qr_dot:ident, $u:ident, $coefficients:ident) => {{
+        let d = dynamics($q, $qr_dot, $coefficients);
+        let qr_ddot = MassFactor::new(&d.m)?.solve(&(d.f + d.se * $u));
+        (d.s_t * $qr_dot, qr_ddot)
+    }};
+    // … or by the module's articulated-body recursion, where codegen found it has fewer
+    // operations than m, f, SE and the factorisation; m(q) is positive definite exactly
+    // when every pivot is positive.
+    (@accelerations recursion, $q:ident, $qr_dot:ident, $u:ident, $coefficients:ident) => {{
+        let d = forward_dynamics($q, $qr_dot, $u, $coefficients);
+        if !d.pivots.iter().all(|v| *v > 0.0 && v.is_finite()) {
+            return Err($crate::ModelError::SingularMassMatrix);
         }
-    };
-    // … or from the module's articulated-body recursion, where codegen found it has fewer
-    // operations than m, f, SE and the factorisation.
-    (@accelerations $t:ty, recursion) => {
-        /// q̇ = Sᵀq̇r and q̈r of m q̈r = f + SE u, by the articulated-body recursion
-        /// ([`forward_dynamics`]), which takes fewer operations for this model than m, f, SE
-        /// and the factorisation of m; an error when m(q) is not positive definite (a
-        /// pivot that is not positive). What `state_derivative_with` computes.
-        #[inline]
-        fn velocities_and_accelerations(
-            q: &nalgebra::SVector<$t, NQ>,
-            qr_dot: &nalgebra::SVector<$t, NK>,
-            u: &nalgebra::SVector<$t, NU>,
-            coefficients: &Coefficients,
-        ) -> Result<
-            (nalgebra::SVector<$t, NQ>, nalgebra::SVector<$t, NK>),
-            $crate::ModelError,
-        > {
-            let d = forward_dynamics(q, qr_dot, u, coefficients);
-            if !d.pivots.iter().all(|v| *v > 0.0 && v.is_finite()) {
-                return Err($crate::ModelError::SingularMassMatrix);
-            }
-            Ok((d.s_t * qr_dot, d.qr_ddot))
-        }
-    };
+        (d.s_t * $qr_dot, d.qr_ddot)
+    }};
 }
 
 pub(crate) use model_glue;

@@ -1,4 +1,5 @@
-//! The benches' random states: a fixed-seed splitmix64 stream, uniform in [−1, 1).
+//! The benches' random states (and the peer benchmark's, `peers/`): a fixed-seed splitmix64
+//! stream, uniform in [−1, 1).
 
 use nalgebra::SVector;
 
