@@ -49,7 +49,7 @@ import numpy as np
 
 from .checks import random_parameters, random_state
 from .lagrange import Lagrange, angular_velocity
-from .model import Body, Model, ModelError, elementary_rotation
+from .model import Body, Model, ModelError, chain_rotation
 from .routh import Reduced
 
 Simplify = Callable[[str, ca.SX], ca.SX]
@@ -95,13 +95,6 @@ def _congruence(x: ca.SX, a: ca.SX) -> ca.SX:
     return _symmetric(x.shape[1], lambda i, j: ca.dot(x[:, i], t[:, j]))
 
 
-def _rotation(rotations: tuple[tuple[str, ca.SX], ...]) -> ca.SX:
-    r = ca.SX.eye(3)
-    for axis, angle in rotations:
-        r = r @ elementary_rotation(axis, angle)
-    return r
-
-
 def _relative_rotation(child: Body, parent: Body) -> ca.SX:
     """R_bᵀ R_p, the rotations both bodies start with (e.g. the heading) cancelled."""
     i = 0
@@ -111,7 +104,7 @@ def _relative_rotation(child: Body, parent: Body) -> ca.SX:
         and ca.is_equal(child.rotations[i][1], parent.rotations[i][1], 20)
     ):
         i += 1
-    return _rotation(child.rotations[i:]).T @ _rotation(parent.rotations[i:])
+    return chain_rotation(child.rotations[i:]).T @ chain_rotation(parent.rotations[i:])
 
 
 @dataclass
@@ -138,7 +131,7 @@ def _partial_velocities(model: Model, s_t: ca.SX) -> list[ca.SX]:
     qd_of_qr = s_t @ qr
     out = []
     for b in model.bodies:
-        r = _rotation(b.rotations)
+        r = chain_rotation(b.rotations)
         w = angular_velocity(b, q, qd)
         v = r.T @ ca.jtimes(b.position, q, qd)
         twist = ca.substitute(ca.vertcat(w, v), qd, qd_of_qr)
@@ -289,7 +282,7 @@ def forward_dynamics(
             xs.append(ca.SX.zeros(6, 6))
             continue
         e = simplify(f"E/{names[b]}", _relative_rotation(bodies[b], bodies[parent]))
-        rp = _rotation(bodies[parent].rotations)
+        rp = chain_rotation(bodies[parent].rotations)
         r = simplify(f"r/{names[b]}", rp.T @ (bodies[b].position - bodies[parent].position))
         xs.append(ca.vertcat(ca.horzcat(e, ca.SX.zeros(3, 3)), ca.horzcat(-e @ _skew(r), e)))
     p_fn = ca.Function("P", [q, p], pv)

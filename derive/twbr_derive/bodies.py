@@ -26,16 +26,13 @@ from typing import Any
 import casadi as ca
 
 from .contact import contact_point
-from .model import Body, Model, elementary_rotation
+from .model import Body, Model, chain_rotation
 from .tape import build_tape
 
 
 def rotation(body: Body) -> ca.SX:
     """R = R_1(a_1)·R_2(a_2)·… of a body's chain of elementary rotations (6)."""
-    rot = ca.SX.eye(3)
-    for axis, angle in body.rotations:
-        rot = rot @ elementary_rotation(axis, angle)
-    return rot
+    return chain_rotation(body.rotations)
 
 
 def _dims(model: Model, body: Body) -> ca.SX:

@@ -31,7 +31,7 @@ import numpy as np
 import sympy as sp  # type: ignore[import-untyped]
 
 from .lagrange import angular_velocity
-from .model import AXES, Body, Model, ModelError, RollingDisc, elementary_rotation
+from .model import AXES, Body, Model, ModelError, RollingDisc, chain_rotation
 from .symbolic import from_sympy, simplify_entry, to_sympy
 
 CHECK_SAMPLES = 40
@@ -50,13 +50,6 @@ class DiscRows:
     vertical: ca.SX  # 1×n: e_z·v_P = vertical q̇, zero for a disc resting on a plane
     vertical_terms: ca.SX  # 1×n: the same with every term made positive (its size)
     readable: tuple[str, str]  # each row as "… = 0" in the model's names
-
-
-def _rotation(body: Body) -> ca.SX:
-    rot = ca.SX.eye(3)
-    for axis, angle in body.rotations:
-        rot = rot @ elementary_rotation(axis, angle)
-    return rot
 
 
 def _cross(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix:
@@ -125,7 +118,7 @@ def _tidy(m: sp.Matrix) -> sp.Matrix:
 def _axle(body: Body, disc: RollingDisc) -> ca.SX:
     e_axle = ca.SX.zeros(3, 1)
     e_axle[AXES.index(disc.axle)] = 1
-    return _rotation(body) @ e_axle
+    return chain_rotation(body.rotations) @ e_axle
 
 
 def contact_point(model: Model, disc: RollingDisc) -> ca.SX:
@@ -156,7 +149,7 @@ def disc_rows(model: Model, disc: RollingDisc) -> DiscRows:
     """Derives the two constraint rows of one rolling disc (see the module docstring)."""
     body = next(b for b in model.bodies if b.name == disc.body)
     q, qd = model.q(), model.q_dot()
-    rot = _rotation(body)
+    rot = chain_rotation(body.rotations)
     a = _axle(body, disc)
     omega = rot @ angular_velocity(body, q, qd)  # ω in {OXYZ}
     c_dot = ca.jtimes(body.position, q, qd)

@@ -46,7 +46,15 @@ import numpy as np
 from .checks import random_parameters, random_state
 from .contact import contact_frame
 from .lagrange import angular_velocity
-from .model import AXES, Body, Model, ModelError, RollingDisc, elementary_rotation
+from .model import (
+    AXES,
+    Body,
+    Model,
+    ModelError,
+    RollingDisc,
+    chain_rotation,
+    elementary_rotation,
+)
 from .routh import Reduced
 from .tape import build_tape
 
@@ -81,13 +89,6 @@ def _axle_unit(disc: RollingDisc) -> ca.SX:
     e = ca.SX.zeros(3, 1)
     e[AXES.index(disc.axle)] = 1
     return e
-
-
-def _rotation(body: Body) -> ca.SX:
-    rot = ca.SX.eye(3)
-    for axis, angle in body.rotations:
-        rot = rot @ elementary_rotation(axis, angle)
-    return rot
 
 
 def disc_order(model: Model) -> list[RollingDisc]:
@@ -137,10 +138,12 @@ def contact_problem(model: Model, final: Reduced) -> ContactProblem:
     e_z = ca.DM([0, 0, 1])
     for disc, (point, heading, across) in zip(discs, frames):
         b = lifted[disc.body]
-        omega = _rotation(b) @ angular_velocity(b, qa, qda)  # ω in {OXYZ}
+        omega = chain_rotation(b.rotations) @ angular_velocity(b, qa, qda)  # ω in {OXYZ}
         v_p = ca.jtimes(b.position, qa, qda) + ca.cross(omega, point - b.position)
         jac = ca.jacobian(v_p, qda)  # J_i, 3 × (n+6)
-        spin = ca.jacobian(omega, qda).T @ (_rotation(b) @ _axle_unit(disc))  # ∂(ω·a)/∂q̇_a
+        spin = ca.jacobian(omega, qda).T @ (
+            chain_rotation(b.rotations) @ _axle_unit(disc)
+        )  # ∂(ω·a)/∂q̇_a
         columns += [jac.T @ e_z, jac.T @ heading, jac.T @ across, spin]
     jt = ca.horzcat(*columns)
 

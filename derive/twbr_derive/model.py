@@ -234,6 +234,14 @@ def elementary_rotation(axis: str, angle: ca.SX) -> ca.SX:
     return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
 
 
+def chain_rotation(rotations: Sequence[tuple[str, ca.SX]]) -> ca.SX:
+    """R = R_1(a_1)·R_2(a_2)·… of a chain of elementary rotations (6)."""
+    rot = ca.SX.eye(3)
+    for axis, angle in rotations:
+        rot = rot @ elementary_rotation(axis, angle)
+    return rot
+
+
 @dataclass
 class Model:
     """A mechanical model under construction. See the module docstring."""
