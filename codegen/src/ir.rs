@@ -327,6 +327,66 @@ struct RawIr {
     latex: serde_json::Map<String, serde_json::Value>,
 }
 
+/// What `generated/mod.rs` needs of one IR document (its model's name, title, feature and
+/// sizes), read without its tapes ([`Summary::parse`]), so that the list of models is
+/// written again cheaply when one model changes.
+#[derive(Debug, Clone)]
+pub struct Summary {
+    pub model: ModelMeta,
+    pub sizes: Sizes,
+}
+
+#[derive(Deserialize)]
+struct RawSummary {
+    ir_version: u32,
+    model: ModelMeta,
+    sizes: Sizes,
+}
+
+impl Summary {
+    /// Reads the summary of the IR text of `file`: the version, the model's name (an
+    /// identifier, matching the file name `<name>.json`) and feature are checked; the rest
+    /// of the document is skipped, not checked ([`Ir::parse`] checks it).
+    pub fn parse(file: &str, text: &str) -> Result<Summary, IrError> {
+        let raw: RawSummary = serde_json::from_str(text)
+            .map_err(|e| err(file, format!("not a readable IR document: {e}")))?;
+        if raw.ir_version != IR_VERSION {
+            return Err(err(
+                format!("{file}: ir_version"),
+                format!(
+                    "version {} is not supported (this codegen reads {IR_VERSION})",
+                    raw.ir_version
+                ),
+            ));
+        }
+        if !is_ident(&raw.model.name) {
+            return Err(err(
+                format!("{file}: model.name"),
+                format!("'{}' is not a lower_snake_case identifier", raw.model.name),
+            ));
+        }
+        check_file_name(file, &raw.model.name)?;
+        check_cargo_feature(file, &raw.model)?;
+        Ok(Summary {
+            model: raw.model,
+            sizes: raw.sizes,
+        })
+    }
+}
+
+/// An IR file must be named after the model it holds.
+pub fn check_file_name(file: &str, name: &str) -> Result<(), IrError> {
+    let expected = format!("{name}.json");
+    let base = file.rsplit('/').next().unwrap_or(file);
+    if base != expected {
+        return Err(err(
+            file,
+            format!("holds model {name} and must be named {expected}"),
+        ));
+    }
+    Ok(())
+}
+
 /// A parsed and checked IR document.
 #[derive(Debug, Clone)]
 pub struct Ir {
@@ -771,6 +831,14 @@ fn check_contact(
 }
 
 impl Ir {
+    /// The part of this document that `generated/mod.rs` needs.
+    pub fn summary(&self) -> Summary {
+        Summary {
+            model: self.model.clone(),
+            sizes: self.sizes,
+        }
+    }
+
     /// Parses and checks an IR document; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<Ir, IrError> {
         let version: serde_json::Value =

@@ -4,10 +4,13 @@
 
 #![forbid(unsafe_code)]
 
+use std::collections::BTreeMap;
+
 pub mod c;
 pub mod emit;
 pub mod ir;
 pub mod opt;
+pub mod stamp;
 
 pub use ir::{Ir, IrError};
 
@@ -77,35 +80,134 @@ fn render_labelled(module: emit::Module, name: &str) -> Result<String, IrError> 
     Ok(out)
 }
 
+/// The files of one model, relative to the repository root: its Rust module, C header and
+/// C source.
+pub fn model_paths(name: &str) -> [String; 3] {
+    let base = format!("{}/twbr_{name}", c::C_DIR);
+    [
+        format!("{GENERATED_DIR}/{name}.rs"),
+        format!("{base}.h"),
+        format!("{base}.c"),
+    ]
+}
+
+/// One model's files (the paths of [`model_paths`]), each stamped with the IR text's hash.
+fn model_files(ir: &Ir, ir_sha256: &str) -> Result<Vec<(String, String)>, IrError> {
+    let ir_path = format!("{IR_DIR}/{}.json", ir.model.name);
+    let rust = render_labelled(emit::model_module(ir, &ir_path), &ir.model.name)?;
+    let mut out = vec![(
+        format!("{GENERATED_DIR}/{}.rs", ir.model.name),
+        stamp::stamp(&rust, ir_sha256),
+    )];
+    out.extend(
+        c::files(ir)
+            .into_iter()
+            .map(|(path, text)| (path, stamp::stamp(&text, ir_sha256))),
+    );
+    Ok(out)
+}
+
 /// Generates all files from IR documents given as `(file name, text)`, sorted by name.
 /// Returns `(path relative to the repository root, contents)`: the Rust modules and, per
 /// model, the C header and source.
 pub fn generate(ir_files: &[(String, String)]) -> Result<Vec<(String, String)>, IrError> {
-    let mut irs = Vec::new();
+    Ok(generate_reusing(ir_files, &BTreeMap::new())?.files)
+}
+
+/// What [`generate_reusing`] made.
+pub struct Generated {
+    /// Every file, `(path relative to the repository root, contents)`, sorted by path.
+    pub files: Vec<(String, String)>,
+    /// The models whose files were generated (the others' were reused), with seconds each.
+    pub generated: Vec<(String, f64)>,
+}
+
+/// Like [`generate`], but a model whose three committed files (in `committed`, by path)
+/// carry the stamp of this codegen and of its IR text, intact, is not generated again: its
+/// committed files are returned as they are, so they compare equal. The others are parsed
+/// and generated on all cores. `generated/mod.rs` is written from every IR's summary.
+pub fn generate_reusing(
+    ir_files: &[(String, String)],
+    committed: &BTreeMap<String, String>,
+) -> Result<Generated, IrError> {
+    let mut summaries = Vec::new();
+    let mut files = Vec::new();
+    let mut stale = Vec::new();
     for (file, text) in ir_files {
-        let ir = Ir::parse(file, text)?;
-        let expected = format!("{}.json", ir.model.name);
-        if !file.ends_with(&expected) {
-            return Err(IrError {
-                location: file.clone(),
-                problem: format!("holds model {} and must be named {expected}", ir.model.name),
-            });
+        let summary = ir::Summary::parse(file, text)?;
+        let sha = stamp::sha256(text.as_bytes());
+        let paths = model_paths(&summary.model.name);
+        let kept: Option<Vec<(String, String)>> = paths
+            .iter()
+            .map(|p| {
+                let old = committed.get(p).filter(|old| stamp::reusable(old, &sha))?;
+                Some((p.clone(), old.clone()))
+            })
+            .collect();
+        match kept {
+            Some(kept) => files.extend(kept),
+            None => stale.push((file.as_str(), text.as_str(), sha)),
         }
-        irs.push(ir);
+        summaries.push(summary);
     }
-    irs.sort_by(|a, b| a.model.name.cmp(&b.model.name));
-    let mut out = Vec::new();
-    for ir in &irs {
-        let ir_path = format!("{IR_DIR}/{}.json", ir.model.name);
-        out.push((
-            format!("{GENERATED_DIR}/{}.rs", ir.model.name),
-            render_labelled(emit::model_module(ir, &ir_path), &ir.model.name)?,
-        ));
-        out.extend(c::files(ir));
+    let mut generated = Vec::new();
+    for (name, out, seconds) in on_all_cores(&stale, |(file, text, sha)| {
+        let start = std::time::Instant::now();
+        let ir = Ir::parse(file, text)?;
+        let out = model_files(&ir, sha)?;
+        Ok((ir.model.name, out, start.elapsed().as_secs_f64()))
+    })? {
+        files.extend(out);
+        generated.push((name, seconds));
     }
-    out.push((
+    summaries.sort_by(|a, b| a.model.name.cmp(&b.model.name));
+    if let Some(w) = summaries
+        .windows(2)
+        .find(|w| w[0].model.name == w[1].model.name)
+    {
+        return Err(IrError {
+            location: IR_DIR.into(),
+            problem: format!("two IR files hold model {}", w[0].model.name),
+        });
+    }
+    files.push((
         format!("{GENERATED_DIR}/mod.rs"),
-        render(emit::mod_file(&irs))?,
+        render(emit::mod_file(&summaries))?,
     ));
-    Ok(out)
+    files.sort();
+    generated.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok(Generated { files, generated })
+}
+
+/// `work` applied to each item on as many threads as there are cores (each thread takes
+/// the next item), the results in the items' order; the first error, if any.
+fn on_all_cores<T: Sync, R: Send>(
+    items: &[T],
+    work: impl Fn(&T) -> Result<R, IrError> + Sync,
+) -> Result<Vec<R>, IrError> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let threads = std::thread::available_parallelism()
+        .map_or(1, usize::from)
+        .min(items.len().max(1));
+    let mut results: Vec<(usize, Result<R, IrError>)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(item) = items.get(i) else { break };
+                        done.push((i, work(item)));
+                    }
+                    done
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
 }

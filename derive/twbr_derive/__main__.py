@@ -11,6 +11,7 @@ Writes nothing unless every model derives and passes its self-checks. Exit code 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -23,14 +24,16 @@ if TYPE_CHECKING:
 
 
 def _derive_stale(
-    stale: list[Path], root: Path, taken: dict[str, str]
+    stale: list[Path], root: Path, taken: dict[str, str], processes: int
 ) -> list[tuple[ModelSource, Derived]]:
-    """Loads and derives the stale model files (raises ModelError naming file and item)."""
+    """Loads the stale model files, then derives their models on ``processes`` processes
+    (jobs.py). Raises ModelError naming file and item."""
+    from . import jobs
     from .loader import load_file
     from .model import ModelError
-    from .pipeline import derive
 
-    results = []
+    tasks = jobs.TASKS
+    tasks.clear()
     for path in stale:
         sources = load_file(path, root)
         names = [ms.model.name for ms in sources]
@@ -42,10 +45,14 @@ def _derive_stale(
                     f"model {ms.model.name} is also defined in {taken[ms.model.name]}",
                 )
             taken[ms.model.name] = ms.path
-            try:
-                results.append((ms, derive(ms.model, ms.path, ms.source, names)))
-            except ModelError as e:
-                raise ModelError(f"{ms.path} ({e.model})", e.item, e.problem) from e
+            tasks.append((ms, names))
+    done = jobs.derive_all(processes)
+    results = []
+    for i, (ms, _) in enumerate(tasks):
+        d = done[i]
+        if isinstance(d, tuple):
+            raise ModelError(*d)
+        results.append((ms, d))
     return results
 
 
@@ -59,7 +66,16 @@ def main(argv: list[str] | None = None) -> int:
         type=Path,
         help="folder of existing IR: copy the IR of unchanged model files instead of deriving",
     )
+    ap.add_argument(
+        "--jobs",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="processes deriving stale models in parallel (default: one per core)",
+    )
     args = ap.parse_args(argv)
+    if args.jobs < 1:
+        print(f"error: --jobs {args.jobs}: must be at least 1", file=sys.stderr)
+        return 2
     files = cache.model_files(args.models)
     if not files:
         print(f"error: model {args.models}: folder: contains no model files", file=sys.stderr)
@@ -83,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
         from .model import ModelError
 
         try:
-            results = _derive_stale(stale, args.root, taken)
+            results = _derive_stale(stale, args.root, taken, args.jobs)
         except ModelError as e:
             print(f"error: {e}", file=sys.stderr)
             return 2

@@ -90,11 +90,33 @@ def intact(text: str) -> bool:
 
 @dataclass(frozen=True)
 class Committed:
-    """An IR file found in the output folder: its text and parsed document."""
+    """An IR file found in the output folder: its text and the head of its document
+    (:func:`head`)."""
 
     path: Path
     text: str
     ir: dict[str, Any]
+
+
+_SIZES = ',\n  "sizes": '
+
+
+def head(text: str) -> dict[str, Any]:
+    """The IR document's fields before ``sizes`` (``ir_version``, ``model``, ``generator``:
+    all that :func:`fresh` reads), without parsing its tapes; the whole document when it is
+    not laid out as ``irjson.dumps`` writes it."""
+    end = text.find(_SIZES)
+    if end > 0:
+        try:
+            doc = json.loads(text[:end] + "\n}")
+            if isinstance(doc, dict) and "model" in doc and "generator" in doc:
+                return doc
+        except ValueError:
+            pass
+    doc = json.loads(text)
+    if not isinstance(doc, dict):
+        raise TypeError("an IR document is a JSON object")
+    return doc
 
 
 def committed(ir_dir: Path) -> dict[str, list[Committed]]:
@@ -105,7 +127,7 @@ def committed(ir_dir: Path) -> dict[str, list[Committed]]:
     for p in sorted(ir_dir.glob("*.json")):
         text = p.read_text(encoding="utf-8")
         try:
-            ir = json.loads(text)
+            ir = head(text)
             source = ir["model"]["source"]
         except (ValueError, KeyError, TypeError):
             continue  # unreadable: never reused, so it is derived again or reported

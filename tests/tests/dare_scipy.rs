@@ -52,9 +52,15 @@ fn rel(x: &DMatrix<f64>, y: &DMatrix<f64>) -> f64 {
     (x - y).norm() / y.norm().max(f64::MIN_POSITIVE)
 }
 
-/// Compares ZOH (to `zoh_tol`) and X, K (to `x_tol`) with scipy; returns the largest
-/// differences (A_d/B_d, X, K).
-fn compare(label: &str, cases: &[Case], zoh_tol: f64, x_tol: f64) -> (f64, f64, f64) {
+/// Compares ZOH (to `zoh_tol`) and X, K (to `x_tol`) with scipy, all cases in one Python
+/// run; `name(i)` names case i in a failure. Returns the largest differences (A_d/B_d, X, K).
+fn compare(
+    label: &str,
+    cases: &[Case],
+    name: impl Fn(usize) -> String,
+    zoh_tol: f64,
+    x_tol: f64,
+) -> (f64, f64, f64) {
     let ours: Vec<(DMatrix<f64>, DMatrix<f64>)> = cases
         .iter()
         .map(|c| zoh(&c.a, &c.b, c.dt).unwrap())
@@ -73,7 +79,7 @@ fn compare(label: &str, cases: &[Case], zoh_tol: f64, x_tol: f64) -> (f64, f64, 
     let mut refused = 0;
     for (i, ((c, (ad, bd)), s)) in cases.iter().zip(&ours).zip(&reference).enumerate() {
         let dz = rel(ad, &mat(&s["ad"])).max(rel(bd, &mat(&s["bd"])));
-        assert!(dz < zoh_tol, "{label} case {i}: A_d/B_d differ by {dz:.3e}");
+        assert!(dz < zoh_tol, "{}: A_d/B_d differ by {dz:.3e}", name(i));
         wz = wz.max(dz);
         let xs = mat(&s["x"]);
         let scipy_res = twbr_control::dare::residual(ad, bd, &c.q, &c.r, &xs).0;
@@ -81,11 +87,14 @@ fn compare(label: &str, cases: &[Case], zoh_tol: f64, x_tol: f64) -> (f64, f64, 
         let sol = match solve_dare(ad, bd, &c.q, &c.r) {
             Ok(sol) => sol,
             Err(e @ ControlError::Numerical(_)) if scipy_res > 1e-9 => {
-                println!("{label} case {i}: refused ({e}); scipy's residual {scipy_res:.3e}");
+                println!(
+                    "{}: refused ({e}); scipy's residual {scipy_res:.3e}",
+                    name(i)
+                );
                 refused += 1;
                 continue;
             }
-            Err(e) => panic!("{label} case {i}: {e} (scipy's residual {scipy_res:.3e})"),
+            Err(e) => panic!("{}: {e} (scipy's residual {scipy_res:.3e})", name(i)),
         };
         let ks = (&c.r + bd.transpose() * &xs * bd)
             .cholesky()
@@ -94,7 +103,8 @@ fn compare(label: &str, cases: &[Case], zoh_tol: f64, x_tol: f64) -> (f64, f64, 
         let (dx, dk) = (rel(&sol.x, &xs), rel(&sol.k, &ks));
         assert!(
             dx < x_tol && dk < x_tol,
-            "{label} case {i}: X differs by {dx:.3e}, K by {dk:.3e} (residual {:.3e}, scipy's {scipy_res:.3e})",
+            "{}: X differs by {dx:.3e}, K by {dk:.3e} (residual {:.3e}, scipy's {scipy_res:.3e})",
+            name(i),
             sol.residual
         );
         (wx, wk, wres) = (wx.max(dx), wk.max(dk), wres.max(sol.residual));
@@ -139,7 +149,13 @@ fn random_stabilisable_systems_match_scipy() {
         let dt = [0.001, 0.01, 0.1, 0.5, 2.0][k % 5];
         cases.push(Case { a, b, dt, q, r });
     }
-    compare("random", &cases, 1e-10, 1e-7);
+    compare(
+        "random",
+        &cases,
+        |i| format!("random case {i}"),
+        1e-10,
+        1e-7,
+    );
 }
 
 fn robot_cases() -> Vec<(String, Case)> {
@@ -191,9 +207,14 @@ fn robot_cases() -> Vec<(String, Case)> {
 
 #[test]
 fn robot_design_models_match_scipy() {
-    for (label, case) in robot_cases() {
-        compare(&label, &[case], 1e-10, 1e-7);
-    }
+    let (labels, cases): (Vec<String>, Vec<Case>) = robot_cases().into_iter().unzip();
+    compare(
+        "robot design models",
+        &cases,
+        |i| labels[i].clone(),
+        1e-10,
+        1e-7,
+    );
 }
 
 /// scipy's Kalman filter by the DARE dual: P = solve_discrete_are(A_dᵀ, Cᵀ, W, V),

@@ -1,5 +1,6 @@
 //! The committed Rust and C are exactly what codegen makes from the committed IR (no
-//! Python needed), and the check notices a generated file edited by hand.
+//! Python needed), every file generated again (not through the stamps); and the stamps let
+//! regen skip exactly the unchanged models, while a hand edit is still noticed.
 
 mod common;
 
@@ -11,59 +12,84 @@ fn committed_rust_and_c_are_what_codegen_makes_from_committed_ir() {
     let ir = regen::committed_ir(&root).unwrap();
     assert!(ir.len() >= 2, "expected the IR of at least two models");
     let wanted = regen::codegen(&ir).unwrap();
-    let changes = regen::compare(&root, &wanted, &regen::committed_generated(&root).unwrap());
+    let committed = regen::committed_generated(&root).unwrap();
+    let changes = regen::compare(&root, &wanted, &committed);
     assert!(
         changes.is_empty(),
         "{} is not up to date, run `cargo xtask regen` (obsolete: {:?})",
         changes.stale.join(", "),
         changes.obsolete
     );
+    // What regen writes without generating (every stamp current) is the same bytes.
+    let (reused, generated) = regen::codegen_reusing(&ir, &committed).unwrap();
+    assert_eq!(reused, wanted);
+    assert!(generated.is_empty(), "generated again: {generated:?}");
+}
+
+/// The committed files with `edit` applied; what regen would generate from the committed
+/// IR with them as the committed files (reusing every file whose stamp is current), the
+/// models it generated, and the changes it reports.
+fn regen_over(edit: impl FnOnce(&mut regen::Tree)) -> (Vec<String>, regen::Changes) {
+    let root = common::root();
+    let ir = regen::committed_ir(&root).unwrap();
+    let mut committed = regen::committed_generated(&root).unwrap();
+    edit(&mut committed);
+    let (wanted, generated) = regen::codegen_reusing(&ir, &committed).unwrap();
+    let names = generated.into_iter().map(|(name, _)| name).collect();
+    (names, regen::compare(&root, &wanted, &committed))
 }
 
 #[test]
-fn a_hand_edited_generated_file_is_reported_stale() {
-    let root = common::root();
-    let ir = regen::committed_ir(&root).unwrap();
-    let wanted = regen::codegen(&ir).unwrap();
-    let mut committed = regen::committed_generated(&root).unwrap();
+fn a_hand_edited_generated_file_is_generated_again_and_reported_stale() {
     let path = "crates/twbr-model/src/generated/flexible_twbr.rs".to_string();
-    let text = committed
-        .get_mut(&path)
-        .expect("flexible_twbr.rs is committed");
-    *text = text.replacen(
-        "pub const NQ: usize = 7;",
-        "pub const NQ: usize = 7; // tweaked",
-        1,
-    );
-    let changes = regen::compare(&root, &wanted, &committed);
+    let (generated, changes) = regen_over(|committed| {
+        let text = committed
+            .get_mut(&path)
+            .expect("flexible_twbr.rs is committed");
+        *text = text.replacen(
+            "pub const NQ: usize = 7;",
+            "pub const NQ: usize = 7; // tweaked",
+            1,
+        );
+    });
     assert_eq!(changes.stale, vec![path]);
+    assert_eq!(generated, ["flexible_twbr"], "only the edited model");
 }
 
 #[test]
 fn a_hand_edited_or_missing_c_file_is_reported() {
-    let root = common::root();
-    let ir = regen::committed_ir(&root).unwrap();
-    let wanted = regen::codegen(&ir).unwrap();
-    let mut committed = regen::committed_generated(&root).unwrap();
     let (h, c) = (
         "crates/twbr-model/c/twbr_rigid_twbr.h".to_string(),
         "crates/twbr-model/c/twbr_rigid_twbr.c".to_string(),
     );
-    let text = committed
-        .get_mut(&h)
-        .expect("twbr_rigid_twbr.h is committed");
-    *text = text.replacen(
-        "#define TWBR_RIGID_TWBR_NQ 6",
-        "#define TWBR_RIGID_TWBR_NQ 7",
-        1,
-    );
-    committed
-        .remove(&c)
-        .expect("twbr_rigid_twbr.c is committed");
-    committed.insert("crates/twbr-model/c/twbr_gone.c".into(), String::new());
-    let changes = regen::compare(&root, &wanted, &committed);
+    let (generated, changes) = regen_over(|committed| {
+        let text = committed
+            .get_mut(&h)
+            .expect("twbr_rigid_twbr.h is committed");
+        *text = text.replacen(
+            "#define TWBR_RIGID_TWBR_NQ 6",
+            "#define TWBR_RIGID_TWBR_NQ 7",
+            1,
+        );
+        committed
+            .remove(&c)
+            .expect("twbr_rigid_twbr.c is committed");
+        committed.insert("crates/twbr-model/c/twbr_gone.c".into(), String::new());
+    });
     assert_eq!(changes.stale, vec![c, h]);
     assert_eq!(changes.obsolete, vec!["crates/twbr-model/c/twbr_gone.c"]);
+    assert_eq!(generated, ["rigid_twbr"]);
+}
+
+#[test]
+fn a_file_stamped_by_another_codegen_is_generated_again() {
+    let h = "crates/twbr-model/c/twbr_double_pendulum.h".to_string();
+    let (generated, changes) = regen_over(|committed| {
+        let text = committed.get_mut(&h).expect("the header is committed");
+        *text = text.replacen(twbr_codegen::stamp::CODEGEN_SHA256, &"0".repeat(64), 1);
+    });
+    assert_eq!(changes.stale, vec![h]);
+    assert_eq!(generated, ["double_pendulum"]);
 }
 
 #[test]

@@ -44,18 +44,35 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
-/// A scratch root holding what regen reads and writes.
+/// A scratch root holding what regen reads and writes, without the segmented trunk's
+/// family (derive/models/segmented_twbr.py, N = 1 … 32: most of a full derivation's time;
+/// the real tree's `regen --check` and generated_is_fresh cover it): its model file and its
+/// files are left out, and the list of models (`generated/mod.rs`) written for the rest.
 fn scratch() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let real = real_root();
     copy_dir(&real.join("derive"), &dir.path().join("derive"));
-    copy_dir(
-        &real.join("crates/twbr-model/ir"),
-        &dir.path().join("crates/twbr-model/ir"),
-    );
-    for generated in ["crates/twbr-model/src/generated", "crates/twbr-model/c"] {
+    for generated in [
+        "crates/twbr-model/ir",
+        "crates/twbr-model/src/generated",
+        "crates/twbr-model/c",
+    ] {
         copy_dir(&real.join(generated), &dir.path().join(generated));
+        for e in std::fs::read_dir(dir.path().join(generated)).unwrap() {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            if name.starts_with("segmented_twbr") || name.starts_with("twbr_segmented_twbr") {
+                std::fs::remove_file(p).unwrap();
+            }
+        }
     }
+    std::fs::remove_file(dir.path().join("derive/models/segmented_twbr.py")).unwrap();
+    let (ok, text) = xtask(dir.path(), &["codegen"]);
+    assert!(
+        ok && generated(&text).is_empty()
+            && text.contains("updated crates/twbr-model/src/generated/mod.rs"),
+        "{text}"
+    );
     dir
 }
 
@@ -97,6 +114,13 @@ fn derived(text: &str, model: &str) -> bool {
     ))
 }
 
+/// The models whose Rust and C the output says were generated (not reused by their stamps).
+fn generated(text: &str) -> Vec<&str> {
+    text.lines()
+        .filter_map(|l| l.strip_prefix("generated ")?.split(':').next())
+        .collect()
+}
+
 /// True when the output says the model's IR was reused without deriving it.
 fn reused(text: &str, model: &str) -> bool {
     text.contains(&format!(
@@ -114,6 +138,10 @@ fn check_passes_on_an_unchanged_copy_without_deriving() {
         for model in ["flexible_twbr", "rigid_twbr"] {
             assert!(reused(&text, model) && !derived(&text, model), "{text}");
         }
+        assert!(
+            generated(&text).is_empty(),
+            "{args:?}: codegen ran although every stamp is current:\n{text}"
+        );
     }
 }
 
@@ -238,8 +266,38 @@ fn check_fails_when_a_model_changes_without_regen_and_regen_fixes_it() {
         reused(&text, "rigid_twbr"),
         "only the edited model is derived: {text}"
     );
+    assert_eq!(
+        generated(&text),
+        ["flexible_twbr", "flexible_twbr_rolling"],
+        "only the edited file's models are generated again: {text}"
+    );
     let (ok, text) = xtask(dir.path(), &["regen", "--check"]);
     assert!(ok, "{text}");
+}
+
+#[test]
+fn a_changed_codegen_stamp_regenerates_that_model_and_force_regenerates_all() {
+    let dir = scratch();
+    let f = dir.path().join("crates/twbr-model/c/twbr_rigid_twbr.h");
+    let text = std::fs::read_to_string(&f).unwrap();
+    let old = twbr_codegen::stamp::CODEGEN_SHA256;
+    let edited = text.replacen(old, &"0".repeat(64), 1);
+    assert_ne!(text, edited, "the header carries this codegen's stamp");
+    std::fs::write(&f, edited).unwrap();
+    let (ok, out) = xtask(dir.path(), &["codegen", "--check"]);
+    assert!(
+        !ok,
+        "a file stamped by another codegen passed --check:\n{out}"
+    );
+    assert!(
+        out.contains("crates/twbr-model/c/twbr_rigid_twbr.h is not up to date"),
+        "{out}"
+    );
+    let (ok, out) = xtask(dir.path(), &["codegen"]);
+    assert!(ok, "{out}");
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), text);
+    let (ok, out) = xtask(dir.path(), &["codegen", "--force"]);
+    assert!(ok && out.contains("up to date"), "{out}");
 }
 
 #[test]

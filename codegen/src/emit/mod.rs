@@ -23,7 +23,7 @@ mod tapes;
 pub(crate) use labels::entry as entry_label;
 pub(crate) use tapes::doc as function_doc;
 
-use crate::ir::Ir;
+use crate::ir::{Ir, Summary};
 use proc_macro2::{Group, Ident, Literal, Span, TokenStream, TokenTree};
 use quote::quote;
 
@@ -177,9 +177,9 @@ fn retype_f64_as_f32(tokens: TokenStream) -> TokenStream {
 }
 
 /// `generated/mod.rs`: the model modules and the list of models.
-pub fn mod_file(irs: &[Ir]) -> TokenStream {
+pub fn mod_file(irs: &[Summary]) -> TokenStream {
     // A model with `model.cargo_feature` is compiled only with that feature of twbr-model.
-    let gate = |ir: &Ir| match &ir.model.cargo_feature {
+    let gate = |ir: &Summary| match &ir.model.cargo_feature {
         Some(feature) => quote!(#[cfg(feature = #feature)]),
         None => TokenStream::new(),
     };
@@ -194,7 +194,13 @@ pub fn mod_file(irs: &[Ir]) -> TokenStream {
     });
     let entries = irs.iter().map(|ir| {
         let m = ident(&ir.model.name);
-        let (nq, nk, nu, np) = size_lits(ir);
+        let s = ir.sizes;
+        let (nq, nk, nu, np) = (
+            usize_lit(s.q),
+            usize_lit(s.qr_dot),
+            usize_lit(s.u),
+            usize_lit(s.p),
+        );
         let cfg = gate(ir);
         quote!(#cfg &crate::Erased::<#m::Model, #nq, #nk, #nu, #np>::DRAWN)
     });

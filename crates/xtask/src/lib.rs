@@ -7,6 +7,8 @@ pub mod firmware;
 pub mod peers;
 pub mod regen;
 pub mod scale;
+pub mod steps;
+pub mod testplan;
 pub mod venv;
 
 use std::path::{Path, PathBuf};

@@ -3,7 +3,7 @@
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 use std::process::Command;
-use xtask::{benchmarks, debian, firmware, peers, regen, repo_root, scale, venv};
+use xtask::{benchmarks, debian, firmware, peers, regen, repo_root, scale, steps, testplan, venv};
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "twbr project automation")]
@@ -25,11 +25,15 @@ enum Cmd {
         #[arg(long)]
         force: bool,
     },
-    /// Regenerate only the Rust and C from the committed IR (no Python needed).
+    /// Regenerate only the Rust and C from the committed IR (no Python needed). A model whose
+    /// committed files carry the stamp of this codegen and of its IR is not generated again.
     Codegen {
         /// Change nothing; exit non-zero naming each stale file.
         #[arg(long)]
         check: bool,
+        /// Generate every model's files, even those whose stamps are current.
+        #[arg(long)]
+        force: bool,
     },
     /// Run every test: Python (format, types, pytest), Rust (fmt, clippy, tests,
     /// snapshots, fuzz run), the firmware in QEMU and the freshness of the generated code.
@@ -131,18 +135,27 @@ fn regen_cmd(check: bool, force: bool) -> Result<()> {
     } else {
         regen::Derivation::Changed
     };
-    let wanted = regen::wanted_with(&root, &py, mode)?;
-    let changes = regen::compare(&root, &wanted, &regen::committed(&root)?);
+    let committed = regen::committed(&root)?;
+    let wanted = regen::wanted_with(&root, &py, mode, &committed)?;
+    let changes = regen::compare(&root, &wanted, &committed);
     if !check {
         regen::apply(&root, &wanted, &changes)?;
     }
     report(&changes, check)
 }
 
-fn codegen_cmd(check: bool) -> Result<()> {
+fn codegen_cmd(check: bool, force: bool) -> Result<()> {
     let root = repo_root();
-    let wanted = regen::codegen(&regen::committed_ir(&root)?)?;
-    let changes = regen::compare(&root, &wanted, &regen::committed_generated(&root)?);
+    let committed = regen::committed_generated(&root)?;
+    let ir = regen::committed_ir(&root)?;
+    let reuse = if force {
+        &regen::Tree::new()
+    } else {
+        &committed
+    };
+    let (wanted, generated) = regen::codegen_reusing(&ir, reuse)?;
+    regen::print_generated(&generated);
+    let changes = regen::compare(&root, &wanted, &committed);
     if !check {
         regen::apply(&root, &wanted, &changes)?;
     }
@@ -183,30 +196,6 @@ fn scale_report_cmd(_: &scale::Options) -> Result<()> {
     Ok(())
 }
 
-/// One step of `cargo xtask test`: its name, the program, its arguments, extra environment.
-type Step<'a> = (&'a str, &'a str, &'a [&'a str], &'a [(&'a str, &'a str)]);
-
-fn step(name: &str, program: &str, args: &[&str], env: &[(&str, &str)]) -> bool {
-    println!("\n=== xtask test: {name}");
-    let root = repo_root();
-    let mut cmd = Command::new(program);
-    cmd.args(args).current_dir(&root);
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    match cmd.status() {
-        Ok(s) if s.success() => true,
-        Ok(s) => {
-            eprintln!("xtask test: {name} FAILED ({s})");
-            false
-        }
-        Err(e) => {
-            eprintln!("xtask test: {name} could not start: {e}");
-            false
-        }
-    }
-}
-
 /// A tool a test needs (`binary`, checked with `--version`): installed from Debian's
 /// `package` when missing and this is a Debian machine run as root (as on CI); else the
 /// test that needs it says it skips.
@@ -224,16 +213,11 @@ fn ensure_tool(binary: &str, package: &str, test: &str) -> bool {
     false
 }
 
-/// Runs each step; its name and whether it passed.
-fn run_steps<'a>(steps: &[Step<'a>]) -> Vec<(&'a str, bool)> {
-    steps
-        .iter()
-        .map(|(name, program, args, env)| (*name, step(name, program, args, env)))
-        .collect()
-}
-
 fn test_cmd() -> Result<()> {
+    let start = std::time::Instant::now();
     let root = repo_root();
+    // Set-up, before the lanes: the venv and the tools the tests need (measured as one step).
+    let cpu_before = steps::children_cpu();
     let py = venv::ensure(&root)?.to_string_lossy().to_string();
     let mut test_env = vec![("INSTA_UPDATE", "no"), ("TWBR_PYTHON", py.as_str())];
     if ensure_tool("pdflatex", "texlive-latex-base", "LaTeX compile test") {
@@ -243,114 +227,22 @@ fn test_cmd() -> Result<()> {
     if ensure_tool("chromium", "chromium", "browser test of the animation page") {
         test_env.push(("TWBR_REQUIRE_CHROMIUM", "1"));
     }
-    let derive_path = root.join("derive").to_string_lossy().to_string();
-    let penv: &[(&str, &str)] = &[("PYTHONPATH", &derive_path), ("PYTHONHASHSEED", "0")];
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mypy = [
-        "-m",
-        "mypy",
-        "derive/twbr_derive",
-        "derive/twbr_compare",
-        "derive/models",
-        "derive/tests",
-    ];
-    // The scale report's figure is built only with its feature: lint and test it too.
-    let clippy = [
-        "clippy",
-        "--workspace",
-        "--all-targets",
-        "--features",
-        "xtask/scale-report",
-        "--",
-        "-D",
-        "warnings",
-    ];
-    // The opt-in member segmented_twbr_n32 (twbr-model's feature segments-32): compiled and
-    // tested here, since no default build compiles it.
-    let opt_in = [
-        "test",
-        "-p",
-        "twbr-tests",
-        "--features",
-        "segments-32",
-        "--test",
-        "segments",
-        "--test",
-        "generated_matches_ir",
-        "--test",
-        "care_scipy",
-        "--test",
-        "articulated",
-    ];
-    let steps: [Step; 9] = [
-        (
-            "python format (ruff format --check)",
-            &py,
-            &["-m", "ruff", "format", "--check", "derive"],
-            penv,
-        ),
-        (
-            "python lint (ruff check)",
-            &py,
-            &["-m", "ruff", "check", "derive"],
-            penv,
-        ),
-        ("python types (mypy)", &py, &mypy, penv),
-        (
-            "python tests (pytest)",
-            &py,
-            &["-m", "pytest", "-q", "derive/tests"],
-            penv,
-        ),
-        (
-            "rust format (cargo fmt --check)",
-            &cargo,
-            &["fmt", "--all", "--", "--check"],
-            &[],
-        ),
-        ("rust lint (clippy -D warnings)", &cargo, &clippy, &[]),
-        (
-            "twbr-model without std (cargo build -p twbr-model --no-default-features)",
-            &cargo,
-            &["build", "-p", "twbr-model", "--no-default-features"],
-            &[],
-        ),
-        (
-            "rust tests, snapshots, fuzz run (cargo test)",
-            &cargo,
-            &["test", "--workspace", "--features", "xtask/scale-report"],
-            &test_env,
-        ),
-        (
-            "segmented_twbr_n32 (cargo test -p twbr-tests --features segments-32 …)",
-            &cargo,
-            &opt_in,
-            &test_env,
-        ),
-    ];
-    // The firmware before the Rust tests: it installs QEMU and the Rust target when missing,
-    // and the walk-through test of docs/control.md runs it again.
-    let (before, tests) = steps.split_at(steps.len() - 2);
-    let mut results = run_steps(before);
-    println!("\n=== xtask test: firmware in QEMU (cargo xtask firmware)");
-    let fw = firmware::run(&root, &firmware_options(false, 120))
-        .map_err(|e| eprintln!("xtask: {e:#}"))
-        .is_ok();
-    results.push(("firmware in QEMU (cargo xtask firmware)", fw));
-    results.extend(run_steps(tests));
-    println!("\n=== xtask test: freshness of generated code (regen --check)");
-    let fresh = regen_cmd(true, false)
-        .map_err(|e| eprintln!("xtask: {e:#}"))
-        .is_ok();
-    results.push(("freshness (cargo xtask regen --check)", fresh));
-    println!("\n=== xtask test summary");
-    for (name, ok) in &results {
-        println!("  {} {name}", if *ok { "ok    " } else { "FAILED" });
-    }
-    let failed = results.iter().filter(|(_, ok)| !ok).count();
-    println!("steps: {} passed, {failed} failed", results.len() - failed);
-    if failed > 0 {
-        bail!("{failed} test step(s) failed");
+    // The firmware's Rust target and QEMU, here rather than in the lanes: the firmware step
+    // and the walk-through test of docs/control.md would otherwise install them at once.
+    firmware::ensure_target(&firmware::dir(&root))?;
+    firmware::ensure_qemu()?;
+    let setup = steps::Outcome {
+        name: testplan::SETUP.into(),
+        ok: true,
+        wall: start.elapsed(),
+        cpu: cpu_before.zip(steps::children_cpu()).map(|(a, b)| b - a),
+        budget: testplan::SETUP_BUDGET,
+    };
+    let lanes = testplan::plan(&root, &py, &test_env);
+    let mut outcomes = vec![setup];
+    outcomes.extend(steps::run_lanes(&root, &lanes));
+    if !steps::summary(&outcomes, start.elapsed()) {
+        bail!("the test command failed (see the summary)");
     }
     Ok(())
 }
@@ -366,7 +258,7 @@ fn main() {
     let cli = Cli::parse();
     let r = match cli.command {
         Cmd::Regen { check, force } => regen_cmd(check, force),
-        Cmd::Codegen { check } => codegen_cmd(check),
+        Cmd::Codegen { check, force } => codegen_cmd(check, force),
         Cmd::Test => test_cmd(),
         Cmd::ScaleReport {
             bench,

@@ -65,11 +65,26 @@ pub fn committed_generated(root: &Path) -> Result<Tree> {
     Ok(all)
 }
 
-/// Rust and C generated from IR files (paths relative to the root).
+/// Rust and C generated from IR files (paths relative to the root), every model.
 pub fn codegen(ir: &Tree) -> Result<Tree> {
+    Ok(codegen_reusing(ir, &Tree::new())?.0)
+}
+
+/// Rust and C generated from IR files, reusing each committed model file whose stamp
+/// names this codegen and its IR text (`twbr_codegen::stamp`); also the models generated,
+/// with seconds each.
+pub fn codegen_reusing(ir: &Tree, committed: &Tree) -> Result<(Tree, Vec<(String, f64)>)> {
     let files: Vec<(String, String)> = ir.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
-    let out = twbr_codegen::generate(&files).map_err(|e| anyhow::anyhow!("codegen: {e}"))?;
-    Ok(out.into_iter().collect())
+    let out = twbr_codegen::generate_reusing(&files, committed)
+        .map_err(|e| anyhow::anyhow!("codegen: {e}"))?;
+    Ok((out.files.into_iter().collect(), out.generated))
+}
+
+/// One line per model whose Rust and C were generated: `generated NAME: Rust and C in T s`.
+pub fn print_generated(generated: &[(String, f64)]) {
+    for (name, seconds) in generated {
+        println!("generated {name}: Rust and C in {seconds:.2} s");
+    }
 }
 
 /// Which models the Python step derives.
@@ -172,16 +187,18 @@ pub fn apply(root: &Path, wanted: &Tree, changes: &Changes) -> Result<()> {
     Ok(())
 }
 
-/// All wanted files: the derived IR (changed models derived, the others reused) and the
-/// Rust and C generated from it.
-pub fn wanted(root: &Path, python: &Path) -> Result<Tree> {
-    wanted_with(root, python, Derivation::Changed)
-}
-
-/// All wanted files, deriving every model or only the changed ones.
-pub fn wanted_with(root: &Path, python: &Path, mode: Derivation) -> Result<Tree> {
+/// All wanted files, deriving every model or only the changed ones, and the Rust and C
+/// generated from their IR. With [`Derivation::Changed`] the Rust and C of a model whose IR
+/// and codegen are unchanged are reused from `committed` (their stamps); with
+/// [`Derivation::All`] everything is generated again.
+pub fn wanted_with(root: &Path, python: &Path, mode: Derivation, committed: &Tree) -> Result<Tree> {
     let ir = derive_with(root, python, mode)?;
-    let mut all = codegen(&ir)?;
+    let reuse = match mode {
+        Derivation::Changed => committed,
+        Derivation::All => &Tree::new(),
+    };
+    let (mut all, generated) = codegen_reusing(&ir, reuse)?;
+    print_generated(&generated);
     all.extend(ir);
     Ok(all)
 }

@@ -30,6 +30,14 @@ pub fn path(package: &str, name: &str) -> PathBuf {
         return p.clone();
     }
     let dir = profile_dir();
+    let bin = dir.join(format!("{name}{}", std::env::consts::EXE_SUFFIX));
+    // `cargo xtask test` builds the workspace's binaries with its tests, with the features
+    // of that build; building them again here with `-p` alone would resolve other features
+    // and rebuild the crates below them.
+    if std::env::var_os("TWBR_PREBUILT_BINARIES").is_some() && bin.exists() {
+        built.insert(name.to_string(), bin.clone());
+        return bin;
+    }
     let target = dir.parent().expect("target/<profile> has a parent");
     let profile = dir.file_name().unwrap().to_string_lossy().to_string();
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
@@ -52,7 +60,6 @@ pub fn path(package: &str, name: &str) -> PathBuf {
         status.success(),
         "cargo build -p {package} --bin {name} failed ({status})"
     );
-    let bin = dir.join(format!("{name}{}", std::env::consts::EXE_SUFFIX));
     assert!(bin.exists(), "{} was not built", bin.display());
     built.insert(name.to_string(), bin.clone());
     bin

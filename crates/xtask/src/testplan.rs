@@ -1,0 +1,165 @@
+//! What `cargo xtask test` runs: its steps, in two lanes, with their CPU budgets
+//! (`steps`). The budgets and the reasons for them are the table of docs/testing.md.
+
+use crate::steps::{Lane, Step};
+use std::path::Path;
+
+/// The set-up before the lanes (the venv from the pins, pdflatex, Chromium and QEMU from
+/// Debian's packages and the firmware's Rust target when missing), measured as one step.
+pub const SETUP: &str = "set-up (venv, pdflatex, chromium, qemu, thumbv7em target)";
+/// Its CPU budget, in seconds.
+pub const SETUP_BUDGET: f64 = 240.0;
+
+/// A step running Rust tests with `args` (packages, features, targets): by cargo-nextest
+/// when it is installed (every test its own process, the tests of all binaries spread over
+/// the cores), else by `cargo test`. The binaries the tests call are the ones this build
+/// makes (`TWBR_PREBUILT_BINARIES`, tests/tests/binary), and the Python references run
+/// OpenBLAS on one thread (small matrices; its idle threads otherwise spin on the other
+/// core).
+fn tests_step(name: &str, budget: f64, cargo: &str, args: &[&str], env: &[(&str, &str)]) -> Step {
+    let nextest = std::process::Command::new(cargo)
+        .args(["nextest", "--version"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let mut all: Vec<&str> = if nextest {
+        vec!["nextest", "run", "--no-fail-fast"]
+    } else {
+        vec!["test", "--no-fail-fast"]
+    };
+    all.extend(args);
+    Step::new(name, budget, cargo, &all).env(env).env(&[
+        ("TWBR_PREBUILT_BINARIES", "1"),
+        ("OPENBLAS_NUM_THREADS", "1"),
+    ])
+}
+
+/// The lanes of the test command: the Rust build and tests in the first, the Python checks
+/// and the firmware (its own workspace and target folder) in the second.
+pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
+    let derive = root.join("derive").to_string_lossy().to_string();
+    let penv: &[(&str, &str)] = &[
+        ("PYTHONPATH", &derive),
+        ("PYTHONHASHSEED", "0"),
+        ("OPENBLAS_NUM_THREADS", "1"),
+    ];
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let xtask = std::env::current_exe()
+        .map(|p| p.to_string_lossy().to_string())
+        .unwrap_or_else(|_| "xtask".into());
+    let rust = vec![
+        Step::new(
+            "rust format (cargo fmt --check)",
+            30.0,
+            &cargo,
+            &["fmt", "--all", "--", "--check"],
+        ),
+        // The scale report's figure is built only with its feature: lint and test it too.
+        Step::new(
+            "rust lint (clippy -D warnings)",
+            420.0,
+            &cargo,
+            &[
+                "clippy",
+                "--workspace",
+                "--all-targets",
+                "--features",
+                "xtask/scale-report",
+                "--",
+                "-D",
+                "warnings",
+            ],
+        ),
+        Step::new(
+            "twbr-model without std (cargo build -p twbr-model --no-default-features)",
+            90.0,
+            &cargo,
+            &["build", "-p", "twbr-model", "--no-default-features"],
+        ),
+        tests_step(
+            "rust tests, snapshots, fuzz run (cargo nextest run --workspace)",
+            1500.0,
+            &cargo,
+            &["--workspace", "--features", "xtask/scale-report"],
+            test_env,
+        ),
+        Step::new(
+            "rust doc tests (cargo test --doc --workspace)",
+            120.0,
+            &cargo,
+            &["test", "--doc", "--workspace", "--features", "xtask/scale-report"],
+        )
+        .env(test_env),
+        // The opt-in member segmented_twbr_n32 (twbr-model's feature segments-32): compiled
+        // and tested here, since no default build compiles it.
+        tests_step(
+            "segmented_twbr_n32 (--features segments-32: segments, generated_matches_ir, care_scipy, articulated, casadi_export)",
+            600.0,
+            &cargo,
+            &[
+                "-p",
+                "twbr-tests",
+                "--features",
+                "segments-32",
+                "--test",
+                "segments",
+                "--test",
+                "generated_matches_ir",
+                "--test",
+                "care_scipy",
+                "--test",
+                "articulated",
+                "--test",
+                "casadi_export",
+            ],
+            test_env,
+        ),
+        Step::new(
+            "freshness (cargo xtask regen --check)",
+            30.0,
+            &xtask,
+            &["regen", "--check"],
+        ),
+    ];
+    let mypy = [
+        "-m",
+        "mypy",
+        "derive/twbr_derive",
+        "derive/twbr_compare",
+        "derive/twbr_export",
+        "derive/models",
+        "derive/tests",
+    ];
+    let side = vec![
+        Step::new(
+            "python format (ruff format --check)",
+            10.0,
+            py,
+            &["-m", "ruff", "format", "--check", "derive"],
+        )
+        .env(penv),
+        Step::new(
+            "python lint (ruff check)",
+            10.0,
+            py,
+            &["-m", "ruff", "check", "derive"],
+        )
+        .env(penv),
+        Step::new("python types (mypy)", 60.0, py, &mypy).env(penv),
+        Step::new(
+            "python tests (pytest)",
+            150.0,
+            py,
+            &["-m", "pytest", "-q", "derive/tests"],
+        )
+        .env(penv),
+        // Its own workspace and target folder; installs QEMU and the Rust target when
+        // missing. The walk-through test of docs/control.md runs it again (then cached).
+        Step::new(
+            "firmware in QEMU (cargo xtask firmware)",
+            600.0,
+            &xtask,
+            &["firmware"],
+        ),
+    ];
+    vec![rust, side]
+}
