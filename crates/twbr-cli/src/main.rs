@@ -5,6 +5,7 @@ mod cmd_animate;
 mod cmd_audit;
 mod cmd_contact;
 mod cmd_eval;
+mod cmd_export;
 mod cmd_identify;
 mod cmd_kalman;
 mod cmd_linearize;
@@ -52,6 +53,8 @@ enum Command {
     Kalman(cmd_kalman::KalmanArgs),
     /// Estimate named parameters from a recorded trajectory (CSV), with standard errors.
     Identify(cmd_identify::IdentifyArgs),
+    /// Export a model in another tool's format: `twbr export fmu` (an FMI 3.0 FMU).
+    Export(cmd_export::ExportArgs),
 }
 
 fn main() {
@@ -100,6 +103,7 @@ fn main() {
         Command::Lqr(a) => cmd_lqr::run(a),
         Command::Kalman(a) => cmd_kalman::run(a),
         Command::Identify(a) => cmd_identify::run(a),
+        Command::Export(a) => cmd_export::run(a),
     };
     if let Err(CliError { message, code }) = result {
         eprintln!("twbr: {message}");

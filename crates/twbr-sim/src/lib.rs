@@ -48,6 +48,7 @@ pub mod plot;
 pub mod progress;
 pub mod run;
 pub mod scenario;
+pub mod schedule;
 pub mod system;
 pub mod trajectory;
 

@@ -32,6 +32,15 @@ use twbr_model::{DynModel, ModelError};
 pub trait Input: Sync {
     /// Writes u(t, q, q̇r) into `u` (one entry per model input).
     fn torque(&self, t: f64, q: &[f64], qr_dot: &[f64], u: &mut [f64]);
+
+    /// u at a stage time t of the fixed step `step` = (t0, h) of rk4. The default is
+    /// [`torque`](Self::torque) at t; a piecewise-constant input
+    /// ([`crate::schedule::InputSchedule`]) takes at the step's ends the value on the
+    /// step's side of a knot.
+    fn torque_in_step(&self, t: f64, step: (f64, f64), q: &[f64], qr_dot: &[f64], u: &mut [f64]) {
+        let _ = step;
+        self.torque(t, q, qr_dot, u);
+    }
 }
 
 /// Constant torques, u(t, X) = u0.
@@ -95,6 +104,8 @@ pub struct RobotSystem<'a> {
     nq: usize,
     nk: usize,
     u: Vec<f64>,
+    /// The current fixed step (t0, h) of rk4 ([`OdeSystem::begin_step`]).
+    step: Option<(f64, f64)>,
 }
 
 impl<'a> RobotSystem<'a> {
@@ -115,6 +126,7 @@ impl<'a> RobotSystem<'a> {
             nq,
             nk,
             u: vec![0.0; nu],
+            step: None,
         }
     }
 
@@ -126,7 +138,10 @@ impl<'a> RobotSystem<'a> {
     /// The torques the input gives at (t, X); checked to be finite.
     pub fn torque(&mut self, t: f64, y: &[f64]) -> Result<&[f64], Fault> {
         let (q, qr_dot) = y.split_at(self.nq);
-        self.input.torque(t, q, qr_dot, &mut self.u);
+        match self.step {
+            Some(step) => self.input.torque_in_step(t, step, q, qr_dot, &mut self.u),
+            None => self.input.torque(t, q, qr_dot, &mut self.u),
+        }
         if !self.u.iter().all(|v| v.is_finite()) {
             return Err(Fault::NonFiniteTorque(self.u.clone()));
         }
@@ -139,6 +154,10 @@ impl OdeSystem for RobotSystem<'_> {
 
     fn dim(&self) -> usize {
         self.nq + self.nk
+    }
+
+    fn begin_step(&mut self, t: f64, h: f64) {
+        self.step = Some((t, h));
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), Fault> {

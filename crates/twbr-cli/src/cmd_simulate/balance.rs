@@ -334,6 +334,8 @@ fn setup(a: &SimulateArgs) -> CliResult<Balance> {
         ("--compare", a.compare),
         ("--source", a.source.is_some()),
         ("--torque", a.torque.is_some()),
+        ("--inputs", a.inputs.is_some()),
+        ("--hold", a.hold != super::HoldArg::Zoh),
     ] {
         if given {
             return Err(CliError::usage(format!(

@@ -16,7 +16,8 @@ use twbr_sim::integrate::dopri5::Tolerances;
 use twbr_sim::progress::Progress;
 use twbr_sim::run::{check_settings, simulate_partial, Method, Settings};
 use twbr_sim::scenario::{Scenario, ScenarioKind};
-use twbr_sim::system::ConstantTorque;
+use twbr_sim::schedule::{Hold, InputSchedule};
+use twbr_sim::system::{ConstantTorque, Input};
 use twbr_sim::trajectory::Trajectory;
 use twbr_sim::SimError;
 
@@ -41,12 +42,22 @@ pub enum MethodArg {
     Sdirk4,
 }
 
+/// How `--inputs` is held between its rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum HoldArg {
+    /// Piecewise constant (zero-order hold): each row until the next; with rk4 every
+    /// stage of a step takes the step's value.
+    Zoh,
+    /// Linear interpolation between rows.
+    Linear,
+}
+
 /// Arguments of `twbr simulate`.
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
     /// Scenario: flexibility (Fig. 3), fall (Fig. 4), yaw (Fig. 5) or balance
     /// (closed loop); none: run --model from q = 0, q̇r = 0 (plus --init) with
-    /// constant --torque.
+    /// constant --torque or the schedule --inputs.
     #[arg(value_name = "flexibility|fall|yaw|balance")]
     scenario: Option<String>,
     /// Generated model to simulate (see `twbr models`) [default: flexible_twbr];
@@ -88,6 +99,13 @@ pub struct SimulateArgs {
     /// for the robots) [default: the scenario's, or 0].
     #[arg(long, value_name = "U1,U2,…", allow_hyphen_values = true)]
     torque: Option<String>,
+    /// Inputs u(t) from a CSV file: a header `t` and the model's input names (any
+    /// order), then one row per time, held by --hold; the last row holds to --t-end.
+    #[arg(long, value_name = "FILE.csv")]
+    inputs: Option<PathBuf>,
+    /// How --inputs is held between its rows.
+    #[arg(long, value_enum, default_value_t = HoldArg::Zoh)]
+    hold: HoldArg,
     /// Columns to plot, comma-separated: coordinates, quasi-velocities, energy
     /// [default: the scenario's; without a scenario, the coordinates that move].
     #[arg(long, value_name = "NAME,NAME,…")]
@@ -134,6 +152,41 @@ fn scenario_of(a: &SimulateArgs, info: &'static twbr_model::ModelInfo) -> CliRes
         }
     })?;
     Scenario::new(kind, info).map_err(sim_error)
+}
+
+/// `--inputs FILE --hold H`: the input schedule, read and checked before anything runs.
+fn schedule_of(
+    a: &SimulateArgs,
+    info: &'static twbr_model::ModelInfo,
+) -> CliResult<Option<InputSchedule>> {
+    let Some(path) = &a.inputs else {
+        if a.hold != HoldArg::Zoh {
+            return Err(CliError::usage("--hold applies to --inputs only"));
+        }
+        return Ok(None);
+    };
+    if a.torque.is_some() {
+        return Err(CliError::usage(
+            "--inputs and --torque both give the inputs; give one of them",
+        ));
+    }
+    if info.inputs.is_empty() {
+        return Err(CliError::usage(format!(
+            "--inputs: model {} has no inputs",
+            info.name
+        )));
+    }
+    let file = display(path);
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::usage(format!("--inputs {file}: cannot read: {e}")))?;
+    let names: Vec<&str> = info.inputs.iter().map(|s| s.name).collect();
+    let hold = match a.hold {
+        HoldArg::Zoh => Hold::Zoh,
+        HoldArg::Linear => Hold::Linear,
+    };
+    InputSchedule::parse(&text, &file, &names, hold)
+        .map(Some)
+        .map_err(|e| CliError::usage(format!("--inputs {e}")))
 }
 
 /// Parses the flags into a scenario and settings, before anything runs.
@@ -268,9 +321,9 @@ fn run_sources(
     params: &[f64],
     scenario: &Scenario,
     settings: &Settings,
+    input: &dyn Input,
 ) -> CliResult<(Vec<Trajectory>, Vec<String>)> {
     let show_progress = !a.quiet && std::io::stdout().is_terminal();
-    let input = ConstantTorque(scenario.torque.clone());
     let mut trajs: Vec<Trajectory> = Vec::new();
     let mut warnings = Vec::new();
     for (i, source) in sources.iter().enumerate() {
@@ -278,7 +331,7 @@ fn run_sources(
             show_progress,
             format!("{} ({})", scenario.name(), source.label()),
         );
-        let outcome = simulate_partial(*source, params, scenario, &input, settings, &mut |k, n| {
+        let outcome = simulate_partial(*source, params, scenario, input, settings, &mut |k, n| {
             progress.update(k, n)
         });
         progress.finish();
@@ -358,6 +411,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
     }
     let params = ParamSet::from_flags(info, a.params.as_deref(), &a.set)?;
     let friction = contact::Friction::of(&a, model)?;
+    let schedule = schedule_of(&a, info)?;
     let (scenario, settings) = configure(&a, info)?;
     contact::refuse_locked(friction, &scenario.locked)?;
     twbr_sim::output::prepare_dir(&a.out).map_err(|e| CliError::usage(format!("--out: {e}")))?;
@@ -367,24 +421,40 @@ pub fn run(a: SimulateArgs) -> CliResult {
         (Some(p), false) => vec![p],
         (None, _) => vec![model],
     };
-    let (mut trajs, warnings) = run_sources(&a, &sources, params.values(), &scenario, &settings)?;
-    let torque = scenario.torque.clone();
+    let constant = ConstantTorque(scenario.torque.clone());
+    let input: &dyn Input = match &schedule {
+        Some(s) => s,
+        None => &constant,
+    };
+    let (mut trajs, warnings) =
+        run_sources(&a, &sources, params.values(), &scenario, &settings, input)?;
+    let times = trajs[0].t.clone();
+    // u at each row (a schedule's value from that row on; the constant torques otherwise).
+    let row_input = |k: usize| match &schedule {
+        Some(s) => s.value(times[k]),
+        None => scenario.torque.clone(),
+    };
     let (forces, episodes, stop) = contact::along(
         friction,
         sources[0],
         params.values(),
         &mut trajs[0],
-        &|_| torque.clone(),
+        &row_input,
         &scenario.locked,
     )?;
     let refs: Vec<&Trajectory> = trajs.iter().collect();
     let mut files = twbr_sim::render_outputs(&a.out, &scenario, &refs).map_err(sim_error)?;
-    // The first run's CSV with its contact-force columns (what is written and animated).
-    let first_csv = match &forces {
-        Some(f) => twbr_sim::csv::render_with_columns(&trajs[0], &[], &f.columns()),
-        None => twbr_sim::csv::render(&trajs[0]),
+    // The first run's CSV with its input columns (--inputs) and contact-force columns
+    // (what is written and animated).
+    let inputs: Vec<Vec<f64>> = match &schedule {
+        Some(_) => (0..trajs[0].t.len()).map(row_input).collect(),
+        None => Vec::new(),
     };
-    if forces.is_some() {
+    let first_csv = match &forces {
+        Some(f) => twbr_sim::csv::render_with_columns(&trajs[0], &inputs, &f.columns()),
+        None => twbr_sim::csv::render_with_inputs(&trajs[0], &inputs),
+    };
+    if forces.is_some() || schedule.is_some() {
         let csv = a.out.join(twbr_sim::csv_name(&scenario, 0, &trajs[0]));
         if let Some(entry) = files.iter_mut().find(|(p, _)| *p == csv) {
             entry.1 = first_csv.clone().into_bytes();

@@ -40,6 +40,13 @@ pub trait OdeSystem {
     type Error;
     /// The dimension of y.
     fn dim(&self) -> usize;
+    /// Called by the fixed-step [`rk4`] before the stages of each step [t, t + h], so a
+    /// system whose inputs are held over a step (a zero-order hold) can evaluate them on
+    /// the step's side of a knot. The default does nothing; the adaptive methods do not
+    /// call it.
+    fn begin_step(&mut self, t: f64, h: f64) {
+        let _ = (t, h);
+    }
     /// Writes g(t, y) into `dydt` (same length as `y`).
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), Self::Error>;
     /// Writes the Jacobian ∂g/∂y at (t, y) into `jac` (dim × dim), given

@@ -36,6 +36,7 @@ where
     let h = grid.dt;
     for k in 0..grid.n {
         let t = grid.time(k);
+        sys.begin_step(t, h);
         eval(sys, t, &y, &mut k1, &mut stats)?;
         for i in 0..n {
             tmp[i] = y[i] + 0.5 * h * k1[i];
