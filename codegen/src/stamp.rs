@@ -49,6 +49,13 @@ fn parts(text: &str) -> Option<(String, [&str; 3])> {
     Some((format!("{first}\n{rest}"), [codegen, ir, contents]))
 }
 
+/// `text` without its stamp line (as it was before [`stamp`]); unchanged if it has none.
+/// Two files made from IR texts that differ only where the file does not look are equal
+/// but for their stamps.
+pub fn without_stamp(text: &str) -> String {
+    parts(text).map_or_else(|| text.to_string(), |(unstamped, _)| unstamped)
+}
+
 /// True when `committed` was made by this codegen from an IR text of hash `ir_sha256`
 /// and is intact: generating it again would give the same bytes.
 pub fn reusable(committed: &str, ir_sha256: &str) -> bool {
@@ -75,6 +82,8 @@ mod tests {
         assert!(reusable(&text, &ir));
         assert!(!reusable(&text, &sha256(b"other ir")));
         assert!(!reusable(FILE, &ir), "an unstamped file is never reused");
+        assert_eq!(without_stamp(&text), FILE);
+        assert_eq!(without_stamp(FILE), FILE);
     }
 
     #[test]

@@ -64,7 +64,8 @@ fn module(equations: Option<Value>) -> String {
         .iter()
         .find(|(path, _)| path.ends_with("pendulum.rs"))
         .unwrap();
-    code.clone()
+    // Without the stamp, which records the hash of the IR text (here the variants' texts differ).
+    twbr_codegen::stamp::without_stamp(code)
 }
 
 /// The doc lines of the generated code.
@@ -169,10 +170,11 @@ fn a_model_with_a_cargo_feature_is_gated_in_mod_rs_only() {
         "{mod_rs}"
     );
     // The module itself and the C library are the same as without the feature.
-    assert_eq!(file("pendulum.rs"), &module(None));
+    let unstamped = twbr_codegen::stamp::without_stamp;
+    assert_eq!(unstamped(file("pendulum.rs")), module(None));
     let plain = generate(&[("pendulum.json".into(), pendulum(None))]).unwrap();
     for (path, text) in plain.iter().filter(|(p, _)| !p.ends_with("mod.rs")) {
-        assert_eq!(file(path), text, "{path}");
+        assert_eq!(unstamped(file(path)), unstamped(text), "{path}");
     }
     assert!(!plain.iter().any(|(_, text)| text.contains("segments-32")));
 }

@@ -25,14 +25,19 @@ independent subset is kept (two discs on one rigid axle share their no-side-slip
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
-import sympy as sp  # type: ignore[import-untyped]
 
 from .lagrange import angular_velocity
 from .model import AXES, Body, Model, ModelError, RollingDisc, chain_rotation
-from .symbolic import from_sympy, simplify_entry, to_sympy
+
+if TYPE_CHECKING:
+    import sympy as sp  # type: ignore[import-untyped]
+
+# sympy (and .symbolic, which imports it) is imported by the functions that use it, so that
+# deriving a model without rolling discs does not pay for importing it.
 
 CHECK_SAMPLES = 40
 VERTICAL_TOLERANCE = 1e-9
@@ -53,6 +58,8 @@ class DiscRows:
 
 
 def _cross(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix:
+    import sympy as sp
+
     return sp.Matrix(
         [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
     )
@@ -60,6 +67,8 @@ def _cross(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix:
 
 def _smooth_root(expr: sp.Expr, at_zero: dict[sp.Symbol, float]) -> sp.Expr:
     """√expr, exactly; |g| is replaced by the smooth g, signed positive at ``at_zero``."""
+    import sympy as sp
+
     root = sp.sqrt(sp.trigsimp(sp.expand(expr)))
     root = root.replace(sp.Abs, lambda inner: inner)
     value = float(root.subs(at_zero))
@@ -86,6 +95,10 @@ class _DiscFrame:
 
 
 def _disc_frame(model: Model, disc: RollingDisc, a: ca.SX) -> _DiscFrame:
+    import sympy as sp
+
+    from .symbolic import to_sympy
+
     item = f"rolling_disc {disc.body}"
     quantities = model.coordinates + model.velocities + model.parameters
     syms = [x.symbol for x in quantities]
@@ -112,6 +125,8 @@ def _disc_frame(model: Model, disc: RollingDisc, a: ca.SX) -> _DiscFrame:
 
 
 def _tidy(m: sp.Matrix) -> sp.Matrix:
+    import sympy as sp
+
     return m.applyfunc(lambda e: sp.cancel(sp.trigsimp(sp.cancel(e))))
 
 
@@ -123,6 +138,8 @@ def _axle(body: Body, disc: RollingDisc) -> ca.SX:
 
 def contact_point(model: Model, disc: RollingDisc) -> ca.SX:
     """The contact point P = r_c + ρ d of a rolling disc in {OXYZ} (3×1, in q and p)."""
+    from .symbolic import from_sympy
+
     body = next(b for b in model.bodies if b.name == disc.body)
     fr = _disc_frame(model, disc, _axle(body, disc))
     offset = fr.down * fr.rho
@@ -133,6 +150,10 @@ def contact_frame(model: Model, disc: RollingDisc) -> tuple[ca.SX, ca.SX, ca.SX]
     """The contact point P, the heading f = (a × e_z)/w and the across direction
     l = e_z × f of a rolling disc in {OXYZ} (each 3×1, in q and p): the directions of its
     rolling and no-side-slip rows, and of its longitudinal and lateral contact forces."""
+    import sympy as sp
+
+    from .symbolic import from_sympy
+
     body = next(b for b in model.bodies if b.name == disc.body)
     fr = _disc_frame(model, disc, _axle(body, disc))
     e_z = sp.Matrix([0, 0, 1])
@@ -147,6 +168,10 @@ def contact_frame(model: Model, disc: RollingDisc) -> tuple[ca.SX, ca.SX, ca.SX]
 
 def disc_rows(model: Model, disc: RollingDisc) -> DiscRows:
     """Derives the two constraint rows of one rolling disc (see the module docstring)."""
+    import sympy as sp
+
+    from .symbolic import from_sympy, simplify_entry, to_sympy
+
     body = next(b for b in model.bodies if b.name == disc.body)
     q, qd = model.q(), model.q_dot()
     rot = chain_rotation(body.rotations)

@@ -163,3 +163,63 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
     ];
     vec![rust, side]
 }
+
+/// Every step of the plan, the set-up first, as (name, CPU budget in seconds).
+pub fn budgets(root: &Path) -> Vec<(String, f64)> {
+    let mut all = vec![(SETUP.to_string(), SETUP_BUDGET)];
+    for lane in plan(root, "python3", &[]) {
+        all.extend(lane.into_iter().map(|s| (s.name, s.budget)));
+    }
+    all
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rows `| step | lane | budget | …` of docs/testing.md's budget table.
+    fn documented(root: &Path) -> Vec<(String, String)> {
+        let text = std::fs::read_to_string(root.join("docs/testing.md")).expect("docs/testing.md");
+        let table = text
+            .split("\n## Budgets\n")
+            .nth(1)
+            .expect("docs/testing.md has a section \"## Budgets\"");
+        table
+            .lines()
+            .filter(|l| l.starts_with("| ") && !l.starts_with("| step ") && !l.starts_with("|--"))
+            .map(|l| {
+                let cells: Vec<&str> = l
+                    .split(" | ")
+                    .map(|c| c.trim_matches(['|', ' ', '`']))
+                    .collect();
+                (
+                    cells[0].to_string(),
+                    cells.get(2).copied().unwrap_or("").to_string(),
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn every_step_states_its_budget_in_docs_testing_md() {
+        let root = crate::repo_root();
+        let rows = documented(&root);
+        let steps = budgets(&root);
+        for (name, budget) in &steps {
+            let row = rows.iter().find(|(n, _)| n == name).unwrap_or_else(|| {
+                panic!("docs/testing.md's budget table has no row for the step `{name}`")
+            });
+            assert_eq!(
+                row.1,
+                format!("{budget:.0}"),
+                "docs/testing.md states another CPU budget for `{name}` than testplan.rs"
+            );
+        }
+        for (name, _) in &rows {
+            assert!(
+                steps.iter().any(|(n, _)| n == name),
+                "docs/testing.md lists `{name}`, which is no step of the test command"
+            );
+        }
+    }
+}
