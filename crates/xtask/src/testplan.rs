@@ -8,7 +8,7 @@ use std::path::Path;
 /// Debian's packages and the firmware's Rust target when missing), measured as one step.
 pub const SETUP: &str = "set-up (venv, pdflatex, chromium, qemu, thumbv7em target)";
 /// Its CPU budget, in seconds.
-pub const SETUP_BUDGET: f64 = 240.0;
+pub const SETUP_BUDGET: f64 = 300.0;
 
 /// A step running Rust tests with `args` (packages, features, targets): by cargo-nextest
 /// when it is installed (every test its own process, the tests of all binaries spread over
@@ -49,7 +49,7 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
     let rust = vec![
         Step::new(
             "rust format (cargo fmt --check)",
-            30.0,
+            10.0,
             &cargo,
             &["fmt", "--all", "--", "--check"],
         ),
@@ -71,20 +71,20 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
         ),
         Step::new(
             "twbr-model without std (cargo build -p twbr-model --no-default-features)",
-            90.0,
+            70.0,
             &cargo,
             &["build", "-p", "twbr-model", "--no-default-features"],
         ),
         tests_step(
             "rust tests, snapshots, fuzz run (cargo nextest run --workspace)",
-            1500.0,
+            1100.0,
             &cargo,
             &["--workspace", "--features", "xtask/scale-report"],
             test_env,
         ),
         Step::new(
             "rust doc tests (cargo test --doc --workspace)",
-            120.0,
+            20.0,
             &cargo,
             &["test", "--doc", "--workspace", "--features", "xtask/scale-report"],
         )
@@ -93,7 +93,7 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
         // and tested here, since no default build compiles it.
         tests_step(
             "segmented_twbr_n32 (--features segments-32: segments, generated_matches_ir, care_scipy, articulated, casadi_export)",
-            600.0,
+            360.0,
             &cargo,
             &[
                 "-p",
@@ -115,7 +115,7 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
         ),
         Step::new(
             "freshness (cargo xtask regen --check)",
-            30.0,
+            5.0,
             &xtask,
             &["regen", "--check"],
         ),
@@ -132,22 +132,22 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
     let side = vec![
         Step::new(
             "python format (ruff format --check)",
-            10.0,
+            5.0,
             py,
             &["-m", "ruff", "format", "--check", "derive"],
         )
         .env(penv),
         Step::new(
             "python lint (ruff check)",
-            10.0,
+            5.0,
             py,
             &["-m", "ruff", "check", "derive"],
         )
         .env(penv),
-        Step::new("python types (mypy)", 60.0, py, &mypy).env(penv),
+        Step::new("python types (mypy)", 20.0, py, &mypy).env(penv),
         Step::new(
             "python tests (pytest)",
-            150.0,
+            120.0,
             py,
             &["-m", "pytest", "-q", "derive/tests"],
         )
@@ -156,7 +156,7 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
         // missing. The walk-through test of docs/control.md runs it again (then cached).
         Step::new(
             "firmware in QEMU (cargo xtask firmware)",
-            600.0,
+            300.0,
             &xtask,
             &["firmware"],
         ),
