@@ -338,9 +338,21 @@ pub struct Summary {
 
 #[derive(Deserialize)]
 struct RawSummary {
-    ir_version: u32,
     model: ModelMeta,
     sizes: Sizes,
+}
+
+/// The document's `ir_version` must be this codegen's: the messages of [`Ir::parse`] and
+/// [`Summary::parse`].
+fn check_version(file: &str, version: Option<u64>) -> Result<(), IrError> {
+    match version {
+        Some(v) if v == u64::from(IR_VERSION) => Ok(()),
+        Some(v) => Err(err(
+            format!("{file}: ir_version"),
+            format!("version {v} is not supported (this codegen reads {IR_VERSION})"),
+        )),
+        None => Err(err(file, "no ir_version field")),
+    }
 }
 
 impl Summary {
@@ -348,17 +360,16 @@ impl Summary {
     /// identifier, matching the file name `<name>.json`) and feature are checked; the rest
     /// of the document is skipped, not checked ([`Ir::parse`] checks it).
     pub fn parse(file: &str, text: &str) -> Result<Summary, IrError> {
-        let raw: RawSummary = serde_json::from_str(text)
-            .map_err(|e| err(file, format!("not a readable IR document: {e}")))?;
-        if raw.ir_version != IR_VERSION {
-            return Err(err(
-                format!("{file}: ir_version"),
-                format!(
-                    "version {} is not supported (this codegen reads {IR_VERSION})",
-                    raw.ir_version
-                ),
-            ));
+        /// The version alone, every other field skipped.
+        #[derive(Deserialize)]
+        struct Version {
+            ir_version: Option<serde_json::Value>,
         }
+        let version: Version =
+            serde_json::from_str(text).map_err(|e| err(file, format!("not valid JSON: {e}")))?;
+        check_version(file, version.ir_version.and_then(|v| v.as_u64()))?;
+        let raw: RawSummary = serde_json::from_str(text)
+            .map_err(|e| err(file, format!("does not match IR version {IR_VERSION}: {e}")))?;
         if !is_ident(&raw.model.name) {
             return Err(err(
                 format!("{file}: model.name"),
@@ -831,28 +842,11 @@ fn check_contact(
 }
 
 impl Ir {
-    /// The part of this document that `generated/mod.rs` needs.
-    pub fn summary(&self) -> Summary {
-        Summary {
-            model: self.model.clone(),
-            sizes: self.sizes,
-        }
-    }
-
     /// Parses and checks an IR document; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<Ir, IrError> {
         let version: serde_json::Value =
             serde_json::from_str(text).map_err(|e| err(file, format!("not valid JSON: {e}")))?;
-        match version.get("ir_version").and_then(|v| v.as_u64()) {
-            Some(v) if v == u64::from(IR_VERSION) => {}
-            Some(v) => {
-                return Err(err(
-                    format!("{file}: ir_version"),
-                    format!("version {v} is not supported (this codegen reads {IR_VERSION})"),
-                ))
-            }
-            None => return Err(err(file, "no ir_version field")),
-        }
+        check_version(file, version.get("ir_version").and_then(|v| v.as_u64()))?;
         let raw: RawIr = serde_json::from_value(version)
             .map_err(|e| err(file, format!("does not match IR version {IR_VERSION}: {e}")))?;
         let _ = (raw.ir_version, &raw.generator);

@@ -83,22 +83,16 @@ fn render_labelled(module: emit::Module, name: &str) -> Result<String, IrError> 
 /// The files of one model, relative to the repository root: its Rust module, C header and
 /// C source.
 pub fn model_paths(name: &str) -> [String; 3] {
-    let base = format!("{}/twbr_{name}", c::C_DIR);
-    [
-        format!("{GENERATED_DIR}/{name}.rs"),
-        format!("{base}.h"),
-        format!("{base}.c"),
-    ]
+    let [h, c] = c::paths(name);
+    [format!("{GENERATED_DIR}/{name}.rs"), h, c]
 }
 
 /// One model's files (the paths of [`model_paths`]), each stamped with the IR text's hash.
 fn model_files(ir: &Ir, ir_sha256: &str) -> Result<Vec<(String, String)>, IrError> {
     let ir_path = format!("{IR_DIR}/{}.json", ir.model.name);
     let rust = render_labelled(emit::model_module(ir, &ir_path), &ir.model.name)?;
-    let mut out = vec![(
-        format!("{GENERATED_DIR}/{}.rs", ir.model.name),
-        stamp::stamp(&rust, ir_sha256),
-    )];
+    let [rust_path, ..] = model_paths(&ir.model.name);
+    let mut out = vec![(rust_path, stamp::stamp(&rust, ir_sha256))];
     out.extend(
         c::files(ir)
             .into_iter()

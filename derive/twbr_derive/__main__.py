@@ -11,7 +11,6 @@ Writes nothing unless every model derives and passes its self-checks. Exit code 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -69,10 +68,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--jobs",
         type=int,
-        default=os.cpu_count() or 1,
+        default=None,
         help="processes deriving stale models in parallel (default: one per core)",
     )
     args = ap.parse_args(argv)
+    if args.jobs is None:
+        from .jobs import cores
+
+        args.jobs = cores()
     if args.jobs < 1:
         print(f"error: --jobs {args.jobs}: must be at least 1", file=sys.stderr)
         return 2
@@ -96,6 +99,7 @@ def main(argv: list[str] | None = None) -> int:
             stale.append(path)
     results: list[tuple[ModelSource, Derived]] = []
     if stale:
+        from . import jobs
         from .model import ModelError
 
         try:
@@ -103,6 +107,9 @@ def main(argv: list[str] | None = None) -> int:
         except ModelError as e:
             print(f"error: {e}", file=sys.stderr)
             return 2
+        except jobs.WorkerDied as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 1
     from .irjson import dumps
 
     args.out.mkdir(parents=True, exist_ok=True)

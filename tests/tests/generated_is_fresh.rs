@@ -16,7 +16,9 @@ fn committed_rust_and_c_are_what_codegen_makes_from_committed_ir() {
     let changes = regen::compare(&root, &wanted, &committed);
     assert!(
         changes.is_empty(),
-        "{} is not up to date, run `cargo xtask regen` (obsolete: {:?})",
+        "{} is not up to date, run `cargo xtask codegen --force` (obsolete: {:?}); if \
+         `regen --check` passes, an input of the codegen that its hash (codegen/build.rs) \
+         does not cover has changed",
         changes.stale.join(", "),
         changes.obsolete
     );

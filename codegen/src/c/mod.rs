@@ -354,11 +354,14 @@ pub fn source(ir: &Ir) -> String {
     out
 }
 
+/// The paths of a model's header and source, relative to the root.
+pub fn paths(model: &str) -> [String; 2] {
+    let base = format!("{C_DIR}/twbr_{model}");
+    [format!("{base}.h"), format!("{base}.c")]
+}
+
 /// The two files of one model: `(path relative to the root, contents)`.
 pub fn files(ir: &Ir) -> [(String, String); 2] {
-    let base = format!("{C_DIR}/twbr_{}", ir.model.name);
-    [
-        (format!("{base}.h"), header(ir)),
-        (format!("{base}.c"), source(ir)),
-    ]
+    let [h, c] = paths(&ir.model.name);
+    [(h, header(ir)), (c, source(ir))]
 }

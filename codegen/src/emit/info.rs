@@ -41,7 +41,7 @@ pub fn header(ir: &Ir, ir_path: &str) -> TokenStream {
 
 /// `NQ NK NU NP`.
 pub fn sizes(ir: &Ir) -> TokenStream {
-    let (nq, nk, nu, np) = super::size_lits(ir);
+    let (nq, nk, nu, np) = super::size_lits(ir.sizes);
     quote! {
         /// Number of generalized coordinates q.
         pub const NQ: usize = #nq;

@@ -23,7 +23,7 @@ mod tapes;
 pub(crate) use labels::entry as entry_label;
 pub(crate) use tapes::doc as function_doc;
 
-use crate::ir::{Ir, Summary};
+use crate::ir::{Ir, Sizes, Summary};
 use proc_macro2::{Group, Ident, Literal, Span, TokenStream, TokenTree};
 use quote::quote;
 
@@ -63,8 +63,7 @@ fn float_plain(v: f64) -> TokenStream {
 }
 
 /// The literals of `NQ NK NU NP` (q, q̇r, u and p sizes).
-pub fn size_lits(ir: &Ir) -> (Literal, Literal, Literal, Literal) {
-    let s = ir.sizes;
+pub fn size_lits(s: Sizes) -> (Literal, Literal, Literal, Literal) {
     (
         usize_lit(s.q),
         usize_lit(s.qr_dot),
@@ -194,13 +193,7 @@ pub fn mod_file(irs: &[Summary]) -> TokenStream {
     });
     let entries = irs.iter().map(|ir| {
         let m = ident(&ir.model.name);
-        let s = ir.sizes;
-        let (nq, nk, nu, np) = (
-            usize_lit(s.q),
-            usize_lit(s.qr_dot),
-            usize_lit(s.u),
-            usize_lit(s.p),
-        );
+        let (nq, nk, nu, np) = size_lits(ir.sizes);
         let cfg = gate(ir);
         quote!(#cfg &crate::Erased::<#m::Model, #nq, #nk, #nu, #np>::DRAWN)
     });

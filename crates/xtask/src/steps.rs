@@ -11,8 +11,9 @@
 //! The summary gives each step's wall and CPU time against its budget. A step over 1.5× its
 //! budget gets a warning; one over [`FAIL_FACTOR`]× fails the test command, so a regression
 //! is seen on the run that brings it. The budgets are listed, with their reasons, in
-//! docs/testing.md; a test (`tests/tests/test_budgets.rs`) keeps that table and [`plan`]'s
-//! steps the same, so a new step cannot be added without stating its budget.
+//! docs/testing.md; a unit test of `testplan` keeps that table and
+//! [`crate::testplan::plan`]'s steps the same, so a new step cannot be added without
+//! stating its budget.
 
 use std::io::Write;
 use std::path::Path;
@@ -142,7 +143,8 @@ fn run_step(root: &Path, step: &Step, out: Option<&mut Vec<u8>>) -> Outcome {
     for (k, v) in &step.env {
         cmd.env(k, v);
     }
-    let result = match out {
+    let mut held = out;
+    let result = match held.as_mut() {
         None => {
             println!("\n=== xtask test: {}", step.name);
             run_measured(&mut cmd)
@@ -161,18 +163,21 @@ fn run_step(root: &Path, step: &Step, out: Option<&mut Vec<u8>>) -> Outcome {
             result
         }
     };
-    let (ok, cpu) = match result {
-        Ok((s, cpu)) => {
-            if !s.success() {
-                eprintln!("xtask test: {} FAILED ({s})", step.name);
-            }
-            (s.success(), cpu)
-        }
-        Err(e) => {
-            eprintln!("xtask test: {} could not start: {e}", step.name);
-            (false, None)
-        }
+    let (ok, cpu, failure) = match result {
+        Ok((s, cpu)) if s.success() => (true, cpu, None),
+        Ok((s, cpu)) => (false, cpu, Some(format!("FAILED ({s})"))),
+        Err(e) => (false, None, Some(format!("could not start: {e}"))),
     };
+    if let Some(why) = failure {
+        let line = format!("xtask test: {} {why}", step.name);
+        // A held lane's message goes with the step's output, under its header.
+        match held {
+            Some(buf) => {
+                let _ = writeln!(buf, "{line}");
+            }
+            None => eprintln!("{line}"),
+        }
+    }
     Outcome {
         name: step.name.clone(),
         ok,
@@ -232,8 +237,9 @@ pub fn children_cpu() -> Option<f64> {
 }
 
 fn fmt_secs(d: f64) -> String {
-    if d >= 60.0 {
-        format!("{:.0} min {:02.0} s", (d / 60.0).floor(), d % 60.0)
+    if d >= 59.5 {
+        let s = d.round() as u64;
+        format!("{} min {:02} s", s / 60, s % 60)
     } else {
         format!("{d:.1} s")
     }
@@ -305,19 +311,27 @@ mod tests {
         assert_eq!(outcome(260.0, 100.0).over_budget().map(|o| o.0), Some(true));
     }
 
+    #[test]
+    fn seconds_print_rounded() {
+        assert_eq!(fmt_secs(12.34), "12.3 s");
+        assert_eq!(fmt_secs(119.6), "2 min 00 s");
+        assert_eq!(fmt_secs(125.0), "2 min 05 s");
+    }
+
     #[cfg(unix)]
     #[test]
     fn a_measured_command_reports_its_cpu_time() {
-        // A busy loop of about 0.3 s in a child of the measured shell: counted.
+        // A fixed amount of work (a count to 300 000) in a child of the measured shell,
+        // however slowly the machine runs it: counted.
         let mut cmd = Command::new("sh");
         cmd.args([
             "-c",
-            "sh -c 'end=$(($(date +%s%N) + 300000000)); while [ $(date +%s%N) -lt $end ]; do :; done'",
+            "sh -c 'i=0; while [ $i -lt 300000 ]; do i=$((i + 1)); done'",
         ]);
         let (status, cpu) = run_measured(&mut cmd).unwrap();
         assert!(status.success());
         let cpu = cpu.unwrap();
-        assert!(cpu > 0.1, "cpu {cpu}");
+        assert!(cpu > 0.05, "cpu {cpu}");
         let (status, _) = run_measured(Command::new("sh").args(["-c", "exit 3"])).unwrap();
         assert_eq!(status.code(), Some(3));
     }

@@ -21,10 +21,18 @@ fn tests_step(name: &str, budget: f64, cargo: &str, args: &[&str], env: &[(&str,
         .args(["nextest", "--version"])
         .output()
         .is_ok_and(|o| o.status.success());
+    // Without nextest, `cargo test` of the same targets; the doc tests have their own step.
     let mut all: Vec<&str> = if nextest {
         vec!["nextest", "run", "--no-fail-fast"]
     } else {
-        vec!["test", "--no-fail-fast"]
+        vec![
+            "test",
+            "--no-fail-fast",
+            "--lib",
+            "--bins",
+            "--tests",
+            "--examples",
+        ]
     };
     all.extend(args);
     Step::new(name, budget, cargo, &all).env(env).env(&[
@@ -152,13 +160,23 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
             &["-m", "pytest", "-q", "derive/tests"],
         )
         .env(penv),
-        // Its own workspace and target folder; installs QEMU and the Rust target when
-        // missing. The walk-through test of docs/control.md runs it again (then cached).
+        // Its own workspace and target folder (QEMU and the Rust target come from the
+        // set-up). The walk-through test of docs/control.md runs it too, at the same time
+        // in the other lane: cargo's lock on firmware/target makes one wait for the other.
         Step::new(
             "firmware in QEMU (cargo xtask firmware)",
             300.0,
             &xtask,
             &["firmware"],
+        ),
+        // Every model derived and generated again, compared with the committed files: the
+        // parallel derivation of the families (segmented_twbr's N = 1 … 32 on separate
+        // processes) gives the committed IR. regen's tests use scratch copies without them.
+        Step::new(
+            "derivation again (cargo xtask regen --force --check)",
+            110.0,
+            &xtask,
+            &["regen", "--force", "--check"],
         ),
     ];
     vec![rust, side]
