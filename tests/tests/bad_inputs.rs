@@ -126,6 +126,11 @@ fn cli_case(area: &'static str, args: &[&str], stdin: Option<&str>, code: i32) -
     assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
     assert_eq!(err.lines().count(), 1, "{args:?}: not one line: {err}");
     assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert!(
+        out.stdout.is_empty(),
+        "{args:?}: printed on stdout: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     let mut input = format!("twbr {}", args.join(" "));
     if let Some(s) = stdin {
         input.push_str(&format!(" < {:?}", s.trim_end()));
@@ -133,6 +138,68 @@ fn cli_case(area: &'static str, args: &[&str], stdin: Option<&str>, code: i32) -
     Row {
         area,
         input,
+        message: err,
+    }
+}
+
+/// `twbr export fmu` run in the folder `dir` (empty before): refused with exit code 2, and
+/// no file left in it (the FMU's temporary file included).
+fn fmu_case(dir: &Path, extra: &[&str]) -> Row {
+    let mut args = vec!["export", "fmu"];
+    args.extend_from_slice(extra);
+    let row = cli_case_in("FMU export", &args, dir);
+    let left: Vec<_> = std::fs::read_dir(dir).unwrap().collect();
+    assert!(left.is_empty(), "{extra:?}: files left behind: {left:?}");
+    row
+}
+
+/// [`cli_case`] with exit code 2, run in the folder `dir`.
+fn cli_case_in(area: &'static str, args: &[&str], dir: &Path) -> Row {
+    let out = Command::new(binary::twbr())
+        .args(args)
+        .current_dir(dir)
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).trim().to_string();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: not one line: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert!(out.stdout.is_empty(), "{args:?}: printed on stdout");
+    Row {
+        area,
+        input: format!("twbr {}", args.join(" ")),
+        message: err,
+    }
+}
+
+/// `python -m twbr_export casadi` (the venv's Python, the repository's `derive/` on
+/// PYTHONPATH) run in the folder `dir` (empty before): exit code 2, one line `error: …`,
+/// nothing on stdout, no file written.
+fn casadi_case(dir: &Path, extra: &[&str]) -> Row {
+    let out = Command::new(python())
+        .args(["-m", "twbr_export", "casadi"])
+        .args(extra)
+        .current_dir(dir)
+        .env("PYTHONPATH", root().join("derive"))
+        .env("PYTHONHASHSEED", "0")
+        .output()
+        .unwrap();
+    // The repository's absolute path (in the unknown-model line) shown relative to it.
+    let repo = format!("{}/", root().display());
+    let err = String::from_utf8_lossy(&out.stderr)
+        .trim()
+        .replace(&repo, "");
+    assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{extra:?}: not one line: {err}");
+    assert!(err.starts_with("error: "), "{extra:?}: {err}");
+    assert!(!err.contains("Traceback"), "{extra:?}: {err}");
+    assert!(out.stdout.is_empty(), "{extra:?}: printed on stdout");
+    let left: Vec<_> = std::fs::read_dir(dir).unwrap().collect();
+    assert!(left.is_empty(), "{extra:?}: files left behind: {left:?}");
+    Row {
+        area: "CasADi export",
+        input: format!("python -m twbr_export casadi {}", extra.join(" ")),
         message: err,
     }
 }
@@ -588,6 +655,82 @@ fn bad_input_table_is_exercised_and_up_to_date() {
             &["lqr", "--trimmed", "--dt", "0.01", "--sensitivity", "k"],
             None,
             2,
+        ),
+    ]);
+    // twbr export fmu, run in an empty folder that must stay empty.
+    let fmu_dir = tmp.path().join("fmu");
+    std::fs::create_dir(&fmu_dir).unwrap();
+    let missing = fmu_dir.join("missing/robot.fmu");
+    rows.extend([
+        fmu_case(&fmu_dir, &["--model", "segway"]),
+        fmu_case(&fmu_dir, &["--out", "robot.zip"]),
+        fmu_case(&fmu_dir, &["--out", missing.to_str().unwrap()]),
+        fmu_case(&fmu_dir, &["--out", "robot.fmu", "--set", "k=stiff"]),
+        fmu_case(&fmu_dir, &["--out", "robot.fmu", "--set", "m_b1=-1"]),
+    ]);
+    // twbr simulate --inputs: schedules it refuses, and --hold.
+    let sched = tmp.path().join("inputs");
+    std::fs::create_dir(&sched).unwrap();
+    let schedule = |name: &str, text: &str| {
+        let p = sched.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let no_t = schedule("no_t.csv", "tau_l,tau_r\n1,1\n");
+    let unknown = schedule("unknown.csv", "t,tau_l,tau_x\n0,1,1\n");
+    let word = schedule("word.csv", "t,tau_l,tau_r\n0,1,1\n0.1,1,strong\n");
+    let repeated = schedule("repeated.csv", "t,tau_l,tau_r\n0,1,1\n0.1,1,1\n0.1,2,2\n");
+    let nan_cell = schedule("nan.csv", "t,tau_l,tau_r\n0,1,1\n0.1,NaN,1\n");
+    let good = schedule("good.csv", "t,tau_l,tau_r\n0,1,1\n0.1,-1,-1\n");
+    let no_such = sched.join("no_such.csv");
+    let inputs = |file: &str, extra: &[&str]| {
+        let mut args = vec!["--model", "flexible_twbr", "--inputs", file];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--t-end", "0.2"]);
+        sim(&args, 2)
+    };
+    rows.extend([
+        inputs(no_such.to_str().unwrap(), &[]),
+        inputs(&no_t, &[]),
+        inputs(&unknown, &[]),
+        inputs(&word, &[]),
+        inputs(&repeated, &[]),
+        inputs(&nan_cell, &[]),
+        inputs(&good, &["--hold", "cubic"]),
+        sim(&["--model", "flexible_twbr", "--hold", "linear"], 2),
+        sim(&["--model", "double_pendulum", "--inputs", &good], 2),
+    ]);
+    // python -m twbr_export casadi: bad arguments, in an empty folder that must stay empty.
+    let cas = tmp.path().join("casadi");
+    std::fs::create_dir(&cas).unwrap();
+    rows.extend([
+        casadi_case(&cas, &["--model", "segway", "--out", "sd.casadi"]),
+        casadi_case(
+            &cas,
+            &["--model", "flexible_twbr", "--out", "missing/sd.casadi"],
+        ),
+        casadi_case(&cas, &["--model", "flexible_twbr", "--out", "."]),
+        casadi_case(
+            &cas,
+            &[
+                "--model",
+                "flexible_twbr",
+                "--function",
+                "jacobian",
+                "--out",
+                "sd.casadi",
+            ],
+        ),
+        casadi_case(
+            &cas,
+            &[
+                "--model",
+                "flexible_twbr",
+                "--solve",
+                "recursion",
+                "--out",
+                "sd.casadi",
+            ],
         ),
     ]);
     let doc = render(&rows, t);

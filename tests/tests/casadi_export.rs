@@ -16,25 +16,19 @@
 //! `derive/.venv/bin/python`. `-- --nocapture` prints the figures.
 
 mod binary;
+mod common;
 mod scipy;
 
 use serde_json::{json, Value};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::Instant;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+use std::process::{Command, Output};
+use std::time::Instant;
 
 /// The venv's Python with `derive/` on its path.
 fn python() -> Command {
     let mut c = Command::new(scipy::python());
-    c.env("PYTHONPATH", root().join("derive"))
-        .current_dir(root());
+    c.env("PYTHONPATH", common::root().join("derive"))
+        .current_dir(common::root());
     c
 }
 
@@ -78,21 +72,6 @@ for pt in job["points"]:
 json.dump(out, sys.stdout)
 "#;
 
-/// A small deterministic generator (xorshift64*), uniform in [-1, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let v = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
-        v as f64 / (1u64 << 52) as f64 - 1.0
-    }
-    fn vec(&mut self, n: usize, scale: f64) -> Vec<f64> {
-        (0..n).map(|_| scale * self.next()).collect()
-    }
-}
-
 fn matrix(v: &Value) -> Vec<Vec<f64>> {
     serde_json::from_value(v.clone()).unwrap()
 }
@@ -132,7 +111,7 @@ fn cond(m: &nalgebra::DMatrix<f64>) -> f64 {
 #[test]
 fn every_model_equals_the_rust_crate() {
     let dir = tempfile::tempdir().unwrap();
-    let mut rng = Rng(0x5eed_cafe_f00d);
+    let mut rng = common::Rng::new(0x5eed_cafe_f00d);
     for model in twbr_model::MODELS {
         let info = model.info();
         let name = info.name;
@@ -149,7 +128,13 @@ fn every_model_equals_the_rust_crate() {
         let (nq, nk, nu, _) = info.sizes();
         let p = info.default_params();
         let points: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..20)
-            .map(|_| (rng.vec(nq, 1.0), rng.vec(nk, 1.0), rng.vec(nu, 5.0)))
+            .map(|_| {
+                (
+                    rng.vec(nq, -1.0, 1.0),
+                    rng.vec(nk, -1.0, 1.0),
+                    rng.vec(nu, -5.0, 5.0),
+                )
+            })
             .collect();
         let job = json!({
             "dir": out,
@@ -211,23 +196,9 @@ fn every_model_equals_the_rust_crate() {
 }
 
 fn run_python(script: &str, input: &Value) -> Vec<Value> {
-    use std::io::Write;
-    let mut child = python()
-        .args(["-c", script])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start python");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.to_string().as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    check(&out, "the evaluation script");
-    serde_json::from_slice(&out.stdout).unwrap()
+    let mut cmd = python();
+    cmd.args(["-c", script]);
+    serde_json::from_value(scipy::run_json(cmd, input, "the evaluation script")).unwrap()
 }
 
 #[test]
@@ -308,7 +279,7 @@ fn the_fastest_move_replays_in_twbr_simulate() {
         "replay differs from the optimiser by {worst:e}"
     );
     // docs/optimal-control.md shows this run's figures and replay command.
-    let guide = std::fs::read_to_string(root().join("docs/optimal-control.md")).unwrap();
+    let guide = std::fs::read_to_string(common::root().join("docs/optimal-control.md")).unwrap();
     for shown in [
         format!(
             "1 m in T = {t_final:.6} s ({n} RK4 intervals, h = {h:?} s); IPOPT Solve_Succeeded \

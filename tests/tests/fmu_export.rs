@@ -17,9 +17,8 @@ mod scipy;
 
 use serde_json::{json, Value};
 use std::collections::HashMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
 
 /// Agreement required between FMPy's runs and `twbr simulate`, absolute, every column.
 const TOL: f64 = 1e-6;
@@ -80,26 +79,13 @@ fn simulate(dir: &Path, tag: &str, stem: &str, args: &[&str]) -> HashMap<String,
 /// FMPy's answer to `request` (see check_fmu.py).
 fn fmpy(request: &Value) -> Value {
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fmu/check_fmu.py");
-    let mut child = Command::new(scipy::python())
-        .arg(&script)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start python");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(request.to_string().as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "check_fmu.py failed (is fmpy==0.3.32 installed? derive/requirements-dev.txt): {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    let mut cmd = Command::new(scipy::python());
+    cmd.arg(&script);
+    scipy::run_json(
+        cmd,
+        request,
+        "check_fmu.py (is fmpy==0.3.32 installed? derive/requirements-dev.txt)",
+    )
 }
 
 /// The largest difference over the columns `names` between an FMPy run and a CSV, with the

@@ -4,6 +4,7 @@
 pub mod benchmarks;
 pub mod debian;
 pub mod firmware;
+pub mod fmu_bench;
 pub mod peers;
 pub mod regen;
 pub mod scale;

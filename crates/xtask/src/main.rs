@@ -3,7 +3,9 @@
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 use std::process::Command;
-use xtask::{benchmarks, debian, firmware, peers, regen, repo_root, scale, steps, testplan, venv};
+use xtask::{
+    benchmarks, debian, firmware, fmu_bench, peers, regen, repo_root, scale, steps, testplan, venv,
+};
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "twbr project automation")]
@@ -90,6 +92,16 @@ enum Cmd {
         /// Further criterion flags after `--`, e.g. `-- --save-baseline NAME`.
         #[arg(last = true)]
         criterion_args: Vec<String>,
+    },
+    /// The FMU of `twbr export fmu` for flexible_twbr and double_pendulum: its size and the
+    /// median time of one fmi3DoStep (a C harness, gcc -O2), written into docs/benchmarks.md.
+    BenchFmu {
+        /// The page whose FMU section is written.
+        #[arg(long, default_value = "docs/benchmarks.md")]
+        out: std::path::PathBuf,
+        /// Export with this twbr binary instead of building it.
+        #[arg(long, value_name = "PATH")]
+        twbr: Option<std::path::PathBuf>,
     },
     /// flexible_twbr against CasADi's and sympy's generated C and the hand-written
     /// transcription in one binary (peers/): outputs checked equal first, then ns per state,
@@ -229,11 +241,15 @@ fn test_cmd() -> Result<()> {
     }
     // The firmware's Rust target and QEMU, here rather than in the lanes: the firmware step
     // and the walk-through test of docs/control.md would otherwise install them at once.
-    firmware::ensure_target(&firmware::dir(&root))?;
-    firmware::ensure_qemu()?;
+    // Without them the set-up fails (and those two with it), the rest still runs.
+    let tools =
+        firmware::ensure_target(&firmware::dir(&root)).and_then(|()| firmware::ensure_qemu());
+    if let Err(e) = &tools {
+        eprintln!("xtask test: set-up: {e:#}");
+    }
     let setup = steps::Outcome {
         name: testplan::SETUP.into(),
-        ok: true,
+        ok: tools.is_ok(),
         wall: start.elapsed(),
         cpu: cpu_before.zip(steps::children_cpu()).map(|(a, b)| b - a),
         budget: testplan::SETUP_BUDGET,
@@ -305,6 +321,16 @@ fn main() {
                     },
                 )
             })
+        }
+        Cmd::BenchFmu { out, twbr } => {
+            let root = repo_root();
+            fmu_bench::run(
+                &root,
+                &fmu_bench::Options {
+                    out: root.join(out),
+                    twbr,
+                },
+            )
         }
         Cmd::Venv => {
             venv::ensure(&repo_root()).map(|p| println!("xtask: venv ready: {}", p.display()))

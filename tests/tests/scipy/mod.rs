@@ -35,12 +35,13 @@ pub fn mat(v: &Value) -> DMatrix<f64> {
     DMatrix::from_fn(r.len(), r[0].len(), |i, j| r[i][j])
 }
 
-/// Runs `script` with `input` as JSON on stdin and returns the JSON list it prints.
-pub fn run_python(script: &str, input: Value) -> Vec<Value> {
-    let mut child = Command::new(python())
-        .args(["-c", script])
+/// Runs `cmd` (a Python command) with `input` as JSON on stdin and returns the JSON it
+/// prints; a failure names `what` and shows the script's stderr.
+pub fn run_json(mut cmd: Command, input: &Value, what: &str) -> Value {
+    let mut child = cmd
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
         .spawn()
         .expect("start python");
     child
@@ -50,6 +51,18 @@ pub fn run_python(script: &str, input: Value) -> Vec<Value> {
         .write_all(input.to_string().as_bytes())
         .unwrap();
     let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "scipy script failed");
+    assert!(
+        out.status.success(),
+        "{what} failed ({}):\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// Runs `script` with `input` as JSON on stdin and returns the JSON list it prints.
+pub fn run_python(script: &str, input: Value) -> Vec<Value> {
+    let mut cmd = Command::new(python());
+    cmd.args(["-c", script]);
+    serde_json::from_value(run_json(cmd, &input, "the scipy script")).unwrap()
 }
