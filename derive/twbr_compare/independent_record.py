@@ -19,6 +19,11 @@ independent of twbr's derivation, generated code and controller:
 * **the sensors**: Gaussian noise of σ rad on every coordinate and 10·σ rad/s on every
   quasi-velocity, and the controller acts on the noisy values.
 
+With ``--controller continuous`` the controller is instead the continuous-time LQR of the
+same linearisation (``scipy.linalg.solve_continuous_are``, Q = I, R = 1) acting on the
+true state at every instant (an analogue loop), plus the chirp: the torque varies between
+samples, and the CSV logs it at the sample instants. The noise is then on the record only.
+
 The CSV has the header of ``twbr simulate`` (t, the coordinates, the quasi-velocities, the
 inputs). The truth goes to stdout as JSON: ``{"truth": {name: value}, "samples": n}``.
 
@@ -80,9 +85,12 @@ def trim(plant: Plant, names: list[str]) -> tuple[Array, float]:
     return x, float(sol.x[2])
 
 
-def lqr_gain(plant: Plant, names: list[str], dt: float) -> tuple[Array, list[int], Array, float]:
-    """The discrete LQR gain (Q = I, R = 1) of the pitch subsystem with one torque on both
-    wheels, from central differences of the plant about the trimmed rest; and the trim."""
+def lqr_gain(
+    plant: Plant, names: list[str], dt: float, continuous: bool = False
+) -> tuple[Array, list[int], Array, float]:
+    """The discrete (or, with ``continuous``, continuous-time) LQR gain (Q = I, R = 1) of
+    the pitch subsystem with one torque on both wheels, from central differences of the
+    plant about the trimmed rest; and the trim."""
     x0, tau_star = trim(plant, names)
     nx = len(names)
     tau0 = np.array([tau_star, tau_star])
@@ -98,6 +106,12 @@ def lqr_gain(plant: Plant, names: list[str], dt: float) -> tuple[Array, list[int
     idx = [names.index(s) for s in DESIGN_STATES]
     ad, bd = a[np.ix_(idx, idx)], b[idx].reshape(-1, 1)
     n = len(idx)
+    if continuous:
+        pc = scipy.linalg.solve_continuous_are(ad, bd, np.eye(n), np.eye(1))
+        kc = (bd.T @ pc).reshape(-1)
+        if np.linalg.eigvals(ad - bd @ kc.reshape(1, -1)).real.max() >= 0.0:
+            raise SystemExit("independent_record: the designed loop is not stable")
+        return kc, idx, x0, tau_star
     block = np.zeros((n + 1, n + 1))
     block[:n, :n], block[:n, n:] = ad * dt, bd * dt
     zoh = scipy.linalg.expm(block)
@@ -110,7 +124,15 @@ def lqr_gain(plant: Plant, names: list[str], dt: float) -> tuple[Array, list[int
     return k.reshape(-1), idx, x0, tau_star
 
 
-def record(rate: float, sigma: float, seconds: float, seed: int, chirp: float, out: Path) -> dict:
+def record(
+    rate: float,
+    sigma: float,
+    seconds: float,
+    seed: int,
+    chirp: float,
+    out: Path,
+    controller: str = "discrete",
+) -> dict:
     ir = json.loads(IR.read_text())
     names = [c["name"] for c in ir["coordinates"]] + [c["name"] for c in ir["quasi_velocities"]]
     inputs = [c["name"] for c in ir["inputs"]]
@@ -124,7 +146,8 @@ def record(rate: float, sigma: float, seconds: float, seed: int, chirp: float, o
     p_design = np.array([defaults[n] for n in kn.parameters])
     p_true = np.array([truth.get(n, defaults[n]) for n in kn.parameters])
     dt = 1.0 / rate
-    k, idx, x_star, tau_star = lqr_gain(Plant(kn, p_design), names, dt)
+    continuous = controller == "continuous"
+    k, idx, x_star, tau_star = lqr_gain(Plant(kn, p_design), names, dt, continuous)
     plant = Plant(kn, p_true)
     rng = np.random.default_rng(seed)
     nq = len(kn.coordinates)
@@ -134,15 +157,25 @@ def record(rate: float, sigma: float, seconds: float, seed: int, chirp: float, o
     n = round(seconds * rate)
     f0, f1 = CHIRP_HZ
     rows = [",".join(["t", *names, *inputs])]
+
+    def law(t: float, s: Array) -> Array:
+        """The torque of the controller acting on state ``s`` at time ``t``."""
+        phase = 2 * math.pi * (f0 * t + (f1 - f0) * t * t / (2 * seconds))
+        tau = tau_star - float(k @ (s - x_star)[idx]) + chirp * math.sin(phase)
+        return np.array([tau, tau])
+
     for i in range(n):
         t = i * dt
         y = x + rng.standard_normal(len(names)) * scale
-        phase = 2 * math.pi * (f0 * t + (f1 - f0) * t * t / (2 * seconds))
-        tau = tau_star - float(k @ (y - x_star)[idx]) + chirp * math.sin(phase)
-        u = np.array([tau, tau])
+        u = law(t, x if continuous else y)
         rows.append(",".join(repr(float(v)) for v in [t, *y, *u]))
+
+        def rhs(tt: float, s: Array, held: Array = u) -> Array:
+            """ẋ under the continuous law, or the sample's torque held."""
+            return plant.rate(s, law(tt, s) if continuous else held)
+
         sol = solve_ivp(
-            lambda _t, s, held=u: plant.rate(s, held),
+            rhs,
             (t, t + dt),
             x,
             method="DOP853",
@@ -168,10 +201,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=10.0, help="length of the record, s")
     ap.add_argument("--seed", type=int, default=1, help="seed of the noise")
     ap.add_argument("--chirp", type=float, default=0.4, help="chirp amplitude, N·m")
+    ap.add_argument(
+        "--controller",
+        choices=("discrete", "continuous"),
+        default="discrete",
+        help="discrete LQR on the noisy samples, torque held (default), or continuous-time "
+        "LQR on the true state, torque varying between samples",
+    )
     a = ap.parse_args(argv)
     if not (a.rate > 0 and a.seconds > 0 and a.sigma >= 0 and math.isfinite(a.chirp)):
         ap.error("--rate and --seconds must be positive, --sigma non-negative")
-    json.dump(record(a.rate, a.sigma, a.seconds, a.seed, a.chirp, a.out), sys.stdout)
+    json.dump(record(a.rate, a.sigma, a.seconds, a.seed, a.chirp, a.out, a.controller), sys.stdout)
     print()
     return 0
 

@@ -638,12 +638,29 @@ fn bad_input_table_is_exercised_and_up_to_date() {
         ];
         cli_case("identification", &args, None, 2)
     };
+    // The fit's flags: a hold it does not know, biases of channels it cannot take.
+    let identify_with = |extra: &[&str]| {
+        let mut args = vec![
+            "identify",
+            "--model",
+            "double_pendulum",
+            "--data",
+            csv_s,
+            "--estimate",
+            "m_2",
+        ];
+        args.extend_from_slice(extra);
+        cli_case("identification", &args, None, 2)
+    };
     rows.extend([
         identify(nan.to_str().unwrap(), "double_pendulum", "m_2"),
         identify(no_torque.to_str().unwrap(), "flexible_twbr", "k"),
         identify(csv_s, "rigid_twbr", "r_w"),
         identify(backwards.to_str().unwrap(), "double_pendulum", "m_2"),
         identify(csv_s, "double_pendulum", "m_3"),
+        identify_with(&["--inputs", "cubic"]),
+        identify_with(&["--bias", "theta_9"]),
+        identify_with(&["--bias", "theta_1,theta_1"]),
         cli_case(
             "control",
             &["lqr", "--trimmed", "--sensitivity", "kk"],

@@ -6,6 +6,12 @@
 //! standard errors of the truth, and the yaw inertia named unidentifiable (the robot drives
 //! straight).
 //!
+//! Torques that vary between samples: with `--controller continuous` the record's
+//! controller is a continuous-time LQR on the true state, the torque logged at the sample
+//! instants. `--inputs linear` recovers the parameters from it; the wrong hold
+//! (`--inputs zoh`) on it, or `--inputs linear` on a record whose torques are held, is
+//! flagged by the whiteness diagnostic on stderr.
+//!
 //! The table of docs/identification.md (two noise levels, two sample rates):
 //! `cargo test -p twbr-tests --release --test identify_independent -- --ignored --nocapture`.
 
@@ -14,7 +20,7 @@ mod common;
 
 use common::root;
 use serde_json::Value;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn python() -> PathBuf {
@@ -24,12 +30,17 @@ fn python() -> PathBuf {
     }
 }
 
-/// Records `seconds` at `rate` Hz with noise `sigma`, identifies k, c, j_b1yy, j_b2yy and
-/// j_b1zz with `twbr identify`, prints the table rows, and returns the largest
-/// |error| / std error and the largest relative error.
-fn record_and_identify(rate: f64, sigma: f64, seconds: f64, seed: u64) -> (f64, f64) {
-    let dir = tempfile::tempdir().unwrap();
-    let csv = dir.path().join("record.csv");
+/// Writes the record of `seconds` at `rate` Hz with noise `sigma` and the given
+/// `controller` (discrete or continuous) into `dir`; returns its path and the truth.
+fn make_record(
+    dir: &Path,
+    rate: f64,
+    sigma: f64,
+    seconds: f64,
+    seed: u64,
+    controller: &str,
+) -> (PathBuf, Value) {
+    let csv = dir.join(format!("record-{controller}.csv"));
     let out = Command::new(python())
         .args(["-m", "twbr_compare.independent_record", "--out"])
         .arg(&csv)
@@ -39,6 +50,8 @@ fn record_and_identify(rate: f64, sigma: f64, seconds: f64, seed: u64) -> (f64, 
             &seconds.to_string(),
             "--seed",
             &seed.to_string(),
+            "--controller",
+            controller,
         ])
         .env("PYTHONPATH", root().join("derive"))
         .output()
@@ -48,49 +61,178 @@ fn record_and_identify(rate: f64, sigma: f64, seconds: f64, seed: u64) -> (f64, 
         "independent_record: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let truth: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let out = Command::new(binary::twbr())
-        .args(["identify", "--model", "flexible_twbr", "--data"])
-        .arg(&csv)
-        .args(["--estimate", "k,c,j_b1yy,j_b2yy,j_b1zz"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "twbr identify: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    (csv, serde_json::from_slice(&out.stdout).unwrap())
+}
+
+/// `twbr identify` of k, c, j_b1yy, j_b2yy, j_b1zz on `csv` with `--inputs hold` (the
+/// default where None): the JSON and stderr.
+fn identify(csv: &Path, hold: Option<&str>) -> (Value, String) {
+    match hold {
+        Some(h) => identify_with(csv, &["--inputs", h]),
+        None => identify_with(csv, &[]),
+    }
+}
+
+/// `twbr identify` of k, c, j_b1yy, j_b2yy, j_b1zz on `csv` with the flags `extra`.
+fn identify_with(csv: &Path, extra: &[&str]) -> (Value, String) {
+    let mut cmd = Command::new(binary::twbr());
+    cmd.args(["identify", "--model", "flexible_twbr", "--data"])
+        .arg(csv)
+        .args(["--estimate", "k,c,j_b1yy,j_b2yy,j_b1zz", "--quiet"])
+        .args(extra);
+    let out = cmd.output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "twbr identify: {err}");
+    (serde_json::from_slice(&out.stdout).unwrap(), err)
+}
+
+/// The table rows of `r` against `truth`; the largest |error| / std error (white, and
+/// robust) and the largest relative error.
+fn errors(r: &Value, truth: &Value, label: &str) -> (f64, f64, f64) {
     assert_eq!(
         r["unidentifiable"],
         serde_json::json!(["j_b1zz"]),
         "straight-line driving cannot determine the yaw inertia: {r}"
     );
-    let (mut worst_sigma, mut worst_rel) = (0.0f64, 0.0f64);
+    let (mut worst_sigma, mut worst_robust, mut worst_rel) = (0.0f64, 0.0f64, 0.0f64);
     for name in ["k", "c", "j_b1yy", "j_b2yy"] {
         let t = truth["truth"][name].as_f64().unwrap();
         let e = &r["estimates"][name];
-        let (v, s) = (
+        let (v, s, sr) = (
             e["value"].as_f64().unwrap(),
             e["std_error"].as_f64().unwrap(),
+            e["robust_std_error"].as_f64().unwrap(),
         );
         let err = v - t;
         println!(
-            "| {rate:.0} Hz | {sigma:.0e} | {name} | {t:.6} | {v:.6} | {:+.2} % | {s:.2e} | {:.2} |",
+            "| {label} | {name} | {t:.6} | {v:.6} | {:+.2} % | {s:.2e} | {sr:.2e} | {:.2} | {:.2} |",
             100.0 * err / t,
-            err.abs() / s
+            err.abs() / s,
+            err.abs() / sr
         );
         worst_sigma = worst_sigma.max(err.abs() / s);
+        worst_robust = worst_robust.max(err.abs() / sr);
         worst_rel = worst_rel.max((err / t).abs());
     }
-    (worst_sigma, worst_rel)
+    (worst_sigma, worst_robust, worst_rel)
+}
+
+/// Records `seconds` at `rate` Hz with noise `sigma` (the discrete controller), identifies
+/// with `twbr identify`, prints the table rows, and returns the largest |error| / std error
+/// and the largest relative error.
+fn record_and_identify(rate: f64, sigma: f64, seconds: f64, seed: u64) -> (f64, f64) {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, truth) = make_record(dir.path(), rate, sigma, seconds, seed, "discrete");
+    let (r, _) = identify(&csv, None);
+    let (s, _, rel) = errors(&r, &truth, &format!("{rate:.0} Hz | {sigma:.0e}"));
+    (s, rel)
+}
+
+/// The channels the warning line names as not white.
+fn coloured_channels(err: &str) -> Vec<String> {
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("twbr: warning: "))
+        .unwrap_or_else(|| panic!("no warning on stderr: {err:?}"));
+    assert_eq!(err.lines().count(), 1, "one line on stderr: {err}");
+    let names = line
+        .split("the residuals of ")
+        .nth(1)
+        .and_then(|s| s.split(" are not white").next())
+        .unwrap_or_else(|| panic!("no channel named: {line}"));
+    names.split(", ").map(String::from).collect()
 }
 
 #[test]
 fn recovers_k_c_and_the_pitch_inertias_from_an_independent_simulator() {
-    let (sigmas, rel) = record_and_identify(100.0, 1e-4, 6.0, 1);
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, truth) = make_record(dir.path(), 100.0, 1e-4, 6.0, 1, "discrete");
+    let (r, err) = identify(&csv, None);
+    assert!(r["method"].as_str().unwrap().contains("zero-order-hold"));
+    let (sigmas, robust, rel) = errors(&r, &truth, "ZOH record, zoh");
     assert!(rel < 0.02, "largest relative error {:.2} %", 100.0 * rel);
     assert!(sigmas < 4.0, "largest error {sigmas:.2} standard errors");
+    assert!(
+        robust < 4.0,
+        "largest error {robust:.2} robust standard errors"
+    );
+    assert!(
+        err.is_empty(),
+        "a correct model's residuals are white: {err}"
+    );
+    // The wrong hold on it: linear interpolation of torques that were held.
+    let (r, err) = identify(&csv, Some("linear"));
+    assert!(r["method"]
+        .as_str()
+        .unwrap()
+        .contains("linearly interpolated"));
+    let named = coloured_channels(&err);
+    assert!(named.contains(&"theta_b2".to_string()), "{err}");
+    let diag = r["diagnostics"].as_array().unwrap();
+    let b2 = diag.iter().find(|d| d["name"] == "theta_b2").unwrap();
+    assert_eq!(b2["white"], false, "{b2}");
+    // A constant offset of 5 mrad on theta_b1 (a misaligned IMU): flagged without --bias,
+    // estimated with it.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let col = header.split(',').position(|h| h == "theta_b1").unwrap();
+    let mut biased = format!("{header}\n");
+    for line in lines {
+        let mut f: Vec<String> = line.split(',').map(String::from).collect();
+        f[col] = format!("{:?}", f[col].parse::<f64>().unwrap() + 0.005);
+        biased.push_str(&f.join(","));
+        biased.push('\n');
+    }
+    let biased_csv = dir.path().join("biased.csv");
+    std::fs::write(&biased_csv, biased).unwrap();
+    let (_, err) = identify(&biased_csv, None);
+    assert!(
+        coloured_channels(&err).contains(&"theta_b1".to_string()),
+        "{err}"
+    );
+    let (r, err) = identify_with(&biased_csv, &["--bias", "theta_b1"]);
+    assert!(err.is_empty(), "the offset explains the data: {err}");
+    let b = &r["biases"]["theta_b1"];
+    let (v, s) = (
+        b["value"].as_f64().unwrap(),
+        b["robust_std_error"].as_f64().unwrap(),
+    );
+    println!("bias of theta_b1: truth 0.005, estimate {v:.7}, robust std error {s:.2e}");
+    assert!((v - 0.005).abs() < 3.0 * s, "offset {v} ± {s}");
+    let (_, _, rel) = errors(
+        &r,
+        &truth,
+        "ZOH record + 5 mrad on theta_b1, --bias theta_b1",
+    );
+    assert!(rel < 0.02, "largest relative error {:.2} %", 100.0 * rel);
+}
+
+#[test]
+fn a_torque_that_varies_between_samples_needs_the_linear_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, truth) = make_record(dir.path(), 200.0, 2e-4, 6.0, 5, "continuous");
+    let (r, err) = identify(&csv, Some("linear"));
+    let (_, robust, rel) = errors(&r, &truth, "continuous record, linear");
+    assert!(rel < 0.02, "largest relative error {:.2} %", 100.0 * rel);
+    assert!(
+        robust < 3.0,
+        "largest error {robust:.2} robust standard errors"
+    );
+    assert!(
+        err.is_empty(),
+        "a correct model's residuals are white: {err}"
+    );
+    for d in r["diagnostics"].as_array().unwrap() {
+        assert_eq!(d["verdict"], "white", "{d}");
+    }
+    // The default, zero-order hold, is the wrong one here: the warning names the pitch.
+    let (r, err) = identify(&csv, None);
+    errors(&r, &truth, "continuous record, zoh");
+    let named = coloured_channels(&err);
+    for ch in ["theta_b2", "theta_b2_dot"] {
+        assert!(named.contains(&ch.to_string()), "{ch} not named: {err}");
+    }
 }
 
 #[test]

@@ -5,10 +5,22 @@
 
 use crate::args::ModelArgs;
 use crate::error::{control_error, CliError, CliResult};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use serde_json::{json, Map, Value};
-use twbr_control::identify::{identify, Identification, Recording, Settings};
+use twbr_control::identify::{
+    diagnostics, identify, Hold, Identification, Progress, Recording, Settings,
+};
 use twbr_model::DynModel;
+
+/// How the recorded torques are held between samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum InputsArg {
+    /// Zero-order hold: each sample's torque until the next (a digital controller).
+    Zoh,
+    /// Linear interpolation between samples (a torque that varies continuously, logged at
+    /// the sample instants).
+    Linear,
+}
 
 /// Arguments of `twbr identify`.
 #[derive(Args, Debug)]
@@ -25,6 +37,68 @@ pub struct IdentifyArgs {
     /// Length of the windows the record is cut into, seconds.
     #[arg(long, value_name = "SECONDS", default_value = "0.25")]
     window: String,
+    /// How the recorded torques are held between samples (see docs/identification.md).
+    #[arg(long, value_enum, default_value_t = InputsArg::Zoh)]
+    inputs: InputsArg,
+    /// No progress lines on stderr (a fit that takes more than a second reports each
+    /// Levenberg–Marquardt iteration otherwise).
+    #[arg(long)]
+    quiet: bool,
+    /// Measured channels with a constant offset to estimate (the measurement is the state
+    /// plus the offset plus noise), comma-separated.
+    #[arg(long, value_name = "NAME[,NAME…]")]
+    bias: Option<String>,
+}
+
+/// The `--bias` list: each a measured channel of `rec`, once.
+fn bias_list(model: &dyn DynModel, rec: &Recording, list: &str) -> CliResult<Vec<usize>> {
+    let info = model.info();
+    let states: Vec<&str> = info
+        .coordinates
+        .iter()
+        .chain(info.quasi_velocities)
+        .map(|s| s.name)
+        .collect();
+    let measured: Vec<&str> = rec.channels.iter().map(|&c| states[c]).collect();
+    let mut out = Vec::new();
+    for name in list.split(',').map(str::trim) {
+        let Some(i) = states.iter().position(|s| *s == name) else {
+            return Err(CliError::usage(format!(
+                "--bias: '{name}' is not a coordinate or quasi-velocity of model {}; \
+                 expected any of the measured channels {}",
+                info.name,
+                measured.join(", ")
+            )));
+        };
+        if !rec.channels.contains(&i) {
+            return Err(CliError::usage(format!(
+                "--bias: '{name}' is not measured in the record; expected any of {}",
+                measured.join(", ")
+            )));
+        }
+        if out.contains(&i) {
+            return Err(CliError::usage(format!("--bias: '{name}' is given twice")));
+        }
+        out.push(i);
+    }
+    Ok(out)
+}
+
+/// When the fit started, for the progress lines.
+static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+
+/// One progress line on stderr, once the fit has taken more than a second.
+fn report(p: &Progress) {
+    let late = START
+        .get()
+        .is_some_and(|t| t.elapsed() > std::time::Duration::from_secs(1));
+    if late {
+        eprintln!(
+            "twbr: identify: iteration {}, cost {:.6e}, step {:.2e} (largest relative change \
+             of the {} parameters fitted)",
+            p.iteration, p.cost, p.step, p.estimated
+        );
+    }
 }
 
 /// Fewest rows a record must have.
@@ -188,7 +262,11 @@ pub fn result_json(
     for e in &r.estimates {
         estimates.insert(
             name(e.index).into(),
-            json!({"value": e.value, "std_error": e.std_error}),
+            json!({
+                "value": e.value,
+                "std_error": e.std_error,
+                "robust_std_error": e.robust_std_error,
+            }),
         );
     }
     let combinations: Vec<Value> = r
@@ -215,6 +293,37 @@ pub fn result_json(
         .zip(&r.channel_std)
         .map(|(&c, s)| json!({"name": states[c], "std": s}))
         .collect();
+    let mut biases = Map::new();
+    for b in &r.biases {
+        biases.insert(
+            states[b.channel].into(),
+            json!({
+                "value": b.value,
+                "std_error": b.std_error,
+                "robust_std_error": b.robust_std_error,
+            }),
+        );
+    }
+    let diagnostics: Vec<Value> = r
+        .diagnostics
+        .iter()
+        .map(|d| {
+            json!({
+                "name": states[d.channel],
+                "std": d.sigma,
+                "ljung_box": d.ljung_box,
+                "lags": d.lags,
+                "p_value": d.p_value,
+                "white": d.white,
+                "sigma_high": d.sigma_high,
+                "verdict": d.verdict(),
+            })
+        })
+        .collect();
+    let hold = match settings.hold {
+        Hold::Zoh => "zero-order-hold",
+        Hold::Linear => "linearly interpolated",
+    };
     json!({
         "model": info.name,
         "estimates": estimates,
@@ -226,11 +335,16 @@ pub fn result_json(
         "samples": r.samples,
         "windows": r.windows,
         "iterations": r.iterations,
+        "diagnostics": diagnostics,
+        "biases": biases,
         "method": format!(
             "output error on windows of {} s (multiple shooting, a free initial state per \
-             window), RK4 under the recorded zero-order-hold inputs, exact sensitivities, \
-             Levenberg-Marquardt",
-            settings.window
+             window), RK4 under the recorded {hold} inputs, exact sensitivities, \
+             Levenberg-Marquardt; robust standard errors by Newey-West over {} samples, \
+             Ljung-Box whiteness over {} lags",
+            settings.window,
+            r.newey_west_lags,
+            settings.lags
         ),
     })
 }
@@ -251,11 +365,32 @@ pub fn run(a: IdentifyArgs) -> CliResult {
     let rec = read_record(model, &a.data, &text)?;
     let settings = Settings {
         window,
+        hold: match a.inputs {
+            InputsArg::Zoh => Hold::Zoh,
+            InputsArg::Linear => Hold::Linear,
+        },
+        progress: if a.quiet { None } else { Some(report) },
+        bias: match &a.bias {
+            Some(list) => bias_list(model, &rec, list)?,
+            None => Vec::new(),
+        },
         ..Settings::default()
     };
+    START.get_or_init(std::time::Instant::now);
     let r = identify(model, p.values(), &est, &rec, &settings)
         .map_err(|e| control_error(e).context(&format!("identify from {}", a.data)))?;
     let out = result_json(model, &rec, &r, &settings);
     crate::output::check_json("identify", &out)?;
-    crate::output::print(&format!("{out}\n"))
+    crate::output::print(&format!("{out}\n"))?;
+    let info = model.info();
+    let states: Vec<&str> = info
+        .coordinates
+        .iter()
+        .chain(info.quasi_velocities)
+        .map(|s| s.name)
+        .collect();
+    if let Some(w) = diagnostics::warning(&r.diagnostics, &states) {
+        eprintln!("twbr: warning: {w}");
+    }
+    Ok(())
 }

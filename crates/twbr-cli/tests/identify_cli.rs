@@ -185,6 +185,57 @@ fn bad_records_are_refused_with_file_line_and_column() {
     assert!(err.contains("--estimate: unknown parameter 'q'"), "{err}");
 }
 
+/// A bad `--inputs` or `--bias` value: exit 2, one line on stderr, nothing on stdout.
+#[test]
+fn bad_hold_and_bias_values_are_refused() {
+    let d = dir("flags");
+    let path = d.join("theta.csv");
+    let rows: String = (0..20)
+        .map(|i| format!("{},0,0,0\n", i as f64 * 0.01))
+        .collect();
+    std::fs::write(&path, format!("t,theta_b1,tau_l,tau_r\n{rows}")).unwrap();
+    let p = path.to_str().unwrap();
+    for (flag, value, what) in [
+        (
+            "--inputs",
+            "cubic",
+            "invalid value 'cubic' for '--inputs <INPUTS>'",
+        ),
+        (
+            "--bias",
+            "theta_b9",
+            "--bias: 'theta_b9' is not a coordinate or quasi-velocity",
+        ),
+        (
+            "--bias",
+            "theta_b2",
+            "--bias: 'theta_b2' is not measured in the record; expected any of theta_b1",
+        ),
+        (
+            "--bias",
+            "theta_b1,theta_b1",
+            "--bias: 'theta_b1' is given twice",
+        ),
+    ] {
+        let o = twbr(&[
+            "identify",
+            "--model",
+            "flexible_twbr",
+            "--data",
+            p,
+            "--estimate",
+            "k",
+            flag,
+            value,
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {err}");
+        assert!(o.stdout.is_empty(), "{flag} {value}");
+        assert_eq!(err.lines().count(), 1, "{flag} {value}: {err}");
+        assert!(err.contains(what), "{flag} {value}: {err}");
+    }
+}
+
 /// The wheel radius enters the velocity map Sᵀ as well as m and f: the rigid robot driven
 /// open loop by constant torques (appended as input columns) gives r_w = 0.2 m back.
 #[test]
