@@ -8,6 +8,7 @@ pub mod fmu_bench;
 pub mod peers;
 pub mod regen;
 pub mod scale;
+pub mod section;
 pub mod steps;
 pub mod testplan;
 pub mod venv;

@@ -30,29 +30,17 @@ pub fn folder(target: &Path) -> PathBuf {
 
 /// The last rendered section (`target/peers/section.md`), if a run wrote one.
 pub fn last_section(target: &Path) -> Option<String> {
-    std::fs::read_to_string(folder(target).join("section.md")).ok()
+    crate::section::last(&folder(target))
 }
 
 /// The peer section of a page (from its heading to the next `## ` heading), if it has one.
 pub fn extract(page: &str) -> Option<String> {
-    let start = page.find(&format!("{HEADING}\n"))?;
-    let rest = &page[start + HEADING.len()..];
-    let end = rest
-        .find("\n## ")
-        .map_or(page.len(), |i| start + HEADING.len() + i + 1);
-    Some(page[start..end].to_string())
+    crate::section::extract(page, HEADING)
 }
 
-/// The page with its peer section replaced by `section`, or `section` put before the
-/// criterion baselines' section (or at the end) when it has none.
+/// The page with its peer section replaced by `section` (see [`crate::section::splice`]).
 pub fn splice(page: &str, section: &str) -> String {
-    if let Some(old) = extract(page) {
-        return page.replacen(&old, section, 1);
-    }
-    match page.find("## Comparing with earlier code") {
-        Some(i) => format!("{}{section}{}", &page[..i], &page[i..]),
-        None => format!("{page}\n{section}"),
-    }
+    crate::section::splice(page, HEADING, section)
 }
 
 /// One timed path of the results file.
