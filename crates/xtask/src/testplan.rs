@@ -77,11 +77,13 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
                 "warnings",
             ],
         ),
+        // A check for the host; the firmware step builds it without std for the real
+        // target (thumbv7em, release).
         Step::new(
-            "twbr-model without std (cargo build -p twbr-model --no-default-features)",
-            70.0,
+            "twbr-model without std (cargo check -p twbr-model --no-default-features)",
+            40.0,
             &cargo,
-            &["build", "-p", "twbr-model", "--no-default-features"],
+            &["check", "-p", "twbr-model", "--no-default-features"],
         ),
         tests_step(
             "rust tests, snapshots, fuzz run (cargo nextest run --workspace)",
