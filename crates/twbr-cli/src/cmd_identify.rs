@@ -50,15 +50,20 @@ pub struct IdentifyArgs {
     bias: Option<String>,
 }
 
-/// The `--bias` list: each a measured channel of `rec`, once.
-fn bias_list(model: &dyn DynModel, rec: &Recording, list: &str) -> CliResult<Vec<usize>> {
-    let info = model.info();
-    let states: Vec<&str> = info
-        .coordinates
+/// The names of the model's states: its coordinates, then its quasi-velocities (the
+/// record's channel indices).
+fn state_names(info: &twbr_model::ModelInfo) -> Vec<&'static str> {
+    info.coordinates
         .iter()
         .chain(info.quasi_velocities)
         .map(|s| s.name)
-        .collect();
+        .collect()
+}
+
+/// The `--bias` list: each a measured channel of `rec`, once.
+fn bias_list(model: &dyn DynModel, rec: &Recording, list: &str) -> CliResult<Vec<usize>> {
+    let info = model.info();
+    let states = state_names(info);
     let measured: Vec<&str> = rec.channels.iter().map(|&c| states[c]).collect();
     let mut out = Vec::new();
     for name in list.split(',').map(str::trim) {
@@ -126,12 +131,7 @@ pub fn read_record(model: &dyn DynModel, path: &str, text: &str) -> CliResult<Re
             format!("the first column must be 't', got '{}'", header[0]),
         ));
     }
-    let states: Vec<&str> = info
-        .coordinates
-        .iter()
-        .chain(info.quasi_velocities)
-        .map(|s| s.name)
-        .collect();
+    let states = state_names(info);
     let inputs: Vec<&str> = info.inputs.iter().map(|s| s.name).collect();
     // Per column: Some(state index) or Some(NX + input index), None for an ignored one.
     let mut role: Vec<Option<usize>> = vec![None];
@@ -281,12 +281,7 @@ pub fn result_json(
             })
         })
         .collect();
-    let states: Vec<&str> = info
-        .coordinates
-        .iter()
-        .chain(info.quasi_velocities)
-        .map(|s| s.name)
-        .collect();
+    let states = state_names(info);
     let channel_std: Vec<Value> = rec
         .channels
         .iter()
@@ -383,12 +378,7 @@ pub fn run(a: IdentifyArgs) -> CliResult {
     crate::output::check_json("identify", &out)?;
     crate::output::print(&format!("{out}\n"))?;
     let info = model.info();
-    let states: Vec<&str> = info
-        .coordinates
-        .iter()
-        .chain(info.quasi_velocities)
-        .map(|s| s.name)
-        .collect();
+    let states = state_names(info);
     if let Some(w) = diagnostics::warning(&r.diagnostics, &states) {
         eprintln!("twbr: warning: {w}");
     }
