@@ -66,14 +66,31 @@ def _joint_names(i: int) -> tuple[str, str, str, str]:
     return f"k_{i}", f"c_{i}", f"k_{{{i}}}", f"c_{{{i}}}"
 
 
-def build_segmented(n: int) -> Model:
-    """The robot with a trunk of ``n`` rigid segments and ``n`` elastic joints."""
+ANGLES = ("absolute", "relative")
+"""The conventions of the segments' pitch coordinates (``build_segmented(n, angles=…)``)."""
+
+
+def build_segmented(n: int, angles: str = "absolute") -> Model:
+    """The robot with a trunk of ``n`` rigid segments and ``n`` elastic joints.
+
+    ``angles="absolute"`` (the family's members): each segment's pitch from upright,
+    ``theta_b{i+1}``. ``angles="relative"`` (the robotics convention; the model
+    ``segmented_twbr_relative_n{n}``, not generated): each joint's bending angle
+    ``psi_b{i+1}``, the pitch of segment i relative to the body below it (the waist angle
+    relative to the chassis for i = 1), with the rates ``psi_b{i+1}_dot`` as its
+    quasi-velocities; segment i's pitch is θ_b1 + ψ_b2 + … + ψ_b{i+1}. The two describe the
+    same robot: θ_b{i+1} = θ_b1 + Σ ψ, and the same for the rates.
+    """
     if n < 1:
         raise ValueError(f"a trunk needs at least one segment, got {n}")
+    if angles not in ANGLES:
+        raise ValueError(f"angles must be one of {', '.join(ANGLES)}, got {angles!r}")
+    relative = angles == "relative"
     seg = segment_defaults(n)
     mdl = Model(
-        f"segmented_twbr_n{n}",
-        f"Hominid 1 with a trunk of {n} elastic segment{'s' if n > 1 else ''}",
+        f"segmented_twbr_relative_n{n}" if relative else f"segmented_twbr_n{n}",
+        f"Hominid 1 with a trunk of {n} elastic segment{'s' if n > 1 else ''}"
+        + (", relative pitch angles" if relative else ""),
         description="Section 3 of 'Dynamic Modeling and Simulation of a Flexible "
         "Two-Wheeled Balancing Robot', trunk by the finite segment approach (its ref. [8])",
     )
@@ -142,14 +159,23 @@ def build_segmented(n: int) -> Model:
     y = mdl.coordinate("y", "m", "Y position of the axle centre P0", "y")
     alpha = mdl.coordinate("alpha", "rad", "yaw angle about Z", r"\alpha")
     th1 = mdl.coordinate("theta_b1", "rad", "pitch of body1 from upright", r"\theta_{b_1}")
-    th_seg = []
+    th_seg: list[ca.SX] = []  # each segment's pitch from upright
+    bends: list[ca.SX] = []  # relative angles: each joint's bending angle ψ (a coordinate)
     for i, b in enumerate(bodies, 1):
         what = "body2" if n == 1 else f"trunk segment {i}"
-        th_seg.append(
-            mdl.coordinate(
-                f"theta_{b}", "rad", f"pitch of {what} from upright", rf"\theta_{{b_{i + 1}}}"
+        if relative:
+            below = "body1" if i == 1 else f"trunk segment {i - 1}"
+            psi = mdl.coordinate(
+                f"psi_{b}", "rad", f"pitch of {what} relative to {below}", rf"\psi_{{b_{i + 1}}}"
             )
-        )
+            bends.append(psi)
+            th_seg.append((th_seg[-1] if th_seg else th1) + psi)
+        else:
+            th_seg.append(
+                mdl.coordinate(
+                    f"theta_{b}", "rad", f"pitch of {what} from upright", rf"\theta_{{b_{i + 1}}}"
+                )
+            )
     ph_l = mdl.coordinate("phi_l", "rad", "rotation angle of the left wheel", r"\varphi_{l}")
     ph_r = mdl.coordinate("phi_r", "rad", "rotation angle of the right wheel", r"\varphi_{r}")
     z = 0  # (1): constant axle height, as in flexible_twbr.py
@@ -206,14 +232,20 @@ def build_segmented(n: int) -> Model:
     pitches = [th1, *th_seg]
     for i in range(n):
         name = "waist spring U^E" if i == 0 else f"joint {i + 1} spring"
-        mdl.potential(name, k_joint[i] / 2 * (pitches[i + 1] - pitches[i]) ** 2)  # (11)
+        bend = bends[i] if relative else pitches[i + 1] - pitches[i]
+        mdl.potential(name, k_joint[i] / 2 * bend**2)  # (11)
 
     # -- (15): one damper per joint, roll friction of the wheels -------------------------------
-    rates = [mdl.dot(t) for t in pitches]
+    # rates: the quasi-velocities of the pitches (θ̇_b1 and the segments' θ̇ or ψ̇)
+    rates = [mdl.dot(t) for t in ([th1, *bends] if relative else pitches)]
     d_phl, d_phr = mdl.dot(ph_l), mdl.dot(ph_r)
-    dissipation = c_joint[0] / 2 * (rates[1] - rates[0]) ** 2
+
+    def bend_rate(i: int) -> ca.SX:
+        return rates[i + 1] if relative else rates[i + 1] - rates[i]
+
+    dissipation = c_joint[0] / 2 * bend_rate(0) ** 2
     for i in range(1, n):
-        dissipation = dissipation + c_joint[i] / 2 * (rates[i + 1] - rates[i]) ** 2
+        dissipation = dissipation + c_joint[i] / 2 * bend_rate(i) ** 2
     mdl.dissipation(dissipation + f_roll * r_w * (d_phl + d_phr))
 
     # -- (16): motor torques on the wheels, reaction on body1 ----------------------------------
@@ -249,13 +281,22 @@ def build_segmented(n: int) -> Model:
     )
     for i, b in enumerate(bodies, 1):
         what = "body2" if n == 1 else f"trunk segment {i}"
-        mdl.quasi_velocity(
-            f"theta_{b}_dot",
-            "rad/s",
-            f"pitch rate of {what}",
-            rf"\dot{{\theta}}_{{b_{i + 1}}}",
-            rates[i],
-        )
+        if relative:
+            mdl.quasi_velocity(
+                f"psi_{b}_dot",
+                "rad/s",
+                f"bending rate of {what} relative to the body below",
+                rf"\dot{{\psi}}_{{b_{i + 1}}}",
+                rates[i],
+            )
+        else:
+            mdl.quasi_velocity(
+                f"theta_{b}_dot",
+                "rad/s",
+                f"pitch rate of {what}",
+                rf"\dot{{\theta}}_{{b_{i + 1}}}",
+                rates[i],
+            )
 
     for reading in (
         "(1): z is the constant axle height, taken 0 as in (4)-(5) and (10)",
@@ -270,6 +311,11 @@ def build_segmented(n: int) -> Model:
         "inertias: not in the paper; bodies are solid cuboids 0.1 m deep, wheels solid discs",
     ):
         mdl.note(reading)
+    if relative:
+        mdl.note(
+            "pitch coordinates relative: psi_b{i+1} is segment i's pitch relative to the body "
+            "below it, theta_b{i+1} = theta_b1 + psi_b2 + ... + psi_b{i+1}"
+        )
     if n > 1:
         mdl.note(
             f"trunk: {n} rigid segments of mass m_b2/{n} and height h_b2/{n} (Table 1) joined "

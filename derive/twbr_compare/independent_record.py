@@ -27,6 +27,27 @@ samples, and the CSV logs it at the sample instants. The noise is then on the re
 The CSV has the header of ``twbr simulate`` (t, the coordinates, the quasi-velocities, the
 inputs). The truth goes to stdout as JSON: ``{"truth": {name: value}, "samples": n}``.
 
+A real robot's log (each option independent of the others; without them the record is
+the one above, byte for byte):
+
+* ``--channels NAME,…``: the logged channels instead of every state: states, and the
+  wheel encoders ``enc_l`` = φ_l − θ_b1, ``enc_r`` = φ_r − θ_b1 (the wheel's angle
+  relative to the chassis that carries the encoder), with σ on angles and encoders and
+  10·σ on rates, drawn independently of the controller's noise;
+* ``--gyro-bias B``: a constant offset of B rad/s on the logged ``theta_b1_dot`` (the
+  chassis gyro's pitch axis), which the controller does not see;
+* ``--every NAME=K,…``: channel NAME is logged only at every K-th sample (a multi-rate
+  log: its other cells are empty);
+* ``--controller-rate R``: the discrete controller runs at R Hz (a multiple of ``--rate``,
+  its LQR designed for that period), each of its samples with its own sensor noise, while
+  the log keeps one sample in R/rate: the logged torque is the one applied from the
+  sample instant, and the torque changes R/rate − 1 times before the next row (a logger
+  slower than the controller); with ``--log-control`` the log has a row at every
+  controller sample instead, the channels' cells empty but at the sampling rate's rows
+  (the torques logged as applied, the sensors at their own rate);
+* ``--turn A``: a differential chirp of ±A N·m (left +, right −, 0.1 → 1 Hz) on top of
+  the common one, so the robot turns and the yaw inertia shows in the record.
+
     PYTHONPATH=derive derive/.venv/bin/python -m twbr_compare.independent_record \
         --out rec.csv --rate 100 --sigma 1e-4 --seconds 10 --seed 1
 """
@@ -51,6 +72,8 @@ IR = ROOT / "crates" / "twbr-model" / "ir" / "flexible_twbr.json"
 TRUTH = {"k": 1.3, "c": 0.7, "j_b1yy": 1.25, "j_b2yy": 0.8}
 DESIGN_STATES = ("theta_b1", "theta_b2", "r0_dot", "theta_b1_dot", "theta_b2_dot")
 CHIRP_HZ = (0.2, 4.0)
+TURN_HZ = (0.1, 1.0)
+ENCODERS = {"enc_l": "phi_l", "enc_r": "phi_r"}  # the encoder on the chassis: φ − θ_b1
 
 
 class Plant:
@@ -132,6 +155,12 @@ def record(
     chirp: float,
     out: Path,
     controller: str = "discrete",
+    channels: list[str] | None = None,
+    gyro_bias: float = 0.0,
+    every: dict[str, int] | None = None,
+    turn: float = 0.0,
+    controller_rate: float | None = None,
+    log_control: bool = False,
 ) -> dict:
     ir = json.loads(IR.read_text())
     names = [c["name"] for c in ir["coordinates"]] + [c["name"] for c in ir["quasi_velocities"]]
@@ -147,7 +176,15 @@ def record(
     p_true = np.array([truth.get(n, defaults[n]) for n in kn.parameters])
     dt = 1.0 / rate
     continuous = controller == "continuous"
-    k, idx, x_star, tau_star = lqr_gain(Plant(kn, p_design), names, dt, continuous)
+    sub = 1
+    if controller_rate is not None:
+        sub = round(controller_rate / rate)
+        if continuous or sub < 1 or abs(sub * rate - controller_rate) > 1e-9 * controller_rate:
+            raise SystemExit(
+                "independent_record: --controller-rate needs the discrete controller and a "
+                "whole multiple of --rate"
+            )
+    k, idx, x_star, tau_star = lqr_gain(Plant(kn, p_design), names, dt / sub, continuous)
     plant = Plant(kn, p_true)
     rng = np.random.default_rng(seed)
     nq = len(kn.coordinates)
@@ -156,35 +193,71 @@ def record(
     x[names.index("theta_b1")] += 0.02
     n = round(seconds * rate)
     f0, f1 = CHIRP_HZ
-    rows = [",".join(["t", *names, *inputs])]
+    logged = list(names) if channels is None else channels
+    every = every or {}
+    for c in [*logged, *every]:
+        if c not in names and c not in ENCODERS:
+            raise SystemExit(
+                f"independent_record: unknown channel '{c}'; expected any of "
+                f"{', '.join([*names, *ENCODERS])}"
+            )
+    if any(c not in logged for c in every):
+        raise SystemExit("independent_record: --every names a channel that is not logged")
+    if gyro_bias and "theta_b1_dot" not in logged:
+        raise SystemExit("independent_record: --gyro-bias needs theta_b1_dot logged")
+    rows = [",".join(["t", *logged, *inputs])]
 
     def law(t: float, s: Array) -> Array:
         """The torque of the controller acting on state ``s`` at time ``t``."""
         phase = 2 * math.pi * (f0 * t + (f1 - f0) * t * t / (2 * seconds))
         tau = tau_star - float(k @ (s - x_star)[idx]) + chirp * math.sin(phase)
-        return np.array([tau, tau])
+        g0, g1 = TURN_HZ
+        diff = turn * math.sin(2 * math.pi * (g0 * t + (g1 - g0) * t * t / (2 * seconds)))
+        return np.array([tau + diff, tau - diff])
+
+    def channel(c: str, x: Array, y: Array) -> float:
+        """The logged value of channel ``c``: a state as the controller saw it, or an
+        encoder (with its own noise draw)."""
+        if c in ENCODERS:
+            rel = x[names.index(ENCODERS[c])] - x[names.index("theta_b1")]
+            return float(rel + rng.standard_normal() * sigma)
+        return float(y[names.index(c)] + (gyro_bias if c == "theta_b1_dot" else 0.0))
 
     for i in range(n):
         t = i * dt
         y = x + rng.standard_normal(len(names)) * scale
         u = law(t, x if continuous else y)
-        rows.append(",".join(repr(float(v)) for v in [t, *y, *u]))
+        if channels is None and not gyro_bias and not every and not log_control:
+            rows.append(",".join(repr(float(v)) for v in [t, *y, *u]))
+        else:
+            cells = [repr(channel(c, x, y)) if i % every.get(c, 1) == 0 else "" for c in logged]
+            rows.append(",".join([repr(float(t)), *cells, *(repr(float(v)) for v in u)]))
 
-        def rhs(tt: float, s: Array, held: Array = u) -> Array:
-            """ẋ under the continuous law, or the sample's torque held."""
-            return plant.rate(s, law(tt, s) if continuous else held)
+        for j in range(sub):
+            tj = t + j * dt / sub
+            if j > 0:  # the controller's own sample between two rows of the log
+                u = law(tj, x + rng.standard_normal(len(names)) * scale)
+                if log_control:
+                    empty = [""] * len(logged)
+                    rows.append(",".join([repr(float(tj)), *empty, *(repr(float(v)) for v in u)]))
 
-        sol = solve_ivp(
-            rhs,
-            (t, t + dt),
-            x,
-            method="DOP853",
-            rtol=1e-10,
-            atol=1e-12,
-        )
-        if not sol.success:
-            raise SystemExit(f"independent_record: integration failed at t = {t}: {sol.message}")
-        x = sol.y[:, -1]
+            def rhs(tt: float, s: Array, held: Array = u) -> Array:
+                """ẋ under the continuous law, or the sample's torque held."""
+                return plant.rate(s, law(tt, s) if continuous else held)
+
+            sol = solve_ivp(
+                rhs,
+                (tj, tj + dt / sub),
+                x,
+                method="DOP853",
+                rtol=1e-10,
+                atol=1e-12,
+            )
+            if not sol.success:
+                raise SystemExit(
+                    f"independent_record: integration failed at t = {tj}: {sol.message}"
+                )
+            x = sol.y[:, -1]
         if np.abs(x[idx[:2]]).max() > 1.0:
             raise SystemExit(f"independent_record: the robot fell at t = {t}")
     tmp = out.with_name(out.name + ".tmp")
@@ -208,10 +281,56 @@ def main(argv: list[str] | None = None) -> int:
         help="discrete LQR on the noisy samples, torque held (default), or continuous-time "
         "LQR on the true state, torque varying between samples",
     )
+    ap.add_argument(
+        "--channels",
+        help="the logged channels, comma-separated: states, enc_l, enc_r (default: every state)",
+    )
+    ap.add_argument(
+        "--gyro-bias", type=float, default=0.0, help="offset of the logged theta_b1_dot, rad/s"
+    )
+    ap.add_argument(
+        "--every", default="", help="NAME=K,…: channel NAME logged at every K-th sample only"
+    )
+    ap.add_argument("--turn", type=float, default=0.0, help="differential chirp amplitude, N·m")
+    ap.add_argument(
+        "--controller-rate",
+        type=float,
+        default=None,
+        help="the discrete controller's rate, Hz (a multiple of --rate; default: --rate)",
+    )
+    ap.add_argument(
+        "--log-control",
+        action="store_true",
+        help="with --controller-rate: a row (torques only) at every controller sample",
+    )
     a = ap.parse_args(argv)
     if not (a.rate > 0 and a.seconds > 0 and a.sigma >= 0 and math.isfinite(a.chirp)):
         ap.error("--rate and --seconds must be positive, --sigma non-negative")
-    json.dump(record(a.rate, a.sigma, a.seconds, a.seed, a.chirp, a.out, a.controller), sys.stdout)
+    if not (math.isfinite(a.gyro_bias) and math.isfinite(a.turn)):
+        ap.error("--gyro-bias and --turn must be finite")
+    every: dict[str, int] = {}
+    for item in filter(None, a.every.split(",")):
+        name, _, k = item.partition("=")
+        if not k.isdigit() or int(k) < 1:
+            ap.error(f"--every {item}: expected NAME=K with K a positive integer")
+        every[name] = int(k)
+    channels = a.channels.split(",") if a.channels else None
+    result = record(
+        a.rate,
+        a.sigma,
+        a.seconds,
+        a.seed,
+        a.chirp,
+        a.out,
+        a.controller,
+        channels,
+        a.gyro_bias,
+        every,
+        a.turn,
+        a.controller_rate,
+        a.log_control,
+    )
+    json.dump(result, sys.stdout)
     print()
     return 0
 

@@ -1,7 +1,8 @@
-"""Cost of twbr's derivation against the number of trunk segments N.
+"""Cost of twbr's derivation against the number of trunk segments N (or of rods).
 
 ``python -m twbr_compare.scale [--segments 1 2 4 8 16 32] [--timeout 600]
-[--shortening on|off] [--out DIR]`` (with ``PYTHONPATH=derive``) derives each member
+[--shortening on|off] [--out DIR] [--family segmented|chain]
+[--angles absolute|relative|both] [--table]`` (with ``PYTHONPATH=derive``) derives each member
 ``segmented_twbr_n{N}`` (``build_segmented(N)`` of derive/models/segmented_twbr.py, any
 N ≥ 1, generated in the crate or not) with the pipeline (``twbr_derive.pipeline.derive``:
 CasADi, shortening, self-checks, IR), each in a child process with a time limit, and prints
@@ -16,6 +17,13 @@ from the derived IR (``twbr_compare.bending``: upright, chassis and wheels held)
 plot. ``--shortening off`` bypasses the shortening (``pipeline.derive(..., shorten=False)``),
 a development measurement of the derivation without it. ``--out DIR`` also writes each
 derived member's IR to ``DIR/<model>.json`` (as ``python -m twbr_derive`` does).
+
+``--angles relative`` derives ``build_segmented(N, angles="relative")`` instead (the
+segments' pitches relative to the body below; ``bending_hz`` is then null), ``both`` each
+convention in turn, every line then with ``"angles"``. ``--family chain`` derives the
+planar chain of N rods of ``twbr_compare.chain`` (``bending_hz`` null). ``--table`` ends
+with a Markdown table of the seconds and the operations (m + f + SE, and the
+articulated-body recursion) per N and convention, for docs/regen.md.
 """
 
 from __future__ import annotations
@@ -33,18 +41,27 @@ from twbr_compare.kane_compare import FAMILY, ROOT, bounded_call
 DEFAULT_SEGMENTS = [1, 2, 4, 8, 16, 32]
 
 
-def derive_member(n: int, shortening: bool, out: str | None) -> dict[str, Any]:
-    """Derives segmented_twbr_n{n}; returns its time, operation counts and first bending
-    frequency."""
+def derive_member(
+    n: int, shortening: bool, out: str | None, family: str = "segmented", angles: str = "absolute"
+) -> dict[str, Any]:
+    """Derives segmented_twbr_n{n} (or its relative-angle twin, or the chain of n rods);
+    returns its time, operation counts and first bending frequency."""
     from twbr_derive import pipeline
     from twbr_derive.irjson import dumps
     from twbr_derive.loader import load_file
 
-    load_file(FAMILY, ROOT)  # the family's module, as the regen loads it
-    family = sys.modules[f"twbr_model_{FAMILY.stem}"]
-    model = family.build_segmented(n)
-    source = FAMILY.read_bytes()
-    rel = FAMILY.relative_to(ROOT).as_posix()
+    if family == "chain":
+        from twbr_compare import chain
+
+        model = chain.build_chain(n, angles)
+        path = Path(chain.__file__)
+    else:
+        load_file(FAMILY, ROOT)  # the family's module, as the regen loads it
+        module = sys.modules[f"twbr_model_{FAMILY.stem}"]
+        model = module.build_segmented(n, angles)
+        path = FAMILY
+    source = path.read_bytes()
+    rel = path.relative_to(ROOT).as_posix()
     t0 = time.perf_counter()
     d = pipeline.derive(model, rel, source, shorten=shortening)
     seconds = time.perf_counter() - t0
@@ -56,8 +73,46 @@ def derive_member(n: int, shortening: bool, out: str | None) -> dict[str, Any]:
     return {
         "seconds": seconds,
         "operations": d.operations,
-        "bending_hz": first_bending_frequency(d.ir, n),
+        "bending_hz": (
+            first_bending_frequency(d.ir, n)
+            if family == "segmented" and angles == "absolute"
+            else None
+        ),
     }
+
+
+def _table(rows: list[dict[str, Any]]) -> str:
+    """The Markdown table of seconds and operations per N, absolute against relative."""
+
+    def cell(row: dict[str, Any] | None, what: str) -> str:
+        if row is None:
+            return "–"
+        if row["seconds"] is None:
+            return "timeout"
+        if what == "seconds":
+            return f"{row['seconds']:.2f}"
+        ops = row["operations"]
+        equations = sum(ops.get(k, 0) for k in ("mass_matrix", "forces", "input_matrix"))
+        return f"{equations} / {ops.get('forward_dynamics', 0)}"
+
+    by = {(r["n"], r.get("angles", "absolute")): r for r in rows}
+    lines = [
+        "| N | absolute s | relative s | absolute ops | relative ops |",
+        "|---:|---:|---:|---:|---:|",
+    ]
+    for n in sorted({r["n"] for r in rows}):
+        a, b = by.get((n, "absolute")), by.get((n, "relative"))
+        lines.append(
+            f"| {n} | {cell(a, 'seconds')} | {cell(b, 'seconds')} | {cell(a, 'ops')} "
+            f"| {cell(b, 'ops')} |"
+        )
+    return "\n".join(lines)
+
+
+def _name(family: str, n: int, angles: str) -> str:
+    if family == "chain":
+        return f"chain_{angles}_n{n}"
+    return f"segmented_twbr_relative_n{n}" if angles == "relative" else f"segmented_twbr_n{n}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -66,6 +121,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per derivation")
     ap.add_argument("--shortening", choices=["on", "off"], default="on")
     ap.add_argument("--out", type=Path, help="folder for the members' IR files")
+    ap.add_argument("--family", choices=["segmented", "chain"], default="segmented")
+    ap.add_argument("--angles", choices=["absolute", "relative", "both"], default="absolute")
+    ap.add_argument("--table", action="store_true", help="end with a Markdown table")
     args = ap.parse_args(argv)
     if args.timeout <= 0:
         print(f"error: --timeout must be positive, got {args.timeout}", file=sys.stderr)
@@ -80,18 +138,31 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: --out {args.out}: not a folder", file=sys.stderr)
         return 2
     out = None if args.out is None else str(args.out)
+    conventions = ["absolute", "relative"] if args.angles == "both" else [args.angles]
     failed = 0
+    rows = []
     for n in args.segments:
-        status, value = bounded_call(derive_member, (n, args.shortening == "on", out), args.timeout)
-        row: dict[str, Any] = {"model": f"segmented_twbr_n{n}", "n": n}
-        if status == "ok":
-            row |= value
-        else:
-            row |= {"seconds": None, "operations": None, "bending_hz": None}
-            if status == "error":
-                print(f"error: segmented_twbr_n{n}: {value}", file=sys.stderr)
-                failed += 1
-        print(json.dumps(row), flush=True)
+        for angles in conventions:
+            status, value = bounded_call(
+                derive_member,
+                (n, args.shortening == "on", out, args.family, angles),
+                args.timeout,
+            )
+            name = _name(args.family, n, angles)
+            row: dict[str, Any] = {"model": name, "n": n}
+            if args.angles != "absolute" or args.family != "segmented":
+                row["angles"] = angles
+            if status == "ok":
+                row |= value
+            else:
+                row |= {"seconds": None, "operations": None, "bending_hz": None}
+                if status == "error":
+                    print(f"error: {name}: {value}", file=sys.stderr)
+                    failed += 1
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+    if args.table:
+        print(_table(rows))
     return 1 if failed else 0
 
 

@@ -27,10 +27,12 @@ from .model import Model
 from .routh import Reduced
 from .tape import build_tape
 
+Jacobians = tuple[ca.SX, dict[str, ca.SX]]
+"""The symbol q̈r the residual is taken at, and dr_dq, dr_dqr, dqdot_dq, dr_dp."""
 
-def jacobian_tapes(model: Model, final: Reduced) -> list[dict[str, Any]]:
-    """IR functions `residual_jacobian`, `velocity_jacobian` and `parameter_jacobian` of a
-    derived model."""
+
+def jacobians(model: Model, final: Reduced) -> Jacobians:
+    """∂r/∂q, ∂r/∂q̇r, ∂(Sᵀq̇r)/∂q and ∂r/∂p by CasADi AD, with the q̈r symbol of r."""
     q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
     _, k, n_u, _ = model.sizes()
     qr_ddot = ca.SX.sym("qr_ddot", k)
@@ -39,23 +41,38 @@ def jacobian_tapes(model: Model, final: Reduced) -> list[dict[str, Any]]:
         forcing = forcing + ca.mtimes(final.input_matrix, u)
     residual = forcing - ca.mtimes(final.mass_matrix, qr_ddot)
     velocity = ca.mtimes(final.velocity_map, qr)
+    return qr_ddot, {
+        "dr_dq": ca.jacobian(residual, q),
+        "dr_dqr": ca.jacobian(residual, qr),
+        "dqdot_dq": ca.jacobian(velocity, q),
+        "dr_dp": ca.jacobian(residual, p),
+    }
+
+
+def jacobian_tapes(
+    model: Model, final: Reduced, given: Jacobians | None = None
+) -> list[dict[str, Any]]:
+    """IR functions `residual_jacobian`, `velocity_jacobian` and `parameter_jacobian` of a
+    derived model (of ``given`` Jacobians when there are, else by :func:`jacobians`)."""
+    q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
+    qr_ddot, jac = given if given is not None else jacobians(model, final)
     return [
         build_tape(
             "residual_jacobian",
             [("q", q), ("qr_dot", qr), ("qr_ddot", qr_ddot), ("u", u), ("p", p)],
-            [("dr_dq", ca.jacobian(residual, q)), ("dr_dqr", ca.jacobian(residual, qr))],
+            [("dr_dq", jac["dr_dq"]), ("dr_dqr", jac["dr_dqr"])],
         ),
         build_tape(
             "velocity_jacobian",
             [("q", q), ("qr_dot", qr), ("p", p)],
-            [("dqdot_dq", ca.jacobian(velocity, q))],
+            [("dqdot_dq", jac["dqdot_dq"])],
         ),
         build_tape(
             "parameter_jacobian",
             [("q", q), ("qr_dot", qr), ("qr_ddot", qr_ddot), ("u", u), ("p", p)],
-            [("dr_dp", ca.jacobian(residual, p))],
+            [("dr_dp", jac["dr_dp"])],
         ),
     ]
 
 
-__all__ = ["jacobian_tapes"]
+__all__ = ["Jacobians", "jacobian_tapes", "jacobians"]

@@ -3,6 +3,7 @@ M, V, S, m, f, SE → simplified outputs → self-checks → IR."""
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import time
 from collections.abc import Sequence
@@ -14,13 +15,15 @@ import casadi as ca
 import numpy as np
 
 from . import __version__
+from .angle_model import angle_model
+from .angles import model_angles
 from .articulated import forward_dynamics
 from .bodies import bodies_ir, body_poses_tape
 from .cache import IR_VERSION, package_sha256
 from .checks import CheckReport, random_parameters, random_state, self_check
 from .contact import with_rolling_constraints
 from .contact_forces import contact_ir
-from .jacobians import jacobian_tapes
+from .jacobians import jacobian_tapes, jacobians
 from .lagrange import lagrange
 from .model import DERIVED_FUNCTIONS, Model, ModelError, Quantity
 from .routh import Reduced, check_constraints_numerically, reduce
@@ -51,10 +54,30 @@ def _symbols(model: Model) -> tuple[list[ca.SX], list[str], list[str]]:
     return [x.symbol for x in qs], [str(x.symbol) for x in qs], [x.latex for x in qs]
 
 
+def _declared(model: Model) -> ca.Function:
+    """The model's declared expressions (bodies' centroids and rotation angles, potentials,
+    dissipation, constraints, quasi-velocities, input map), of (q, q̇, u, p): every sine and
+    cosine the derivation takes is of an angle these take it of."""
+    exprs: list[ca.SX] = []
+    for b in model.bodies:
+        exprs.append(b.position)
+        exprs += [ca.sin(angle) for _, angle in b.rotations]
+    exprs += [e for _, e in model.potentials] + model.quasi_velocity_definitions
+    if model.dissipation_function is not None:
+        exprs.append(model.dissipation_function)
+    if model.constraint_matrix is not None:
+        exprs.append(ca.vec(model.constraint_matrix))
+    exprs.append(ca.vec(model.e()))
+    args = ca.vertcat(model.q(), model.q_dot(), model.u(), model.p())
+    return ca.Function("declared", [args], [ca.vertcat(*[ca.vec(ca.SX(e)) for e in exprs])])
+
+
 def _ring(model: Model) -> Ring:
-    """The polynomial ring of a model's entries: q, q̇r, u are state, p parameters."""
+    """The polynomial ring of a model's entries: q, q̇r, u are state, p parameters; its
+    angles are those the model takes sines and cosines of (angles.py)."""
     n, k, m_in, _ = model.sizes()
-    return Ring(len(_symbols(model)[0]), n, n + k + m_in)
+    basis = model_angles(_declared(model), n)
+    return Ring(len(_symbols(model)[0]), n, n + k + m_in, basis)
 
 
 def _simplified(
@@ -137,6 +160,63 @@ def equations(model: Model) -> dict[str, str]:
     return {f: model.equation_numbers[f] for f in DERIVED_FUNCTIONS if f in model.equation_numbers}
 
 
+def _reduced_items(red: Reduced) -> list[tuple[str, ca.SX]]:
+    """The derived matrices by their names in the derivation."""
+    return [
+        ("s_t", red.velocity_map),
+        ("m", red.mass_matrix),
+        ("f", red.forces),
+        ("se", red.input_matrix),
+        ("kinetic", red.kinetic),
+        ("potential", red.potential),
+        ("dissipation", red.dissipated_power),
+    ]
+
+
+def _check_equal(model: Model, red: Reduced, final: Reduced, rng: np.random.Generator) -> None:
+    """The equations mapped back from the model in its angles' coordinates equal the model's
+    own (CasADi's derivation in q, q̇r) at random points, to 1e-9 relative."""
+    q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
+    pairs = list(zip(_reduced_items(red), _reduced_items(final), strict=True))
+    fn = ca.Function("angles_cmp", [q, qr, u, p], [e for (_, a), (_, b) in pairs for e in (a, b)])
+    for _ in range(20):
+        qv, qrv = random_state(model, rng)
+        out = fn(qv, qrv, rng.uniform(-5, 5, u.shape[0]), random_parameters(model, rng))
+        for i, ((name, _), _) in enumerate(pairs):
+            a, b = np.array(out[2 * i]), np.array(out[2 * i + 1])
+            err = np.abs(a - b) / (1.0 + np.abs(a))
+            if err.size and not err.max() <= 1e-9:
+                r, c = (int(v) for v in np.unravel_index(np.argmax(err), err.shape))
+                raise RuntimeError(
+                    f"{model.name}: {name}[{r},{c}] derived in the angles' coordinates "
+                    "differs from the derivation in the model's own"
+                )
+
+
+def _latex(model: Model, ring: Ring, short: dict[str, list[Poly]]) -> dict[str, str]:
+    """The IR's LaTeX of every entry (m upper triangle, f, rows of SE·u), from its polynomial."""
+    _, _, latex_names = _symbols(model)
+    printer = Printer(ring, latex_names)
+    n, k, m_in, _ = model.sizes()
+    u_vars = ring.symbol_var[n + k : n + k + m_in]
+    se_u = [  # rows of SE·u, as the paper prints (30)
+        sum_polys(
+            ring, [ring.mul(short["se"][j * k + i], ring.var(u_vars[j])) for j in range(m_in)]
+        )
+        for i in range(k)
+    ]
+    latex: dict[str, str] = {}
+    for entry, (kind, i, j) in entry_names(k, m_in).items():
+        if kind == "m":
+            e = short["m"][j * k + i]
+        elif kind == "f":
+            e = short["f"][i]
+        else:
+            e = se_u[i]
+        latex[entry] = printer.entry(e)
+    return latex
+
+
 def derive(
     model: Model,
     source: str,
@@ -159,18 +239,16 @@ def derive(
     check_constraints_numerically(model, red.velocity_map, rng)
 
     ring = _ring(model)
+    change = None if ring.basis.is_identity else angle_model(model, ring.basis)
     short: dict[str, list[Poly]] = {}
     simple: dict[str, ca.SX] = {}
-    for name, expr in (
-        ("s_t", red.velocity_map),
-        ("m", red.mass_matrix),
-        ("f", red.forces),
-        ("se", red.input_matrix),
-        ("kinetic", red.kinetic),
-        ("potential", red.potential),
-        ("dissipation", red.dissipated_power),
-    ):
-        simple[name], short[name] = _simplified(model, ring, name, expr, rng, shorten)
+    # A model whose angles are sums of coordinates (relative angles) is derived in the
+    # coordinates of its angles and mapped back (angle_model.py); its own equations, as
+    # CasADi derived them above, are the reference the result is checked against.
+    target, target_ring = (model, ring) if change is None else (change.model, _ring(change.model))
+    target_red = red if change is None else reduce(change.model, lagrange(change.model))
+    for name, expr in _reduced_items(target_red):
+        simple[name], short[name] = _simplified(target, target_ring, name, expr, rng, shorten)
     final = Reduced(
         simple["s_t"],
         simple["m"],
@@ -180,6 +258,22 @@ def derive(
         simple["potential"],
         simple["dissipation"],
     )
+    given_jacobians = None
+    if change is not None:
+        given_jacobians = change.jacobians_to_original(jacobians(change.model, final))
+        # U and the dissipated power have few terms in the model's own coordinates, and
+        # there a spring on a relative angle is k/2 q², not k/2 (φ₂ − φ₁)², whose expanded
+        # gradient loses digits of the angles' size: those two are shortened as written.
+        own = {
+            name: _simplified(model, ring, name, expr, rng, shorten)[0]
+            for name, expr in (("potential", red.potential), ("dissipation", red.dissipated_power))
+        }
+        final = dataclasses.replace(
+            change.to_original(final),
+            potential=own["potential"],
+            dissipated_power=own["dissipation"],
+        )
+        _check_equal(model, red, final, rng)
     checks = self_check(model, final, rng)
     recursion = forward_dynamics(
         model, lg, final, lambda name, e: _simplified(model, ring, name, e, rng, shorten)[0], rng
@@ -200,7 +294,7 @@ def derive(
                 ("dissipation", final.dissipated_power),
             ],
         ),
-        *jacobian_tapes(model, final),
+        *jacobian_tapes(model, final, given_jacobians),
         body_poses_tape(model),
     ]
     if recursion is not None:
@@ -213,26 +307,8 @@ def derive(
         )
     contact, contact_functions = contact_ir(model, final, rng)
     functions += contact_functions
-    _, _, latex_names = _symbols(model)
-    printer = Printer(ring, latex_names)
+    latex = _latex(model, ring, short) if change is None else {}
     n, k, m_in, n_p = model.sizes()
-    u_vars = ring.symbol_var[n + k : n + k + m_in]
-    se_u = [  # rows of SE·u, as the paper prints (30)
-        sum_polys(
-            ring, [ring.mul(short["se"][j * k + i], ring.var(u_vars[j])) for j in range(m_in)]
-        )
-        for i in range(k)
-    ]
-    latex: dict[str, str] = {}
-    for entry, (kind, i, j) in entry_names(k, m_in).items():
-        if kind == "m":
-            e = short["m"][j * k + i]
-        elif kind == "f":
-            e = short["f"][i]
-        else:
-            e = se_u[i]
-        latex[entry] = printer.entry(e)
-
     ir: dict[str, Any] = {
         "ir_version": IR_VERSION,
         "model": {

@@ -6,7 +6,9 @@ terms (``x·P + R``), and the rational content of every sum (``¼ (a + 4 b)``). 
 sub-sums are built once, so the tape's CSE shares them between entries. Two orders are
 tried per matrix, the state variables (sin/cos, velocities) first or every variable alike,
 and the one whose tape is shorter is kept. The result stays polynomial in sin/cos of the
-coordinates: one sine and one cosine per angle, nothing else trigonometric.
+ring's angles: one sine and one cosine per angle, nothing else trigonometric. An angle that
+is a combination of coordinates (a chain in relative angles) is computed once, as the
+angle built before it that differs least from it plus the difference.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from math import gcd, lcm
 
 import casadi as ca
 
+from .angles import Angle, combinations
 from .tape import build_tape, operation_count
 from .trigpoly import Coefficient, Monomial, Poly, Ring, exact
 
@@ -70,6 +73,14 @@ class Emitter:
         self.ring, self.symbols, self.state_first = ring, symbols, state_first
         self._memo: dict[Terms, Signed] = {}
         self._vars: dict[int, ca.SX] = {}
+        basis = ring.basis
+        combos = [row for b, row in enumerate(basis.rows) if basis.unit(b) is None]
+        built = combinations(combos, symbols[: ring.n_coordinates]) if combos else []
+        self._angles: dict[Angle, ca.SX] = dict(zip(combos, built, strict=True))
+
+    def _argument(self, v: int) -> ca.SX:
+        d = self.ring.vars[v]
+        return self._angles[d.angle] if d.angle else self.symbols[d.index]
 
     def var(self, v: int) -> ca.SX:
         if v not in self._vars:
@@ -77,9 +88,9 @@ class Emitter:
             if d.kind == "symbol":
                 e = self.symbols[d.index]
             elif d.kind == "sin":
-                e = ca.sin(self.symbols[d.index])
+                e = ca.sin(self._argument(v))
             elif d.kind == "cos":
-                e = ca.cos(self.symbols[d.index])
+                e = ca.cos(self._argument(v))
             else:
                 e = _ATOMS[d.op](*(self.poly(dict(a)) for a in d.args))
             self._vars[v] = e

@@ -4,7 +4,8 @@ An entry is printed as a sum over its state monomials (products of sin/cos of th
 coordinates, coordinates, quasi-velocities and inputs), each with its parameter coefficient
 factored as rational × common monomial × remaining sum, e.g.
 ``\\frac{H_{b_1} \\left(M_{b_1} + 2 M_{b_2}\\right)}{2} \\cos{\\left(\\theta_{b_1} \\right)}``.
-Sines and cosines appear only of single coordinates, as the tapes compute them.
+Sines and cosines appear of the ring's angles only (the coordinates, or the sums of them a
+model in relative angles takes sines of), as the tapes compute them.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ class Printer:
         if d.kind == "symbol":
             return self.names[d.index] + sup
         if d.kind in ("sin", "cos"):
-            return f"\\{d.kind}{sup}{{\\left({self.names[d.index]} \\right)}}"
+            return f"\\{d.kind}{sup}{{\\left({self._angle(d.index, d.angle)} \\right)}}"
         args = [self.poly(dict(a)) for a in d.args]
         if d.op == "inv":
             body = f"\\frac{{1}}{{{args[0]}}}"
@@ -64,13 +65,25 @@ class Printer:
         n = " ".join(num)
         return f"\\frac{{{n}}}{{{' '.join(dd)}}}" if dd else n
 
-    def _order(self, v: int) -> tuple[int, int, int]:
-        """Printing order: symbols as declared, then sin/cos by coordinate, then atoms."""
+    def _angle(self, index: int, angle: tuple[int, ...]) -> str:
+        """The argument of a sine or cosine: coordinate ``index``, or Σ angle_j q_j."""
+        if not angle:
+            return self.names[index]
+        terms = [
+            (c < 0, (f"{abs(c)} " if abs(c) != 1 else "") + self.names[j])
+            for j, c in enumerate(angle)
+            if c
+        ]
+        return self._join(terms)
+
+    def _order(self, v: int) -> tuple[int, ...]:
+        """Printing order: symbols as declared, then sin/cos by (last) coordinate, the
+        coordinate's own before combinations, then atoms."""
         d = self.ring.vars[v]
         if d.kind == "symbol":
             return (0, d.index, 0)
         if d.kind in ("sin", "cos"):
-            return (1, d.index, 0 if d.kind == "sin" else 1)
+            return (1, d.index, int(bool(d.angle)), *d.angle, 0 if d.kind == "sin" else 1)
         return (2, v, 0)
 
     def _split(self, m: Monomial) -> tuple[list[str], list[str]]:
@@ -120,7 +133,7 @@ class Printer:
             groups.setdefault(sm, {})[pm] = c
         terms = []
 
-        def order(m: Monomial) -> tuple[int, list[tuple[int, int, int, int]]]:
+        def order(m: Monomial) -> tuple[int, list[tuple[int, ...]]]:
             return sum(abs(e) for _, e in m), sorted((*self._order(v), -e) for v, e in m)
 
         for sm in sorted(groups, key=order):

@@ -9,7 +9,10 @@ instruction into that form, expanding
   the ring modulo sin² + cos² = 1, so equal entries get equal forms and cancellations are
   exact);
 * sin and cos of integer combinations of coordinates by the addition theorems, so no
-  sin 2θ or sin(θ₁ − θ₂) survives: the result is polynomial in sin/cos of the coordinates.
+  sin 2θ or sin(θ₁ − θ₂) survives: the result is polynomial in sin/cos of the ring's
+  angles φ = B q (:mod:`.angles`): the coordinates themselves (B = I) unless the model
+  takes sines of sums of them, as a chain in relative angles does (sin(q₁ + q₂) is then an
+  angle of its own, and sin q₂ = sin(φ₂ − φ₁) expands in it).
 
 Anything else (a division by a sum, √, exp, …) becomes an *atom*: a new variable standing
 for that operation on its (already expanded) arguments. Coefficients are exact rationals.
@@ -17,11 +20,13 @@ for that operation on its (already expanded) arguments. Coefficients are exact r
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from fractions import Fraction
 
 import casadi as ca
+
+from .angles import Angle, AngleBasis
 
 Monomial = tuple[tuple[int, int], ...]  # ((variable, exponent ≠ 0), …) sorted by variable
 Coefficient = Fraction | int  # exact; an int whenever it is integral (the fast path)
@@ -47,9 +52,10 @@ class Var:
     """One variable of the ring.
 
     ``kind`` is ``"symbol"`` (a coordinate, quasi-velocity, input or parameter, ``index``
-    into the symbol list), ``"sin"`` / ``"cos"`` (of coordinate ``index``) or ``"atom"``
-    (``op`` applied to the polynomials ``args``). ``state`` is False for parameter-only
-    variables (parameters, atoms of parameters).
+    into the symbol list), ``"sin"`` / ``"cos"`` (of coordinate ``index``, or, when
+    ``angle`` is not empty, of the combination Σ angle_j q_j, whose last coordinate is
+    ``index``) or ``"atom"`` (``op`` applied to the polynomials ``args``). ``state`` is
+    False for parameter-only variables (parameters, atoms of parameters).
     """
 
     kind: str
@@ -57,6 +63,7 @@ class Var:
     state: bool
     op: str = ""
     args: tuple[PolyKey, ...] = ()
+    angle: Angle = ()
 
 
 def _number(v: float) -> Coefficient:
@@ -114,13 +121,18 @@ class Ring:
 
     ``symbols`` are the free CasADi symbols in argument order; the first ``n_coordinates``
     are the coordinates q (the angles sin/cos are taken of); ``n_state`` counts q, q̇r and u
-    (the rest are parameters).
+    (the rest are parameters). ``basis`` is the ring's angles φ = B q (default: B = I,
+    the coordinates).
     """
 
-    def __init__(self, n_symbols: int, n_coordinates: int, n_state: int) -> None:
+    def __init__(
+        self, n_symbols: int, n_coordinates: int, n_state: int, basis: AngleBasis | None = None
+    ) -> None:
         self.vars: list[Var] = []
         self._index: dict[tuple[object, ...], int] = {}
         self.n_coordinates = n_coordinates
+        self.basis = basis if basis is not None else AngleBasis.identity(n_coordinates)
+        self._identity = self.basis.is_identity
         self.symbol_var = [self._var(Var("symbol", i, i < n_state)) for i in range(n_symbols)]
         self._sin: dict[int, int] = {}
         self._cos: dict[int, int] = {}
@@ -128,7 +140,7 @@ class Ring:
         self._cosine_cache: dict[Monomial, frozenset[int]] = {}
 
     def _var(self, v: Var) -> int:
-        k = (v.kind, v.index, v.op, v.args)
+        k = (v.kind, v.index, v.op, v.args, v.angle)
         if k not in self._index:
             self._index[k] = len(self.vars)
             self.vars.append(v)
@@ -142,6 +154,22 @@ class Ring:
             self._sin[coordinate], self._cos[coordinate] = s, c
             self.cos_to_sin[c] = s
         return self._sin[coordinate], self._cos[coordinate]
+
+    def trig_angle(self, b: int) -> tuple[int, int]:
+        """Variables sin φ_b and cos φ_b of basis angle b (those of a coordinate when φ_b is
+        one, else of the combination; created on first use, sin first)."""
+        unit = self.basis.unit(b)
+        if unit is not None:
+            return self.trig(unit)
+        key = ~b  # the combinations' keys in _sin/_cos: negative, apart from coordinates
+        if key not in self._sin:
+            row = self.basis.rows[b]
+            last = max(j for j, c in enumerate(row) if c)
+            s = self._var(Var("sin", last, True, angle=row))
+            c = self._var(Var("cos", last, True, angle=row))
+            self._sin[key], self._cos[key] = s, c
+            self.cos_to_sin[c] = s
+        return self._sin[key], self._cos[key]
 
     # -- arithmetic -----------------------------------------------------------------------------
     @staticmethod
@@ -267,13 +295,23 @@ class Ring:
         return out
 
     def sin_cos(self, a: Poly) -> tuple[Poly, Poly]:
-        """sin a and cos a: by the addition theorems when a = Σ nᵢ qᵢ, else atoms."""
+        """sin a and cos a: by the addition theorems when a = Σ nᵢ qᵢ = Σ w_b φ_b (w = n B⁻¹,
+        sin(x + y) = sin x cos y + cos x sin y, cos(x + y) = cos x cos y − sin x sin y, one
+        φ_b at a time), else atoms."""
         terms = self._angle(a)
         if terms is None:
             return self.atom("sin", [a]), self.atom("cos", [a])
+        trig: Callable[[int], tuple[int, int]] = self.trig
+        if not self._identity:
+            v = [0] * self.n_coordinates
+            for coordinate, n in terms:
+                v[coordinate] += n
+            w = self.basis.coordinates(v)
+            terms = [(b, wb) for b, wb in enumerate(w) if wb]
+            trig = self.trig_angle
         s_acc, c_acc = self.const(0), self.const(1)
         for coordinate, n in terms:
-            sv, cv = self.trig(coordinate)
+            sv, cv = trig(coordinate)
             s1, c1 = self.var(sv), self.var(cv)
             if n < 0:
                 s1, n = self.scale(s1, -1), -n

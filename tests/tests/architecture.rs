@@ -12,7 +12,7 @@ mod common;
 
 /// The allowed normal (and build) dependencies between workspace crates, as written in
 /// ARCHITECTURE.md ("Dependency graph"). Each stage reads only the stage above it; the
-/// CLI is the only crate that composes the runtime crates.
+/// CLI and the Python binding are the only crates that compose the runtime crates.
 const ALLOWED: &[(&str, &[&str])] = &[
     ("twbr-model", &[]),
     ("twbr-codegen", &[]),
@@ -31,6 +31,12 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "twbr-plot",
             "twbr-anim",
         ],
+    ),
+    // The Python package: a binding over the runtime crates, composing them as the CLI
+    // does (no physics of its own).
+    (
+        "twbr-py",
+        &["twbr-model", "twbr-sim", "twbr-control", "twbr-anim"],
     ),
     ("xtask", &["twbr-codegen", "twbr-plot"]),
     ("twbr-tests", &[]),

@@ -12,6 +12,13 @@
 //! (`--inputs zoh`) on it, or `--inputs linear` on a record whose torques are held, is
 //! flagged by the whiteness diagnostic on stderr.
 //!
+//! A real robot's log: a chassis gyro's pitch rate with a 0.01 rad/s bias and the two
+//! wheel encoders (φ − θ_b1, `--measure`) only, a straight run and a turning run (a
+//! differential chirp), the turning run's encoders logged at half the gyro's rate (empty
+//! cells): the straight run alone cannot determine the yaw inertia, the two jointly
+//! (`--data A --data B`) determine it, and everything comes back within a few percent and
+//! 3 robust standard errors.
+//!
 //! The table of docs/identification.md (two noise levels, two sample rates):
 //! `cargo test -p twbr-tests --release --test identify_independent -- --ignored --nocapture`.
 
@@ -41,18 +48,37 @@ fn make_record(
     controller: &str,
 ) -> (PathBuf, Value) {
     let csv = dir.join(format!("record-{controller}.csv"));
-    let out = Command::new(python())
-        .args(["-m", "twbr_compare.independent_record", "--out"])
-        .arg(&csv)
-        .args(["--rate", &rate.to_string(), "--sigma", &sigma.to_string()])
-        .args([
+    let (rate, sigma, seconds, seed) = (
+        rate.to_string(),
+        sigma.to_string(),
+        seconds.to_string(),
+        seed.to_string(),
+    );
+    let truth = independent_record(
+        &csv,
+        &[
+            "--rate",
+            &rate,
+            "--sigma",
+            &sigma,
             "--seconds",
-            &seconds.to_string(),
+            &seconds,
             "--seed",
-            &seed.to_string(),
+            &seed,
             "--controller",
             controller,
-        ])
+        ],
+    );
+    (csv, truth)
+}
+
+/// Runs derive/twbr_compare/independent_record.py with `--out csv` and `args`; returns
+/// the truth it prints.
+fn independent_record(csv: &Path, args: &[&str]) -> Value {
+    let out = Command::new(python())
+        .args(["-m", "twbr_compare.independent_record", "--out"])
+        .arg(csv)
+        .args(args)
         .env("PYTHONPATH", root().join("derive"))
         .output()
         .unwrap();
@@ -61,7 +87,7 @@ fn make_record(
         "independent_record: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    (csv, serde_json::from_slice(&out.stdout).unwrap())
+    serde_json::from_slice(&out.stdout).unwrap()
 }
 
 /// `twbr identify` of k, c, j_b1yy, j_b2yy, j_b1zz on `csv` with `--inputs hold` (the
@@ -75,10 +101,18 @@ fn identify(csv: &Path, hold: Option<&str>) -> (Value, String) {
 
 /// `twbr identify` of k, c, j_b1yy, j_b2yy, j_b1zz on `csv` with the flags `extra`.
 fn identify_with(csv: &Path, extra: &[&str]) -> (Value, String) {
+    let mut flags = vec!["--quiet"];
+    flags.extend(extra);
+    identify_showing_progress(csv, &flags)
+}
+
+/// `twbr identify` of k, c, j_b1yy, j_b2yy, j_b1zz on `csv` with the flags `extra`, and
+/// without `--quiet`.
+fn identify_showing_progress(csv: &Path, extra: &[&str]) -> (Value, String) {
     let mut cmd = Command::new(binary::twbr());
     cmd.args(["identify", "--model", "flexible_twbr", "--data"])
         .arg(csv)
-        .args(["--estimate", "k,c,j_b1yy,j_b2yy,j_b1zz", "--quiet"])
+        .args(["--estimate", "k,c,j_b1yy,j_b2yy,j_b1zz"])
         .args(extra);
     let out = cmd.output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
@@ -233,6 +267,171 @@ fn a_torque_that_varies_between_samples_needs_the_linear_hold() {
     for ch in ["theta_b2", "theta_b2_dot"] {
         assert!(named.contains(&ch.to_string()), "{ch} not named: {err}");
     }
+}
+
+/// Writes an independent record of 6 s at 200 Hz (σ = 2e-4 rad, continuous controller)
+/// with the extra options `extra` of independent_record.py as `dir/name.csv`.
+fn make_log(dir: &Path, name: &str, seed: u64, extra: &[&str]) -> (PathBuf, Value) {
+    let csv = dir.join(format!("{name}.csv"));
+    let seed = seed.to_string();
+    let mut args = vec!["--rate", "200", "--sigma", "2e-4", "--seconds", "6"];
+    args.extend(["--seed", &seed, "--controller", "continuous"]);
+    args.extend(extra);
+    let truth = independent_record(&csv, &args);
+    (csv, truth)
+}
+
+#[test]
+fn a_gyro_with_a_bias_encoders_and_two_runs_determine_the_yaw_inertia_jointly() {
+    let dir = tempfile::tempdir().unwrap();
+    let sensors = [
+        "--channels",
+        "theta_b1_dot,enc_l,enc_r",
+        "--gyro-bias",
+        "0.01",
+    ];
+    let (straight, truth) = make_log(dir.path(), "straight", 11, &sensors);
+    let turning_flags: Vec<&str> = sensors
+        .iter()
+        .copied()
+        .chain(["--turn", "0.3", "--every", "enc_l=2,enc_r=2"])
+        .collect();
+    let (turning, _) = make_log(dir.path(), "turning", 12, &turning_flags);
+    assert!(
+        std::fs::read_to_string(&turning).unwrap().contains(",,"),
+        "the turning run's encoders are logged at every second sample"
+    );
+    let flags = [
+        "--measure",
+        "enc_l=phi_l-theta_b1",
+        "--measure",
+        "enc_r=phi_r-theta_b1",
+        "--bias",
+        "theta_b1_dot",
+        "--inputs",
+        "linear",
+    ];
+    // The straight run alone: the yaw inertia is not determined.
+    let (r, err) = identify_with(&straight, &flags);
+    assert!(err.is_empty(), "white residuals: {err}");
+    errors(&r, &truth, "gyro + encoders, straight run");
+    // Both runs, one parameter set. The fit takes seconds: without --quiet it reports
+    // each iteration on stderr.
+    let mut joint: Vec<&str> = flags.to_vec();
+    let turning_arg = turning.to_str().unwrap();
+    joint.extend(["--data", turning_arg]);
+    let (r, err) = identify_showing_progress(&straight, &joint);
+    let progress: Vec<usize> = err
+        .lines()
+        .map(|l| {
+            let rest = l
+                .strip_prefix("twbr: identify: iteration ")
+                .unwrap_or_else(|| panic!("only progress lines (white residuals): {l}"));
+            assert!(rest.contains(", cost ") && rest.contains(", step "), "{l}");
+            rest.split(',').next().unwrap().parse().unwrap()
+        })
+        .collect();
+    assert!(!progress.is_empty(), "a fit of seconds shows its progress");
+    assert!(progress.windows(2).all(|w| w[0] < w[1]), "{progress:?}");
+    assert_eq!(r["unidentifiable"], serde_json::json!([]), "{r}");
+    assert_eq!(r["records"].as_array().unwrap().len(), 2, "{r}");
+    assert!(r["method"].as_str().unwrap().contains("2 records"), "{r}");
+    // The yaw inertia of the truth is the model's default (independent_record.py scales
+    // only k, c and the pitch inertias).
+    let mut truth = truth.clone();
+    let j_b1zz = ir_default("j_b1zz");
+    truth["truth"]["j_b1zz"] = j_b1zz.into();
+    for name in ["k", "c", "j_b1yy", "j_b2yy", "j_b1zz"] {
+        let t = truth["truth"][name].as_f64().unwrap();
+        let e = &r["estimates"][name];
+        let (v, sr) = (
+            e["value"].as_f64().unwrap(),
+            e["robust_std_error"].as_f64().unwrap(),
+        );
+        println!(
+            "| gyro + encoders, both runs | {name} | {t:.6} | {v:.6} | {:+.2} % | {:.2e} | {sr:.2e} | {:.2} |",
+            100.0 * (v - t) / t,
+            e["std_error"].as_f64().unwrap(),
+            (v - t).abs() / sr
+        );
+        assert!(((v - t) / t).abs() < 0.05, "{name}: {v} against {t}");
+        assert!((v - t).abs() < 3.0 * sr, "{name}: {v} ± {sr} against {t}");
+    }
+    let b = &r["biases"]["theta_b1_dot"];
+    let (v, sr) = (
+        b["value"].as_f64().unwrap(),
+        b["robust_std_error"].as_f64().unwrap(),
+    );
+    println!("gyro bias: truth 0.01, estimate {v:.6} ± {sr:.1e}");
+    assert!((v - 0.01).abs() < 3.0 * sr, "gyro bias {v} ± {sr}");
+}
+
+/// A controller faster than the log: the discrete LQR at 1 kHz on its own noisy samples,
+/// the log at 200 Hz. With only the log's rows, the torque changes four times between
+/// two rows, which neither hold describes: both fits are warned about. Logged at every
+/// controller sample (torques only, the sensors' cells empty but at the 200 Hz rows: the
+/// same sensor data), the zero-order hold is exact again.
+#[test]
+fn a_controller_faster_than_the_log_is_flagged_and_its_full_torque_log_fits() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = dir.path().join("control-rate.csv");
+    let truth = independent_record(
+        &full,
+        &[
+            "--rate",
+            "200",
+            "--sigma",
+            "2e-4",
+            "--seconds",
+            "4",
+            "--seed",
+            "5",
+            "--controller-rate",
+            "1000",
+            "--log-control",
+        ],
+    );
+    // The log a slower logger keeps: the rows with sensor values.
+    let text = std::fs::read_to_string(&full).unwrap();
+    let mut lines = text.lines();
+    let mut sampled = format!("{}\n", lines.next().unwrap());
+    for line in lines.filter(|l| !l.split(',').nth(1).unwrap().is_empty()) {
+        sampled.push_str(line);
+        sampled.push('\n');
+    }
+    let log = dir.path().join("log-rate.csv");
+    std::fs::write(&log, &sampled).unwrap();
+    assert_eq!(sampled.lines().count(), 801, "4 s at 200 Hz and the header");
+    for hold in ["zoh", "linear"] {
+        let (r, err) = identify(&log, Some(hold));
+        errors(&r, &truth, &format!("1 kHz controller, 200 Hz log, {hold}"));
+        let named = coloured_channels(&err);
+        assert!(named.contains(&"theta_b2_dot".to_string()), "{hold}: {err}");
+    }
+    let (r, err) = identify(&full, None);
+    assert_eq!(r["samples"], 4000, "{r}");
+    assert!(err.is_empty(), "white residuals: {err}");
+    let (_, robust, rel) = errors(&r, &truth, "1 kHz controller, torques at 1 kHz, zoh");
+    assert!(rel < 0.01, "largest relative error {:.2} %", 100.0 * rel);
+    assert!(
+        robust < 3.0,
+        "largest error {robust:.2} robust standard errors"
+    );
+}
+
+/// A parameter's default from the committed IR of flexible_twbr.
+fn ir_default(name: &str) -> f64 {
+    let ir: Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("crates/twbr-model/ir/flexible_twbr.json")).unwrap(),
+    )
+    .unwrap();
+    ir["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == name)
+        .and_then(|p| p["default"].as_f64())
+        .unwrap()
 }
 
 #[test]

@@ -1,6 +1,7 @@
-//! The perspective camera of the GIF, orbiting a target (the page's viewer computes the
-//! same projection in JavaScript): the eye at `distance` from the target, at `azimuth`
-//! about +Z and `elevation` above the horizontal, Z up.
+//! The perspective camera of the GIF, orbiting a target (the page's viewer gives three.js's
+//! camera the same eye, target, up and vertical field of view, so a point is drawn at the
+//! same pixel in both): the eye at `distance` from the target, at `azimuth` about +Z and
+//! `elevation` above the horizontal, Z up.
 
 /// Field of view, vertical, in radians (also the page's).
 pub const FOV: f64 = 0.7;

@@ -1,9 +1,12 @@
-//! The animated GIF: the page's scene from its default view, rasterised in software
-//! (tiny-skia) with a time bar at the bottom, one frame per 1/fps s of playback
-//! (`speed` s of simulated time per second), on a fixed 256-colour palette (no
-//! per-frame quantiser: same scene, same bytes), encoded by the `gif` crate.
+//! The animated GIF: the page's scene from its default view, rasterised in software with
+//! a time bar at the bottom, one frame per 1/fps s of playback (`speed` s of simulated
+//! time per second), on a fixed 256-colour palette (no per-frame quantiser: same scene,
+//! same bytes), encoded by the `gif` crate. The grid, the trail, the contact points and
+//! the time bar are tiny-skia's paths; the bodies go through a depth buffer
+//! ([`crate::raster`]), so that the nearest surface is drawn at every pixel.
 
 use crate::camera::{normal, Camera, AZIMUTH, DISTANCE, ELEVATION};
+use crate::raster::{DepthLayer, ScreenPoint};
 use crate::scene::{world, Frame, Scene};
 use crate::{invalid, Result};
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
@@ -119,31 +122,12 @@ pub fn draw(scene: &Scene, k: usize) -> Result<Pixmap> {
             .collect();
         line(&mut pm, &pts, [208, 64, 64], 1.5);
     }
-    // Faces, far to near.
-    let mut polys = faces(scene, f, &cam);
-    polys.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for (_, pts, rgb) in &polys {
-        let mut pb = PathBuilder::new();
-        pb.move_to(pts[0].0 as f32, pts[0].1 as f32);
-        for p in &pts[1..] {
-            pb.line_to(p.0 as f32, p.1 as f32);
-        }
-        pb.close();
-        if let Some(path) = pb.finish() {
-            pm.fill_path(
-                &path,
-                &paint(*rgb),
-                FillRule::Winding,
-                Transform::identity(),
-                None,
-            );
-            let stroke = Stroke {
-                width: 0.5,
-                ..Stroke::default()
-            };
-            pm.stroke_path(&path, &paint(*rgb), &stroke, Transform::identity(), None);
-        }
+    // The bodies, over the grid and the trail, the nearest at every sample.
+    let mut layer = DepthLayer::new(WIDTH, HEIGHT);
+    for (pts, rgb) in faces(scene, f, &cam) {
+        layer.polygon(&pts, rgb);
     }
+    layer.composite(&mut pm);
     for c in &f.contacts {
         if let Some(p) = cam.project(*c) {
             if let Some(path) = PathBuilder::from_circle(p.0 as f32, p.1 as f32, 3.0) {
@@ -172,10 +156,11 @@ pub fn draw(scene: &Scene, k: usize) -> Result<Pixmap> {
     Ok(pm)
 }
 
-/// A face on screen: depth, screen points, shaded colour.
-type Polygon = (f64, Vec<(f64, f64)>, [u8; 3]);
+/// A face on screen: its points (pixels and depth) and its shaded colour.
+type Polygon = (Vec<ScreenPoint>, [u8; 3]);
 
-/// Every face of every body at frame `f`.
+/// Every face of every body at frame `f` (a face with a point behind the camera is left
+/// out).
 fn faces(scene: &Scene, f: &Frame, cam: &Camera) -> Vec<Polygon> {
     let mut out = Vec::new();
     for (b, (c, r)) in scene.bodies.iter().zip(&f.poses) {
@@ -184,12 +169,11 @@ fn faces(scene: &Scene, f: &Frame, cam: &Camera) -> Vec<Polygon> {
             let pts: Vec<[f64; 3]> = face.vertices.iter().map(|&i| world[i]).collect();
             let scr: Option<Vec<(f64, f64, f64)>> = pts.iter().map(|p| cam.project(*p)).collect();
             let Some(scr) = scr else { continue };
-            let depth = scr.iter().map(|p| p.2).sum::<f64>() / scr.len() as f64;
             let k = cam.shade(normal(&pts));
             let rgb = face
                 .colour
                 .map(|v| (f64::from(v) * k).round().clamp(0.0, 255.0) as u8);
-            out.push((depth, scr.iter().map(|p| (p.0, p.1)).collect(), rgb));
+            out.push((scr, rgb));
         }
     }
     out
@@ -238,6 +222,33 @@ pub fn render(scene: &Scene, fps: f64, speed: f64) -> Result<Vec<u8>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_nearer_body_is_drawn_in_front_where_the_painters_algorithm_fails() {
+        let (scene, cube) = Scene::cube_on_slab();
+        let pm = draw(&scene, 0).unwrap();
+        let cam = Camera::orbit(
+            scene.centre(&scene.frames[0]),
+            AZIMUTH,
+            ELEVATION,
+            DISTANCE * scene.size,
+            f64::from(WIDTH),
+            f64::from(HEIGHT),
+        );
+        let at = |p: [f64; 3]| {
+            let (x, y, _) = cam.project(p).unwrap();
+            let c = pm.pixel(x as u32, y as u32).unwrap();
+            [c.red(), c.green(), c.blue()].map(i32::from)
+        };
+        // The cube's centre and a point of it just above the slab: blue, not the slab's red.
+        for p in [cube, [cube[0], cube[1], 0.15]] {
+            let [r, _, b] = at(p);
+            assert!(b > r + 60, "the cube at {p:?} is drawn {:?}", [r, b]);
+        }
+        // The slab's top near the camera: red.
+        let [r, _, b] = at([0.9 * AZIMUTH.cos(), 0.9 * AZIMUTH.sin(), 0.1]);
+        assert!(r > b + 60, "the slab is drawn {:?}", [r, b]);
+    }
 
     #[test]
     fn the_palette_holds_every_index() {

@@ -1,9 +1,9 @@
 //! The page: one self-contained HTML file (no network at view time). The scene is
-//! embedded as JSON; the viewer (`viewer.js`, inlined) draws it on a 2-D canvas with its
-//! own perspective projection and painter's algorithm: the bodies over a ground grid,
-//! the contact points and a trail, an orbiting camera (drag; wheel to zoom), play, pause,
-//! a time scrubber, a speed control, and a panel with the time and the values of the
-//! CSV's columns. `?t=SECONDS` opens it paused at that time.
+//! embedded as JSON; the viewer (`viewer.js`, inlined after three.js 0.187.0, also
+//! inlined: `vendor/three-0.187.0/`) draws it with WebGL and a depth buffer: the bodies
+//! over a ground grid, the contact points and a trail, an orbiting camera (drag; wheel to
+//! zoom), play, pause, a time scrubber, a speed control, and a panel with the time and the
+//! values of the CSV's columns. `?t=SECONDS` opens it paused at that time.
 
 use crate::scene::Scene;
 use crate::shapes::Rgb;
@@ -11,6 +11,9 @@ use std::fmt::Write;
 
 const TEMPLATE: &str = include_str!("page.html");
 const VIEWER: &str = include_str!("viewer.js");
+/// three.js 0.187.0: the exports the viewer uses, bundled and minified into one classic
+/// script (the global `THREE`) by `vendor/three-0.187.0/rebuild.sh`.
+pub const THREE_JS: &str = include_str!("../vendor/three-0.187.0/three.iife.min.js");
 
 /// A number with at most `decimals` decimals, trailing zeros dropped.
 fn num(out: &mut String, v: f64, decimals: usize) {
@@ -166,6 +169,7 @@ pub fn page(scene: &Scene, speed: f64) -> String {
                 escape_html(&format!("{} — {}", scene.model, scene.source)),
             ),
             ("SCENE", in_script(&scene_json(scene, speed))),
+            ("THREE", in_script(THREE_JS)),
             ("VIEWER", in_script(VIEWER)),
         ],
     )
@@ -193,6 +197,15 @@ mod tests {
             &[("A", "{{B}}".into()), ("B", "b".into())],
         );
         assert_eq!(got, "<{{B}}|b|{{C}");
+    }
+
+    #[test]
+    fn the_inlined_three_js_is_the_pinned_one_and_needs_no_escaping() {
+        assert!(THREE_JS.starts_with("/* three.js 0.187.0 "));
+        assert!(THREE_JS.contains("=\"187\""), "REVISION 187");
+        // in_script leaves it as it is: no `</` that could close its tag.
+        assert!(!THREE_JS.contains("</"));
+        assert!(!THREE_JS.contains("<!--") && !THREE_JS.to_lowercase().contains("<script"));
     }
 
     #[test]

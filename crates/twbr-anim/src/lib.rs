@@ -1,7 +1,8 @@
 //! 3-D animation of a simulation of any model: the bodies of a [`twbr_model::DynModel`]
 //! (its `body_poses`) along the rows of a `twbr simulate` CSV, as a self-contained HTML
-//! page ([`html::page`], a hand-written canvas viewer with an orbiting camera) and as an
-//! animated GIF ([`gif::render`], rasterised with tiny-skia, no browser).
+//! page ([`html::page`], a viewer drawing with WebGL through an inlined three.js, with an
+//! orbiting camera) and as an animated GIF ([`gif::render`], rasterised in software with a
+//! depth buffer, no browser).
 //!
 //! The pipeline: [`Run::new`] checks the CSV's columns and rows against the model, then
 //! [`Scene::new`] picks the frames (one per 1/fps s of simulated time), draws each body
@@ -11,6 +12,7 @@
 pub mod camera;
 pub mod gif;
 pub mod html;
+pub mod raster;
 mod run;
 mod scene;
 pub mod shapes;

@@ -119,27 +119,7 @@ impl Scene {
                 }
             })
             .collect();
-        let size = {
-            let points = bodies
-                .iter()
-                .zip(&frames[0].poses)
-                .flat_map(|(b, (c, r))| b.mesh.vertices.iter().map(move |v| world(c, r, v)));
-            extent(points).max(1e-3)
-        };
-        let ground = match frames[0].contacts.first() {
-            Some(c) => c[2],
-            None => {
-                let lowest = frames
-                    .iter()
-                    .flat_map(|f| {
-                        bodies.iter().zip(&f.poses).flat_map(|(b, (c, r))| {
-                            b.mesh.vertices.iter().map(move |v| world(c, r, v)[2])
-                        })
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                lowest - 0.05 * size
-            }
-        };
+        let (size, ground) = size_and_ground(&bodies, &frames);
         Ok(Scene {
             model: info.name.to_string(),
             title: info.title.to_string(),
@@ -152,6 +132,58 @@ impl Scene {
             warnings,
             fps,
         })
+    }
+
+    /// A scene that is no run: `bodies` at fixed `poses` (centroid, rotation), one frame
+    /// at t = 0 with no contact points and no columns, named `name` (a test's scene).
+    pub fn still(
+        name: &str,
+        bodies: Vec<SceneBody>,
+        poses: Vec<([f64; 3], [[f64; 3]; 3])>,
+    ) -> Scene {
+        let frames = vec![Frame {
+            t: 0.0,
+            row: 0,
+            poses,
+            contacts: Vec::new(),
+            values: Vec::new(),
+        }];
+        let (size, ground) = size_and_ground(&bodies, &frames);
+        Scene {
+            model: name.to_string(),
+            title: name.to_string(),
+            source: name.to_string(),
+            bodies,
+            frames,
+            columns: Vec::new(),
+            ground,
+            size,
+            warnings: Vec::new(),
+            fps: 1.0,
+        }
+    }
+
+    /// The depth-order check shared by the GIF's and the page's tests: a blue cube
+    /// standing on (and 5 cm into) a wide red slab, on the far side of the slab's centre
+    /// as the default camera sees it. Every face of the cube is farther than the centroid
+    /// of the slab's top, so the painter's algorithm paints the slab's top over the cube.
+    /// Returns the scene and the cube's centroid.
+    pub fn cube_on_slab() -> (Scene, [f64; 3]) {
+        const I3: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let away = [-crate::camera::AZIMUTH.cos(), -crate::camera::AZIMUTH.sin()];
+        let cube = [0.8 * away[0], 0.8 * away[1], 0.1 + 0.3 - 0.05];
+        let bodies = vec![
+            SceneBody {
+                name: "slab".into(),
+                mesh: shapes::cuboid([3.0, 3.0, 0.2], [220, 40, 40]),
+            },
+            SceneBody {
+                name: "cube".into(),
+                mesh: shapes::cuboid([0.6, 0.6, 0.6], [40, 80, 220]),
+            },
+        ];
+        let scene = Scene::still("depth order", bodies, vec![([0.0; 3], I3), (cube, I3)]);
+        (scene, cube)
     }
 
     /// The frame shown at time `t` (the nearest).
@@ -181,6 +213,33 @@ impl Scene {
         }
         c
     }
+}
+
+/// The size of the robot (the largest extent of its bodies at the first frame) and the
+/// height of the ground (the contact points', else just below the lowest point reached).
+fn size_and_ground(bodies: &[SceneBody], frames: &[Frame]) -> (f64, f64) {
+    let size = {
+        let points = bodies
+            .iter()
+            .zip(&frames[0].poses)
+            .flat_map(|(b, (c, r))| b.mesh.vertices.iter().map(move |v| world(c, r, v)));
+        extent(points).max(1e-3)
+    };
+    let ground = match frames[0].contacts.first() {
+        Some(c) => c[2],
+        None => {
+            let lowest = frames
+                .iter()
+                .flat_map(|f| {
+                    bodies.iter().zip(&f.poses).flat_map(|(b, (c, r))| {
+                        b.mesh.vertices.iter().map(move |v| world(c, r, v)[2])
+                    })
+                })
+                .fold(f64::INFINITY, f64::min);
+            lowest - 0.05 * size
+        }
+    };
+    (size, ground)
 }
 
 /// A body-frame point `v` in {OXYZ}: c + R v.

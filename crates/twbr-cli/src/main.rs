@@ -7,6 +7,7 @@ mod cmd_contact;
 mod cmd_eval;
 mod cmd_export;
 mod cmd_identify;
+mod cmd_import_urdf;
 mod cmd_kalman;
 mod cmd_linearize;
 mod cmd_lqr;
@@ -55,6 +56,8 @@ enum Command {
     Identify(cmd_identify::IdentifyArgs),
     /// Export a model in another tool's format: `twbr export fmu` (an FMI 3.0 FMU).
     Export(cmd_export::ExportArgs),
+    /// Write a model file (derive/models/NAME.py) from a URDF robot description.
+    ImportUrdf(cmd_import_urdf::ImportUrdfArgs),
 }
 
 fn main() {
@@ -104,6 +107,7 @@ fn main() {
         Command::Kalman(a) => cmd_kalman::run(a),
         Command::Identify(a) => cmd_identify::run(a),
         Command::Export(a) => cmd_export::run(a),
+        Command::ImportUrdf(a) => cmd_import_urdf::run(a),
     };
     if let Err(CliError { message, code }) = result {
         eprintln!("twbr: {message}");

@@ -123,8 +123,18 @@ fn simulate_animate_writes_a_self_contained_page_and_the_sidecar() {
     ]));
     assert!(out.contains("rolling_disc.html"), "{out}");
     let page = std::fs::read_to_string(dir.join("rolling_disc.html")).unwrap();
-    for word in ["http://", "https://", "<script src", "<link"] {
-        assert!(!page.contains(word), "the page refers to {word}");
+    // The one URL in it is a name, never fetched: the XHTML namespace, in three.js's
+    // document.createElementNS.
+    let page_urls = page.replace("\"http://www.w3.org/1999/xhtml\"", "");
+    for word in [
+        "http://",
+        "https://",
+        "<script src",
+        "<link",
+        "import(",
+        "fetch(",
+    ] {
+        assert!(!page_urls.contains(word), "the page refers to {word}");
     }
     assert!(page.contains("\"model\":\"rolling_disc\""));
     let side: serde_json::Value =

@@ -146,6 +146,21 @@ fn bad_records_are_refused_with_file_line_and_column() {
             "'zero' is not a number",
         ),
         ("short", format!("{header}0,0,0\n"), ":2:4:", "3 fields"),
+        (
+            "empty-input",
+            format!("{header}{}0.5,0,0,0,0,0,0,0,0,0,0,0,,0\n", rows(20)),
+            ":22:13:",
+            "empty 'tau_l' cell",
+        ),
+        (
+            "empty-column",
+            format!(
+                "t,theta_b1,theta_b2,tau_l,tau_r\n{}",
+                (0..20).map(|i| format!("{i},0,,0,0\n")).collect::<String>()
+            ),
+            ":1:3:",
+            "column 'theta_b2' has no value in any row",
+        ),
     ];
     for (name, text, at, what) in cases {
         let path = d.join(format!("{name}.csv"));
@@ -204,18 +219,56 @@ fn bad_hold_and_bias_values_are_refused() {
         (
             "--bias",
             "theta_b9",
-            "--bias: 'theta_b9' is not a coordinate or quasi-velocity",
+            "--bias: 'theta_b9' is not a coordinate, quasi-velocity or --measure name",
         ),
         (
             "--bias",
             "theta_b2",
-            "--bias: 'theta_b2' is not measured in the record; expected any of theta_b1",
+            "--bias: 'theta_b2' is not measured in any record; expected any of theta_b1",
         ),
         (
             "--bias",
             "theta_b1,theta_b1",
             "--bias: 'theta_b1' is given twice",
         ),
+        (
+            "--measure",
+            "enc_l",
+            "--measure 'enc_l': expected NAME=EXPR",
+        ),
+        (
+            "--measure",
+            "enc_l=phi_l-theta_b9",
+            "--measure 'enc_l=phi_l-theta_b9': 'theta_b9' is not a coordinate or quasi-velocity",
+        ),
+        ("--measure", "enc_l=phi_l-phi_l", "'phi_l' appears twice"),
+        ("--measure", "enc_l=2x*phi_l", "'2x' is not a number"),
+        (
+            "--measure",
+            "theta_b1=phi_l",
+            "'theta_b1' is already a state, an input or a --measure name",
+        ),
+        (
+            "--noise",
+            "theta_b1",
+            "--noise: 'theta_b1': expected NAME=SIGMA",
+        ),
+        (
+            "--noise",
+            "theta_b1=-1",
+            "the noise sigma must be a positive number",
+        ),
+        (
+            "--noise",
+            "theta_b2=1e-4",
+            "--noise: 'theta_b2' is not measured in any record",
+        ),
+        (
+            "--max-iterations",
+            "0",
+            "--max-iterations 0: must be at least 1",
+        ),
+        ("--data", p, "given twice"),
     ] {
         let o = twbr(&[
             "identify",
@@ -290,24 +343,8 @@ fn the_wheel_radius_is_recovered_through_the_velocity_map() {
 /// the yaw inertia unidentifiable.
 #[test]
 fn the_protocol_recovers_hominid_1_through_the_command() {
-    use twbr_control::identify::protocol::{record, Protocol};
     let model = twbr_model::model("flexible_twbr").unwrap();
-    let truth: Vec<(String, f64)> = [("k", 1.3), ("c", 0.7), ("j_b1yy", 1.25), ("j_b2yy", 0.8)]
-        .iter()
-        .map(|(n, f)| (n.to_string(), *f))
-        .collect();
-    let spec = Protocol {
-        truth: truth.clone(),
-        rate: 100.0,
-        sigma: 1e-4,
-        seconds: 6.0,
-        chirp_amplitude: 0.4,
-        chirp_hz: (0.2, 4.0),
-        initial: vec![("theta_b1".into(), 0.02)],
-        substeps: 8,
-        seed: 11,
-    };
-    let (rec, p_true) = record(model, &spec).unwrap();
+    let (rec, p_true) = hominid_protocol(model, 100.0, 6.0, 11);
     let data = dir("protocol").join("hominid.csv");
     std::fs::write(&data, rec.csv(model)).unwrap();
     let o = twbr(&[
@@ -321,8 +358,103 @@ fn the_protocol_recovers_hominid_1_through_the_command() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
-    for (name, _) in &truth {
-        let e = &v["estimates"][name.as_str()];
+    assert_recovered(model, &v, &p_true);
+    assert_eq!(v["unidentifiable"], serde_json::json!(["j_b1zz"]));
+    assert_eq!(v["samples"], 600);
+}
+
+/// A multi-rate log: the protocol's record with the quasi-velocities measured at every
+/// second sample and the pitch angles at every third (empty cells elsewhere) identifies
+/// Hominid 1 as the full record does; `--noise` below the record's noise flags the channel.
+#[test]
+fn a_multi_rate_record_with_empty_cells_identifies_hominid_1() {
+    let model = twbr_model::model("flexible_twbr").unwrap();
+    let (mut rec, p_true) = hominid_protocol(model, 200.0, 4.0, 13);
+    let nq = model.info().coordinates.len();
+    let (b1, b2) = (3, 4); // theta_b1, theta_b2
+    for (i, y) in rec.y.iter_mut().enumerate() {
+        for (c, v) in y.iter_mut().enumerate() {
+            let measured = if c >= nq {
+                i % 2 == 0
+            } else if c == b1 || c == b2 {
+                i % 3 == 0
+            } else {
+                true
+            };
+            if !measured {
+                *v = None;
+            }
+        }
+    }
+    let data = dir("multirate").join("hominid.csv");
+    let csv = rec.csv(model);
+    assert!(csv.lines().nth(2).unwrap().contains(",,"), "empty cells");
+    std::fs::write(&data, csv).unwrap();
+    let path = data.to_str().unwrap();
+    let run = |extra: &[&str]| -> (Value, String) {
+        let mut args = vec![
+            "identify",
+            "--model",
+            "flexible_twbr",
+            "--data",
+            path,
+            "--estimate",
+            "k,c,j_b1yy,j_b2yy",
+            "--quiet",
+        ];
+        args.extend(extra);
+        let o = twbr(&args);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(o.status.success(), "{err}");
+        (serde_json::from_slice(&o.stdout).unwrap(), err)
+    };
+    let (v, err) = run(&[]);
+    assert!(err.is_empty(), "white residuals: {err}");
+    assert_recovered(model, &v, &p_true);
+    assert_eq!(v["samples"], 800);
+    // theta_b1's noise is 1e-4 rad; a datasheet value of 2e-5 rad flags it.
+    let (v, err) = run(&["--noise", "theta_b1=2e-5,theta_b2=1e-4"]);
+    let d: Vec<&Value> = v["diagnostics"].as_array().unwrap().iter().collect();
+    let flagged = |n: &str| d.iter().find(|x| x["name"] == n).unwrap()["sigma_high"].clone();
+    assert_eq!(flagged("theta_b1"), true, "{v}");
+    assert_eq!(flagged("theta_b2"), false, "{v}");
+    assert!(
+        err.starts_with("twbr: warning: the residual sigma of theta_b1 is far above")
+            && err.lines().count() == 1,
+        "{err}"
+    );
+}
+
+/// The parameters the protocol's "true" robot changes (factors on the defaults).
+const TRUTH: [(&str, f64); 4] = [("k", 1.3), ("c", 0.7), ("j_b1yy", 1.25), ("j_b2yy", 0.8)];
+
+/// The library protocol's closed-loop record of Hominid 1 ([`TRUTH`], noise 1e-4 rad),
+/// and the true parameters.
+fn hominid_protocol(
+    model: &dyn twbr_model::DynModel,
+    rate: f64,
+    seconds: f64,
+    seed: u64,
+) -> (twbr_control::identify::Recording, Vec<f64>) {
+    use twbr_control::identify::protocol::{record, Protocol};
+    let spec = Protocol {
+        truth: TRUTH.iter().map(|(n, f)| (n.to_string(), *f)).collect(),
+        rate,
+        sigma: 1e-4,
+        seconds,
+        chirp_amplitude: 0.4,
+        chirp_hz: (0.2, 4.0),
+        initial: vec![("theta_b1".into(), 0.02)],
+        substeps: 8,
+        seed,
+    };
+    record(model, &spec).unwrap()
+}
+
+/// Every parameter of [`TRUTH`] in `v` within 5 % and 4 standard errors of `p_true`.
+fn assert_recovered(model: &dyn twbr_model::DynModel, v: &Value, p_true: &[f64]) {
+    for (name, _) in TRUTH {
+        let e = &v["estimates"][name];
         let (value, std) = (
             e["value"].as_f64().unwrap(),
             e["std_error"].as_f64().unwrap(),
@@ -333,6 +465,4 @@ fn the_protocol_recovers_hominid_1_through_the_command() {
             "{name}: {value} ± {std} vs {t}"
         );
     }
-    assert_eq!(v["unidentifiable"], serde_json::json!(["j_b1zz"]));
-    assert_eq!(v["samples"], 600);
 }

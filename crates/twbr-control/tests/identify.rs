@@ -46,7 +46,14 @@ fn check(model: &dyn DynModel, rate: f64, sigma: f64, seconds: f64, seed: u64) -
     let (rec, truth) = record(model, rate, sigma, seconds, seed);
     let est = names(model, &["k", "c", "j_b1yy", "j_b2yy", "j_b1zz"]);
     let defaults = model.info().default_params();
-    let r = identify(model, &defaults, &est, &rec, &Settings::default()).unwrap();
+    let r = identify(
+        model,
+        &defaults,
+        &est,
+        std::slice::from_ref(&rec),
+        &Settings::default(),
+    )
+    .unwrap();
     for e in &r.estimates {
         let name = model.info().parameters[e.index].name;
         let t = truth[e.index];
@@ -117,7 +124,14 @@ fn a_fit_that_does_not_converge_is_refused() {
         ..Settings::default()
     };
     let est = names(model, &["k", "c"]);
-    let e = identify(model, &model.info().default_params(), &est, &rec, &settings).unwrap_err();
+    let e = identify(
+        model,
+        &model.info().default_params(),
+        &est,
+        std::slice::from_ref(&rec),
+        &settings,
+    )
+    .unwrap_err();
     assert!(!e.is_user_error(), "{e}");
     assert!(e.to_string().contains("did not converge"), "{e}");
 }
@@ -145,14 +159,15 @@ fn a_noise_free_record_with_channels_at_zero_converges() {
         .channels
         .iter()
         .enumerate()
-        .filter(|(c, _)| rec.y.iter().all(|y| y[*c].abs() < 1e-12))
-        .map(|(_, &ch)| {
+        .filter(|(c, _)| rec.y.iter().all(|y| y[*c].is_some_and(|v| v.abs() < 1e-12)))
+        .map(|(_, ch)| {
             let info = model.info();
             let nq = info.coordinates.len();
-            if ch < nq {
-                info.coordinates[ch].name
+            let i = ch.as_state().expect("the protocol measures states");
+            if i < nq {
+                info.coordinates[i].name
             } else {
-                info.quasi_velocities[ch - nq].name
+                info.quasi_velocities[i - nq].name
             }
         })
         .collect();
@@ -166,7 +181,7 @@ fn a_noise_free_record_with_channels_at_zero_converges() {
         model,
         &model.info().default_params(),
         &est,
-        &rec,
+        std::slice::from_ref(&rec),
         &Settings::default(),
     )
     .unwrap();
@@ -182,5 +197,40 @@ fn a_noise_free_record_with_channels_at_zero_converges() {
         // What is left is the identifier's RK4 (two steps per sample) against the
         // plant's (eight): far below any noise-limited estimate.
         assert!(rel < 1e-4, "{rel:e}");
+    }
+}
+
+/// Records a library caller builds by hand: no record, rows of the wrong width, a channel
+/// never measured, a state index past the model's, a non-finite value — each an
+/// `Invalid` error (a user's mistake), never a panic.
+#[test]
+fn malformed_records_are_refused_without_a_panic() {
+    use twbr_control::identify::Channel;
+    let model = twbr_model::model("flexible_twbr").unwrap();
+    let (good, _) = record(model, 100.0, 1e-4, 1.0, 3);
+    let est = names(model, &["k"]);
+    let p = model.info().default_params();
+    let run = |recs: &[Recording]| identify(model, &p, &est, recs, &Settings::default());
+    let mut cases: Vec<(&str, Vec<Recording>)> = vec![("no record", vec![])];
+    let mut r = good.clone();
+    r.y[3].pop();
+    cases.push(("a short row", vec![r]));
+    let mut r = good.clone();
+    r.u.pop();
+    cases.push(("fewer input rows", vec![r]));
+    let mut r = good.clone();
+    for y in &mut r.y {
+        y[2] = None;
+    }
+    cases.push(("a channel never measured", vec![r]));
+    let mut r = good.clone();
+    r.channels[0] = Channel::state(99);
+    cases.push(("a state past the model's", vec![r]));
+    let mut r = good.clone();
+    r.u[5][0] = f64::NAN;
+    cases.push(("a non-finite torque", vec![good.clone(), r]));
+    for (what, recs) in cases {
+        let e = run(&recs).unwrap_err();
+        assert!(e.is_user_error(), "{what}: {e}");
     }
 }

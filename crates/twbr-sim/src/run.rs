@@ -12,6 +12,12 @@ use crate::trajectory::{describe_state, Trajectory};
 /// Most rows one run may record (about 1 GB of state).
 pub const MAX_ROWS: usize = 10_000_000;
 
+/// Default relative and absolute tolerance of dopri5 (`twbr simulate`, `Model.simulate`).
+pub const DEFAULT_TOL: f64 = 1e-12;
+/// Default relative and absolute tolerance of sdirk4 (order 4: 1e-12 would
+/// cost it many steps; 1e-8 is below what a stiff model's plots can show).
+pub const DEFAULT_TOL_SDIRK4: f64 = 1e-8;
+
 /// The integration method.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Method {

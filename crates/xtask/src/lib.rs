@@ -6,6 +6,8 @@ pub mod debian;
 pub mod firmware;
 pub mod fmu_bench;
 pub mod peers;
+pub mod python;
+pub mod python_bench;
 pub mod regen;
 pub mod scale;
 pub mod section;

@@ -4,7 +4,8 @@ use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 use std::process::Command;
 use xtask::{
-    benchmarks, debian, firmware, fmu_bench, peers, regen, repo_root, scale, steps, testplan, venv,
+    benchmarks, debian, firmware, fmu_bench, peers, python, python_bench, regen, repo_root, scale,
+    steps, testplan, venv,
 };
 
 #[derive(Parser)]
@@ -42,6 +43,20 @@ enum Cmd {
     Test,
     /// Create or update the Python venv only.
     Venv,
+    /// Build the Python package `twbr` (crates/twbr-py) with cargo and stage it in
+    /// target/python/<profile> (put that on PYTHONPATH); `--test` runs its pytest suite.
+    Python {
+        /// The release profile (for timing) instead of dev (what the tests use).
+        #[arg(long)]
+        release: bool,
+        /// Run crates/twbr-py/tests with the venv's pytest.
+        #[arg(long)]
+        test: bool,
+        /// Stage the cdylib the workspace's Rust test build made instead of building (what
+        /// `cargo xtask test` does: no second build with other features).
+        #[arg(long, conflicts_with = "release")]
+        prebuilt: bool,
+    },
     /// Build the no_std control loop (firmware/) for thumbv7em-none-eabihf, run it in QEMU's
     /// mps2-an386 (Cortex-M4F) and check it: its numbers equal the host's bit for bit, no
     /// double-precision soft-float routine is linked; report code size and instructions
@@ -102,6 +117,15 @@ enum Cmd {
         /// Export with this twbr binary instead of building it.
         #[arg(long, value_name = "PATH")]
         twbr: Option<std::path::PathBuf>,
+    },
+    /// The Python package's cost per state: flexible_twbr's state derivative and exact
+    /// linearization at B = 1 and B = 10⁴ against the Rust Evaluator and sympy.lambdify of
+    /// the independent Kane derivation, and a rollout on one thread and on all, written
+    /// into docs/benchmarks.md.
+    BenchPython {
+        /// The page whose Python section is written.
+        #[arg(long, default_value = "docs/benchmarks.md")]
+        out: std::path::PathBuf,
     },
     /// flexible_twbr against CasADi's and sympy's generated C and the hand-written
     /// transcription in one binary (peers/): outputs checked equal first, then ns per state,
@@ -322,6 +346,10 @@ fn main() {
                 )
             })
         }
+        Cmd::BenchPython { out } => {
+            let root = repo_root();
+            python_bench::run(&root, &root.join(out))
+        }
         Cmd::BenchFmu { out, twbr } => {
             let root = repo_root();
             fmu_bench::run(
@@ -331,6 +359,18 @@ fn main() {
                     twbr,
                 },
             )
+        }
+        Cmd::Python {
+            release,
+            test,
+            prebuilt,
+        } => {
+            let profile = if release {
+                python::Profile::Release
+            } else {
+                python::Profile::Dev
+            };
+            python::run(&repo_root(), profile, prebuilt, test)
         }
         Cmd::Venv => {
             venv::ensure(&repo_root()).map(|p| println!("xtask: venv ready: {}", p.display()))

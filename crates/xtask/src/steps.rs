@@ -37,6 +37,8 @@ pub struct Step {
     pub args: Vec<String>,
     /// Extra environment.
     pub env: Vec<(String, String)>,
+    /// The step of another lane this one waits for (it needs what that one built).
+    pub after: Option<String>,
 }
 
 impl Step {
@@ -47,7 +49,14 @@ impl Step {
             program: program.into(),
             args: args.iter().map(|a| a.to_string()).collect(),
             env: Vec::new(),
+            after: None,
         }
+    }
+
+    /// The same step, started only once the step named `name` (another lane's) has ended.
+    pub fn after(mut self, name: &str) -> Step {
+        self.after = Some(name.into());
+        self
     }
 
     /// The same step with extra environment variables.
@@ -190,15 +199,21 @@ fn run_step(root: &Path, step: &Step, out: Option<&mut Vec<u8>>) -> Outcome {
 /// Runs the lanes at once; the outcomes in lane order, each lane's steps in order. The
 /// first lane prints live; the others' output is printed when each ends.
 pub fn run_lanes(root: &Path, lanes: &[Lane]) -> Vec<Outcome> {
+    let finished = Finished::default();
+    let finished = &finished;
     std::thread::scope(|scope| {
         let mut handles = Vec::new();
         for (i, lane) in lanes.iter().enumerate().skip(1) {
             handles.push(scope.spawn(move || {
                 let mut outcomes = Vec::new();
                 for step in lane {
+                    if let Some(first) = &step.after {
+                        finished.wait_for(first, lanes);
+                    }
                     let mut buf =
                         format!("\n=== xtask test: {} (lane {})\n", step.name, i + 1).into_bytes();
                     let o = run_step(root, step, Some(&mut buf));
+                    finished.add(&step.name);
                     let mut stdout = std::io::stdout().lock();
                     let _ = stdout.write_all(&buf);
                     let _ = stdout.flush();
@@ -209,13 +224,57 @@ pub fn run_lanes(root: &Path, lanes: &[Lane]) -> Vec<Outcome> {
         }
         let mut all: Vec<Outcome> = lanes
             .first()
-            .map(|lane| lane.iter().map(|s| run_step(root, s, None)).collect())
+            .map(|lane| {
+                lane.iter()
+                    .map(|s| {
+                        let o = run_step(root, s, None);
+                        finished.add(&s.name);
+                        o
+                    })
+                    .collect()
+            })
             .unwrap_or_default();
         for h in handles {
             all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
         }
         all
     })
+}
+
+/// The names of the steps that have ended, for a step that waits for another lane's.
+#[derive(Default)]
+struct Finished {
+    names: std::sync::Mutex<Vec<String>>,
+    changed: std::sync::Condvar,
+}
+
+impl Finished {
+    fn add(&self, name: &str) {
+        if let Ok(mut names) = self.names.lock() {
+            names.push(name.to_string());
+        }
+        self.changed.notify_all();
+    }
+
+    /// Blocks until step `name` has ended; at once when no lane of the first has it (a step
+    /// of a lane never waits for its own lane's, which runs before it in order).
+    fn wait_for(&self, name: &str, lanes: &[Lane]) {
+        let in_first = lanes
+            .first()
+            .is_some_and(|l| l.iter().any(|s| s.name == name));
+        if !in_first {
+            return;
+        }
+        let Ok(mut names) = self.names.lock() else {
+            return;
+        };
+        while !names.iter().any(|n| n == name) {
+            names = match self.changed.wait(names) {
+                Ok(n) => n,
+                Err(_) => return,
+            };
+        }
+    }
 }
 
 /// User + system seconds of this process's waited-for children so far (`getrusage`), for

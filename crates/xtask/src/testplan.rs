@@ -10,6 +10,17 @@ pub const SETUP: &str = "set-up (venv, pdflatex, chromium, qemu, thumbv7em targe
 /// Its CPU budget, in seconds.
 pub const SETUP_BUDGET: f64 = 300.0;
 
+/// The step of the workspace's tests, whose build the Python package's step reuses.
+pub const RUST_TESTS: &str = "rust tests, snapshots, fuzz run (cargo nextest run --workspace)";
+
+/// The step of the Python package's tests.
+pub const PYTHON_PACKAGE: &str = "python package (cargo xtask python --prebuilt --test: the test build's cdylib, pytest crates/twbr-py/tests)";
+
+/// `PYO3_BUILD_EXTENSION_MODULE=1` for every cargo step: the binding's cdylib is an
+/// extension module (no libpython linked), as maturin builds it, and pyo3's build script
+/// sees the same environment in every step (else it reruns and pyo3 compiles again).
+const PYO3_ENV: (&str, &str) = ("PYO3_BUILD_EXTENSION_MODULE", "1");
+
 /// A step running Rust tests with `args` (packages, features, targets): by cargo-nextest
 /// when it is installed (every test its own process, the tests of all binaries spread over
 /// the cores), else by `cargo test`. The binaries the tests call are the ones this build
@@ -38,6 +49,7 @@ fn tests_step(name: &str, budget: f64, cargo: &str, args: &[&str], env: &[(&str,
     Step::new(name, budget, cargo, &all).env(env).env(&[
         ("TWBR_PREBUILT_BINARIES", "1"),
         ("OPENBLAS_NUM_THREADS", "1"),
+        PYO3_ENV,
     ])
 }
 
@@ -64,7 +76,7 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
         // The scale report's figure is built only with its feature: lint and test it too.
         Step::new(
             "rust lint (clippy -D warnings)",
-            420.0,
+            480.0,
             &cargo,
             &[
                 "clippy",
@@ -76,7 +88,8 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
                 "-D",
                 "warnings",
             ],
-        ),
+        )
+        .env(&[PYO3_ENV]),
         // A check for the host; the firmware step builds it without std for the real
         // target (thumbv7em, release).
         Step::new(
@@ -86,7 +99,7 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
             &["check", "-p", "twbr-model", "--no-default-features"],
         ),
         tests_step(
-            "rust tests, snapshots, fuzz run (cargo nextest run --workspace)",
+            RUST_TESTS,
             1100.0,
             &cargo,
             &["--workspace", "--features", "xtask/scale-report"],
@@ -98,7 +111,8 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
             &cargo,
             &["test", "--doc", "--workspace", "--features", "xtask/scale-report"],
         )
-        .env(test_env),
+        .env(test_env)
+        .env(&[PYO3_ENV]),
         // The opt-in member segmented_twbr_n32 (twbr-model's feature segments-32): compiled
         // and tested here, since no default build compiles it.
         tests_step(
@@ -138,20 +152,29 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
         "derive/twbr_export",
         "derive/models",
         "derive/tests",
+        "crates/twbr-py/python",
+        "crates/twbr-py/tests",
     ];
     let side = vec![
         Step::new(
             "python format (ruff format --check)",
             5.0,
             py,
-            &["-m", "ruff", "format", "--check", "derive"],
+            &[
+                "-m",
+                "ruff",
+                "format",
+                "--check",
+                "derive",
+                "crates/twbr-py",
+            ],
         )
         .env(penv),
         Step::new(
             "python lint (ruff check)",
             5.0,
             py,
-            &["-m", "ruff", "check", "derive"],
+            &["-m", "ruff", "check", "derive", "crates/twbr-py"],
         )
         .env(penv),
         Step::new("python types (mypy)", 20.0, py, &mypy).env(penv),
@@ -180,6 +203,16 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
             &xtask,
             &["regen", "--force", "--check"],
         ),
+        // After the Rust tests: their build compiled the binding's cdylib (twbr-py's
+        // integration test needs its library) with the workspace's features, and the twbr
+        // binary the package's tests compare with; this step builds nothing.
+        Step::new(
+            PYTHON_PACKAGE,
+            30.0,
+            &xtask,
+            &["python", "--prebuilt", "--test"],
+        )
+        .after(RUST_TESTS),
     ];
     vec![rust, side]
 }

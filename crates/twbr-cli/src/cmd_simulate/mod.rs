@@ -24,11 +24,8 @@ use twbr_sim::SimError;
 mod balance;
 mod contact;
 
-/// Default relative and absolute tolerance of dopri5.
-pub const DEFAULT_TOL: f64 = 1e-12;
-/// Default relative and absolute tolerance of sdirk4 (order 4: 1e-12 would
-/// cost it many steps; 1e-8 is below what a stiff model's plots can show).
-pub const DEFAULT_TOL_SDIRK4: f64 = 1e-8;
+/// Default tolerances of dopri5 and sdirk4 (twbr-sim's, shared with the Python package).
+pub use twbr_sim::run::{DEFAULT_TOL, DEFAULT_TOL_SDIRK4};
 
 /// The integrator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

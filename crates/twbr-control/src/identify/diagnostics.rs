@@ -21,10 +21,14 @@ pub const WHITE_P: f64 = 1e-3;
 /// when it exceeds their median by this factor.
 pub const OUTLIER_FACTOR: f64 = 3.0;
 
+/// A channel's σ is above its expected noise (`--noise`) when it exceeds it by this
+/// factor (the estimate of σ from a few hundred residuals is good to a few percent).
+pub const NOISE_FACTOR: f64 = 1.5;
+
 /// The whiteness of one channel's residuals.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChannelDiagnostics {
-    /// The channel: an index into x = [q, q̇r].
+    /// The channel: its position in the record's channels.
     pub channel: usize,
     /// Its residual σ.
     pub sigma: f64,
@@ -36,8 +40,8 @@ pub struct ChannelDiagnostics {
     pub p_value: f64,
     /// The residuals are white (p ≥ [`WHITE_P`]).
     pub white: bool,
-    /// Its σ is more than [`OUTLIER_FACTOR`] times the median of its kind's (or above the
-    /// expected noise, where it was given).
+    /// Its σ is more than [`OUTLIER_FACTOR`] times the median of its kind's, or, where its
+    /// expected noise was given, more than [`NOISE_FACTOR`] times that.
     pub sigma_high: bool,
 }
 
@@ -163,27 +167,28 @@ pub fn chi2_sf(x: f64, k: usize) -> f64 {
     gamma_q(k as f64 / 2.0, x / 2.0)
 }
 
-/// The diagnostics of the residuals `residuals[c]` of the channels `channels` (indices
-/// into x = [q, q̇r], the first `nq` coordinates), each with its σ. `hat`, where given, is
+/// The diagnostics of the residuals `residuals[c]` of a record's channels, each with its
+/// σ; `coordinate[c]` says its kind (a coordinate, or a quasi-velocity), the σ of a
+/// channel being compared with the others of its kind. `hat`, where given, is
 /// per channel (Σᵢ P_{i,i+k} for k = 1..=lags, Σᵢ P_{i,i}) of the fit's hat matrix P:
 /// the residuals of a least-squares fit are (I − P)·ε, so even white noise ε leaves
 /// E[Σᵢ eᵢeᵢ₊ₖ] = −σ²·Σᵢ P_{i,i+k} and E[Σᵢ eᵢ²] = σ²·(n − Σᵢ P_{i,i}); each window's free
 /// state removes a smooth curve from the residuals, a negative correlation at every short
-/// lag that would otherwise grow Q in proportion to the record's length. `noise`, where
-/// given, is the expected noise σ of each channel.
+/// lag that would otherwise grow Q in proportion to the record's length. `noise[c]`, where
+/// given, is the expected noise σ of channel c: its σ is then judged against it (above
+/// 1.5 times it is high) instead of against its kind's.
 pub fn diagnose(
-    channels: &[usize],
+    coordinate: &[bool],
     residuals: &[Vec<f64>],
     sigma: &[f64],
-    nq: usize,
     lags: usize,
     hat: Option<&[(Vec<f64>, f64)]>,
-    noise: Option<&[f64]>,
+    noise: &[Option<f64>],
 ) -> Vec<ChannelDiagnostics> {
     let median_of_kind = |c: usize| -> Option<f64> {
-        let kind = channels[c] < nq;
-        let mut others: Vec<f64> = (0..channels.len())
-            .filter(|&o| o != c && (channels[o] < nq) == kind)
+        let kind = coordinate[c];
+        let mut others: Vec<f64> = (0..coordinate.len())
+            .filter(|&o| o != c && coordinate[o] == kind)
             .map(|o| sigma[o])
             .collect();
         if others.len() < 2 {
@@ -192,7 +197,7 @@ pub fn diagnose(
         others.sort_by(f64::total_cmp);
         Some(others[others.len() / 2])
     };
-    (0..channels.len())
+    (0..coordinate.len())
         .map(|c| {
             let e = &residuals[c];
             let h = lags.min(e.len().saturating_sub(1)).max(1);
@@ -206,33 +211,38 @@ pub fn diagnose(
             };
             let q = ljung_box_corrected(e, h, &expected);
             let p = chi2_sf(q, h);
-            let above_kind = median_of_kind(c).is_some_and(|m| sigma[c] > OUTLIER_FACTOR * m);
-            let above_noise = noise.is_none_or(|n| sigma[c] > 1.5 * n[c]);
+            let sigma_high = match noise.get(c).copied().flatten() {
+                Some(n) => sigma[c] > NOISE_FACTOR * n,
+                None => median_of_kind(c).is_some_and(|m| sigma[c] > OUTLIER_FACTOR * m),
+            };
             ChannelDiagnostics {
-                channel: channels[c],
+                channel: c,
                 sigma: sigma[c],
                 ljung_box: q,
                 lags: h,
                 p_value: p,
                 white: p >= WHITE_P,
-                sigma_high: above_kind && above_noise,
+                sigma_high,
             }
         })
         .collect()
 }
 
-/// The one-line warning for `diags`, with `names[i]` the name of state i, or None when
-/// every channel is white with a σ like its kind's.
-pub fn warning(diags: &[ChannelDiagnostics], names: &[&str]) -> Option<String> {
+/// The one-line warning for `diags`, with `names[k]` the name of the channel of
+/// `diags[k]`, or None when every channel is white with a σ like its kind's (or its
+/// expected noise).
+pub fn warning(diags: &[ChannelDiagnostics], names: &[String]) -> Option<String> {
     let coloured: Vec<&str> = diags
         .iter()
-        .filter(|d| !d.white)
-        .map(|d| names[d.channel])
+        .zip(names)
+        .filter(|(d, _)| !d.white)
+        .map(|(_, n)| n.as_str())
         .collect();
     let high: Vec<&str> = diags
         .iter()
-        .filter(|d| d.sigma_high)
-        .map(|d| names[d.channel])
+        .zip(names)
+        .filter(|(d, _)| d.sigma_high)
+        .map(|(_, n)| n.as_str())
         .collect();
     if coloured.is_empty() && high.is_empty() {
         return None;
@@ -246,7 +256,7 @@ pub fn warning(diags: &[ChannelDiagnostics], names: &[&str]) -> Option<String> {
     }
     if !high.is_empty() {
         what.push(format!(
-            "the residual sigma of {} is far above the others'",
+            "the residual sigma of {} is far above the others' (or its --noise)",
             high.join(", ")
         ));
     }

@@ -44,15 +44,82 @@ pub use twbr_sim::schedule::Hold;
 
 pub use diagnostics::ChannelDiagnostics;
 
-/// A recorded trajectory: sample times, measured entries of x = [q, q̇r], applied torques.
+/// A measured quantity: Σ weight·x[state] over `terms` — a state itself
+/// ([`Channel::state`]), or a combination such as a wheel encoder's φ − θ (the wheel's
+/// angle relative to the chassis that carries the encoder).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    /// (index into x = [q, q̇r], weight).
+    pub terms: Vec<(usize, f64)>,
+}
+
+impl Channel {
+    /// The channel that measures state `i`.
+    pub fn state(i: usize) -> Self {
+        Channel {
+            terms: vec![(i, 1.0)],
+        }
+    }
+
+    /// The state it is, when it is one state with weight 1.
+    pub fn as_state(&self) -> Option<usize> {
+        match self.terms[..] {
+            [(i, 1.0)] => Some(i),
+            _ => None,
+        }
+    }
+
+    /// A coordinate-kind channel (its first term a coordinate) or a quasi-velocity one.
+    pub fn is_coordinate(&self, nq: usize) -> bool {
+        self.terms.first().is_some_and(|&(i, _)| i < nq)
+    }
+
+    /// Its name: the state's name, or the combination written out (`phi_l-theta_b1`,
+    /// `0.5*phi_l+0.5*phi_r`), with `states[i]` the name of state i.
+    pub fn name(&self, states: &[&str]) -> String {
+        if let Some(i) = self.as_state() {
+            return states[i].to_string();
+        }
+        let mut out = String::new();
+        for (k, &(i, w)) in self.terms.iter().enumerate() {
+            let sign = if w < 0.0 {
+                "-"
+            } else if k > 0 {
+                "+"
+            } else {
+                ""
+            };
+            let mag = w.abs();
+            if mag == 1.0 {
+                out.push_str(&format!("{sign}{}", states[i]));
+            } else {
+                out.push_str(&format!("{sign}{mag:?}*{}", states[i]));
+            }
+        }
+        out
+    }
+
+    /// Its value at the state x.
+    fn at(&self, x: &DVector<f64>) -> f64 {
+        self.terms.iter().map(|&(i, w)| w * x[i]).sum()
+    }
+
+    /// Entry j of its row of a sensitivity matrix ∂x/∂(·): Σ w·s[(i, j)].
+    fn rate(&self, s: &DMatrix<f64>, j: usize) -> f64 {
+        self.terms.iter().map(|&(i, w)| w * s[(i, j)]).sum()
+    }
+}
+
+/// A recorded trajectory: sample times, measured channels, applied torques.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
     /// Sample times, strictly increasing.
     pub t: Vec<f64>,
-    /// The measured channels: indices into x = [q, q̇r].
-    pub channels: Vec<usize>,
-    /// Per sample, the measured values of `channels`.
-    pub y: Vec<Vec<f64>>,
+    /// The measured channels.
+    pub channels: Vec<Channel>,
+    /// Per sample, the measured values of `channels`; None where a channel was not
+    /// measured at that sample (a multi-rate log).
+    pub y: Vec<Vec<Option<f64>>>,
     /// Per sample, the applied torques u (between samples as [`Settings::hold`] says).
     pub u: Vec<Vec<f64>>,
 }
@@ -77,16 +144,20 @@ pub struct Settings {
     pub lags: usize,
     /// Called after each accepted Levenberg–Marquardt step (None: nothing is reported).
     pub progress: Option<fn(&Progress)>,
-    /// Measured channels (indices into x = [q, q̇r]) with a constant offset to estimate:
-    /// the measurement is x + b + noise.
-    pub bias: Vec<usize>,
+    /// Measured channels with a constant offset to estimate: the measurement is the
+    /// channel's value + b + noise. One offset per channel over all the records that
+    /// measure it (the same sensor).
+    pub bias: Vec<Channel>,
+    /// The expected noise σ of some channels (a sensor's datasheet): a channel whose
+    /// residual σ exceeds 1.5 times it is flagged in the diagnostics.
+    pub noise: Vec<(Channel, f64)>,
 }
 
 /// The estimated constant offset of a measured channel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Bias {
-    /// The channel: an index into x = [q, q̇r].
-    pub channel: usize,
+    /// The channel.
+    pub channel: Channel,
     /// The offset (the channel's unit).
     pub value: f64,
     /// Its standard error (white residuals).
@@ -119,6 +190,7 @@ impl PartialEq for Settings {
             && self.hold == o.hold
             && self.lags == o.lags
             && self.bias == o.bias
+            && self.noise == o.noise
     }
 }
 
@@ -133,6 +205,7 @@ impl Default for Settings {
             lags: diagnostics::DEFAULT_LAGS,
             progress: None,
             bias: Vec::new(),
+            noise: Vec::new(),
         }
     }
 }
@@ -180,21 +253,32 @@ pub struct Identification {
     pub correlation: DMatrix<f64>,
     /// RMS of the residuals y − x(t) over all channels and samples, in their units.
     pub residual_rms: f64,
-    /// Each channel's noise σ as estimated from its residuals.
-    pub channel_std: Vec<f64>,
-    /// Samples used.
+    /// Per record, in the order given: its samples, windows, channel σ and diagnostics.
+    pub records: Vec<RecordFit>,
+    /// Samples used, over all records.
     pub samples: usize,
-    /// Number of windows.
+    /// Number of windows, over all records.
     pub windows: usize,
     /// Levenberg–Marquardt iterations in all fits.
     pub iterations: usize,
-    /// Per measured channel (in the order of `Recording::channels`): is its residual
-    /// white noise?
-    pub diagnostics: Vec<ChannelDiagnostics>,
     /// The Newey–West lag truncation of the robust standard errors (samples).
     pub newey_west_lags: usize,
     /// The channel offsets of [`Settings::bias`], in its order.
     pub biases: Vec<Bias>,
+}
+
+/// What the fit says of one record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordFit {
+    /// Its samples (rows).
+    pub samples: usize,
+    /// Its windows.
+    pub windows: usize,
+    /// Each channel's noise σ as estimated from its residuals (in the order of
+    /// `Recording::channels`).
+    pub channel_std: Vec<f64>,
+    /// Per channel (in the same order): is its residual white noise?
+    pub diagnostics: Vec<ChannelDiagnostics>,
 }
 
 /// The relative standard error, with the residuals at the initial parameters, above which
@@ -336,87 +420,105 @@ fn trace(
 }
 
 /// The linearised least-squares problem at one point: JᵀWJ, JᵀWe, the weighted cost and
-/// the raw residuals per channel.
+/// the raw residuals per record and channel (the measured samples only, in order).
 struct Normal {
     jtj: DMatrix<f64>,
     jte: DVector<f64>,
     cost: f64,
-    residuals: Vec<Vec<f64>>,
+    residuals: Vec<Vec<Vec<f64>>>,
+}
+
+/// One window: its record and its (first, last) samples, inclusive.
+#[derive(Debug, Clone, Copy)]
+struct Win {
+    rec: usize,
+    first: usize,
+    last: usize,
 }
 
 struct Problem<'a> {
     model: &'a dyn DynModel,
-    rec: &'a Recording,
-    wins: Vec<(usize, usize)>,
+    recs: &'a [Recording],
+    wins: Vec<Win>,
     max_step: f64,
     hold: Hold,
     nx: usize,
     /// The model's parameter count: entries of p past it are channel offsets.
     np: usize,
-    /// Per offset, the channel it is added to (a position in `rec.channels`).
-    bias: Vec<usize>,
+    /// Per record and channel, the offset it carries: p[np + k].
+    bias_of: Vec<Vec<Option<usize>>>,
+    /// Measured entries over all records (the residuals).
+    n_res: usize,
 }
 
+/// Per record and channel, a value (σ, a residual list, …).
+type PerChannel<T> = Vec<Vec<T>>;
+
 impl Problem<'_> {
-    /// The offset added to channel position `c` at parameters `p`.
-    fn offset(&self, p: &[f64], c: usize) -> f64 {
-        self.bias
-            .iter()
-            .enumerate()
-            .filter(|(_, &b)| b == c)
-            .map(|(k, _)| p[self.np + k])
-            .sum()
+    /// The offset added to channel `c` of record `r` at parameters `p`.
+    fn offset(&self, p: &[f64], r: usize, c: usize) -> f64 {
+        self.bias_of[r][c].map_or(0.0, |k| p[self.np + k])
     }
 
-    /// ∂(offset of channel c)/∂p[j]: 1 for the channel's own offset.
-    fn offset_rate(&self, j: usize, c: usize) -> f64 {
-        if j >= self.np && self.bias[j - self.np] == c {
+    /// ∂(offset of channel c of record r)/∂p[j]: 1 for the channel's own offset.
+    fn offset_rate(&self, j: usize, r: usize, c: usize) -> f64 {
+        if j >= self.np && self.bias_of[r][c] == Some(j - self.np) {
             1.0
         } else {
             0.0
         }
     }
-}
 
-impl Problem<'_> {
+    /// The state and sensitivities along window `w`.
+    fn trace(&self, p: &[f64], est: &[usize], w: usize, z: &DVector<f64>) -> Result<Trace> {
+        let win = self.wins[w];
+        trace(
+            self.model,
+            p,
+            est,
+            &self.recs[win.rec],
+            (win.first, win.last),
+            z,
+            self.max_step,
+            self.hold,
+        )
+    }
+
     fn normal(
         &self,
         p: &[f64],
         est: &[usize],
         z: &[DVector<f64>],
-        sigma: &[f64],
+        sigma: &PerChannel<f64>,
     ) -> Result<Normal> {
         let ne = est.len();
         let n = ne + self.wins.len() * self.nx;
         let mut jtj = DMatrix::zeros(n, n);
         let mut jte = DVector::zeros(n);
         let mut cost = 0.0;
-        let mut residuals = vec![Vec::new(); self.rec.channels.len()];
+        let mut residuals: PerChannel<Vec<f64>> = self
+            .recs
+            .iter()
+            .map(|r| vec![Vec::new(); r.channels.len()])
+            .collect();
         let mut row = DVector::zeros(ne + self.nx);
-        for (w, &win) in self.wins.iter().enumerate() {
-            let tr = trace(
-                self.model,
-                p,
-                est,
-                self.rec,
-                win,
-                &z[w],
-                self.max_step,
-                self.hold,
-            )?;
+        for (w, win) in self.wins.iter().enumerate() {
+            let rec = &self.recs[win.rec];
+            let tr = self.trace(p, est, w, &z[w])?;
             let off = ne + w * self.nx;
             let idx: Vec<usize> = (0..ne).chain(off..off + self.nx).collect();
             for (k, (x, sz, sp)) in tr.points.iter().enumerate() {
-                let i = win.0 + k;
-                for (c, &ch) in self.rec.channels.iter().enumerate() {
-                    let e = self.rec.y[i][c] - x[ch] - self.offset(p, c);
-                    residuals[c].push(e);
-                    let wgt = 1.0 / sigma[c];
+                let i = win.first + k;
+                for (c, ch) in rec.channels.iter().enumerate() {
+                    let Some(y) = rec.y[i][c] else { continue };
+                    let e = y - ch.at(x) - self.offset(p, win.rec, c);
+                    residuals[win.rec][c].push(e);
+                    let wgt = 1.0 / sigma[win.rec][c];
                     for j in 0..ne {
-                        row[j] = (sp[(ch, j)] + self.offset_rate(est[j], c)) * wgt;
+                        row[j] = (ch.rate(sp, j) + self.offset_rate(est[j], win.rec, c)) * wgt;
                     }
                     for j in 0..self.nx {
-                        row[ne + j] = sz[(ch, j)] * wgt;
+                        row[ne + j] = ch.rate(sz, j) * wgt;
                     }
                     let ew = e * wgt;
                     cost += ew * ew;
@@ -445,31 +547,36 @@ impl Problem<'_> {
 /// states eliminated) and, per channel, the lag sums of the hat matrix the Ljung–Box
 /// statistic is corrected by.
 struct FinalPass {
-    /// Per sample: gᵢ = Σ_c (∂ŷ/∂p − H_pz·H_zz⁻¹·∂ŷ/∂z)ᵀ·w_c²·e (ne).
-    scores: Vec<DVector<f64>>,
-    /// Per channel: (Σᵢ P_{i,i+k} for k = 1..=lags, Σᵢ P_{i,i}), P the hat matrix of the
-    /// window states (in weighted units) restricted to the channel.
-    hat: Vec<(Vec<f64>, f64)>,
+    /// Per record and sample: gᵢ = Σ_c (∂ŷ/∂p − H_pz·H_zz⁻¹·∂ŷ/∂z)ᵀ·w_c²·e (ne).
+    scores: Vec<Vec<DVector<f64>>>,
+    /// Per record and channel: (Σᵢ P_{i,i+k} for k = 1..=lags, Σᵢ P_{i,i}), P the hat
+    /// matrix of the window states (in weighted units) restricted to the channel's
+    /// measured samples.
+    hat: PerChannel<(Vec<f64>, f64)>,
 }
 
 impl Problem<'_> {
     /// One more pass at the final point (see [`FinalPass`]).
-    #[allow(clippy::too_many_arguments)]
     fn final_pass(
         &self,
         nm: &Normal,
         p: &[f64],
         est: &[usize],
         z: &[DVector<f64>],
-        sigma: &[f64],
+        sigma: &PerChannel<f64>,
         lags: usize,
     ) -> Result<FinalPass> {
         let ne = est.len();
         let nx = self.nx;
-        let nc = self.rec.channels.len();
-        let mut scores: Vec<DVector<f64>> = Vec::with_capacity(self.rec.t.len());
-        let mut hat = vec![(vec![0.0; lags], 0.0); nc];
-        for (w, &win) in self.wins.iter().enumerate() {
+        let mut scores: Vec<Vec<DVector<f64>>> = vec![Vec::new(); self.recs.len()];
+        let mut hat: PerChannel<(Vec<f64>, f64)> = self
+            .recs
+            .iter()
+            .map(|r| vec![(vec![0.0; lags], 0.0); r.channels.len()])
+            .collect();
+        for (w, win) in self.wins.iter().enumerate() {
+            let rec = &self.recs[win.rec];
+            let nc = rec.channels.len();
             let o = ne + w * nx;
             let mut zz = nm.jtj.view((o, o), (nx, nx)).into_owned();
             let scale = zz.diagonal().amax().max(f64::MIN_POSITIVE);
@@ -482,28 +589,21 @@ impl Problem<'_> {
                 Some(c) => c.solve(&pz.transpose()).transpose(),
                 None => DMatrix::zeros(ne, nx),
             };
-            let tr = trace(
-                self.model,
-                p,
-                est,
-                self.rec,
-                win,
-                &z[w],
-                self.max_step,
-                self.hold,
-            )?;
+            let tr = self.trace(p, est, w, &z[w])?;
             // Per channel, the weighted state rows of the window and H_zz⁻¹ times them.
             let mut rows: Vec<Vec<(DVector<f64>, DVector<f64>)>> = vec![Vec::new(); nc];
             for (k, (x, sz, sp)) in tr.points.iter().enumerate() {
-                let i = win.0 + k;
+                let i = win.first + k;
                 let mut gi = DVector::zeros(ne);
-                for (c, &ch) in self.rec.channels.iter().enumerate() {
-                    let wgt = 1.0 / sigma[c];
-                    let ew = (self.rec.y[i][c] - x[ch] - self.offset(p, c)) * wgt;
-                    let rz = sz.row(ch).transpose() * wgt;
+                for (c, ch) in rec.channels.iter().enumerate() {
+                    let Some(y) = rec.y[i][c] else { continue };
+                    let wgt = 1.0 / sigma[win.rec][c];
+                    let ew = (y - ch.at(x) - self.offset(p, win.rec, c)) * wgt;
+                    let rz = DVector::from_fn(nx, |j, _| ch.rate(sz, j) * wgt);
                     let elim = &b * &rz;
                     for j in 0..ne {
-                        gi[j] += ((sp[(ch, j)] + self.offset_rate(est[j], c)) * wgt - elim[j]) * ew;
+                        let dp = (ch.rate(sp, j) + self.offset_rate(est[j], win.rec, c)) * wgt;
+                        gi[j] += (dp - elim[j]) * ew;
                     }
                     let v = match &chol {
                         Some(c) => c.solve(&rz),
@@ -511,14 +611,15 @@ impl Problem<'_> {
                     };
                     rows[c].push((rz, v));
                 }
-                scores.push(gi);
+                scores[win.rec].push(gi);
             }
             for (c, r) in rows.iter().enumerate() {
+                let h = &mut hat[win.rec][c];
                 for a in 0..r.len() {
-                    hat[c].1 += r[a].0.dot(&r[a].1);
+                    h.1 += r[a].0.dot(&r[a].1);
                     for k in 1..=lags {
                         if a + k < r.len() {
-                            hat[c].0[k - 1] += r[a].0.dot(&r[a + k].1);
+                            h.0[k - 1] += r[a].0.dot(&r[a + k].1);
                         }
                     }
                 }
@@ -529,30 +630,33 @@ impl Problem<'_> {
 
     /// The Newey–West (Bartlett kernel, `lags` samples) sandwich covariance of the
     /// parameters from the scores gᵢ of [`FinalPass`]: F⁻¹·S·F⁻¹, S the long-run
-    /// covariance of gᵢ. For white residuals S ≈ s²·F and this is s²·F⁻¹; for coloured
-    /// ones it counts the correlation of neighbouring samples' scores that s²·F⁻¹ ignores.
+    /// covariance of gᵢ, summed over the records (independent of each other). For white
+    /// residuals S ≈ s²·F and this is s²·F⁻¹; for coloured ones it counts the correlation
+    /// of neighbouring samples' scores that s²·F⁻¹ ignores.
     fn robust_covariance(
         &self,
-        g: &[DVector<f64>],
+        scores: &[Vec<DVector<f64>>],
         ne: usize,
         finv: &DMatrix<f64>,
         lags: usize,
     ) -> DMatrix<f64> {
-        let n = g.len();
         let mut s = DMatrix::zeros(ne, ne);
-        for gi in g {
-            s += gi * gi.transpose();
-        }
-        for l in 1..=lags.min(n.saturating_sub(1)) {
-            let wl = 1.0 - l as f64 / (lags as f64 + 1.0);
-            let mut c = DMatrix::zeros(ne, ne);
-            for i in l..n {
-                c += &g[i] * g[i - l].transpose();
+        for g in scores {
+            let n = g.len();
+            for gi in g {
+                s += gi * gi.transpose();
             }
-            s += (&c + c.transpose()) * wl;
+            for l in 1..=lags.min(n.saturating_sub(1)) {
+                let wl = 1.0 - l as f64 / (lags as f64 + 1.0);
+                let mut c = DMatrix::zeros(ne, ne);
+                for i in l..n {
+                    c += &g[i] * g[i - l].transpose();
+                }
+                s += (&c + c.transpose()) * wl;
+            }
         }
         // The degrees of freedom, as in s².
-        let n_res = (n * self.rec.channels.len()) as f64;
+        let n_res = self.n_res as f64;
         let dof = n_res - (ne + self.wins.len() * self.nx) as f64;
         finv * s * finv * (n_res / dof)
     }
@@ -619,7 +723,7 @@ fn fit(
     p: &mut [f64],
     est: &[usize],
     z: &mut [DVector<f64>],
-    sigma: &[f64],
+    sigma: &PerChannel<f64>,
     settings: &Settings,
     positive: &[bool],
     done: usize,
@@ -698,7 +802,10 @@ fn fit(
         }
     }
     Err(ControlError::Numerical(format!(
-        "the fit did not converge in {} Levenberg–Marquardt iterations (weighted cost {:.6e})",
+        "the fit did not converge in {} Levenberg–Marquardt iterations (weighted cost \
+         {:.6e}): the data determine some direction of the parameters and window states \
+         poorly; start nearer the truth, estimate fewer parameters, add records, or allow \
+         more iterations",
         settings.max_iterations, nm.cost
     )))
 }
@@ -807,42 +914,121 @@ fn screen(
 }
 
 /// Identifies the parameters `estimate` (indices into the model's parameters) of `model`
-/// from `rec`, starting from `p0` (the others stay fixed). Errors: a record too short
-/// for one window, or more unknowns than residuals, is [`ControlError::Invalid`]; a fit
-/// that does not converge, or a model that diverges inside a window from the start, is
-/// [`ControlError::Numerical`].
+/// from the records `recs` jointly (one parameter set; each record with its own windows,
+/// window states and channel σ), starting from `p0` (the others stay fixed). Errors: no
+/// record, a record too short for one window, an offset or noise level of a channel no
+/// record measures, or more unknowns than measurements, is [`ControlError::Invalid`]; a
+/// fit that does not converge, or a model that diverges inside a window from the start,
+/// is [`ControlError::Numerical`].
 pub fn identify(
     model: &dyn DynModel,
     p0: &[f64],
     estimate: &[usize],
-    rec: &Recording,
+    recs: &[Recording],
     settings: &Settings,
 ) -> Result<Identification> {
     let info = model.info();
     let (nq, nk, _, _) = info.sizes();
     let nx = nq + nk;
-    let wins = windows(&rec.t, settings.window);
-    if wins.is_empty() {
-        return Err(ControlError::Invalid(
-            "the record is too short for one window".into(),
-        ));
+    if recs.is_empty() {
+        return Err(ControlError::Invalid("no record to fit".into()));
     }
-    let np = info.parameters.len();
-    // The offsets: positions in rec.channels, appended to p after the model's parameters.
-    let mut bias = Vec::new();
-    for &b in &settings.bias {
-        let pos = rec.channels.iter().position(|&c| c == b).ok_or_else(|| {
-            ControlError::Invalid(format!("an offset of state {b}, which is not measured"))
-        })?;
-        if bias.contains(&pos) {
+    let mut wins = Vec::new();
+    let mut per_record_windows = Vec::new();
+    for (r, rec) in recs.iter().enumerate() {
+        let w = windows(&rec.t, settings.window);
+        if w.is_empty() {
             return Err(ControlError::Invalid(format!(
-                "the offset of state {b} is asked for twice"
+                "record {} is too short for one window",
+                r + 1
             )));
         }
-        bias.push(pos);
+        let nu = info.inputs.len();
+        let widths_ok = rec.y.len() == rec.t.len()
+            && rec.u.len() == rec.t.len()
+            && rec.y.iter().all(|y| y.len() == rec.channels.len())
+            && rec.u.iter().all(|u| u.len() == nu);
+        if !widths_ok {
+            return Err(ControlError::Invalid(format!(
+                "record {}: every sample needs one value (or None) per channel and {nu} inputs",
+                r + 1
+            )));
+        }
+        let terms_ok = rec
+            .channels
+            .iter()
+            .all(|c| !c.terms.is_empty() && c.terms.iter().all(|&(i, w)| i < nx && w.is_finite()));
+        let finite = rec.t.iter().all(|v| v.is_finite())
+            && rec.y.iter().flatten().flatten().all(|v| v.is_finite())
+            && rec.u.iter().flatten().all(|v| v.is_finite());
+        if !terms_ok || !finite {
+            return Err(ControlError::Invalid(format!(
+                "record {}: a channel names no state or a state past the model's {nx}, or a \
+                 value is not finite",
+                r + 1
+            )));
+        }
+        if let Some(c) = (0..rec.channels.len()).find(|&c| rec.y.iter().all(|y| y[c].is_none())) {
+            return Err(ControlError::Invalid(format!(
+                "record {}: channel {c} has no measurement",
+                r + 1
+            )));
+        }
+        per_record_windows.push(w.len());
+        wins.extend(w.into_iter().map(|(first, last)| Win {
+            rec: r,
+            first,
+            last,
+        }));
     }
-    let nb = bias.len();
-    let n_res = rec.t.len() * rec.channels.len();
+    let np = info.parameters.len();
+    // The offsets, appended to p after the model's parameters: one per --bias channel,
+    // shared by every record that measures it.
+    let mut bias_of: PerChannel<Option<usize>> =
+        recs.iter().map(|r| vec![None; r.channels.len()]).collect();
+    for (k, b) in settings.bias.iter().enumerate() {
+        if settings.bias[..k].contains(b) {
+            return Err(ControlError::Invalid(format!(
+                "the offset of channel {:?} is asked for twice",
+                b.terms
+            )));
+        }
+        let mut found = false;
+        for (r, rec) in recs.iter().enumerate() {
+            if let Some(c) = rec.channels.iter().position(|c| c == b) {
+                bias_of[r][c] = Some(k);
+                found = true;
+            }
+        }
+        if !found {
+            return Err(ControlError::Invalid(format!(
+                "an offset of channel {:?}, which no record measures",
+                b.terms
+            )));
+        }
+    }
+    let mut noise: PerChannel<Option<f64>> =
+        recs.iter().map(|r| vec![None; r.channels.len()]).collect();
+    for (b, sigma) in &settings.noise {
+        let mut found = false;
+        for (r, rec) in recs.iter().enumerate() {
+            if let Some(c) = rec.channels.iter().position(|c| c == b) {
+                noise[r][c] = Some(*sigma);
+                found = true;
+            }
+        }
+        if !found {
+            return Err(ControlError::Invalid(format!(
+                "a noise level of channel {:?}, which no record measures",
+                b.terms
+            )));
+        }
+    }
+    let nb = settings.bias.len();
+    let n_res: usize = recs
+        .iter()
+        .map(|r| r.y.iter().flatten().filter(|v| v.is_some()).count())
+        .sum();
     let n_unknowns = estimate.len() + nb + wins.len() * nx;
     if n_res <= n_unknowns {
         return Err(ControlError::Invalid(format!(
@@ -865,21 +1051,28 @@ pub fn identify(
     let p0 = &p0[..];
     let prob = Problem {
         np,
-        bias: bias.clone(),
+        bias_of,
         model,
-        rec,
+        recs,
         wins: wins.clone(),
         max_step: settings.max_step,
         hold: settings.hold,
         nx,
+        n_res,
     };
-    // Window states start at the measurements (unmeasured entries at 0).
+    // Window states start at the measurements: a state measured as itself at its first
+    // measured sample of the window; the other entries at 0.
     let mut z: Vec<DVector<f64>> = wins
         .iter()
-        .map(|&(s, _)| {
+        .map(|win| {
+            let rec = &recs[win.rec];
             let mut v = DVector::zeros(nx);
-            for (c, &ch) in rec.channels.iter().enumerate() {
-                v[ch] = rec.y[s][c];
+            for (c, ch) in rec.channels.iter().enumerate() {
+                if let Some(s) = ch.as_state() {
+                    if let Some(y) = (win.first..=win.last).find_map(|i| rec.y[i][c]) {
+                        v[s] = y;
+                    }
+                }
             }
             v
         })
@@ -888,12 +1081,18 @@ pub fn identify(
     let mut est: Vec<usize> = estimate.iter().copied().chain(np..np + nb).collect();
     let mut found = Undetermined::default();
     // Channel σ: start from each channel's spread, then from the residuals.
-    let mut sigma: Vec<f64> = (0..rec.channels.len())
-        .map(|c| {
-            let v: Vec<f64> = rec.y.iter().map(|y| y[c]).collect();
-            let mean = v.iter().sum::<f64>() / v.len() as f64;
-            let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
-            var.sqrt().max(1e-9) * 1e-2
+    let mut sigma: PerChannel<f64> = recs
+        .iter()
+        .map(|rec| {
+            (0..rec.channels.len())
+                .map(|c| {
+                    let v: Vec<f64> = rec.y.iter().filter_map(|y| y[c]).collect();
+                    let n = v.len().max(1) as f64;
+                    let mean = v.iter().sum::<f64>() / n;
+                    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+                    var.sqrt().max(1e-9) * 1e-2
+                })
+                .collect()
         })
         .collect();
     // Window states alone first: the parameters' sensitivities are then evaluated near
@@ -919,6 +1118,8 @@ pub fn identify(
         true,
         np,
     );
+    // What the prescreen left out, to be judged again at the estimate.
+    let mut prescreened: Vec<usize> = found.unidentifiable.clone();
     let mut rounds = 0;
     let nm = loop {
         rounds += 1;
@@ -928,17 +1129,22 @@ pub fn identify(
         iterations += it;
         // Re-weight: each channel's σ from its residuals.
         let dof = (n_res - (est.len() + wins.len() * nx)) as f64 / n_res as f64;
-        let new: Vec<f64> = nm
+        let new: PerChannel<f64> = nm
             .residuals
             .iter()
-            .map(|r| {
-                let ms = r.iter().map(|e| e * e).sum::<f64>() / r.len() as f64;
-                (ms / dof).sqrt().max(1e-15)
+            .map(|rec| {
+                rec.iter()
+                    .map(|r| {
+                        let ms = r.iter().map(|e| e * e).sum::<f64>() / r.len().max(1) as f64;
+                        (ms / dof).sqrt().max(1e-15)
+                    })
+                    .collect()
             })
             .collect();
         let changed = new
             .iter()
-            .zip(&sigma)
+            .flatten()
+            .zip(sigma.iter().flatten())
             .any(|(a, b)| (a / b - 1.0).abs() > 0.05);
         sigma = new;
         // Identifiability of the current set, with the new weights.
@@ -950,6 +1156,41 @@ pub fn identify(
             continue;
         }
         if !changed || rounds >= 8 {
+            // The prescreen's s² is an upper bound, far above the final one when the
+            // initial parameters are far off or states go unmeasured: a parameter it left
+            // out is tried again with the s² of the estimate, and fitted if the same
+            // screen as the others' keeps it.
+            if !prescreened.is_empty() {
+                let mut trial: Vec<usize> =
+                    est.iter().copied().chain(prescreened.clone()).collect();
+                let mut again = Undetermined::default();
+                let mut p_trial = p.clone();
+                let nm_trial = prob.normal(&p_trial, &trial, &z, &sigma)?;
+                screen(
+                    &nm_trial,
+                    &mut trial,
+                    &mut p_trial,
+                    p0,
+                    &mut again,
+                    n_res,
+                    nx,
+                    limit,
+                    true,
+                    np,
+                );
+                let back: Vec<usize> = prescreened
+                    .iter()
+                    .copied()
+                    .filter(|j| trial.contains(j))
+                    .collect();
+                prescreened.clear();
+                if !back.is_empty() {
+                    found.unidentifiable.retain(|j| !back.contains(j));
+                    est = trial;
+                    rounds = 0;
+                    continue;
+                }
+            }
             break nm;
         }
     };
@@ -965,7 +1206,8 @@ pub fn identify(
     let std: Vec<f64> = (0..ne).map(|a| cov[(a, a)].max(0.0).sqrt()).collect();
     // Newey–West over about one window of samples: the span over which a model error
     // the window states cannot absorb stays correlated.
-    let newey_west_lags = (rec.t.len() as f64 / wins.len() as f64).round() as usize;
+    let samples: usize = recs.iter().map(|r| r.t.len()).sum();
+    let newey_west_lags = (samples as f64 / wins.len() as f64).round() as usize;
     let pass = prob.final_pass(&nm, &p, &est, &z, &sigma, settings.lags)?;
     let robust = if ne > 0 {
         let finv = f
@@ -989,7 +1231,7 @@ pub fn identify(
     for (a, &j) in est.iter().enumerate() {
         if j >= np {
             biases.push(Bias {
-                channel: rec.channels[bias[j - np]],
+                channel: settings.bias[j - np].clone(),
                 value: p[j],
                 std_error: std[a],
                 robust_std_error: robust_std[a],
@@ -1024,20 +1266,30 @@ pub fn identify(
     let order = |i: &usize| estimate.iter().position(|j| j == i).unwrap_or(usize::MAX);
     unidentifiable.sort_by_key(order);
     unidentifiable.dedup();
-    let all: Vec<f64> = nm.residuals.iter().flatten().copied().collect();
+    let all: Vec<f64> = nm.residuals.iter().flatten().flatten().copied().collect();
     let residual_rms = (all.iter().map(|e| e * e).sum::<f64>() / all.len() as f64).sqrt();
-    let diagnostics = diagnostics::diagnose(
-        &rec.channels,
-        &nm.residuals,
-        &sigma,
-        nq,
-        settings.lags,
-        Some(&pass.hat),
-        None,
-    );
+    let records = recs
+        .iter()
+        .enumerate()
+        .map(|(r, rec)| {
+            let kinds: Vec<bool> = rec.channels.iter().map(|c| c.is_coordinate(nq)).collect();
+            RecordFit {
+                samples: rec.t.len(),
+                windows: per_record_windows[r],
+                diagnostics: diagnostics::diagnose(
+                    &kinds,
+                    &nm.residuals[r],
+                    &sigma[r],
+                    settings.lags,
+                    Some(&pass.hat[r]),
+                    &noise[r],
+                ),
+                channel_std: sigma[r].clone(),
+            }
+        })
+        .collect();
     p.truncate(np);
     Ok(Identification {
-        diagnostics,
         newey_west_lags,
         biases,
         params: p,
@@ -1046,8 +1298,8 @@ pub fn identify(
         combinations,
         correlation,
         residual_rms,
-        channel_std: sigma,
-        samples: rec.t.len(),
+        records,
+        samples,
         windows: wins.len(),
         iterations,
     })

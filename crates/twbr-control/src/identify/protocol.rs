@@ -5,7 +5,7 @@
 //! with `substeps` steps per sample (not the identifier's integrator), with Gaussian
 //! noise on every recorded channel.
 
-use super::Recording;
+use super::{Channel, Recording};
 use crate::error::{ControlError, Result};
 use crate::lqr::{self, Weights};
 use crate::trim::{trim, TrimSpec};
@@ -82,7 +82,7 @@ pub fn record(model: &dyn DynModel, spec: &Protocol) -> Result<(Recording, Vec<f
     let mut noise = Noise(spec.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
     let mut rec = Recording {
         t: Vec::with_capacity(n),
-        channels: (0..nq + nk).collect(),
+        channels: (0..nq + nk).map(Channel::state).collect(),
         y: Vec::with_capacity(n),
         u: Vec::with_capacity(n),
     };
@@ -115,7 +115,7 @@ pub fn record(model: &dyn DynModel, spec: &Protocol) -> Result<(Recording, Vec<f
             })
             .collect();
         rec.t.push(t);
-        rec.y.push(y);
+        rec.y.push(y.iter().copied().map(Some).collect());
         rec.u.push(u.clone());
         let h = dt / spec.substeps as f64;
         for _ in 0..spec.substeps {
@@ -145,16 +145,17 @@ impl Recording {
             .chain(info.quasi_velocities)
             .map(|s| s.name)
             .collect();
-        let mut header = vec!["t"];
-        header.extend(self.channels.iter().map(|&c| states[c]));
-        header.extend(info.inputs.iter().map(|s| s.name));
+        let mut header = vec!["t".to_string()];
+        header.extend(self.channels.iter().map(|c| c.name(&states)));
+        header.extend(info.inputs.iter().map(|s| s.name.to_string()));
         let mut out = header.join(",");
         out.push('\n');
         for ((t, y), u) in self.t.iter().zip(&self.y).zip(&self.u) {
-            let row: Vec<String> = std::iter::once(t)
-                .chain(y)
-                .chain(u)
-                .map(|v| format!("{v:?}"))
+            // An unmeasured cell is empty.
+            let row: Vec<String> = std::iter::once(Some(t))
+                .chain(y.iter().map(Option::as_ref))
+                .chain(u.iter().map(Some))
+                .map(|v| v.map_or(String::new(), |v| format!("{v:?}")))
                 .collect();
             out.push_str(&row.join(","));
             out.push('\n');

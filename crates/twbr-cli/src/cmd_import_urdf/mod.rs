@@ -1,0 +1,979 @@
+//! `twbr import-urdf`: a URDF file → an ordinary model file (`derive/models/NAME.py`) in
+//! twbr's vocabulary, one body per moving link, which the user audits and derives with
+//! `cargo xtask regen`. The derivation never reads URDF.
+//!
+//! Kinematics: each link frame is R(S)·C, S a chain of elementary rotations written into the
+//! file and C a constant rotation still pending (never written until an axis, a centroid or
+//! an inertia needs it). A joint about axis a turns by q about b = W a in S's frame
+//! (W = C · the fixed rotations · the origin's rpy): when b is ±x, ±y or ±z that is one
+//! elementary rotation (`("y", q)`, consecutive ones about one axis summed: relative angles);
+//! otherwise b's constant rotation R_b, Rz(q), and R_bᵀ kept pending. Fixed joints (and
+//! `--lock`ed ones) merge their child into the parent: mass, centroid and inertia combined.
+//! A non-principal inertia becomes its principal moments and the constant rotation of its
+//! principal axes after the link's rotations.
+
+mod urdf;
+
+use crate::error::{CliError, CliResult};
+use clap::Args;
+use nalgebra::{Matrix3, Vector3};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use urdf::{Geometry, Joint, JointKind, Robot};
+
+/// Arguments of `twbr import-urdf`.
+#[derive(Args, Debug)]
+pub struct ImportUrdfArgs {
+    /// The URDF file to import.
+    urdf: PathBuf,
+    /// The model file to write, e.g. derive/models/NAME.py (NAME is the model's name).
+    #[arg(long)]
+    out: PathBuf,
+    /// The model's name (default: the file name of --out without .py).
+    #[arg(long)]
+    name: Option<String>,
+    /// Joints driven by an input (a torque; a force for a prismatic joint), comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    actuated: Vec<String>,
+    /// Movable joints held at zero and merged like fixed ones (e.g. a gripper), comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    lock: Vec<String>,
+}
+
+/// Runs `twbr import-urdf`.
+pub fn run(a: ImportUrdfArgs) -> CliResult {
+    let text = std::fs::read_to_string(&a.urdf)
+        .map_err(|e| CliError::usage(format!("{}: cannot read: {e}", a.urdf.display())))?;
+    let robot =
+        urdf::parse(&text).map_err(|e| CliError::usage(format!("{}: {e}", a.urdf.display())))?;
+    let name = match &a.name {
+        Some(n) => n.clone(),
+        None => a
+            .out
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default(),
+    };
+    if !is_snake(&name) {
+        return Err(CliError::usage(format!(
+            "model name '{name}' is not lower_snake_case (give --name or rename --out)"
+        )));
+    }
+    for (flag, list) in [("--actuated", &a.actuated), ("--lock", &a.lock)] {
+        for j in list {
+            match robot.joints.iter().find(|k| &k.name == j) {
+                Some(k) if k.kind != JointKind::Fixed => {}
+                Some(_) => return Err(CliError::usage(format!("{flag}: joint '{j}' is fixed"))),
+                None => {
+                    let movable: Vec<&str> = robot
+                        .joints
+                        .iter()
+                        .filter(|k| k.kind != JointKind::Fixed)
+                        .map(|k| k.name.as_str())
+                        .collect();
+                    return Err(CliError::usage(format!(
+                        "{flag}: no joint named '{j}'; movable joints: {}",
+                        movable.join(", ")
+                    )));
+                }
+            }
+        }
+    }
+    if let Some(j) = a.actuated.iter().find(|j| a.lock.contains(j)) {
+        return Err(CliError::usage(format!(
+            "--actuated: joint '{j}' is also --lock'ed"
+        )));
+    }
+    let source = a.urdf.display().to_string();
+    let file = write_model(&robot, &name, &source, &a.actuated, &a.lock);
+    write_atomically(&a.out, &file)
+}
+
+fn write_atomically(out: &Path, text: &str) -> CliResult {
+    let dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(CliError::usage(format!(
+            "--out: folder {} does not exist",
+            dir.display()
+        )));
+    }
+    let tmp = dir.join(format!(
+        ".{}.tmp",
+        out.file_name()
+            .map(|s| s.to_string_lossy())
+            .unwrap_or_default()
+    ));
+    std::fs::write(&tmp, text)
+        .and_then(|_| std::fs::rename(&tmp, out))
+        .map_err(|e| CliError::failure(format!("--out {}: {e}", out.display())))
+}
+
+fn is_snake(s: &str) -> bool {
+    let mut c = s.chars();
+    matches!(c.next(), Some('a'..='z'))
+        && c.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+}
+
+/// A URDF name as a lower_snake_case identifier.
+fn ident(s: &str) -> String {
+    let mut out = String::new();
+    for c in s.chars() {
+        if c.is_ascii_alphanumeric() {
+            out.push(c.to_ascii_lowercase());
+        } else if !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    let out = out.trim_matches('_').to_string();
+    match out.chars().next() {
+        Some(c) if c.is_ascii_lowercase() => out,
+        _ => format!("l_{out}"),
+    }
+}
+
+/// One elementary rotation of a chain: a constant angle, or a sum ±q_i + ±q_j … .
+#[derive(Debug, Clone)]
+enum Rot {
+    Const(char, f64),
+    Joint(char, Vec<(usize, i32)>),
+}
+
+impl Rot {
+    fn axis(&self) -> char {
+        match self {
+            Rot::Const(a, _) | Rot::Joint(a, _) => *a,
+        }
+    }
+}
+
+/// Consecutive rotations about one axis commute: their constants are summed into one
+/// rotation and their coordinates into another (a relative angle, one sum in one rotation).
+fn merged(rots: &[Rot]) -> Vec<Rot> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < rots.len() {
+        let axis = rots[i].axis();
+        let mut c = 0.0;
+        let mut has_c = false;
+        let mut coeffs: Vec<(usize, i32)> = Vec::new();
+        while i < rots.len() && rots[i].axis() == axis {
+            match &rots[i] {
+                Rot::Const(_, v) => {
+                    c += v;
+                    has_c = true;
+                }
+                Rot::Joint(_, terms) => {
+                    for &(k, s) in terms {
+                        match coeffs.iter_mut().find(|(j, _)| *j == k) {
+                            Some(t) => t.1 += s,
+                            None => coeffs.push((k, s)),
+                        }
+                    }
+                }
+            }
+            i += 1;
+        }
+        if has_c && c.abs() > 1e-15 {
+            out.push(Rot::Const(axis, c));
+        }
+        coeffs.retain(|&(_, s)| s != 0);
+        coeffs.sort();
+        if !coeffs.is_empty() {
+            out.push(Rot::Joint(axis, coeffs));
+        }
+    }
+    out
+}
+
+/// A constant rotation as elementary rotations Rz(a)·Ry(b)·Rx(c), zero angles left out.
+fn euler(r: &Matrix3<f64>) -> Vec<Rot> {
+    let (a, b, c) = if (1.0 - r[(2, 0)].abs()) < 1e-12 {
+        let b = -r[(2, 0)].signum() * std::f64::consts::FRAC_PI_2;
+        (f64::atan2(-r[(0, 1)], r[(1, 1)]), b, 0.0)
+    } else {
+        (
+            f64::atan2(r[(1, 0)], r[(0, 0)]),
+            (-r[(2, 0)]).asin(),
+            f64::atan2(r[(2, 1)], r[(2, 2)]),
+        )
+    };
+    let out: Vec<Rot> = [('z', a), ('y', b), ('x', c)]
+        .into_iter()
+        .filter(|(_, v)| v.abs() > 1e-14)
+        .map(|(axis, v)| Rot::Const(axis, v))
+        .collect();
+    debug_assert!((product(&out) - r).abs().max() < 1e-9, "euler round trip");
+    out
+}
+
+fn product(rots: &[Rot]) -> Matrix3<f64> {
+    rots.iter().fold(Matrix3::identity(), |acc, r| match r {
+        Rot::Const(a, v) => acc * urdf::rot(*a, *v),
+        Rot::Joint(..) => acc,
+    })
+}
+
+/// A rotation R_b with R_b e_z = b (unit).
+fn onto_z(b: &Vector3<f64>) -> Matrix3<f64> {
+    let theta = b.z.clamp(-1.0, 1.0).acos();
+    let phi = f64::atan2(b.y, b.x);
+    urdf::rot('z', phi) * urdf::rot('y', theta)
+}
+
+/// ±x, ±y, ±z: the axis and sign when `b` is one of them.
+fn coordinate_axis(b: &Vector3<f64>) -> Option<(char, i32)> {
+    for (k, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
+        if (b[k].abs() - 1.0).abs() < 1e-12 {
+            return Some((axis, if b[k] > 0.0 { 1 } else { -1 }));
+        }
+    }
+    None
+}
+
+/// Mass, centroid and inertia about it, all in one frame.
+#[derive(Debug, Clone, Copy)]
+struct MassProps {
+    mass: f64,
+    com: Vector3<f64>,
+    inertia: Matrix3<f64>,
+}
+
+fn combine(parts: &[MassProps]) -> MassProps {
+    let mass: f64 = parts.iter().map(|p| p.mass).sum();
+    if mass <= 0.0 {
+        return MassProps {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: parts.iter().map(|p| p.inertia).sum(),
+        };
+    }
+    let com = parts.iter().map(|p| p.com * p.mass).sum::<Vector3<f64>>() / mass;
+    let inertia = parts
+        .iter()
+        .map(|p| {
+            let d = p.com - com;
+            p.inertia + p.mass * (Matrix3::identity() * d.dot(&d) - d * d.transpose())
+        })
+        .sum();
+    MassProps { mass, com, inertia }
+}
+
+/// Principal moments and the rotation V (columns: principal axes, each nearest its own
+/// coordinate axis, det +1) of a symmetric inertia: I = V diag(λ) Vᵀ.
+fn principal(i: &Matrix3<f64>) -> ([f64; 3], Matrix3<f64>) {
+    let scale = i.abs().max().max(1e-300);
+    let off = [i[(0, 1)], i[(0, 2)], i[(1, 2)]];
+    if off.iter().all(|v| v.abs() <= 1e-13 * scale) {
+        return ([i[(0, 0)], i[(1, 1)], i[(2, 2)]], Matrix3::identity());
+    }
+    let eig = i.symmetric_eigen();
+    let mut used = [false; 3];
+    let mut v = Matrix3::zeros();
+    for axis in 0..3 {
+        let (best, _) = (0..3)
+            .filter(|&c| !used[c])
+            .map(|c| (c, eig.eigenvectors[(axis, c)].abs()))
+            .fold(
+                (usize::MAX, -1.0),
+                |acc, x| if x.1 > acc.1 { x } else { acc },
+            );
+        used[best] = true;
+        let mut col = eig.eigenvectors.column(best).into_owned();
+        if col[axis] < 0.0 {
+            col = -col;
+        }
+        v.set_column(axis, &col);
+    }
+    if v.determinant() < 0.0 {
+        let weakest = (0..3)
+            .min_by(|&a, &b| v[(a, a)].abs().total_cmp(&v[(b, b)].abs()))
+            .expect("three axes");
+        let col = -v.column(weakest);
+        v.set_column(weakest, &col);
+    }
+    let lambda = [0, 1, 2].map(|k| (v.column(k).transpose() * i * v.column(k))[(0, 0)]);
+    (lambda, v)
+}
+
+/// A moving link (a joint that is not fixed) with the fixed links merged into it.
+struct Group<'a> {
+    joint: &'a Joint,
+    link: String,
+    /// The fixed links merged into it, with their joints.
+    merged: Vec<(String, String)>,
+    /// Mass properties in its link frame.
+    props: MassProps,
+}
+
+/// The state of a link frame while walking the tree: R(S)·C, and where S's Python list and
+/// origin live.
+#[derive(Clone)]
+struct Frame {
+    rots: Vec<Rot>,
+    pending: Matrix3<f64>,
+    /// The moving link whose Python variables `rot_…`, `r_…` hold S and the origin (None:
+    /// the world, the root link's frame).
+    var: Option<String>,
+    /// Whether that moving link is declared as a body (it has mass).
+    body: bool,
+}
+
+fn fmt_v(v: &Vector3<f64>) -> String {
+    format!("[{:?}, {:?}, {:?}]", clean(v.x), clean(v.y), clean(v.z))
+}
+
+fn clean(x: f64) -> f64 {
+    if x.abs() < 1e-15 {
+        0.0
+    } else {
+        x
+    }
+}
+
+fn fmt_rots(rots: &[Rot], coords: &[String]) -> String {
+    let items: Vec<String> = rots
+        .iter()
+        .map(|r| match r {
+            Rot::Const(a, v) => format!("(\"{a}\", {v:?})"),
+            Rot::Joint(a, terms) => {
+                let mut s = String::new();
+                for (n, &(k, sign)) in terms.iter().enumerate() {
+                    let name = &coords[k];
+                    let mag = sign.abs();
+                    let term = if mag == 1 {
+                        format!("q_{name}")
+                    } else {
+                        format!("{mag} * q_{name}")
+                    };
+                    match (n, sign < 0) {
+                        (0, false) => s += &term,
+                        (0, true) => s += &format!("-{term}"),
+                        (_, false) => s += &format!(" + {term}"),
+                        (_, true) => s += &format!(" - {term}"),
+                    }
+                }
+                format!("(\"{a}\", {s})")
+            }
+        })
+        .collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn fmt_pose(p: &urdf::Pose) -> String {
+    format!(
+        "xyz=\"{} {} {}\" rpy=\"{} {} {}\"",
+        p.xyz[0], p.xyz[1], p.xyz[2], p.rpy[0], p.rpy[1], p.rpy[2]
+    )
+}
+
+fn py_str(s: &str) -> String {
+    format!("{s:?}")
+}
+
+/// The model file's text.
+fn write_model(
+    robot: &Robot,
+    name: &str,
+    source: &str,
+    actuated: &[String],
+    lock: &[String],
+) -> String {
+    let fixed = |j: &Joint| j.kind == JointKind::Fixed || lock.contains(&j.name);
+    // The fixed links below a link, with their pose in its frame (depth first).
+    fn fixed_below<'a>(
+        robot: &'a Robot,
+        link: &'a str,
+        rot: Matrix3<f64>,
+        at: Vector3<f64>,
+        fixed: &dyn Fn(&Joint) -> bool,
+        out: &mut Vec<(&'a Joint, Matrix3<f64>, Vector3<f64>)>,
+    ) {
+        for j in robot.children(link) {
+            if fixed(j) {
+                let r = rot * j.origin.rotation();
+                let t = at + rot * j.origin.translation();
+                out.push((j, r, t));
+                fixed_below(robot, &j.child, r, t, fixed, out);
+            }
+        }
+    }
+    let link_props = |link: &str, r: &Matrix3<f64>, t: &Vector3<f64>| -> Option<MassProps> {
+        robot.link(link).inertial.as_ref().map(|i| {
+            let ri = r * i.origin.rotation();
+            MassProps {
+                mass: i.mass,
+                com: t + r * i.origin.translation(),
+                inertia: ri * i.inertia * ri.transpose(),
+            }
+        })
+    };
+    // The pose of each link in the frame of the moving link (or root) it is merged into.
+    let mut in_group: std::collections::HashMap<String, (Matrix3<f64>, Vector3<f64>)> =
+        std::collections::HashMap::new();
+    let mut groups: Vec<Group> = Vec::new();
+    let root = robot.root().to_string();
+    let mut root_merged = Vec::new();
+    fixed_below(
+        robot,
+        &root,
+        Matrix3::identity(),
+        Vector3::zeros(),
+        &fixed,
+        &mut root_merged,
+    );
+    in_group.insert(root.clone(), (Matrix3::identity(), Vector3::zeros()));
+    for (j, r, t) in &root_merged {
+        in_group.insert(j.child.clone(), (*r, *t));
+    }
+    // Moving joints in depth-first order from the root.
+    let mut order: Vec<&Joint> = Vec::new();
+    fn walk<'a>(
+        robot: &'a Robot,
+        link: &'a str,
+        fixed: &dyn Fn(&Joint) -> bool,
+        order: &mut Vec<&'a Joint>,
+    ) {
+        for j in robot.children(link) {
+            if !fixed(j) {
+                order.push(j);
+            }
+            walk(robot, &j.child, fixed, order);
+        }
+    }
+    walk(robot, &root, &fixed, &mut order);
+    for j in &order {
+        let mut below = Vec::new();
+        fixed_below(
+            robot,
+            &j.child,
+            Matrix3::identity(),
+            Vector3::zeros(),
+            &fixed,
+            &mut below,
+        );
+        in_group.insert(j.child.clone(), (Matrix3::identity(), Vector3::zeros()));
+        let mut parts: Vec<MassProps> =
+            link_props(&j.child, &Matrix3::identity(), &Vector3::zeros())
+                .into_iter()
+                .collect();
+        for (k, r, t) in &below {
+            in_group.insert(k.child.clone(), (*r, *t));
+            parts.extend(link_props(&k.child, r, t));
+        }
+        groups.push(Group {
+            joint: j,
+            link: j.child.clone(),
+            merged: below
+                .iter()
+                .map(|(k, _, _)| (k.child.clone(), k.name.clone()))
+                .collect(),
+            props: combine(&parts),
+        });
+    }
+    // Which moving link (or the root) each link is merged into.
+    let owner_of = |link: &str| -> String {
+        let mut at = link.to_string();
+        loop {
+            match robot.joints.iter().find(|j| j.child == at) {
+                None => return at,
+                Some(j) if !fixed(j) => return at,
+                Some(j) => at = j.parent.clone(),
+            }
+        }
+    };
+    let coords: Vec<String> = groups.iter().map(|g| ident(&g.joint.name)).collect();
+    let links: Vec<String> = groups.iter().map(|g| ident(&g.link)).collect();
+
+    let mut s = String::new();
+    let w = &mut s;
+    let _ = writeln!(
+        w,
+        "\"\"\"{}: imported from {} by `twbr import-urdf`.",
+        name, source
+    );
+    let _ = writeln!(w);
+    let _ = writeln!(
+        w,
+        "Robot '{}', fixed base (the root link '{}' is the world frame). One body per moving",
+        robot.name, root
+    );
+    let _ = writeln!(
+        w,
+        "link, named after it, its fixed children merged into it; the comment above each body"
+    );
+    let _ = writeln!(
+        w,
+        "names its URDF link and joint. Edit freely: this file, not the URDF, is what derives."
+    );
+    let _ = writeln!(w, "\"\"\"");
+    let _ = writeln!(w);
+    let _ = writeln!(w, "from __future__ import annotations");
+    let _ = writeln!(w);
+    let _ = writeln!(w, "import casadi as ca");
+    let _ = writeln!(w);
+    let _ = writeln!(w, "from twbr_derive.model import Model, chain_rotation");
+    let _ = writeln!(w);
+    let _ = writeln!(w);
+    let _ = writeln!(
+        w,
+        "def frame(rotations: list[tuple[str, ca.SX | float]], offset: list[float]) -> ca.SX:"
+    );
+    let _ = writeln!(w, "    \"\"\"A vector fixed in the frame of ``rotations`` (its components ``offset``), in {{OXYZ}}.\"\"\"");
+    let _ = writeln!(w, "    return chain_rotation(rotations) @ ca.SX(offset)");
+    let _ = writeln!(w);
+    let _ = writeln!(w);
+    let _ = writeln!(w, "def build() -> Model:");
+    let _ = writeln!(
+        w,
+        "    mdl = Model({}, {}, source={})",
+        py_str(name),
+        py_str(&format!("{} (URDF)", robot.name)),
+        py_str(source)
+    );
+    let _ = writeln!(w, "    g = mdl.parameter(\"g\", \"m/s^2\", 9.81, \"gravitational acceleration\", \"g\", positive=True)");
+    if !root_merged.is_empty() || robot.link(&root).inertial.is_some() {
+        let _ = writeln!(
+            w,
+            "    # Fixed to the world, so not bodies: link '{}'{}.",
+            root,
+            root_merged
+                .iter()
+                .map(|(j, _, _)| format!(", link '{}' (fixed joint '{}')", j.child, j.name))
+                .collect::<String>()
+        );
+    }
+    let _ = writeln!(w, "    origin = ca.SX.zeros(3, 1)");
+    let mut frames: std::collections::HashMap<String, Frame> = std::collections::HashMap::new();
+    frames.insert(
+        root.clone(),
+        Frame {
+            rots: vec![],
+            pending: Matrix3::identity(),
+            var: None,
+            body: false,
+        },
+    );
+    let mut damped: Vec<(usize, f64)> = Vec::new();
+    let mut frictions: Vec<(String, f64)> = Vec::new();
+    for (gi, g) in groups.iter().enumerate() {
+        let j = g.joint;
+        let parent_owner = owner_of(&j.parent);
+        let pf = frames[&parent_owner].clone();
+        let (rt, tt) = in_group[&j.parent];
+        let w_rot = pf.pending * rt * j.origin.rotation();
+        let offset = pf.pending * (tt + rt * j.origin.translation());
+        let b = w_rot * Vector3::from(j.axis);
+        let coord = &coords[gi];
+        let link = &links[gi];
+        let prismatic = j.kind == JointKind::Prismatic;
+        let _ = writeln!(w);
+        let mut header = format!(
+            "    # link '{}': joint '{}' ({}) from link '{}', origin {}, axis \"{} {} {}\"",
+            g.link,
+            j.name,
+            j.kind.word(),
+            j.parent,
+            fmt_pose(&j.origin),
+            j.axis[0],
+            j.axis[1],
+            j.axis[2]
+        );
+        if let Some(l) = j.limit {
+            let unit = if prismatic {
+                ("m", "N", "m/s")
+            } else {
+                ("rad", "N*m", "rad/s")
+            };
+            let mut parts = Vec::new();
+            if let (Some(lo), Some(hi)) = (l.lower, l.upper) {
+                if j.kind != JointKind::Continuous {
+                    parts.push(format!("{lo} to {hi} {}", unit.0));
+                }
+            }
+            if let Some(e) = l.effort {
+                parts.push(format!("effort {e} {}", unit.1));
+            }
+            if let Some(v) = l.velocity {
+                parts.push(format!("velocity {v} {}", unit.2));
+            }
+            if !parts.is_empty() {
+                header += &format!("\n    #   limits (not enforced): {}", parts.join(", "));
+            }
+        }
+        for (l, k) in &g.merged {
+            header += &format!("\n    #   merged: link '{l}' (fixed joint '{k}')");
+        }
+        let _ = writeln!(w, "{header}");
+        let (unit, what) = if prismatic {
+            ("m", "position")
+        } else {
+            ("rad", "angle")
+        };
+        let _ = writeln!(
+            w,
+            "    q_{coord} = mdl.coordinate({}, \"{unit}\", {}, r\"q_{{{}}}\")",
+            py_str(coord),
+            py_str(&format!(
+                "{what} of joint {} ({} relative to {})",
+                j.name, g.link, j.parent
+            )),
+            gi + 1
+        );
+        let _ = writeln!(
+            w,
+            "    mdl.quasi_velocity({}, \"{unit}/s\", {}, r\"\\dot q_{{{}}}\", mdl.dot(q_{coord}))",
+            py_str(&format!("{coord}_dot")),
+            py_str(&format!("rate of joint {}", j.name)),
+            gi + 1
+        );
+        // The link's frame: S and the pending C.
+        let (rots, pending) = if prismatic {
+            (pf.rots.clone(), w_rot)
+        } else if let Some((axis, sign)) = coordinate_axis(&b) {
+            let mut r = pf.rots.clone();
+            r.push(Rot::Joint(axis, vec![(gi, sign)]));
+            (merged(&r), w_rot)
+        } else {
+            let rb = onto_z(&b);
+            let mut r = pf.rots.clone();
+            r.extend(euler(&rb));
+            r.push(Rot::Joint('z', vec![(gi, 1)]));
+            (merged(&r), rb.transpose() * w_rot)
+        };
+        let prot = pf
+            .var
+            .as_ref()
+            .map(|v| format!("rot_{v}"))
+            .unwrap_or_else(|| "[]".into());
+        let porg = pf
+            .var
+            .as_ref()
+            .map(|v| format!("r_{v}"))
+            .unwrap_or_else(|| "origin".into());
+        let _ = writeln!(w, "    rot_{link} = {}", fmt_rots(&rots, &coords));
+        let mut r = porg.clone();
+        if offset.abs().max() > 1e-15 {
+            r += &format!(" + frame({prot}, {})", fmt_v(&offset));
+        }
+        if prismatic {
+            r += &format!(" + frame({prot}, {}) * q_{coord}", fmt_v(&b));
+        }
+        let _ = writeln!(w, "    r_{link} = {r}");
+        // The body: centroid, principal inertias and their axes.
+        let p = g.props;
+        let has_body = p.mass > 0.0;
+        if has_body {
+            let com = pending * p.com;
+            let inertia = pending * p.inertia * pending.transpose();
+            let (lambda, v) = principal(&inertia);
+            let _ = writeln!(
+                w,
+                "    m_{link} = mdl.parameter(\"m_{link}\", \"kg\", {:?}, {}, r\"m_{{{}}}\", positive=True)",
+                p.mass,
+                py_str(&format!("mass of link {}", g.link)),
+                gi + 1
+            );
+            let jn: Vec<String> = ["xx", "yy", "zz"]
+                .iter()
+                .zip(lambda)
+                .map(|(a, l)| {
+                    let _ = writeln!(
+                        w,
+                        "    j_{link}{a} = mdl.parameter(\"j_{link}{a}\", \"kg*m^2\", {:?}, {}, r\"J_{{{},{a}}}\")",
+                        clean(l),
+                        py_str(&format!("principal inertia of link {} about its centroid, body {} axis", g.link, &a[..1])),
+                        gi + 1
+                    );
+                    format!("j_{link}{a}")
+                })
+                .collect();
+            let principal_axes = euler(&v);
+            let rot_expr = if principal_axes.is_empty() {
+                format!("rot_{link}")
+            } else {
+                let _ = writeln!(
+                    w,
+                    "    #   principal axes of the inertia: {} after the link's rotations",
+                    fmt_rots(&principal_axes, &coords)
+                );
+                format!("rot_{link} + {}", fmt_rots(&principal_axes, &coords))
+            };
+            let pos = if com.abs().max() > 1e-15 {
+                format!("r_{link} + frame(rot_{link}, {})", fmt_v(&com))
+            } else {
+                format!("r_{link}")
+            };
+            let parent = if pf.body {
+                format!(
+                    ", parent={}",
+                    py_str(&ident(pf.var.as_deref().unwrap_or("")))
+                )
+            } else {
+                String::new()
+            };
+            let _ = writeln!(
+                w,
+                "    mdl.body({}, m_{link}, {pos}, {rot_expr}, ({}){parent})",
+                py_str(link),
+                jn.join(", ")
+            );
+            match &robot.link(&g.link).visual {
+                Some((_, Geometry::Box(d))) => {
+                    let _ = writeln!(w, "    mdl.shape({}, \"box\", [{:?}, {:?}, {:?}])  # URDF visual box (origin not applied)", py_str(link), d[0], d[1], d[2]);
+                }
+                Some((_, Geometry::Cylinder { radius, length })) => {
+                    let _ = writeln!(w, "    mdl.shape({}, \"cylinder\", [{radius:?}, {length:?}], axis=\"z\")  # URDF visual cylinder (origin not applied)", py_str(link));
+                }
+                Some((_, Geometry::Sphere(radius))) => {
+                    let _ = writeln!(
+                        w,
+                        "    mdl.shape({}, \"sphere\", [{radius:?}])  # URDF visual sphere",
+                        py_str(link)
+                    );
+                }
+                Some((_, Geometry::Mesh(f))) => {
+                    let _ = writeln!(w, "    # visual: mesh {f}, drawn as the box of its inertia");
+                }
+                None => {}
+            }
+        } else {
+            let _ = writeln!(
+                w,
+                "    # link '{}' has no mass: no body, only its frame",
+                g.link
+            );
+        }
+        if j.damping > 0.0 {
+            damped.push((gi, j.damping));
+        }
+        if j.friction > 0.0 {
+            frictions.push((j.name.clone(), j.friction));
+        }
+        frames.insert(
+            g.link.clone(),
+            Frame {
+                rots,
+                pending,
+                var: Some(link.clone()),
+                body: has_body,
+            },
+        );
+    }
+    let _ = writeln!(w);
+    let _ = writeln!(w, "    mdl.gravity(g)");
+    if !damped.is_empty() {
+        let mut terms = Vec::new();
+        for (gi, c) in &damped {
+            let coord = &coords[*gi];
+            let unit = if groups[*gi].joint.kind == JointKind::Prismatic {
+                "N*s/m"
+            } else {
+                "N*m*s/rad"
+            };
+            let _ = writeln!(
+                w,
+                "    c_{coord} = mdl.parameter(\"c_{coord}\", \"{unit}\", {c:?}, {}, r\"c_{{{}}}\")",
+                py_str(&format!("viscous damping of joint {} (URDF dynamics damping)", groups[*gi].joint.name)),
+                gi + 1
+            );
+            terms.push(format!("c_{coord} * mdl.dot(q_{coord}) ** 2"));
+        }
+        let _ = writeln!(
+            w,
+            "    mdl.dissipation(0.5 * ({}))  # D = ½ Σ c q̇²",
+            terms.join(" + ")
+        );
+    }
+    for (jn, f) in &frictions {
+        let _ = writeln!(
+            w,
+            "    # joint '{jn}': Coulomb friction {f} (URDF dynamics friction) is not modelled"
+        );
+    }
+    if !actuated.is_empty() {
+        let _ = writeln!(
+            w,
+            "    e = ca.SX.zeros({}, {})",
+            groups.len(),
+            actuated.len()
+        );
+        for (k, jname) in actuated.iter().enumerate() {
+            let gi = groups
+                .iter()
+                .position(|g| &g.joint.name == jname)
+                .expect("a checked joint");
+            let prismatic = groups[gi].joint.kind == JointKind::Prismatic;
+            let (sym, unit, what) = if prismatic {
+                ("f", "N", "force")
+            } else {
+                ("tau", "N*m", "torque")
+            };
+            let coord = &coords[gi];
+            let _ = writeln!(
+                w,
+                "    mdl.input(\"{sym}_{coord}\", \"{unit}\", {}, r\"u_{{{}}}\")",
+                py_str(&format!("{what} of joint {jname}")),
+                k + 1
+            );
+            let _ = writeln!(
+                w,
+                "    e[{gi}, {k}] = 1  # {what} of joint {jname} acts on q_{coord}"
+            );
+        }
+        let _ = writeln!(w, "    mdl.input_map(e)");
+    }
+    let _ = writeln!(w, "    return mdl");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn euler_round_trips() {
+        for (a, b, c) in [
+            (0.3, -1.2, 2.0),
+            (0.0, std::f64::consts::FRAC_PI_2, 0.4),
+            (1.0, -std::f64::consts::FRAC_PI_2, 0.0),
+        ] {
+            let r = urdf::rot('z', a) * urdf::rot('y', b) * urdf::rot('x', c);
+            assert!((product(&euler(&r)) - r).abs().max() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn principal_axes_diagonalise() {
+        let i = Matrix3::new(2.0, 0.1, -0.05, 0.1, 1.5, 0.02, -0.05, 0.02, 1.0);
+        let (l, v) = principal(&i);
+        let d = v.transpose() * i * v;
+        assert!((d - Matrix3::from_diagonal(&Vector3::from(l))).abs().max() < 1e-12);
+        assert!((v.determinant() - 1.0).abs() < 1e-12);
+        assert!(v[(0, 0)] > 0.9 && v[(1, 1)] > 0.9 && v[(2, 2)] > 0.9);
+    }
+
+    fn repo(path: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(path)
+    }
+
+    /// The committed model files are what the importer writes (reviewed output: rerun the
+    /// command in their header when this fails).
+    #[test]
+    fn committed_examples_are_up_to_date() {
+        for (urdf, out, actuated) in [
+            (
+                "docs/examples/planar_chain.urdf",
+                "docs/examples/planar_chain.py",
+                vec!["joint_1"],
+            ),
+            (
+                "tests/data/spatial_mix.urdf",
+                "tests/data/spatial_mix.py",
+                vec!["yaw", "slide", "spin"],
+            ),
+        ] {
+            let robot = urdf::parse(&std::fs::read_to_string(repo(urdf)).unwrap()).unwrap();
+            let name = Path::new(out)
+                .file_stem()
+                .unwrap()
+                .to_string_lossy()
+                .to_string();
+            let act: Vec<String> = actuated.iter().map(|s| s.to_string()).collect();
+            let text = write_model(&robot, &name, urdf, &act, &[]);
+            let committed = std::fs::read_to_string(repo(out)).unwrap();
+            assert!(
+                text == committed,
+                "{out} is not up to date, run `twbr import-urdf {urdf} --out {out} --actuated {}`",
+                actuated.join(",")
+            );
+        }
+    }
+
+    const GOOD_LINK: &str = r#"<link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#;
+
+    fn err(body: &str) -> String {
+        urdf::parse(&format!("<robot name=\"r\">{body}</robot>")).unwrap_err()
+    }
+
+    fn joint(name: &str, kind: &str, parent: &str, child: &str) -> String {
+        format!(
+            r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/><axis xyz="0 0 1"/></joint>"#
+        )
+    }
+
+    /// Each bad URDF is one line naming the element (the CLI adds the file and exits 2).
+    #[test]
+    fn bad_urdfs_name_the_element() {
+        let base = r#"<link name="base"/>"#;
+        assert!(urdf::parse("<robot><link name=")
+            .unwrap_err()
+            .starts_with("malformed XML"));
+        assert_eq!(
+            err(&format!(
+                "{base}{GOOD_LINK}{}",
+                joint("j", "revolute", "nowhere", "a")
+            )),
+            "joint 'j': parent link 'nowhere' is not a link of the robot"
+        );
+        assert_eq!(
+            err(&format!("{base}{GOOD_LINK}{}", joint("j", "floating", "base", "a"))),
+            "joint 'j': joint type 'floating' is not supported (revolute, continuous, prismatic, fixed)"
+        );
+        let b = r#"<link name="b"/>"#;
+        let cycle = format!(
+            "{base}{GOOD_LINK}{b}{}{}",
+            joint("j1", "revolute", "a", "b"),
+            joint("j2", "revolute", "b", "a")
+        );
+        assert_eq!(
+            err(&cycle),
+            "link 'a': its joints form a cycle (no path to a root link)"
+        );
+        let neg = GOOD_LINK.replace("value=\"1\"", "value=\"-2\"");
+        assert_eq!(err(&neg), "link 'a': mass -2 is negative");
+        let tri = GOOD_LINK.replace("izz=\"1\"", "izz=\"3\"");
+        assert!(
+            err(&tri).starts_with("link 'a': inertia violates the triangle inequality"),
+            "{}",
+            err(&tri)
+        );
+        assert_eq!(
+            err(&format!("{base}{b}")),
+            "2 root links (base, b): one tree is needed"
+        );
+        let bad_xyz = r#"<link name="c"><inertial><origin xyz="1 2"/><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#;
+        assert_eq!(
+            err(bad_xyz),
+            "link 'c': origin xyz '1 2' is not 3 finite numbers"
+        );
+    }
+
+    /// A bad URDF writes nothing and exits 2.
+    #[test]
+    fn a_bad_urdf_writes_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let urdf = dir.path().join("bad.urdf");
+        std::fs::write(&urdf, "<robot name=\"r\"><link name=\"a\"><inertial><mass value=\"-1\"/></inertial></link></robot>").unwrap();
+        let out = dir.path().join("bad.py");
+        let e = run(ImportUrdfArgs {
+            urdf: urdf.clone(),
+            out: out.clone(),
+            name: None,
+            actuated: vec![],
+            lock: vec![],
+        })
+        .unwrap_err();
+        assert_eq!(e.code, 2);
+        assert!(
+            e.message.ends_with("link 'a': mass -1 is negative"),
+            "{}",
+            e.message
+        );
+        assert!(!out.exists());
+    }
+}

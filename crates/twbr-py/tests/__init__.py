@@ -1,0 +1,1 @@
+"""The Python package's tests (a package, so that mypy tells its conftest from derive's)."""

@@ -1,0 +1,64 @@
+"""The URDF importer (``twbr import-urdf``, issue 27) against Pinocchio on the same URDF.
+
+The model files are the importer's output, committed next to their URDF (docs/examples/;
+``tests/tests/urdf_import.rs`` checks that the importer still writes them byte for byte).
+Each is derived by the pipeline and run through twbr_export's CasADi functions; at random
+states its state derivative equals Pinocchio's ``aba`` and its mass matrix ``crba`` to
+1e-10 relative (``twbr_compare.urdf_pinocchio``).
+
+* the planar chain (docs/examples/planar_chain.urdf: four rods about y, relative angles,
+  damped joints, a fixed tip merged into the last rod): always, about a second of CPU;
+* tests/data/spatial_mix.urdf (a revolute joint about a skewed axis, a prismatic one, a
+  continuous one about (1 1 1)/√3, rpy origins, non-principal inertias, a fixed link
+  merged): always, about 2.5 s;
+* the spatial arm (Unitree Z1 of example-robot-data: six joints about z, y, y, y, z, x,
+  non-principal inertias, the gripper locked): only with ``TWBR_URDF_ARM=1`` (its
+  derivation takes tens of seconds; docs/testing.md).
+"""
+
+from __future__ import annotations
+
+import os
+import sysconfig
+from pathlib import Path
+
+import pytest
+
+from twbr_compare.urdf_pinocchio import compare
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "docs" / "examples"
+ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots"
+Z1 = ROBOTS / "z1_description/urdf/z1.urdf"
+
+
+def test_planar_chain_matches_pinocchio() -> None:
+    r = compare(EXAMPLES / "planar_chain.urdf", EXAMPLES / "planar_chain.py")
+    print(r)
+    assert r["n"] == 4
+    assert r["aba_rel"] <= 1e-10, r
+    assert r["crba_rel"] <= 1e-10, r
+
+
+def test_skewed_axes_prismatic_continuous_match_pinocchio() -> None:
+    r = compare(
+        ROOT / "tests/data/spatial_mix.urdf", ROOT / "tests/data/spatial_mix.py", samples=10
+    )
+    print(r)
+    assert r["n"] == 3
+    assert r["aba_rel"] <= 1e-10, r
+    assert r["crba_rel"] <= 1e-10, r
+
+
+@pytest.mark.skipif(os.environ.get("TWBR_URDF_ARM") != "1", reason="slow: TWBR_URDF_ARM=1")
+def test_spatial_arm_matches_pinocchio() -> None:
+    if not Z1.is_file():
+        pytest.fail(
+            f"{Z1} is missing: install example-robot-data with "
+            "derive/.venv/bin/python -m pip install -r derive/requirements-urdf-arm.txt"
+        )
+    r = compare(Z1, EXAMPLES / "z1_arm.py", lock=("jointGripper",), samples=10)
+    print(r)
+    assert r["n"] == 6
+    assert r["aba_rel"] <= 1e-10, r
+    assert r["crba_rel"] <= 1e-10, r
