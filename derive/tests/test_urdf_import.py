@@ -11,9 +11,12 @@ states its state derivative equals Pinocchio's ``aba`` and its mass matrix ``crb
 * tests/data/spatial_mix.urdf (a revolute joint about a skewed axis, a prismatic one, a
   continuous one about (1 1 1)/√3, rpy origins, non-principal inertias, a fixed link
   merged): always, about 2.5 s;
-* the spatial arm (Unitree Z1 of example-robot-data: six joints about z, y, y, y, z, x,
-  non-principal inertias, the gripper locked): only with ``TWBR_URDF_ARM=1`` (its
-  derivation takes tens of seconds; docs/testing.md).
+* the two real arms of example-robot-data, only with ``TWBR_URDF_ARM=1`` (their
+  derivations take seconds to tens of seconds; docs/testing.md): the Unitree Z1 (six
+  joints about z, y, y, y, z, x, non-principal inertias, the gripper locked) and the
+  Franka Emika Panda (seven joints, each about z of a frame turned by ±90° about x from
+  the one before, non-principal inertias, joint damping, zero-mass links, the two fingers
+  locked: the second mimics the first, which the importer refuses unless both are locked).
 """
 
 from __future__ import annotations
@@ -30,6 +33,16 @@ ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "docs" / "examples"
 ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots"
 Z1 = ROBOTS / "z1_description/urdf/z1.urdf"
+PANDA = ROBOTS / "panda_description/urdf/panda.urdf"
+ARM = pytest.mark.skipif(os.environ.get("TWBR_URDF_ARM") != "1", reason="slow: TWBR_URDF_ARM=1")
+
+
+def installed(urdf: Path) -> None:
+    if not urdf.is_file():
+        pytest.fail(
+            f"{urdf} is missing: install example-robot-data with "
+            "derive/.venv/bin/python -m pip install -r derive/requirements-urdf-arm.txt"
+        )
 
 
 def test_planar_chain_matches_pinocchio() -> None:
@@ -50,15 +63,26 @@ def test_skewed_axes_prismatic_continuous_match_pinocchio() -> None:
     assert r["crba_rel"] <= 1e-10, r
 
 
-@pytest.mark.skipif(os.environ.get("TWBR_URDF_ARM") != "1", reason="slow: TWBR_URDF_ARM=1")
+@ARM
 def test_spatial_arm_matches_pinocchio() -> None:
-    if not Z1.is_file():
-        pytest.fail(
-            f"{Z1} is missing: install example-robot-data with "
-            "derive/.venv/bin/python -m pip install -r derive/requirements-urdf-arm.txt"
-        )
+    installed(Z1)
     r = compare(Z1, EXAMPLES / "z1_arm.py", lock=("jointGripper",), samples=10)
     print(r)
     assert r["n"] == 6
+    assert r["aba_rel"] <= 1e-10, r
+    assert r["crba_rel"] <= 1e-10, r
+
+
+@ARM
+def test_seven_joint_arm_matches_pinocchio() -> None:
+    installed(PANDA)
+    r = compare(
+        PANDA,
+        EXAMPLES / "panda_arm.py",
+        lock=("panda_finger_joint1", "panda_finger_joint2"),
+        samples=10,
+    )
+    print(r)
+    assert r["n"] == 7
     assert r["aba_rel"] <= 1e-10, r
     assert r["crba_rel"] <= 1e-10, r

@@ -33,7 +33,7 @@ def build() -> Model:
     j_rod_1yy = mdl.parameter("j_rod_1yy", "kg*m^2", 0.02548, "principal inertia of link rod_1 about its centroid, body y axis", r"J_{1,yy}")
     j_rod_1zz = mdl.parameter("j_rod_1zz", "kg*m^2", 0.00096, "principal inertia of link rod_1 about its centroid, body z axis", r"J_{1,zz}")
     mdl.body("rod_1", m_rod_1, r_rod_1 + frame(rot_rod_1, [0.0, 0.0, -0.25]), rot_rod_1, (j_rod_1xx, j_rod_1yy, j_rod_1zz))
-    mdl.shape("rod_1", "box", [0.04, 0.04, 0.5])  # URDF visual box (origin not applied)
+    mdl.shape("rod_1", "box", [0.04, 0.04, 0.5])  # URDF visual box, origin xyz="0 0 -0.25" rpy="0 0 0"
 
     # link 'rod_2': joint 'joint_2' (revolute) from link 'rod_1', origin xyz="0 0 -0.5" rpy="0 0 0", axis "0 1 0"
     #   limits (not enforced): -3.1 to 3.1 rad, effort 16 N*m, velocity 10 rad/s
@@ -46,7 +46,7 @@ def build() -> Model:
     j_rod_2yy = mdl.parameter("j_rod_2yy", "kg*m^2", 0.0137333, "principal inertia of link rod_2 about its centroid, body y axis", r"J_{2,yy}")
     j_rod_2zz = mdl.parameter("j_rod_2zz", "kg*m^2", 0.0008, "principal inertia of link rod_2 about its centroid, body z axis", r"J_{2,zz}")
     mdl.body("rod_2", m_rod_2, r_rod_2 + frame(rot_rod_2, [0.0, 0.0, -0.2]), rot_rod_2, (j_rod_2xx, j_rod_2yy, j_rod_2zz), parent="rod_1")
-    mdl.shape("rod_2", "cylinder", [0.02, 0.4], axis="z")  # URDF visual cylinder (origin not applied)
+    mdl.shape("rod_2", "cylinder", [0.02, 0.4], axis="z")  # URDF visual cylinder, origin xyz="0 0 -0.2" rpy="0 0 0"
 
     # link 'rod_3': joint 'joint_3' (revolute) from link 'rod_2', origin xyz="0 0 -0.4" rpy="0 0 0", axis "0 1 0"
     #   limits (not enforced): -3.1 to 3.1 rad, effort 12 N*m, velocity 10 rad/s
@@ -59,7 +59,7 @@ def build() -> Model:
     j_rod_3yy = mdl.parameter("j_rod_3yy", "kg*m^2", 0.0109867, "principal inertia of link rod_3 about its centroid, body y axis", r"J_{3,yy}")
     j_rod_3zz = mdl.parameter("j_rod_3zz", "kg*m^2", 0.00064, "principal inertia of link rod_3 about its centroid, body z axis", r"J_{3,zz}")
     mdl.body("rod_3", m_rod_3, r_rod_3 + frame(rot_rod_3, [0.0, 0.0, -0.20000000000000004]), rot_rod_3, (j_rod_3xx, j_rod_3yy, j_rod_3zz), parent="rod_2")
-    mdl.shape("rod_3", "box", [0.04, 0.04, 0.4])  # URDF visual box (origin not applied)
+    mdl.shape("rod_3", "box", [0.04, 0.04, 0.4])  # URDF visual box, origin xyz="0 0 -0.2" rpy="0 0 0"
 
     # link 'rod_4': joint 'joint_4' (revolute) from link 'rod_3', origin xyz="0 0 -0.4" rpy="0 0 0", axis "0 1 0"
     #   limits (not enforced): -3.1 to 3.1 rad, effort 8 N*m, velocity 10 rad/s
@@ -73,7 +73,7 @@ def build() -> Model:
     j_rod_4yy = mdl.parameter("j_rod_4yy", "kg*m^2", 0.007184285714285714, "principal inertia of link rod_4 about its centroid, body y axis", r"J_{4,yy}")
     j_rod_4zz = mdl.parameter("j_rod_4zz", "kg*m^2", 0.00042, "principal inertia of link rod_4 about its centroid, body z axis", r"J_{4,zz}")
     mdl.body("rod_4", m_rod_4, r_rod_4 + frame(rot_rod_4, [0.0, 0.0, -0.1928571428571429]), rot_rod_4, (j_rod_4xx, j_rod_4yy, j_rod_4zz), parent="rod_3")
-    mdl.shape("rod_4", "cylinder", [0.02, 0.3], axis="z")  # URDF visual cylinder (origin not applied)
+    # visual: cylinder at origin xyz="0 0 -0.15" rpy="0 0 0": its centre is 4.286e-2 m from the centroid (mdl.shape centres a shape on it), so drawn as the box of its inertia
 
     mdl.gravity(g)
     c_joint_1 = mdl.parameter("c_joint_1", "N*m*s/rad", 0.1, "viscous damping of joint joint_1 (URDF dynamics damping)", r"c_{1}")

@@ -96,7 +96,7 @@ def build() -> Model:
     # link 'link06': joint 'joint6' (revolute) from link 'link05', origin xyz="0.0492 0 0" rpy="0 0 0", axis "1 0 0"
     #   limits (not enforced): -2.792526803190927 to 2.792526803190927 rad, effort 30 N*m, velocity 3.1415 rad/s
     #   merged: link 'gripperStator' (fixed joint 'gripperStator')
-    #   merged: link 'gripperMover' (fixed joint 'jointGripper')
+    #   merged: link 'gripperMover' (revolute joint 'jointGripper' locked at 0)
     q_joint6 = mdl.coordinate("joint6", "rad", "angle of joint joint6 (link06 relative to link05)", r"q_{6}")
     mdl.quasi_velocity("joint6_dot", "rad/s", "rate of joint joint6", r"\dot q_{6}", mdl.dot(q_joint6))
     rot_link06 = [("z", q_joint1), ("y", q_joint2 + q_joint3 + q_joint4), ("z", q_joint5), ("x", q_joint6)]

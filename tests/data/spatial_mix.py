@@ -34,7 +34,7 @@ def build() -> Model:
     j_turretzz = mdl.parameter("j_turretzz", "kg*m^2", 0.024992248047570963, "principal inertia of link turret about its centroid, body z axis", r"J_{1,zz}")
     #   principal axes of the inertia: [("z", -0.21291742257251897), ("y", -0.5541857298836261), ("x", 0.7342637982554641)] after the link's rotations
     mdl.body("turret", m_turret, r_turret + frame(rot_turret, [-0.011407318615211787, -0.012879172411729044, 0.052000000000000005]), rot_turret + [("z", -0.21291742257251897), ("y", -0.5541857298836261), ("x", 0.7342637982554641)], (j_turretxx, j_turretyy, j_turretzz))
-    mdl.shape("turret", "box", [0.1, 0.1, 0.1])  # URDF visual box (origin not applied)
+    # visual: box at origin xyz="0 0 0" rpy="0 0 0": its centre is 5.477e-2 m from the centroid (mdl.shape centres a shape on it), so drawn as the box of its inertia
 
     # link 'carriage': joint 'slide' (prismatic) from link 'turret', origin xyz="0 0.05 0.12" rpy="0 0.4 0", axis "0.8944271909999159 0.4472135954999579 0"
     #   limits (not enforced): -0.3 to 0.3 m, effort 50 N, velocity 1 m/s
@@ -61,7 +61,7 @@ def build() -> Model:
     j_rotorzz = mdl.parameter("j_rotorzz", "kg*m^2", 0.0015620614092688538, "principal inertia of link rotor about its centroid, body z axis", r"J_{3,zz}")
     #   principal axes of the inertia: [("z", 0.06262165956280767), ("y", 0.43015401399514624), ("x", -0.2092558807049337)] after the link's rotations
     mdl.body("rotor", m_rotor, r_rotor + frame(rot_rotor, [-0.0091035614636523, 0.010822438203912496, 0.01732050807568878]), rot_rotor + [("z", 0.06262165956280767), ("y", 0.43015401399514624), ("x", -0.2092558807049337)], (j_rotorxx, j_rotoryy, j_rotorzz), parent="carriage")
-    mdl.shape("rotor", "cylinder", [0.03, 0.02], axis="z")  # URDF visual cylinder (origin not applied)
+    # visual: cylinder at origin xyz="0 0 0" rpy="0 0 0": its centre is 2.236e-2 m from the centroid (mdl.shape centres a shape on it), so drawn as the box of its inertia
 
     mdl.gravity(g)
     c_yaw = mdl.parameter("c_yaw", "N*m*s/rad", 0.05, "viscous damping of joint yaw (URDF dynamics damping)", r"c_{1}")

@@ -84,9 +84,48 @@ pub fn run(a: ImportUrdfArgs) -> CliResult {
             "--actuated: joint '{j}' is also --lock'ed"
         )));
     }
+    check_mimic(&robot, &a.lock)
+        .map_err(|e| CliError::usage(format!("{}: {e}", a.urdf.display())))?;
     let source = a.urdf.display().to_string();
     let file = write_model(&robot, &name, &source, &a.actuated, &a.lock);
     write_atomically(&a.out, &file)
+}
+
+/// A mimic joint (its angle a multiple of another joint's) couples two coordinates, which a
+/// model of independent coordinates cannot hold: it must be `--lock`ed together with the
+/// joint it mimics (a gripper's fingers), both then held at zero.
+fn check_mimic(robot: &Robot, lock: &[String]) -> Result<(), String> {
+    for j in &robot.joints {
+        let Some(m) = &j.mimic else { continue };
+        if j.kind == JointKind::Fixed {
+            continue;
+        }
+        let leader_moves = robot
+            .joints
+            .iter()
+            .any(|k| k.name == m.joint && k.kind != JointKind::Fixed);
+        let free: Vec<&str> = [j.name.as_str(), m.joint.as_str()]
+            .into_iter()
+            .filter(|n| !lock.iter().any(|l| l == n))
+            .filter(|n| *n == j.name || leader_moves)
+            .collect();
+        if !free.is_empty() {
+            let both = if leader_moves {
+                format!("{},{}", m.joint, j.name)
+            } else {
+                j.name.clone()
+            };
+            return Err(format!(
+                "joint '{}': mimics joint '{}' (multiplier {}, offset {}), a coupled joint, which is not supported; --lock {both} holds {} at zero",
+                j.name,
+                m.joint,
+                m.multiplier,
+                m.offset,
+                if leader_moves { "both" } else { "it" }
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn write_atomically(out: &Path, text: &str) -> CliResult {
@@ -296,6 +335,56 @@ fn principal(i: &Matrix3<f64>) -> ([f64; 3], Matrix3<f64>) {
     }
     let lambda = [0, 1, 2].map(|k| (v.column(k).transpose() * i * v.column(k))[(0, 0)]);
     (lambda, v)
+}
+
+/// How a merged link is attached: `fixed joint 'j'`, or `revolute joint 'j' locked at 0`.
+fn merged_by(j: &Joint) -> String {
+    if j.kind == JointKind::Fixed {
+        format!("fixed joint '{}'", j.name)
+    } else {
+        format!("{} joint '{}' locked at 0", j.kind.word(), j.name)
+    }
+}
+
+/// The `mdl.shape` arguments (after the body name) of a visual box, cylinder or sphere whose
+/// frame, seen from the body's frame (the principal axes at the centroid, where
+/// `mdl.shape` draws), has rotation `d` and origin `at`. `mdl.shape` centres a shape on the
+/// centroid along the body's axes, so the visual must be centred there (to 1e-9 m) and its
+/// axes must be the body's up to order and sign (a box's sides then permuted, a cylinder's
+/// axis named); otherwise why not.
+fn placed_shape(g: &Geometry, d: &Matrix3<f64>, at: &Vector3<f64>) -> Result<String, String> {
+    const TOL: f64 = 1e-9;
+    if at.norm() > TOL {
+        return Err(format!(
+            "its centre is {:.3e} m from the centroid (mdl.shape centres a shape on it)",
+            at.norm()
+        ));
+    }
+    // The body axis along each of the visual's axes, when it is one.
+    let along =
+        |k: usize| -> Option<usize> { (0..3).find(|&r| (d[(r, k)].abs() - 1.0).abs() <= TOL) };
+    let not_along = "its axes are not the body's principal axes (mdl.shape draws along them)";
+    match g {
+        Geometry::Box(s) => {
+            let mut dims = [0.0; 3];
+            for (k, side) in s.iter().enumerate() {
+                dims[along(k).ok_or_else(|| not_along.to_string())?] = *side;
+            }
+            Ok(format!(
+                "\"box\", [{:?}, {:?}, {:?}]",
+                dims[0], dims[1], dims[2]
+            ))
+        }
+        Geometry::Cylinder { radius, length } => {
+            let axis = along(2).ok_or_else(|| not_along.to_string())?;
+            Ok(format!(
+                "\"cylinder\", [{radius:?}, {length:?}], axis=\"{}\"",
+                ['x', 'y', 'z'][axis]
+            ))
+        }
+        Geometry::Sphere(radius) => Ok(format!("\"sphere\", [{radius:?}]")),
+        Geometry::Mesh(_) => Err("a mesh".into()),
+    }
 }
 
 /// A moving link (a joint that is not fixed) with the fixed links merged into it.
@@ -541,7 +630,7 @@ fn write_model(
             root,
             root_merged
                 .iter()
-                .map(|(j, _, _)| format!(", link '{}' (fixed joint '{}')", j.child, j.name))
+                .map(|(j, _, _)| format!(", link '{}' ({})", j.child, merged_by(j)))
                 .collect::<String>()
         );
     }
@@ -604,7 +693,8 @@ fn write_model(
             }
         }
         for (l, k) in &g.merged {
-            header += &format!("\n    #   merged: link '{l}' (fixed joint '{k}')");
+            let how = robot.joints.iter().find(|x| &x.name == k).map(merged_by);
+            header += &format!("\n    #   merged: link '{l}' ({})", how.unwrap_or_default());
         }
         let _ = writeln!(w, "{header}");
         let (unit, what) = if prismatic {
@@ -720,24 +810,30 @@ fn write_model(
                 py_str(link),
                 jn.join(", ")
             );
-            match &robot.link(&g.link).visual {
-                Some((_, Geometry::Box(d))) => {
-                    let _ = writeln!(w, "    mdl.shape({}, \"box\", [{:?}, {:?}, {:?}])  # URDF visual box (origin not applied)", py_str(link), d[0], d[1], d[2]);
-                }
-                Some((_, Geometry::Cylinder { radius, length })) => {
-                    let _ = writeln!(w, "    mdl.shape({}, \"cylinder\", [{radius:?}, {length:?}], axis=\"z\")  # URDF visual cylinder (origin not applied)", py_str(link));
-                }
-                Some((_, Geometry::Sphere(radius))) => {
-                    let _ = writeln!(
-                        w,
-                        "    mdl.shape({}, \"sphere\", [{radius:?}])  # URDF visual sphere",
-                        py_str(link)
-                    );
-                }
-                Some((_, Geometry::Mesh(f))) => {
-                    let _ = writeln!(w, "    # visual: mesh {f}, drawn as the box of its inertia");
-                }
-                None => {}
+            if let Some((pose, geometry)) = &robot.link(&g.link).visual {
+                let line = match geometry {
+                    Geometry::Mesh(f) => {
+                        format!("    # visual: mesh {f}, drawn as the box of its inertia")
+                    }
+                    _ => {
+                        let drawn = pending * pose.rotation();
+                        let at = pending * (pose.translation() - p.com);
+                        match placed_shape(geometry, &(v.transpose() * drawn), &(v.transpose() * at)) {
+                            Ok(shape) => format!(
+                                "    mdl.shape({}, {shape})  # URDF visual {}, origin {}",
+                                py_str(link),
+                                geometry.word(),
+                                fmt_pose(pose)
+                            ),
+                            Err(why) => format!(
+                                "    # visual: {} at origin {}: {why}, so drawn as the box of its inertia",
+                                geometry.word(),
+                                fmt_pose(pose)
+                            ),
+                        }
+                    }
+                };
+                let _ = writeln!(w, "{line}");
             }
         } else {
             let _ = writeln!(
@@ -950,6 +1046,116 @@ mod tests {
         assert_eq!(
             err(bad_xyz),
             "link 'c': origin xyz '1 2' is not 3 finite numbers"
+        );
+    }
+
+    /// A link of one revolute joint about y, its centroid at (0, 0, -0.2), with `visual`.
+    fn one_link(visual: &str) -> String {
+        format!(
+            r#"<robot name="r"><link name="base"/>
+<joint name="j" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 1 0"/></joint>
+<link name="a"><inertial><origin xyz="0 0 -0.2"/><mass value="1"/><inertia ixx="0.02" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.04"/></inertial>{visual}</link></robot>"#
+        )
+    }
+
+    fn shape_line(visual: &str) -> String {
+        let robot = urdf::parse(&one_link(visual)).unwrap();
+        let text = write_model(&robot, "r", "r.urdf", &[], &[]);
+        text.lines()
+            .find(|l| l.contains("visual"))
+            .unwrap_or_else(|| panic!("no visual line in\n{text}"))
+            .trim()
+            .to_string()
+    }
+
+    /// The visual's origin is applied: its centre must be the centroid (where mdl.shape
+    /// draws), its rotation turns a box's sides and a cylinder's axis onto the body's axes;
+    /// a visual elsewhere is drawn as the box of the inertia, and the comment says why.
+    #[test]
+    fn visual_origins_are_applied_or_refused() {
+        let box_turned = r#"<visual><origin xyz="0 0 -0.2" rpy="0 1.5707963267948966 0"/><geometry><box size="0.1 0.2 0.5"/></geometry></visual>"#;
+        assert_eq!(
+            shape_line(box_turned),
+            r#"mdl.shape("a", "box", [0.5, 0.2, 0.1])  # URDF visual box, origin xyz="0 0 -0.2" rpy="0 1.5707963267948966 0""#
+        );
+        let cyl_turned = r#"<visual><origin xyz="0 0 -0.2" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.02" length="0.4"/></geometry></visual>"#;
+        assert_eq!(
+            shape_line(cyl_turned),
+            r#"mdl.shape("a", "cylinder", [0.02, 0.4], axis="y")  # URDF visual cylinder, origin xyz="0 0 -0.2" rpy="1.5707963267948966 0 0""#
+        );
+        let cyl_straight = r#"<visual><origin xyz="0 0 -0.2"/><geometry><cylinder radius="0.02" length="0.4"/></geometry></visual>"#;
+        assert!(shape_line(cyl_straight)
+            .starts_with(r#"mdl.shape("a", "cylinder", [0.02, 0.4], axis="z")"#));
+        // At the joint, not the centroid: 0.2 m away.
+        let sphere_off = r#"<visual><geometry><sphere radius="0.03"/></geometry></visual>"#;
+        assert_eq!(
+            shape_line(sphere_off),
+            r#"# visual: sphere at origin xyz="0 0 0" rpy="0 0 0": its centre is 2.000e-1 m from the centroid (mdl.shape centres a shape on it), so drawn as the box of its inertia"#
+        );
+        let box_skew = r#"<visual><origin xyz="0 0 -0.2" rpy="0 0.3 0"/><geometry><box size="0.1 0.2 0.5"/></geometry></visual>"#;
+        assert!(
+            shape_line(box_skew).ends_with("its axes are not the body's principal axes (mdl.shape draws along them), so drawn as the box of its inertia"),
+            "{}",
+            shape_line(box_skew)
+        );
+        // A sphere's rotation does not matter.
+        let sphere_turned = r#"<visual><origin xyz="0 0 -0.2" rpy="0.3 0.2 0.1"/><geometry><sphere radius="0.03"/></geometry></visual>"#;
+        assert!(shape_line(sphere_turned).starts_with(r#"mdl.shape("a", "sphere", [0.03])"#));
+    }
+
+    /// A non-principal inertia turns the body's axes: a box along the link's axes is then
+    /// not along the body's, and is refused; one turned with the principal axes is kept.
+    #[test]
+    fn visual_follows_the_principal_axes() {
+        // Principal axes of this inertia: the link's, turned about z by 45°.
+        let skew = r#"<robot name="r"><link name="base"/>
+<joint name="j" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 1 0"/></joint>
+<link name="a"><inertial><mass value="1"/><inertia ixx="0.03" ixy="0.01" ixz="0" iyy="0.03" iyz="0" izz="0.05"/></inertial>VIS</link></robot>"#;
+        let line = |vis: &str| {
+            let robot = urdf::parse(&skew.replace("VIS", vis)).unwrap();
+            let text = write_model(&robot, "r", "r.urdf", &[], &[]);
+            text.lines()
+                .find(|l| l.contains("visual"))
+                .unwrap()
+                .trim()
+                .to_string()
+        };
+        let along_link = r#"<visual><geometry><box size="0.1 0.2 0.3"/></geometry></visual>"#;
+        assert!(
+            line(along_link).starts_with("# visual: box"),
+            "{}",
+            line(along_link)
+        );
+        // The principal axes: eigenvalues 0.02 along (1, -1, 0)/√2 and 0.04 along (1, 1, 0)/√2.
+        for yaw in ["0.7853981633974483", "-0.7853981633974483"] {
+            let turned = format!(
+                r#"<visual><origin rpy="0 0 {yaw}"/><geometry><box size="0.1 0.2 0.3"/></geometry></visual>"#
+            );
+            assert!(
+                line(&turned).starts_with(r#"mdl.shape("a", "box", ["#),
+                "{}",
+                line(&turned)
+            );
+        }
+    }
+
+    /// A mimic joint must be locked with the joint it mimics; locked, the model is written.
+    #[test]
+    fn mimic_joints_are_locked_or_refused() {
+        let text = r#"<robot name="r"><link name="base"/>
+<joint name="f1" type="prismatic"><parent link="base"/><child link="a"/><axis xyz="0 1 0"/></joint>
+<joint name="f2" type="prismatic"><parent link="base"/><child link="b"/><axis xyz="0 -1 0"/><mimic joint="f1" multiplier="1"/></joint>
+<link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+<link name="b"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>"#;
+        let robot = urdf::parse(text).unwrap();
+        let refused = "joint 'f2': mimics joint 'f1' (multiplier 1, offset 0), a coupled joint, which is not supported; --lock f1,f2 holds both at zero";
+        assert_eq!(check_mimic(&robot, &[]).unwrap_err(), refused);
+        assert_eq!(check_mimic(&robot, &["f1".into()]).unwrap_err(), refused);
+        assert_eq!(check_mimic(&robot, &["f2".into()]).unwrap_err(), refused);
+        assert!(check_mimic(&robot, &["f1".into(), "f2".into()]).is_ok());
+        assert_eq!(
+            urdf::parse(&text.replace(r#"joint="f1""#, r#"joint="f9""#)).unwrap_err(),
+            "joint 'f2': <mimic> joint 'f9' is not a joint of the robot"
         );
     }
 

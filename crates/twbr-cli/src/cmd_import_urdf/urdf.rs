@@ -53,6 +53,17 @@ pub enum Geometry {
     Mesh(String),
 }
 
+impl Geometry {
+    pub fn word(&self) -> &'static str {
+        match self {
+            Geometry::Box(_) => "box",
+            Geometry::Cylinder { .. } => "cylinder",
+            Geometry::Sphere(_) => "sphere",
+            Geometry::Mesh(_) => "mesh",
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Link {
     pub name: String,
@@ -100,6 +111,17 @@ pub struct Joint {
     pub limit: Option<Limit>,
     pub damping: f64,
     pub friction: f64,
+    /// `<mimic joint multiplier offset>`: this joint's angle is multiplier·q + offset of
+    /// the joint named (a coupled joint, which no model of independent coordinates holds).
+    pub mimic: Option<Mimic>,
+}
+
+/// A joint's `<mimic>`.
+#[derive(Debug, Clone)]
+pub struct Mimic {
+    pub joint: String,
+    pub multiplier: f64,
+    pub offset: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -311,6 +333,17 @@ fn joint(node: Node) -> Result<Joint, String> {
     if damping < 0.0 {
         return Err(format!("{owner}: damping {damping} is negative"));
     }
+    let mimic = match child(node, "mimic") {
+        None => None,
+        Some(m) => Some(Mimic {
+            joint: m
+                .attribute("joint")
+                .ok_or_else(|| format!("{owner}: <mimic> has no attribute joint"))?
+                .to_string(),
+            multiplier: optional(m, "multiplier", &owner)?.unwrap_or(1.0),
+            offset: optional(m, "offset", &owner)?.unwrap_or(0.0),
+        }),
+    };
     Ok(Joint {
         name,
         kind,
@@ -321,6 +354,7 @@ fn joint(node: Node) -> Result<Joint, String> {
         limit,
         damping,
         friction,
+        mimic,
     })
 }
 
@@ -384,6 +418,14 @@ fn check_tree(links: &[Link], joints: &[Joint]) -> Result<(), String> {
                 return Err(format!(
                     "joint '{}': {what} link '{l}' is not a link of the robot",
                     j.name
+                ));
+            }
+        }
+        if let Some(m) = &j.mimic {
+            if !joints.iter().any(|k| k.name == m.joint) {
+                return Err(format!(
+                    "joint '{}': <mimic> joint '{}' is not a joint of the robot",
+                    j.name, m.joint
                 ));
             }
         }
