@@ -252,6 +252,51 @@ macro_rules! check_values {
         let lin = erased.linearize(qs, qrs, us, ps).unwrap();
         close_to(a.as_slice(), lin.a.as_slice(), 1e-10, "A");
         close_to(bm.as_slice(), lin.b.as_slice(), 1e-10, "B");
+        // Row-major into slices, and prepared once for many states: the same bits as the
+        // heap matrices and as the unprepared calls; a wrong length is refused.
+        let (nx, nu) = (NQ + NK, NU);
+        let row_major = |m: &DMatrix<f64>| {
+            (0..m.nrows())
+                .flat_map(|i| (0..m.ncols()).map(move |j| (i, j)))
+                .map(|(i, j)| m[(i, j)])
+                .collect::<Vec<f64>>()
+        };
+        let (mut ra, mut rb) = (vec![f64::NAN; nx * nx], vec![f64::NAN; nx * nu]);
+        erased
+            .linearize_into(qs, qrs, us, ps, &mut ra, &mut rb)
+            .unwrap();
+        assert_eq!(ra, row_major(&lin.a));
+        assert_eq!(rb, row_major(&lin.b));
+        let prepared = erased.prepare(ps).unwrap();
+        let (mut pa, mut pb) = (vec![f64::NAN; nx * nx], vec![f64::NAN; nx * nu]);
+        prepared
+            .linearize_into(qs, qrs, us, &mut pa, &mut pb)
+            .unwrap();
+        assert_eq!((pa, pb), (ra.clone(), rb.clone()));
+        let mut px = vec![f64::NAN; nx];
+        prepared
+            .state_derivative_into(qs, qrs, us, &mut px)
+            .unwrap();
+        assert_eq!(px, x_dot);
+        assert!(erased.prepare(&ps[1..]).is_err());
+        let mut short_a = vec![0.0; nx * nx - 1];
+        assert!(prepared
+            .linearize_into(qs, qrs, us, &mut short_a, &mut rb)
+            .is_err());
+        // The default of a source without prepared code (the single-precision model):
+        // its own slice functions at the kept parameters.
+        let single = registered.single_precision().unwrap();
+        let mut sx = vec![f64::NAN; nx];
+        let mut dx = vec![f64::NAN; nx];
+        single
+            .prepare(ps)
+            .unwrap()
+            .state_derivative_into(qs, qrs, us, &mut sx)
+            .unwrap();
+        single
+            .state_derivative_into(qs, qrs, us, ps, &mut dx)
+            .unwrap();
+        assert_eq!(sx, dx);
         assert_eq!(
             MassFactor::new(&SMatrix::<f64, NK, NK>::zeros()),
             Err(ModelError::SingularMassMatrix)

@@ -232,6 +232,39 @@ pub trait DynModel: Sync + Send {
     ) -> Result<Linearization, ModelError> {
         linearize_fd(self, q, qr_dot, u, p)
     }
+    /// [`linearize`] written row-major into `a` ((NQ + NK)², A = ∂ẋ/∂x) and `b`
+    /// ((NQ + NK)·NU, B = ∂ẋ/∂u): numpy's layout, and no allocation in a generated
+    /// model. The default copies the result of [`linearize`].
+    ///
+    /// [`linearize`]: DynModel::linearize
+    fn linearize_into(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        u: &[f64],
+        p: &[f64],
+        a: &mut [f64],
+        b: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let (nq, nk, nu, _) = self.info().sizes();
+        check_out("a", a, (nq + nk) * (nq + nk))?;
+        check_out("b", b, (nq + nk) * nu)?;
+        let l = self.linearize(q, qr_dot, u, p)?;
+        row_major(&l.a, a);
+        row_major(&l.b, b);
+        Ok(())
+    }
+    /// The model at the parameters `p`, its parameter-only work done once: the fast path
+    /// for many states at one parameter set (a batch, a rollout). A generated model
+    /// prepares its `Evaluator` (parameters and coefficients); the default keeps `p` and
+    /// calls this model's slice functions. An error when `p` has the wrong length.
+    fn prepare(&self, p: &[f64]) -> Result<Box<dyn PreparedModel + '_>, ModelError> {
+        check_out("params", p, self.info().parameters.len())?;
+        Ok(Box::new(AtParams {
+            model: self,
+            p: p.to_vec(),
+        }))
+    }
     /// ∂r/∂p, NK×NP, of the residual r(q, q̇r, q̈r, u, p) = f + SE·u − m·q̈r of (24); at
     /// q̈r = m⁻¹(f + SE·u), ∂q̈r/∂p = m⁻¹·∂r/∂p. The default is [`parameter_jacobian_fd`]
     /// (central differences); generated models override it with their exact tape.
@@ -334,6 +367,170 @@ where
             problem: M::contact_problem,
         }),
     );
+}
+
+/// A model at one parameter set ([`DynModel::prepare`]): ẋ and the exact linearization
+/// at many states without redoing the parameters' work, written into the caller's
+/// slices.
+pub trait PreparedModel: Send + Sync {
+    /// [`DynModel::state_derivative_into`] at the prepared parameters.
+    fn state_derivative_into(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        u: &[f64],
+        x_dot: &mut [f64],
+    ) -> Result<(), ModelError>;
+    /// [`DynModel::linearize_into`] at the prepared parameters (A and B row-major).
+    fn linearize_into(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        u: &[f64],
+        a: &mut [f64],
+        b: &mut [f64],
+    ) -> Result<(), ModelError>;
+}
+
+/// The default [`PreparedModel`]: the parameters kept, the model's slice functions called.
+struct AtParams<'a, M: ?Sized> {
+    model: &'a M,
+    p: Vec<f64>,
+}
+
+impl<M: DynModel + ?Sized> PreparedModel for AtParams<'_, M> {
+    fn state_derivative_into(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        u: &[f64],
+        x_dot: &mut [f64],
+    ) -> Result<(), ModelError> {
+        self.model
+            .state_derivative_into(q, qr_dot, u, &self.p, x_dot)
+    }
+    fn linearize_into(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        u: &[f64],
+        a: &mut [f64],
+        b: &mut [f64],
+    ) -> Result<(), ModelError> {
+        self.model.linearize_into(q, qr_dot, u, &self.p, a, b)
+    }
+}
+
+/// A generated model's [`PreparedModel`]: its `Evaluator` ([`Model::prepare`]).
+struct PreparedErased<M, const NQ: usize, const NK: usize, const NU: usize, const NP: usize>
+where
+    M: Model<NQ, NK, NU, NP>,
+{
+    prepared: M::Prepared,
+    model: PhantomData<fn() -> M>,
+}
+
+impl<M, const NQ: usize, const NK: usize, const NU: usize, const NP: usize> PreparedModel
+    for PreparedErased<M, NQ, NK, NU, NP>
+where
+    M: Model<NQ, NK, NU, NP>,
+{
+    fn state_derivative_into(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        u: &[f64],
+        x_dot: &mut [f64],
+    ) -> Result<(), ModelError> {
+        check_x_dot(x_dot, NQ + NK)?;
+        let q = fixed::<NQ>("q", q)?;
+        let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
+        let u = fixed::<NU>("u", u)?;
+        let d = M::state_derivative_prepared(&q, &qr_dot, &u, &self.prepared)?;
+        x_dot[..NQ].copy_from_slice(d.q_dot.as_slice());
+        x_dot[NQ..].copy_from_slice(d.qr_ddot.as_slice());
+        Ok(())
+    }
+    fn linearize_into(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        u: &[f64],
+        a: &mut [f64],
+        b: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let q = fixed::<NQ>("q", q)?;
+        let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
+        let u = fixed::<NU>("u", u)?;
+        let l = M::linearization_prepared(&q, &qr_dot, &u, &self.prepared)?;
+        blocks_row_major(&l, a, b)
+    }
+}
+
+/// An output slice has the `n` entries it must hold.
+fn check_out(what: &'static str, v: &[f64], n: usize) -> Result<(), ModelError> {
+    if v.len() != n {
+        return Err(ModelError::WrongLength {
+            what,
+            expected: n,
+            got: v.len(),
+        });
+    }
+    Ok(())
+}
+
+/// A heap matrix written row-major into `out` (its rows·cols entries).
+fn row_major(m: &DMatrix<f64>, out: &mut [f64]) {
+    let c = m.ncols();
+    for ((i, j), v) in (0..m.nrows())
+        .flat_map(|i| (0..c).map(move |j| (i, j)))
+        .zip(out.iter_mut())
+    {
+        *v = m[(i, j)];
+    }
+}
+
+/// A = [[∂(Sᵀq̇r)/∂q, Sᵀ], [∂q̈r/∂q, ∂q̈r/∂q̇r]] and B = [[0], [∂q̈r/∂u]] of the blocks,
+/// row-major into `a` and `b`; an error naming a slice of the wrong length.
+fn blocks_row_major<const NQ: usize, const NK: usize, const NU: usize>(
+    l: &crate::LinearizationBlocks<NQ, NK, NU>,
+    a: &mut [f64],
+    b: &mut [f64],
+) -> Result<(), ModelError> {
+    let n = NQ + NK;
+    check_out("a", a, n * n)?;
+    check_out("b", b, n * NU)?;
+    for (i, row) in a.chunks_exact_mut(n).enumerate() {
+        let (left, right) = row.split_at_mut(NQ);
+        if i < NQ {
+            left.iter_mut()
+                .enumerate()
+                .for_each(|(j, v)| *v = l.dqdot_dq[(i, j)]);
+            right
+                .iter_mut()
+                .enumerate()
+                .for_each(|(j, v)| *v = l.s_t[(i, j)]);
+        } else {
+            let k = i - NQ;
+            left.iter_mut()
+                .enumerate()
+                .for_each(|(j, v)| *v = l.dqrddot_dq[(k, j)]);
+            right
+                .iter_mut()
+                .enumerate()
+                .for_each(|(j, v)| *v = l.dqrddot_dqr[(k, j)]);
+        }
+    }
+    for (i, row) in b.chunks_exact_mut(NU.max(1)).take(n).enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = if i < NQ {
+                0.0
+            } else {
+                l.dqrddot_du[(i - NQ, j)]
+            };
+        }
+    }
+    Ok(())
 }
 
 /// The output slice of `state_derivative_into` has the `n` = NQ + NK entries of ẋ.
@@ -555,5 +752,28 @@ where
             l.x_dot.q_dot.iter().chain(l.x_dot.qr_ddot.iter()).copied(),
         );
         Ok(Linearization { a, b, x_dot })
+    }
+    fn linearize_into(
+        &self,
+        q: &[f64],
+        qr_dot: &[f64],
+        u: &[f64],
+        p: &[f64],
+        a: &mut [f64],
+        b: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let q = fixed::<NQ>("q", q)?;
+        let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
+        let u = fixed::<NU>("u", u)?;
+        let p = fixed::<NP>("params", p)?;
+        let l = linearization_blocks::<M, NQ, NK, NU, NP>(&q, &qr_dot, &u, &p)?;
+        blocks_row_major(&l, a, b)
+    }
+    fn prepare(&self, p: &[f64]) -> Result<Box<dyn PreparedModel + '_>, ModelError> {
+        let p = fixed::<NP>("params", p)?;
+        Ok(Box::new(PreparedErased::<M, NQ, NK, NU, NP> {
+            prepared: M::prepare(&p),
+            model: PhantomData,
+        }))
     }
 }

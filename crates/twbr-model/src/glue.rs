@@ -129,6 +129,26 @@ macro_rules! model_glue {
             ) -> Result<$crate::StateDerivative<NQ, NK>, $crate::ModelError> {
                 state_derivative(q, qr_dot, u, &Params::from_vector(p))
             }
+            type Prepared = Evaluator;
+            fn prepare(p: &nalgebra::SVector<f64, NP>) -> Evaluator {
+                Evaluator::new(&Params::from_vector(p))
+            }
+            fn state_derivative_prepared(
+                q: &nalgebra::SVector<f64, NQ>,
+                qr_dot: &nalgebra::SVector<f64, NK>,
+                u: &nalgebra::SVector<f64, NU>,
+                prepared: &Evaluator,
+            ) -> Result<$crate::StateDerivative<NQ, NK>, $crate::ModelError> {
+                prepared.state_derivative(q, qr_dot, u)
+            }
+            fn linearization_prepared(
+                q: &nalgebra::SVector<f64, NQ>,
+                qr_dot: &nalgebra::SVector<f64, NK>,
+                u: &nalgebra::SVector<f64, NU>,
+                prepared: &Evaluator,
+            ) -> Result<$crate::LinearizationBlocks<NQ, NK, NU>, $crate::ModelError> {
+                linearization_with(q, qr_dot, u, prepared.params(), prepared.coefficients())
+            }
         }
     };
     // Its `single` submodule: the same items in f32, and `Model` as a `DynModel`.

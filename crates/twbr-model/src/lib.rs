@@ -69,7 +69,8 @@ pub use bodies::{BodyFrames, BodyInfo, DrawnAs};
 pub use contact::{Contact, ContactError, ContactProblem, WheelForce};
 #[cfg(feature = "std")]
 pub use erased::{
-    linearize_fd, parameter_jacobian_fd, residual, DynModel, Erased, Linearization, Terms,
+    linearize_fd, parameter_jacobian_fd, residual, DynModel, Erased, Linearization, PreparedModel,
+    Terms,
 };
 pub use generated::*;
 pub use info::{ModelInfo, Parameter, Symbol};

@@ -114,6 +114,27 @@ pub trait Model<const NQ: usize, const NK: usize, const NU: usize, const NP: usi
     ) -> Result<StateDerivative<NQ, NK>, ModelError> {
         state_derivative::<Self, NQ, NK, NU, NP>(q, qr_dot, u, p)
     }
+    /// One parameter set with its parameter-only work done once (a generated model's
+    /// `Evaluator`: the parameters and their coefficients), for many states at the same
+    /// parameters ([`crate::DynModel::prepare`]).
+    type Prepared: Send + Sync + 'static;
+    /// The parameters `p`, prepared.
+    fn prepare(p: &SVector<f64, NP>) -> Self::Prepared;
+    /// [`Model::state_derivative`] at prepared parameters: the same numbers, without
+    /// recomputing the coefficients.
+    fn state_derivative_prepared(
+        q: &SVector<f64, NQ>,
+        qr_dot: &SVector<f64, NK>,
+        u: &SVector<f64, NU>,
+        prepared: &Self::Prepared,
+    ) -> Result<StateDerivative<NQ, NK>, ModelError>;
+    /// [`Model::linearization`] at prepared parameters.
+    fn linearization_prepared(
+        q: &SVector<f64, NQ>,
+        qr_dot: &SVector<f64, NK>,
+        u: &SVector<f64, NU>,
+        prepared: &Self::Prepared,
+    ) -> Result<LinearizationBlocks<NQ, NK, NU>, ModelError>;
 }
 
 /// The time derivative of the state [q, q̇r], in double precision (`T = f32` for the

@@ -2,7 +2,8 @@
 derivative and exact linearization through the package, per state, at B = 1 (one call
 per state) and B = 10 000 (one call), against sympy.lambdify (numpy, cse=True) of the
 independent Kane derivation (derive/twbr_compare: `peers.kane_reduced`, Kane's equations
-reduced to the independent speeds), and the rollout's scaling with threads. Prints one
+reduced to the independent speeds), and the rollout of 1000 runs × 1000 steps on one
+thread and on all, against solve_ivp and a vectorized numpy RK4 on lambdify's x_dot. Prints one
 JSON object; xtask renders the section of docs/benchmarks.md.
 
     PYTHONPATH=target/python/release:derive python crates/twbr-py/bench/bench_python.py
@@ -74,15 +75,90 @@ def twbr_per_call(m: twbr.Model, x: Array, u: Array, n: int) -> dict[str, float]
     return {"state_derivative": ns(best(sd), n), "linearize": ns(best(lin), n)}
 
 
+RUNS, STEPS, DT = 1000, 1000, 0.001  # the rollout: 1000 runs of 1 s at 1 kHz
+SCIPY_RUNS = 3  # solve_ivp's runs that are timed (each is about a second)
+NUMPY_STEPS = 100  # the steps of the vectorized numpy RK4 that are timed
+
+
+def rollout_problem(m: twbr.Model) -> tuple[twbr.Lqr, Array]:
+    """The sampled LQR at 1 kHz and RUNS initial states about its operating point, the
+    trunk's pitch perturbed by up to ±0.1 rad."""
+    d = twbr.lqr(m, dt=DT)
+    x0 = np.repeat(d.x_star[None, :], RUNS, axis=0)
+    x0[:, m.state_names.index("theta_b1")] += np.random.default_rng(27).uniform(-0.1, 0.1, RUNS)
+    return d, x0
+
+
+def twbr_rollout(m: twbr.Model, d: twbr.Lqr, x0: Array, steps: int = STEPS) -> Array:
+    return m.rollout(x0, None, DT, steps=steps, gain=d.gain, x_star=d.x_star, u_star=d.u_star)
+
+
 def rollout_time(m: twbr.Model) -> float:
-    """One rollout of 64 rows of 200 RK4 steps under the sampled LQR, in seconds."""
-    d = twbr.lqr(m, dt=0.01)
-    x0 = np.repeat(d.x_star[None, :], 64, axis=0)
-    x0[:, m.state_names.index("theta_b1")] += np.linspace(-0.1, 0.1, 64)
-    return best(
-        lambda: m.rollout(x0, None, 0.01, steps=200, gain=d.gain, x_star=d.x_star, u_star=d.u_star),
-        rounds=5,
-    )
+    """One rollout of RUNS rows of STEPS RK4 steps under the sampled LQR, in seconds."""
+    d, x0 = rollout_problem(m)
+    return best(lambda: twbr_rollout(m, d, x0), rounds=3)
+
+
+def peer_rollouts(m: twbr.Model, lam: "Lambdified") -> dict[str, float]:
+    """The same rollout in Python: (1) a loop over the runs and sample intervals of
+    scipy's solve_ivp (RK45, rtol 1e-9) on lambdify's per-state x_dot, the torque held
+    over each interval, timed on SCIPY_RUNS runs; (2) RK4 in numpy, vectorized over all
+    RUNS runs with lambdify's vectorized x_dot, timed over NUMPY_STEPS steps. Both are
+    checked against twbr's rollout first; times are per full rollout (RUNS × STEPS)."""
+    from scipy.integrate import solve_ivp  # type: ignore[import-untyped]
+
+    d, x0 = rollout_problem(m)
+    k, xs, us = d.gain, d.x_star, d.u_star
+    ours = twbr_rollout(m, d, x0[:SCIPY_RUNS])
+
+    def scipy_run(x: Array) -> Array:
+        rows = [x]
+        for i in range(STEPS):
+            u = us - k @ (x - xs)
+            sol = solve_ivp(
+                lambda _t, y: lam.state_derivative_one(y, u),
+                (i * DT, (i + 1) * DT),
+                x,
+                rtol=1e-9,
+                atol=1e-11,
+            )
+            x = sol.y[:, -1]
+            rows.append(x)
+        return np.array(rows)
+
+    t = time.perf_counter()
+    theirs = np.array([scipy_run(x0[i]) for i in range(SCIPY_RUNS)])
+    scipy_s = (time.perf_counter() - t) / SCIPY_RUNS * RUNS
+    scipy_error = float(np.max(np.abs(ours - theirs) / (1.0 + np.abs(ours))))
+    if scipy_error > 1e-6:
+        raise RuntimeError(f"solve_ivp's rollout differs from twbr's by {scipy_error:.1e}")
+
+    def numpy_rk4(steps: int) -> Array:
+        x = x0.copy()
+        rows = [x]
+        for _ in range(steps):
+            u = us - (x - xs) @ k.T
+            k1 = lam.state_derivative(x, u)
+            k2 = lam.state_derivative(x + 0.5 * DT * k1, u)
+            k3 = lam.state_derivative(x + 0.5 * DT * k2, u)
+            k4 = lam.state_derivative(x + DT * k3, u)
+            x = x + DT / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            rows.append(x)
+        return np.stack(rows, axis=1)
+
+    t = time.perf_counter()
+    rk4 = numpy_rk4(NUMPY_STEPS)
+    numpy_s = (time.perf_counter() - t) * STEPS / NUMPY_STEPS
+    ours = twbr_rollout(m, d, x0, NUMPY_STEPS)
+    numpy_error = float(np.max(np.abs(ours - rk4) / (1.0 + np.abs(ours))))
+    if numpy_error > 1e-9:
+        raise RuntimeError(f"numpy's RK4 rollout differs from twbr's by {numpy_error:.1e}")
+    return {
+        "scipy_s": scipy_s,
+        "scipy_error": scipy_error,
+        "numpy_s": numpy_s,
+        "numpy_error": numpy_error,
+    }
 
 
 class Lambdified:
@@ -153,8 +229,7 @@ class Lambdified:
         return np.swapaxes(a, 1, 2), np.swapaxes(bm, 1, 2)
 
 
-def lambdify_figures(m: twbr.Model, x: Array, u: Array) -> dict[str, Any]:
-    lam = Lambdified(m)
+def lambdify_figures(m: twbr.Model, lam: "Lambdified", x: Array, u: Array) -> dict[str, Any]:
     # Check first: the same x_dot and A as twbr's.
     ours = m.state_derivative(x[:200], u[:200])
     theirs = lam.state_derivative(x[:200], u[:200])
@@ -224,6 +299,7 @@ def main() -> int:
         )
         return 0
     cores = os.cpu_count() or 1
+    lam = Lambdified(m)
     result = {
         "model": MODEL,
         "states": B,
@@ -231,7 +307,8 @@ def main() -> int:
         "per_call": twbr_per_call(m, x, u, 2000),
         "one_thread": child(1),
         "all_threads": child(cores),
-        "lambdify": lambdify_figures(m, x, u),
+        "lambdify": lambdify_figures(m, lam, x, u),
+        "rollout_peers": peer_rollouts(m, lam),
         "numpy": np.__version__,
         "python": sys.version.split()[0],
     }

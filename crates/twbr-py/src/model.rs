@@ -8,6 +8,7 @@ use numpy::PyArrayDyn;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use twbr_model::PreparedModel;
 use twbr_model::{ContactError, DynModel, ModelError, ModelInfo};
 
 /// Two arrays: A and B of a linearization.
@@ -60,6 +61,26 @@ pub struct Model {
     pub model: &'static dyn DynModel,
     /// The names of q, q̇r, u and x = [q, q̇r], kept for the argument checks of each call.
     names: Names,
+    /// The model prepared at its default parameters, once: a call without `params`
+    /// skips the parameters' work.
+    defaults: Option<Box<dyn PreparedModel>>,
+}
+
+/// The parameters of one call: one set for every row (prepared) or one per row.
+enum Prepared<'a> {
+    Defaults(&'a dyn PreparedModel),
+    Given(Box<dyn PreparedModel>),
+    PerRow,
+}
+
+impl Prepared<'_> {
+    fn get(&self) -> Option<&dyn PreparedModel> {
+        match self {
+            Prepared::Defaults(d) => Some(*d),
+            Prepared::Given(g) => Some(g.as_ref()),
+            Prepared::PerRow => None,
+        }
+    }
 }
 
 struct Names {
@@ -74,6 +95,7 @@ impl Model {
     pub fn of(model: &'static dyn DynModel) -> Self {
         let info = model.info();
         Model {
+            defaults: model.prepare(&info.default_params()).ok(),
             model,
             names: Names {
                 q: names(info.coordinates),
@@ -141,6 +163,30 @@ impl Model {
     }
 
     /// Runs `f` on every row of `args` with the GIL released; the result is `batch + dims`.
+    /// The model prepared at `p` when `p` is one parameter set for every row (its
+    /// coefficients computed once), `None` for parameters batched per row.
+    fn prepared(
+        &self,
+        given: Option<&Bound<'_, PyAny>>,
+        p: &Arg<'_>,
+        function: &str,
+    ) -> PyResult<Prepared<'_>> {
+        if let Some(d) = self
+            .defaults
+            .as_ref()
+            .filter(|_| given.is_none_or(|g| g.is_none()))
+        {
+            return Ok(Prepared::Defaults(d.as_ref()));
+        }
+        if !p.batch.is_empty() {
+            return Ok(Prepared::PerRow);
+        }
+        self.model
+            .prepare(p.data())
+            .map(Prepared::Given)
+            .map_err(|e| Fail::from(e).into_err(function, ""))
+    }
+
     fn eval<'py, F>(
         &self,
         py: Python<'py>,
@@ -475,6 +521,9 @@ impl Model {
         let nq = info.coordinates.len();
         let nx = x.width;
         let m = self.model;
+        // One parameter set for every row: its coefficients computed once.
+        let prepared = self.prepared(params, &p, "state_derivative")?;
+        let prepared = prepared.get();
         let (v, b) = self.eval(
             py,
             "state_derivative",
@@ -485,7 +534,10 @@ impl Model {
                 let (x, u) = (r.get(0, row), r.get(1, row));
                 finite_input("x", x)?;
                 finite_input("u", u)?;
-                m.state_derivative_into(&x[..nq], &x[nq..], u, r.get(2, row), out)?;
+                match prepared {
+                    Some(pm) => pm.state_derivative_into(&x[..nq], &x[nq..], u, out)?,
+                    None => m.state_derivative_into(&x[..nq], &x[nq..], u, r.get(2, row), out)?,
+                }
                 finite_output("x_dot", out, 0)
             },
         )?;
@@ -509,14 +561,18 @@ impl Model {
         let (nx, nu) = (x.width, u.width);
         let m = self.model;
         let rows = Rows::new(&[&x, &u, &p])?;
+        let prepared = self.prepared(params, &p, "linearize")?;
+        let prepared = prepared.get();
         let work = || {
             batch::run2(rows.n, (nx * nx, nx * nu), GRAIN_LINEARIZE, |row, a, b| {
                 let (x, u) = (rows.get(0, row), rows.get(1, row));
                 finite_input("x", x)?;
                 finite_input("u", u)?;
-                let lin = m.linearize(&x[..nq], &x[nq..], u, rows.get(2, row))?;
-                put(&lin.a, a);
-                put(&lin.b, b);
+                let (q, qr) = (&x[..nq], &x[nq..]);
+                match prepared {
+                    Some(pm) => pm.linearize_into(q, qr, u, a, b)?,
+                    None => m.linearize_into(q, qr, u, rows.get(2, row), a, b)?,
+                }
                 finite_output("a", a, nx)?;
                 finite_output("b", b, nu)
             })

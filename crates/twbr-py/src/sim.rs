@@ -10,9 +10,9 @@ use numpy::PyArrayDyn;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use twbr_model::DynModel;
+use twbr_model::{DynModel, PreparedModel};
 use twbr_sim::integrate::dopri5::Tolerances;
-use twbr_sim::integrate::{rk4, Grid, IntegrationError, StopCause};
+use twbr_sim::integrate::{rk4, Grid, IntegrationError, OdeSystem, StopCause};
 use twbr_sim::run::{self, Method, Settings, DEFAULT_TOL, DEFAULT_TOL_SDIRK4};
 use twbr_sim::scenario::{Scenario, ScenarioKind};
 use twbr_sim::schedule::{Hold, InputSchedule};
@@ -135,22 +135,56 @@ struct Feedback {
 }
 
 impl Feedback {
-    fn input(&self, x: &[f64]) -> Vec<f64> {
+    /// u = sat(u* − K (x − x*)) at the state `x`, written into `u`.
+    fn input_into(&self, x: &[f64], u: &mut [f64]) {
         let nx = x.len();
-        self.u_star
-            .iter()
-            .enumerate()
-            .map(|(i, us)| {
-                let v = us
-                    - (0..nx)
-                        .map(|j| self.k[i * nx + j] * (x[j] - self.x_star[j]))
-                        .sum::<f64>();
-                match self.limit {
-                    Some(l) => v.clamp(-l, l),
-                    None => v,
-                }
-            })
-            .collect()
+        for (i, (ui, us)) in u.iter_mut().zip(&self.u_star).enumerate() {
+            let v = us
+                - (0..nx)
+                    .map(|j| self.k[i * nx + j] * (x[j] - self.x_star[j]))
+                    .sum::<f64>();
+            *ui = match self.limit {
+                Some(l) => v.clamp(-l, l),
+                None => v,
+            };
+        }
+    }
+}
+
+/// One row of a rollout under the sampled feedback, as an ODE system for rk4: u_k is
+/// computed at the start of each step (rk4 calls `begin_step`, then its first stage at the
+/// step's start state x_k) and held over the step; ẋ comes from the model prepared at the
+/// row's parameters. Nothing is allocated per step.
+struct SampledFeedback<'a> {
+    model: &'a dyn PreparedModel,
+    feedback: &'a Feedback,
+    nq: usize,
+    u: Vec<f64>,
+    sample: bool,
+}
+
+impl OdeSystem for SampledFeedback<'_> {
+    type Error = Fault;
+
+    fn dim(&self) -> usize {
+        self.feedback.x_star.len()
+    }
+
+    fn begin_step(&mut self, _t: f64, _h: f64) {
+        self.sample = true;
+    }
+
+    fn rhs(&mut self, _t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), Fault> {
+        if std::mem::take(&mut self.sample) {
+            self.feedback.input_into(y, &mut self.u);
+            if !self.u.iter().all(|v| v.is_finite()) {
+                return Err(Fault::NonFiniteTorque(self.u.clone()));
+            }
+        }
+        let (q, qr_dot) = y.split_at(self.nq);
+        self.model
+            .state_derivative_into(q, qr_dot, &self.u, dydt)
+            .map_err(Fault::Model)
     }
 }
 
@@ -397,21 +431,25 @@ impl Model {
                         rk4_run(model, p, &schedule, x0, grid, out)
                     }
                     Some(fb) => {
-                        out[..nx].copy_from_slice(x0);
-                        for k in 0..steps {
-                            let (done, rest) = out.split_at_mut((k + 1) * nx);
-                            let x = &done[k * nx..];
-                            let input = ConstantTorque(fb.input(x));
-                            let mut two = vec![0.0; 2 * nx];
-                            let grid = Grid {
-                                t0: k as f64 * dt,
-                                dt,
-                                n: 1,
-                            };
-                            rk4_run(model, p, &input, x, grid, &mut two)?;
-                            rest[..nx].copy_from_slice(&two[nx..]);
-                        }
-                        Ok(())
+                        let prepared = model.prepare(p)?;
+                        let mut sys = SampledFeedback {
+                            model: prepared.as_ref(),
+                            feedback: fb,
+                            nq: info.coordinates.len(),
+                            u: vec![0.0; nu],
+                            sample: true,
+                        };
+                        let grid = Grid {
+                            t0: 0.0,
+                            dt,
+                            n: steps,
+                        };
+                        rk4::integrate(&mut sys, x0, grid, |k, _, y| {
+                            out[k * nx..(k + 1) * nx].copy_from_slice(y);
+                            Ok(())
+                        })
+                        .map(|_| ())
+                        .map_err(fault)
                     }
                 }
             })

@@ -22,7 +22,7 @@
 use crate::integrate::{fd_jacobian, OdeSystem};
 use nalgebra::{DMatrix, DVector};
 use std::fmt;
-use twbr_model::{DynModel, ModelError};
+use twbr_model::{DynModel, ModelError, PreparedModel};
 
 /// Motor torques u as a function of time and state: plug a controller in here.
 ///
@@ -99,6 +99,10 @@ impl fmt::Display for Fault {
 pub struct RobotSystem<'a> {
     model: &'a dyn DynModel,
     params: &'a [f64],
+    /// The model prepared at `params` (its coefficients computed once): ẋ of every stage
+    /// when nothing is locked. `None` when `params` has the wrong length (the model's
+    /// own call then names it).
+    prepared: Option<Box<dyn PreparedModel + 'a>>,
     input: &'a dyn Input,
     free: Vec<usize>,
     nq: usize,
@@ -121,6 +125,7 @@ impl<'a> RobotSystem<'a> {
         RobotSystem {
             model,
             params,
+            prepared: model.prepare(params).ok(),
             input,
             free: (0..nk).filter(|i| !locked.contains(i)).collect(),
             nq,
@@ -165,10 +170,13 @@ impl OdeSystem for RobotSystem<'_> {
         self.torque(t, y)?;
         let (q, qr_dot) = y.split_at(nq);
         if self.free.len() == nk {
-            return self
-                .model
-                .state_derivative_into(q, qr_dot, &self.u, self.params, dydt)
-                .map_err(Fault::Model);
+            return match &self.prepared {
+                Some(prepared) => prepared.state_derivative_into(q, qr_dot, &self.u, dydt),
+                None => self
+                    .model
+                    .state_derivative_into(q, qr_dot, &self.u, self.params, dydt),
+            }
+            .map_err(Fault::Model);
         }
         let terms = self
             .model

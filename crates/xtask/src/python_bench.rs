@@ -51,8 +51,11 @@ pub struct Figures {
     /// lambdify: vectorized, per state.
     pub lambdify_state_derivative: [f64; 2],
     pub lambdify_linearize: [f64; 2],
-    /// The rollout (64 rows, 200 steps) on one thread and on all, in s.
-    pub rollout: [f64; 2],
+    /// The rollout (1000 runs × 1000 steps) in s: twbr on one thread and on all, the
+    /// Python loop over solve_ivp, numpy's vectorized RK4 (both scaled to the full size).
+    pub rollout: [f64; 4],
+    /// The largest differences of solve_ivp's and numpy's rollouts from twbr's.
+    pub rollout_errors: [f64; 2],
     pub threads: u64,
     /// The largest differences from lambdify's x_dot and A (relative to 1 + |x|).
     pub errors: [f64; 2],
@@ -101,6 +104,12 @@ impl Figures {
             rollout: [
                 f(&["one_thread", "rollout_s"])?,
                 f(&["all_threads", "rollout_s"])?,
+                f(&["rollout_peers", "scipy_s"])?,
+                f(&["rollout_peers", "numpy_s"])?,
+            ],
+            rollout_errors: [
+                f(&["rollout_peers", "scipy_error"])?,
+                f(&["rollout_peers", "numpy_error"])?,
             ],
             threads: f(&["all_threads", "threads"])? as u64,
             errors: [
@@ -174,9 +183,18 @@ pub fn section(machine: &str, f: &Figures) -> String {
          loop of one call per state; B = 10⁴ one call (rows split over the threads, \
          `RAYON_NUM_THREADS`). Measured on {machine}; {}.\n\n\
          {head}{}\n{head}{}\n\
-         A rollout of 64 rows of 200 RK4 steps under the sampled LQR \
-         (`m.rollout(x0, None, 0.01, steps=200, gain=…)`): {} on one thread, {} on \
-         {} threads ({:.2}× faster).\n\n",
+         The rollout: 1000 runs of 1000 RK4 steps (1 s at 1 kHz) under the sampled LQR \
+         (`m.rollout(x0, None, 0.001, steps=1000, gain=…)`), the chassis pitch of each \
+         run perturbed; against the same rollout in Python on lambdify's x_dot, checked \
+         first (largest differences from twbr's rows: solve_ivp {:.0e}, numpy RK4 \
+         {:.0e}). solve_ivp is timed on 3 runs and numpy's RK4 over 100 steps, both \
+         scaled to the full rollout.\n\n\
+         | 1000 runs × 1000 steps | time | ÷ twbr, one thread |\n|---|---|---|\n\
+         | **twbr `m.rollout`, one thread** | {} | **1** |\n\
+         | twbr `m.rollout`, {} threads | {} | {:.2} ({:.2}× faster) |\n\
+         | RK4 in numpy, vectorized over the runs (lambdify, `cse=True`) | {} | {:.0} |\n\
+         | a Python loop of `scipy.integrate.solve_ivp` (RK45, rtol 1e-9) per run and \
+         sample interval (lambdify per state) | {} | {:.0} |\n\n",
         f.errors[0],
         f.errors[1],
         f.versions,
@@ -196,10 +214,17 @@ pub fn section(machine: &str, f: &Figures) -> String {
             f.threads,
             fd,
         ),
+        f.rollout_errors[0],
+        f.rollout_errors[1],
         t(f.rollout[0] * 1e9),
-        t(f.rollout[1] * 1e9),
         f.threads,
+        t(f.rollout[1] * 1e9),
+        f.rollout[1] / f.rollout[0],
         f.rollout[0] / f.rollout[1],
+        t(f.rollout[3] * 1e9),
+        f.rollout[3] / f.rollout[0],
+        t(f.rollout[2] * 1e9),
+        f.rollout[2] / f.rollout[0],
     )
 }
 
@@ -282,6 +307,8 @@ mod tests {
             "lambdify": {"batched": {"state_derivative": 13000.0, "linearize": 340000.0},
                          "per_call": {"state_derivative": 60000.0, "linearize": 1.6e6},
                          "state_derivative_error": 1e-15, "linearize_error": 1e-8},
+            "rollout_peers": {"scipy_s": 200.0, "scipy_error": 1e-8,
+                              "numpy_s": 10.0, "numpy_error": 1e-13},
             "python": "3.11.7", "numpy": "2.4.6",
         });
         let f = Figures::read(&rust, &py).unwrap();
@@ -293,7 +320,9 @@ mod tests {
         );
         assert!(s.contains("÷ twbr at B = 10⁴, one thread: **100×**"), "{s}");
         assert!(s.contains("÷ twbr at B = 1: **100×**"), "{s}");
-        assert!(s.contains("(2.00× faster)"), "{s}");
+        assert!(s.contains("| 0.50 (2.00× faster) |"), "{s}");
+        assert!(s.contains("| 10.0 s | 50 |"), "{s}");
+        assert!(s.contains("| 200 s | 1000 |"), "{s}");
         assert_eq!(
             extract(&format!("# P\n\n{s}## Next\n")).as_deref(),
             Some(s.as_str())
