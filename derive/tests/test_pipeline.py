@@ -370,3 +370,27 @@ def test_non_polynomial_parts_become_atoms_and_rebuild_exactly() -> None:
     tex = Printer(ring, ["a", "b", "v", "p"]).entry(polys[0])
     assert r"\sqrt{p}" in tex
     assert r"\frac{v^{2} \sin{\left(a \right)}}{\left(1 + p \cos{\left(a \right)}\right)}" in tex
+
+
+def test_decimal_coefficients_leave_no_huge_constants() -> None:
+    """A URDF's decimal constants (binary fractions of 2^-52) keep their own coefficients:
+    no content of 2^-150 is factored out, which left constants of 1e45 (beyond f32)."""
+    a, b, p = (ca.SX.sym(n) for n in "abp")
+    syms = [a, b, p]
+    c1, c2, c3 = 0.67332551, 0.0585, -0.00025198
+    expr = ca.vertcat(
+        c1 * c2 * p * ca.sin(a) * ca.cos(b) + c3 * c1 * ca.cos(a) + c2 * c3 * c1 * p**2,
+        (c1 * ca.sin(a) + c3 * ca.cos(b)) * (c2 * ca.cos(a) - c1 * c3 * ca.sin(b)),
+    )
+    ring = Ring(3, 2, 3)
+    fn = ca.Function("e", [ca.vertcat(*syms)], [expr])
+    polys = from_casadi(ring, fn)[0]
+    short = shorten_matrix(ring, syms, polys, (2, 1))
+    tape = build_tape("t", [("q", ca.vertcat(*syms))], [("y", short)])["tape"]
+    constants = [abs(float(ins[1])) for ins in tape if ins[0] == "const"]
+    assert constants and max(constants) < 1e3 and min(c for c in constants if c) > 1e-12
+    cmp = ca.Function("c", [ca.vertcat(*syms)], [expr, short])
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        e0, e1 = (np.array(y) for y in cmp(rng.uniform(-3, 3, 3)))
+        assert np.allclose(e0, e1, rtol=1e-14, atol=1e-15)

@@ -55,13 +55,25 @@ def content(terms: Terms) -> Fraction:
     return g if terms[0][1] > 0 else -g
 
 
+# The largest numerator and denominator of a content worth factoring out. The coefficients
+# of a model with decimal constants (a URDF's masses and offsets) are binary fractions with
+# denominators up to 2^52 each, and their products reach 2^150: factoring out such a
+# content leaves integers of 1e45 behind it and a division by another, which is no
+# shorter, rounds worse, and overflows single precision (f32's largest is 3.4e38).
+_CONTENT_BOUND = 1 << 20
+
+
+def _worth_factoring(g: Fraction) -> bool:
+    return abs(g.numerator) <= _CONTENT_BOUND and g.denominator <= _CONTENT_BOUND
+
+
 def _scaled(e: ca.SX, g: Fraction) -> ca.SX:
     """e·g for g > 0: a product when g is exact in binary (2, ½, ¾ …), else a division
     by the integer 1/g when there is one (⅓, ⅕), so the rounding stays that of one step."""
     if g == 1:
         return e
     d = g.denominator
-    if g.numerator == 1 and d & (d - 1):
+    if g.numerator == 1 and d & (d - 1) and d <= _CONTENT_BOUND:
         return e / float(d)
     return e * float(g)
 
@@ -131,6 +143,8 @@ class Emitter:
 
     def _build_new(self, terms: Terms) -> Signed:
         g = content(terms)
+        if len(terms) > 1 and not _worth_factoring(g):
+            g = Fraction(1 if g > 0 else -1)  # every term keeps its own coefficient
         if g != 1:
             sg, ex = self._build(tuple((m, exact(c / g)) for m, c in terms))
             return (sg if g > 0 else -sg), _scaled(ex, abs(g))
