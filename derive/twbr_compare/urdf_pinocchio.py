@@ -3,10 +3,14 @@ URDF, derived by ``twbr_derive.pipeline.derive`` and run through ``twbr_export``
 IR's tapes as CasADi functions, no Rust), against Pinocchio's ``aba`` (q̈ of
 τ = E u − damping·q̇) and ``crba`` (the mass matrix) on the same URDF at random states.
 
-``python -m twbr_compare.urdf_pinocchio --urdf ROBOT.urdf --model FILE.py [--lock J,…]``
-prints one JSON line: the largest relative differences, the derivation's seconds and the
-operation counts. Locked joints (``twbr import-urdf --lock``) are held at zero in
-Pinocchio by ``buildReducedModel``. Used by ``tests/test_urdf_import.py``.
+``python -m twbr_compare.urdf_pinocchio --urdf ROBOT.urdf --model FILE.py [--lock J,…]
+[--base planar|floating]`` prints one JSON line: the largest relative differences, the
+derivation's seconds and the operation counts. Locked joints (``twbr import-urdf --lock``)
+are held at zero in Pinocchio by ``buildReducedModel``. A moving base (``--base planar``:
+x, y, yaw; ``floating``: x, y, z, then Z-Y-X Euler angles yaw, pitch, roll) is Pinocchio's
+root joint as a composite of its elementary joints in that order (PX, PY, RZ or PX, PY, PZ,
+RZ, RY, RX), whose q and v are then the importer's base coordinates and their rates. Used by
+``tests/test_urdf_import.py``.
 """
 
 from __future__ import annotations
@@ -32,8 +36,21 @@ def ident(name: str) -> str:
     return s if s[:1].isalpha() else f"l_{s}"
 
 
-def pinocchio_model(urdf: Path, lock: tuple[str, ...] = ()) -> Any:
-    model = pin.buildModelFromUrdf(str(urdf))
+# The importer's base coordinates, in order, as Pinocchio's elementary joints.
+BASE_JOINTS = {
+    "planar": ("PX", "PY", "RZ"),
+    "floating": ("PX", "PY", "PZ", "RZ", "RY", "RX"),
+}
+
+
+def pinocchio_model(urdf: Path, lock: tuple[str, ...] = (), base: str = "fixed") -> Any:
+    if base == "fixed":
+        model = pin.buildModelFromUrdf(str(urdf))
+    else:
+        root = pin.JointModelComposite()
+        for j in BASE_JOINTS[base]:
+            root.addJoint(getattr(pin, f"JointModel{j}")())
+        model = pin.buildModelFromUrdf(str(urdf), root)
     if lock:
         ids = [model.getJointId(j) for j in lock]
         model = pin.buildReducedModel(model, ids, pin.neutral(model))
@@ -41,7 +58,12 @@ def pinocchio_model(urdf: Path, lock: tuple[str, ...] = ()) -> Any:
 
 
 def compare(
-    urdf: Path, model_file: Path, lock: tuple[str, ...] = (), samples: int = 20, seed: int = 27
+    urdf: Path,
+    model_file: Path,
+    lock: tuple[str, ...] = (),
+    samples: int = 20,
+    seed: int = 27,
+    base: str = "fixed",
 ) -> dict[str, Any]:
     """Derives ``model_file`` and compares it with Pinocchio at ``samples`` random states."""
     src = load_file(model_file, model_file.parent)[0]
@@ -56,13 +78,17 @@ def compare(
     inputs = [i["name"] for i in ir["inputs"]]
     n = len(coords)
 
-    pm = pinocchio_model(urdf, lock)
+    pm = pinocchio_model(urdf, lock, base)
     data = pm.createData()
+    # The base's coordinates are the root joint's q = v, in the order of BASE_JOINTS.
+    nb = len(BASE_JOINTS.get(base, ()))
+    if [c.startswith("base_") for c in coords] != [i < nb for i in range(n)]:
+        raise AssertionError(f"twbr {coords}: not {nb} base coordinates first")
     # twbr coordinate i ↔ Pinocchio joint: its q (1 or, continuous, cos/sin 2) and v index.
-    joint_of = {ident(pm.names[j]): j for j in range(1, pm.njoints)}
-    if sorted(joint_of) != sorted(coords) or pm.nv != n:
+    joint_of = {ident(pm.names[j]): j for j in range(1 + (nb > 0), pm.njoints)}
+    if sorted(joint_of) != sorted(coords[nb:]) or pm.nv != n:
         raise AssertionError(f"joints differ: twbr {coords}, Pinocchio {sorted(joint_of)}")
-    vidx = [pm.joints[joint_of[c]].idx_v for c in coords]
+    vidx = list(range(nb)) + [pm.joints[joint_of[c]].idx_v for c in coords[nb:]]
     # The inputs act on the joints they name (tau_<joint>, f_<joint>).
     input_joint = [coords.index(re.sub(r"^(tau|f)_", "", u)) for u in inputs]
 
@@ -74,7 +100,9 @@ def compare(
         u = rng.uniform(-1.0, 1.0, len(inputs))
         qp = pin.neutral(pm)
         vp = np.zeros(pm.nv)
-        for i, c in enumerate(coords):
+        qp[:nb] = q[:nb]
+        vp[:nb] = v[:nb]
+        for i, c in enumerate(coords[nb:], nb):
             jm = pm.joints[joint_of[c]]
             if jm.nq == 2:  # continuous: (cos q, sin q)
                 qp[jm.idx_q : jm.idx_q + 2] = [np.cos(q[i]), np.sin(q[i])]
@@ -114,9 +142,10 @@ def main() -> None:
     ap.add_argument("--model", type=Path, required=True, help="the imported model file")
     ap.add_argument("--lock", default="", help="joints held at zero, comma-separated")
     ap.add_argument("--samples", type=int, default=20)
+    ap.add_argument("--base", default="fixed", choices=["fixed", *BASE_JOINTS])
     a = ap.parse_args()
     lock = tuple(j for j in a.lock.split(",") if j)
-    print(json.dumps(compare(a.urdf, a.model, lock, a.samples)))
+    print(json.dumps(compare(a.urdf, a.model, lock, a.samples, base=a.base)))
 
 
 if __name__ == "__main__":

@@ -12,9 +12,11 @@
 //! A non-principal inertia becomes its principal moments and the constant rotation of its
 //! principal axes after the link's rotations.
 
+mod base;
 mod urdf;
 
 use crate::error::{CliError, CliResult};
+use base::{BaseKind, BasePlan, DiscSpec};
 use clap::Args;
 use nalgebra::{Matrix3, Vector3};
 use std::fmt::Write as _;
@@ -38,14 +40,29 @@ pub struct ImportUrdfArgs {
     /// Movable joints held at zero and merged like fixed ones (e.g. a gripper), comma-separated.
     #[arg(long, value_delimiter = ',')]
     lock: Vec<String>,
+    /// How the root link moves: fixed (the world frame), planar (x, y, yaw), floating (x, y,
+    /// z, Z-Y-X Euler angles yaw, pitch, roll) or balancing (on the axle of its rolling discs:
+    /// x, y of the axle point, yaw, pitch about the axle).
+    #[arg(long, value_enum, default_value = "fixed")]
+    base: BaseKind,
+    /// Links that are discs rolling without slip on the ground, comma-separated: LINK (radius
+    /// from its cylinder collision or visual geometry) or LINK:RADIUS (m); axle = the joint axis.
+    #[arg(long = "rolling-disc", value_delimiter = ',')]
+    rolling_disc: Vec<DiscSpec>,
 }
 
 /// Runs `twbr import-urdf`.
 pub fn run(a: ImportUrdfArgs) -> CliResult {
     let text = std::fs::read_to_string(&a.urdf)
         .map_err(|e| CliError::usage(format!("{}: cannot read: {e}", a.urdf.display())))?;
+    let file = import(&a, &text)?;
+    write_atomically(&a.out, &file)
+}
+
+/// The model file's text of the URDF document `text`, or the one-line usage error.
+fn import(a: &ImportUrdfArgs, text: &str) -> Result<String, CliError> {
     let robot =
-        urdf::parse(&text).map_err(|e| CliError::usage(format!("{}: {e}", a.urdf.display())))?;
+        urdf::parse(text).map_err(|e| CliError::usage(format!("{}: {e}", a.urdf.display())))?;
     let name = match &a.name {
         Some(n) => n.clone(),
         None => a
@@ -85,8 +102,14 @@ pub fn run(a: ImportUrdfArgs) -> CliResult {
         )));
     }
     let source = a.urdf.display().to_string();
-    let file = write_model(&robot, &name, &source, &a.actuated, &a.lock);
-    write_atomically(&a.out, &file)
+    let options = Options {
+        actuated: &a.actuated,
+        lock: &a.lock,
+        base: a.base,
+        discs: &a.rolling_disc,
+    };
+    write_model(&robot, &name, &source, &options)
+        .map_err(|e| CliError::usage(format!("{}: {e}", a.urdf.display())))
 }
 
 fn write_atomically(out: &Path, text: &str) -> CliResult {
@@ -373,14 +396,188 @@ fn py_str(s: &str) -> String {
     format!("{s:?}")
 }
 
-/// The model file's text.
-fn write_model(
+/// The options of `twbr import-urdf`, checked against the robot's joint names.
+struct Options<'a> {
+    actuated: &'a [String],
+    lock: &'a [String],
+    base: BaseKind,
+    discs: &'a [DiscSpec],
+}
+
+/// The body of one moving link (or of a moving root): mass and principal inertias as
+/// parameters, the centroid and the principal axes after its rotations, `parent=`, and its
+/// visual shape unless `shape` is false. Returns whether it is a body (it has mass).
+#[allow(clippy::too_many_arguments)]
+fn write_body(
+    w: &mut String,
     robot: &Robot,
-    name: &str,
-    source: &str,
-    actuated: &[String],
-    lock: &[String],
-) -> String {
+    link: &str,
+    urdf_link: &str,
+    p: MassProps,
+    pending: &Matrix3<f64>,
+    index: usize,
+    parent: Option<&str>,
+    shape: bool,
+) -> bool {
+    if p.mass <= 0.0 {
+        let _ = writeln!(
+            w,
+            "    # link '{urdf_link}' has no mass: no body, only its frame"
+        );
+        return false;
+    }
+    let com = pending * p.com;
+    let inertia = pending * p.inertia * pending.transpose();
+    let (lambda, v) = principal(&inertia);
+    let _ = writeln!(
+        w,
+        "    m_{link} = mdl.parameter(\"m_{link}\", \"kg\", {:?}, {}, r\"m_{{{index}}}\", positive=True)",
+        p.mass,
+        py_str(&format!("mass of link {urdf_link}")),
+    );
+    let jn: Vec<String> = ["xx", "yy", "zz"]
+        .iter()
+        .zip(lambda)
+        .map(|(a, l)| {
+            let _ = writeln!(
+                w,
+                "    j_{link}{a} = mdl.parameter(\"j_{link}{a}\", \"kg*m^2\", {:?}, {}, r\"J_{{{index},{a}}}\")",
+                clean(l),
+                py_str(&format!("principal inertia of link {urdf_link} about its centroid, body {} axis", &a[..1])),
+            );
+            format!("j_{link}{a}")
+        })
+        .collect();
+    let principal_axes = euler(&v);
+    let rot_expr = if principal_axes.is_empty() {
+        format!("rot_{link}")
+    } else {
+        let _ = writeln!(
+            w,
+            "    #   principal axes of the inertia: {} after the link's rotations",
+            fmt_rots(&principal_axes, &[])
+        );
+        format!("rot_{link} + {}", fmt_rots(&principal_axes, &[]))
+    };
+    let pos = if com.abs().max() > 1e-15 {
+        format!("r_{link} + frame(rot_{link}, {})", fmt_v(&com))
+    } else {
+        format!("r_{link}")
+    };
+    let parent = parent
+        .map(|p| format!(", parent={}", py_str(p)))
+        .unwrap_or_default();
+    let _ = writeln!(
+        w,
+        "    mdl.body({}, m_{link}, {pos}, {rot_expr}, ({}){parent})",
+        py_str(link),
+        jn.join(", ")
+    );
+    if !shape {
+        let _ = writeln!(
+            w,
+            "    # drawn as a disc of its radius (a rolling disc has no mdl.shape)"
+        );
+        return true;
+    }
+    match &robot.link(urdf_link).visual {
+        Some((_, Geometry::Box(d))) => {
+            let _ = writeln!(w, "    mdl.shape({}, \"box\", [{:?}, {:?}, {:?}])  # URDF visual box (origin not applied)", py_str(link), d[0], d[1], d[2]);
+        }
+        Some((_, Geometry::Cylinder { radius, length })) => {
+            let _ = writeln!(w, "    mdl.shape({}, \"cylinder\", [{radius:?}, {length:?}], axis=\"z\")  # URDF visual cylinder (origin not applied)", py_str(link));
+        }
+        Some((_, Geometry::Sphere(radius))) => {
+            let _ = writeln!(
+                w,
+                "    mdl.shape({}, \"sphere\", [{radius:?}])  # URDF visual sphere",
+                py_str(link)
+            );
+        }
+        Some((_, Geometry::Mesh(f))) => {
+            let _ = writeln!(w, "    # visual: mesh {f}, drawn as the box of its inertia");
+        }
+        None => {}
+    }
+    true
+}
+
+/// The module docstring's description of the base (after "Robot 'name', "), and a
+/// paragraph on its coordinates for a moving one.
+fn base_words(plan: &BasePlan, root: &str) -> (String, Vec<String>) {
+    let discs: Vec<&str> = plan.discs.iter().map(|d| d.link.as_str()).collect();
+    let rolling = if discs.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " The rolling discs {} roll without slip on the ground: the rows of A are \
+             derived (mdl.rolling_disc), their joints have no quasi-velocity of their own, and \
+             the base moves with base_s_dot, the forward speed of the axle point P0 (the \
+             midpoint of the discs' centres) along the heading, and base_yaw_dot.",
+            discs.join(", ")
+        )
+    };
+    match plan.kind {
+        BaseKind::Fixed => (
+            format!("fixed base (the root link '{root}' is the world frame)"),
+            vec![],
+        ),
+        BaseKind::Planar => (
+            "planar base (below)".to_string(),
+            wrap(&format!(
+                "Base (--base planar): the root link '{root}' and the links fixed to it move in the \
+                 world's x-y plane at a constant height and turn about z: base_x, base_y (of {}) \
+                 and base_yaw.{rolling}",
+                if discs.is_empty() {
+                    "its origin".to_string()
+                } else {
+                    "P0, at the discs' radius above the ground".to_string()
+                }
+            )),
+        ),
+        BaseKind::Floating => (
+            "floating base (below)".to_string(),
+            wrap(&format!(
+                "Base (--base floating): the root link '{root}' has its origin at base_x, base_y, base_z and \
+                 its orientation Rz(base_yaw)·Ry(base_pitch)·Rx(base_roll), Z-Y-X Euler angles \
+                 (yaw, pitch, roll about the moving axes). They are singular at base_pitch = \
+                 ±π/2, where yaw and roll turn about one axis and the mass matrix is singular: \
+                 keep the pitch away from ±π/2 (or re-choose the angles) in a simulation."
+            )),
+        ),
+        BaseKind::Balancing => (
+            "balancing base (below)".to_string(),
+            wrap(&format!(
+                "Base (--base balancing): the root link '{root}' and the links fixed to it stand on the \
+                 common axle of the rolling discs: base_x, base_y of the axle point P0, which \
+                 stays at the discs' radius above the ground, base_yaw the heading about z (0: \
+                 the axle along y) and base_pitch the root link's pitch about the axle (0: as \
+                 in the URDF), with base_pitch_dot its quasi-velocity.{rolling}"
+            )),
+        ),
+    }
+}
+
+/// Words wrapped to lines of at most 92 characters.
+fn wrap(text: &str) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split_whitespace() {
+        let last = lines.last_mut().expect("one line");
+        if !last.is_empty() && last.len() + 1 + word.len() > 92 {
+            lines.push(word.to_string());
+        } else {
+            if !last.is_empty() {
+                last.push(' ');
+            }
+            last.push_str(word);
+        }
+    }
+    lines
+}
+
+/// The model file's text, or one line saying why the options do not fit the robot.
+fn write_model(robot: &Robot, name: &str, source: &str, o: &Options) -> Result<String, String> {
+    let (actuated, lock) = (o.actuated, o.lock);
     let fixed = |j: &Joint| j.kind == JointKind::Fixed || lock.contains(&j.name);
     // The fixed links below a link, with their pose in its frame (depth first).
     fn fixed_below<'a>(
@@ -425,9 +622,14 @@ fn write_model(
         &mut root_merged,
     );
     in_group.insert(root.clone(), (Matrix3::identity(), Vector3::zeros()));
+    let mut root_parts: Vec<MassProps> = link_props(&root, &Matrix3::identity(), &Vector3::zeros())
+        .into_iter()
+        .collect();
     for (j, r, t) in &root_merged {
         in_group.insert(j.child.clone(), (*r, *t));
+        root_parts.extend(link_props(&j.child, r, t));
     }
+    let root_props = combine(&root_parts);
     // Moving joints in depth-first order from the root.
     let mut order: Vec<&Joint> = Vec::new();
     fn walk<'a>(
@@ -484,8 +686,28 @@ fn write_model(
             }
         }
     };
-    let coords: Vec<String> = groups.iter().map(|g| ident(&g.joint.name)).collect();
+    let plan = base::plan(
+        o.base,
+        robot,
+        o.discs,
+        &|link| (owner_of(link) == root).then(|| in_group[link]),
+        &|link| groups.iter().find(|g| g.link == link).map(|g| g.props),
+    )?;
+    // The base's coordinates come first, then one per moving joint.
+    let nb = plan.coords.len();
+    let mut coords: Vec<String> = plan.coords.iter().map(|c| c.name.to_string()).collect();
+    for g in &groups {
+        let c = ident(&g.joint.name);
+        if coords[..nb].contains(&c) {
+            return Err(format!(
+                "joint '{}': its coordinate '{c}' would be one of the base's (rename the joint)",
+                g.joint.name
+            ));
+        }
+        coords.push(c);
+    }
     let links: Vec<String> = groups.iter().map(|g| ident(&g.link)).collect();
+    let root_var = ident(&root);
 
     let mut s = String::new();
     let w = &mut s;
@@ -495,10 +717,11 @@ fn write_model(
         name, source
     );
     let _ = writeln!(w);
+    let (base_line, base_paragraph) = base_words(&plan, &root);
     let _ = writeln!(
         w,
-        "Robot '{}', fixed base (the root link '{}' is the world frame). One body per moving",
-        robot.name, root
+        "Robot '{}', {base_line}. One body per moving",
+        robot.name
     );
     let _ = writeln!(
         w,
@@ -508,6 +731,12 @@ fn write_model(
         w,
         "names its URDF link and joint. Edit freely: this file, not the URDF, is what derives."
     );
+    if !base_paragraph.is_empty() {
+        let _ = writeln!(w);
+        for line in &base_paragraph {
+            let _ = writeln!(w, "{line}");
+        }
+    }
     let _ = writeln!(w, "\"\"\"");
     let _ = writeln!(w);
     let _ = writeln!(w, "from __future__ import annotations");
@@ -534,28 +763,53 @@ fn write_model(
         py_str(source)
     );
     let _ = writeln!(w, "    g = mdl.parameter(\"g\", \"m/s^2\", 9.81, \"gravitational acceleration\", \"g\", positive=True)");
-    if !root_merged.is_empty() || robot.link(&root).inertial.is_some() {
-        let _ = writeln!(
+    let merged_words: String = root_merged
+        .iter()
+        .map(|(j, _, _)| format!(", link '{}' (fixed joint '{}')", j.child, j.name))
+        .collect();
+    let mut frames: std::collections::HashMap<String, Frame> = std::collections::HashMap::new();
+    if plan.kind == BaseKind::Fixed {
+        if !root_merged.is_empty() || robot.link(&root).inertial.is_some() {
+            let _ = writeln!(
+                w,
+                "    # Fixed to the world, so not bodies: link '{root}'{merged_words}."
+            );
+        }
+        let _ = writeln!(w, "    origin = ca.SX.zeros(3, 1)");
+        frames.insert(
+            root.clone(),
+            Frame {
+                rots: vec![],
+                pending: Matrix3::identity(),
+                var: None,
+                body: false,
+            },
+        );
+    } else {
+        let has_body = write_base(
             w,
-            "    # Fixed to the world, so not bodies: link '{}'{}.",
-            root,
-            root_merged
-                .iter()
-                .map(|(j, _, _)| format!(", link '{}' (fixed joint '{}')", j.child, j.name))
-                .collect::<String>()
+            robot,
+            &plan,
+            &root,
+            &root_var,
+            &merged_words,
+            root_props,
+            &groups,
+        );
+        frames.insert(
+            root.clone(),
+            Frame {
+                rots: plan
+                    .rotations
+                    .iter()
+                    .map(|&(axis, k)| Rot::Joint(axis, vec![(k, 1)]))
+                    .collect(),
+                pending: plan.pending,
+                var: Some(root_var.clone()),
+                body: has_body,
+            },
         );
     }
-    let _ = writeln!(w, "    origin = ca.SX.zeros(3, 1)");
-    let mut frames: std::collections::HashMap<String, Frame> = std::collections::HashMap::new();
-    frames.insert(
-        root.clone(),
-        Frame {
-            rots: vec![],
-            pending: Matrix3::identity(),
-            var: None,
-            body: false,
-        },
-    );
     let mut damped: Vec<(usize, f64)> = Vec::new();
     let mut frictions: Vec<(String, f64)> = Vec::new();
     for (gi, g) in groups.iter().enumerate() {
@@ -566,9 +820,11 @@ fn write_model(
         let w_rot = pf.pending * rt * j.origin.rotation();
         let offset = pf.pending * (tt + rt * j.origin.translation());
         let b = w_rot * Vector3::from(j.axis);
-        let coord = &coords[gi];
+        let ci = nb + gi;
+        let coord = &coords[ci];
         let link = &links[gi];
         let prismatic = j.kind == JointKind::Prismatic;
+        let disc = plan.discs.iter().find(|d| d.link == g.link);
         let _ = writeln!(w);
         let mut header = format!(
             "    # link '{}': joint '{}' ({}) from link '{}', origin {}, axis \"{} {} {}\"",
@@ -606,6 +862,12 @@ fn write_model(
         for (l, k) in &g.merged {
             header += &format!("\n    #   merged: link '{l}' (fixed joint '{k}')");
         }
+        if let Some(d) = disc {
+            header += &format!(
+                "\n    #   rolling disc of radius radius_{link} ({} {}): no quasi-velocity of its own, its rate follows from the base's",
+                d.radius_from, d.radius
+            );
+        }
         let _ = writeln!(w, "{header}");
         let (unit, what) = if prismatic {
             ("m", "position")
@@ -622,25 +884,27 @@ fn write_model(
             )),
             gi + 1
         );
-        let _ = writeln!(
-            w,
-            "    mdl.quasi_velocity({}, \"{unit}/s\", {}, r\"\\dot q_{{{}}}\", mdl.dot(q_{coord}))",
-            py_str(&format!("{coord}_dot")),
-            py_str(&format!("rate of joint {}", j.name)),
-            gi + 1
-        );
+        if disc.is_none() {
+            let _ = writeln!(
+                w,
+                "    mdl.quasi_velocity({}, \"{unit}/s\", {}, r\"\\dot q_{{{}}}\", mdl.dot(q_{coord}))",
+                py_str(&format!("{coord}_dot")),
+                py_str(&format!("rate of joint {}", j.name)),
+                gi + 1
+            );
+        }
         // The link's frame: S and the pending C.
         let (rots, pending) = if prismatic {
             (pf.rots.clone(), w_rot)
         } else if let Some((axis, sign)) = coordinate_axis(&b) {
             let mut r = pf.rots.clone();
-            r.push(Rot::Joint(axis, vec![(gi, sign)]));
+            r.push(Rot::Joint(axis, vec![(ci, sign)]));
             (merged(&r), w_rot)
         } else {
             let rb = onto_z(&b);
             let mut r = pf.rots.clone();
             r.extend(euler(&rb));
-            r.push(Rot::Joint('z', vec![(gi, 1)]));
+            r.push(Rot::Joint('z', vec![(ci, 1)]));
             (merged(&r), rb.transpose() * w_rot)
         };
         let prot = pf
@@ -662,88 +926,37 @@ fn write_model(
             r += &format!(" + frame({prot}, {}) * q_{coord}", fmt_v(&b));
         }
         let _ = writeln!(w, "    r_{link} = {r}");
-        // The body: centroid, principal inertias and their axes.
-        let p = g.props;
-        let has_body = p.mass > 0.0;
-        if has_body {
-            let com = pending * p.com;
-            let inertia = pending * p.inertia * pending.transpose();
-            let (lambda, v) = principal(&inertia);
-            let _ = writeln!(
-                w,
-                "    m_{link} = mdl.parameter(\"m_{link}\", \"kg\", {:?}, {}, r\"m_{{{}}}\", positive=True)",
-                p.mass,
-                py_str(&format!("mass of link {}", g.link)),
-                gi + 1
-            );
-            let jn: Vec<String> = ["xx", "yy", "zz"]
-                .iter()
-                .zip(lambda)
-                .map(|(a, l)| {
-                    let _ = writeln!(
-                        w,
-                        "    j_{link}{a} = mdl.parameter(\"j_{link}{a}\", \"kg*m^2\", {:?}, {}, r\"J_{{{},{a}}}\")",
-                        clean(l),
-                        py_str(&format!("principal inertia of link {} about its centroid, body {} axis", g.link, &a[..1])),
-                        gi + 1
-                    );
-                    format!("j_{link}{a}")
-                })
-                .collect();
-            let principal_axes = euler(&v);
-            let rot_expr = if principal_axes.is_empty() {
-                format!("rot_{link}")
-            } else {
-                let _ = writeln!(
-                    w,
-                    "    #   principal axes of the inertia: {} after the link's rotations",
-                    fmt_rots(&principal_axes, &coords)
-                );
-                format!("rot_{link} + {}", fmt_rots(&principal_axes, &coords))
-            };
-            let pos = if com.abs().max() > 1e-15 {
-                format!("r_{link} + frame(rot_{link}, {})", fmt_v(&com))
-            } else {
-                format!("r_{link}")
-            };
-            let parent = if pf.body {
-                format!(
-                    ", parent={}",
-                    py_str(&ident(pf.var.as_deref().unwrap_or("")))
-                )
-            } else {
-                String::new()
+        // The body: centroid, principal inertias and their axes; a rolling disc's axle.
+        let parent = match (disc, pf.body) {
+            (None, true) => Some(ident(pf.var.as_deref().unwrap_or(""))),
+            _ => None,
+        };
+        let has_body = write_body(
+            w,
+            robot,
+            link,
+            &g.link,
+            g.props,
+            &pending,
+            gi + 1,
+            parent.as_deref(),
+            disc.is_none(),
+        );
+        if disc.is_some() {
+            // The axle in the body frame: the principal axes V after the link's rotations.
+            let inertia = pending * g.props.inertia * pending.transpose();
+            let (_, v) = principal(&inertia);
+            let axle = v.transpose() * pending * Vector3::from(j.axis);
+            let Some((axis, _)) = coordinate_axis(&axle) else {
+                return Err(format!(
+                    "--rolling-disc: link '{}': its axle is not a principal axis of its inertia",
+                    g.link
+                ));
             };
             let _ = writeln!(
                 w,
-                "    mdl.body({}, m_{link}, {pos}, {rot_expr}, ({}){parent})",
-                py_str(link),
-                jn.join(", ")
-            );
-            match &robot.link(&g.link).visual {
-                Some((_, Geometry::Box(d))) => {
-                    let _ = writeln!(w, "    mdl.shape({}, \"box\", [{:?}, {:?}, {:?}])  # URDF visual box (origin not applied)", py_str(link), d[0], d[1], d[2]);
-                }
-                Some((_, Geometry::Cylinder { radius, length })) => {
-                    let _ = writeln!(w, "    mdl.shape({}, \"cylinder\", [{radius:?}, {length:?}], axis=\"z\")  # URDF visual cylinder (origin not applied)", py_str(link));
-                }
-                Some((_, Geometry::Sphere(radius))) => {
-                    let _ = writeln!(
-                        w,
-                        "    mdl.shape({}, \"sphere\", [{radius:?}])  # URDF visual sphere",
-                        py_str(link)
-                    );
-                }
-                Some((_, Geometry::Mesh(f))) => {
-                    let _ = writeln!(w, "    # visual: mesh {f}, drawn as the box of its inertia");
-                }
-                None => {}
-            }
-        } else {
-            let _ = writeln!(
-                w,
-                "    # link '{}' has no mass: no body, only its frame",
-                g.link
+                "    mdl.rolling_disc({}, radius_{link}, axle=\"{axis}\")",
+                py_str(link)
             );
         }
         if j.damping > 0.0 {
@@ -767,7 +980,7 @@ fn write_model(
     if !damped.is_empty() {
         let mut terms = Vec::new();
         for (gi, c) in &damped {
-            let coord = &coords[*gi];
+            let coord = &coords[nb + *gi];
             let unit = if groups[*gi].joint.kind == JointKind::Prismatic {
                 "N*s/m"
             } else {
@@ -797,7 +1010,7 @@ fn write_model(
         let _ = writeln!(
             w,
             "    e = ca.SX.zeros({}, {})",
-            groups.len(),
+            coords.len(),
             actuated.len()
         );
         for (k, jname) in actuated.iter().enumerate() {
@@ -811,7 +1024,7 @@ fn write_model(
             } else {
                 ("tau", "N*m", "torque")
             };
-            let coord = &coords[gi];
+            let coord = &coords[nb + gi];
             let _ = writeln!(
                 w,
                 "    mdl.input(\"{sym}_{coord}\", \"{unit}\", {}, r\"u_{{{}}}\")",
@@ -820,13 +1033,139 @@ fn write_model(
             );
             let _ = writeln!(
                 w,
-                "    e[{gi}, {k}] = 1  # {what} of joint {jname} acts on q_{coord}"
+                "    e[{}, {k}] = 1  # {what} of joint {jname} acts on q_{coord}",
+                nb + gi
             );
         }
         let _ = writeln!(w, "    mdl.input_map(e)");
     }
     let _ = writeln!(w, "    return mdl");
-    s
+    Ok(s)
+}
+
+/// A moving base: its coordinates, the radii of its rolling discs, the root link's frame
+/// and origin, its quasi-velocities and its body. Returns whether the root is a body.
+#[allow(clippy::too_many_arguments)]
+fn write_base(
+    w: &mut String,
+    robot: &Robot,
+    plan: &BasePlan,
+    root: &str,
+    root_var: &str,
+    merged_words: &str,
+    root_props: MassProps,
+    groups: &[Group],
+) -> bool {
+    let _ = writeln!(w);
+    let discs: Vec<&str> = plan.discs.iter().map(|d| d.link.as_str()).collect();
+    let _ = writeln!(
+        w,
+        "    # The base (--base {}): link '{root}'{merged_words}{}.",
+        match plan.kind {
+            BaseKind::Fixed => "fixed",
+            BaseKind::Planar => "planar",
+            BaseKind::Floating => "floating",
+            BaseKind::Balancing => "balancing",
+        },
+        if discs.is_empty() {
+            String::new()
+        } else {
+            format!(", on the axle of the rolling discs {}", discs.join(", "))
+        }
+    );
+    for c in &plan.coords {
+        let _ = writeln!(
+            w,
+            "    q_{n} = mdl.coordinate(\"{n}\", \"{}\", {}, r\"{}\")",
+            c.unit,
+            py_str(&c.meaning),
+            c.latex,
+            n = c.name
+        );
+    }
+    for d in &plan.discs {
+        let link = ident(&d.link);
+        let index = groups
+            .iter()
+            .position(|g| g.link == d.link)
+            .expect("a disc is a moving link")
+            + 1;
+        let _ = writeln!(
+            w,
+            "    radius_{link} = mdl.parameter(\"radius_{link}\", \"m\", {:?}, {}, r\"\\rho_{{{index}}}\", positive=True)",
+            d.radius,
+            py_str(&format!("radius of the rolling disc {} ({})", d.link, d.radius_from)),
+        );
+    }
+    let rots: Vec<Rot> = plan
+        .rotations
+        .iter()
+        .map(|&(axis, k)| Rot::Joint(axis, vec![(k, 1)]))
+        .collect();
+    let names: Vec<String> = plan.coords.iter().map(|c| c.name.to_string()).collect();
+    let _ = writeln!(w, "    rot_{root_var} = {}", fmt_rots(&rots, &names));
+    if !plan.discs.is_empty() {
+        if plan.pending != Matrix3::identity() {
+            let _ = writeln!(
+                w,
+                "    #   the root link's frame is rot_{root_var} then {} (its axle along y)",
+                fmt_rots(&euler(&plan.pending), &[])
+            );
+        }
+        let back = plan.pending * -plan.p0;
+        let mut r = format!(
+            "    r_{root_var} = ca.vertcat(q_base_x, q_base_y, radius_{})",
+            ident(&plan.discs[0].link)
+        );
+        if back.abs().max() > 1e-15 {
+            r += &format!(" + frame(rot_{root_var}, {})", fmt_v(&back));
+        }
+        let _ = writeln!(
+            w,
+            "{r}  # P0 at the discs' radius above the ground; P0 is {} in the root link's frame",
+            fmt_v(&plan.p0)
+        );
+        let _ = writeln!(
+            w,
+            "    mdl.quasi_velocity(\"base_s_dot\", \"m/s\", \"forward speed of P0 along the heading\", r\"\\dot s\", ca.cos(q_base_yaw) * mdl.dot(q_base_x) + ca.sin(q_base_yaw) * mdl.dot(q_base_y))"
+        );
+        for c in plan.coords.iter().skip(2) {
+            let _ = writeln!(
+                w,
+                "    mdl.quasi_velocity(\"{n}_dot\", \"{}/s\", \"rate of {n}\", r\"\\dot{{{}}}\", mdl.dot(q_{n}))",
+                c.unit,
+                c.latex,
+                n = c.name
+            );
+        }
+    } else {
+        let z = if plan.kind == BaseKind::Floating {
+            "q_base_z"
+        } else {
+            "0"
+        };
+        let _ = writeln!(w, "    r_{root_var} = ca.vertcat(q_base_x, q_base_y, {z})");
+        for c in &plan.coords {
+            let _ = writeln!(
+                w,
+                "    mdl.quasi_velocity(\"{n}_dot\", \"{}/s\", \"rate of {n}\", r\"\\dot{{{}}}\", mdl.dot(q_{n}))",
+                c.unit,
+                c.latex,
+                n = c.name
+            );
+        }
+    }
+    write_body(
+        w,
+        robot,
+        root_var,
+        root,
+        root_props,
+        &plan.pending,
+        0,
+        None,
+        true,
+    )
 }
 
 #[cfg(test)]
@@ -855,7 +1194,7 @@ mod tests {
         assert!(v[(0, 0)] > 0.9 && v[(1, 1)] > 0.9 && v[(2, 2)] > 0.9);
     }
 
-    fn repo(path: &str) -> PathBuf {
+    fn repo(path: impl AsRef<Path>) -> PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../..")
             .join(path)
@@ -865,33 +1204,128 @@ mod tests {
     /// command in their header when this fails).
     #[test]
     fn committed_examples_are_up_to_date() {
-        for (urdf, out, actuated) in [
-            (
-                "docs/examples/planar_chain.urdf",
-                "docs/examples/planar_chain.py",
-                vec!["joint_1"],
-            ),
-            (
-                "tests/data/spatial_mix.urdf",
-                "tests/data/spatial_mix.py",
-                vec!["yaw", "slide", "spin"],
-            ),
+        for command in [
+            "docs/examples/planar_chain.urdf --out docs/examples/planar_chain.py --actuated joint_1",
+            "tests/data/spatial_mix.urdf --out tests/data/spatial_mix.py --actuated yaw,slide,spin",
+            "tests/data/free_pair.urdf --out tests/data/free_pair_planar.py --base planar \
+             --actuated shoulder",
+            "tests/data/free_pair.urdf --out tests/data/free_pair_floating.py --base floating \
+             --actuated shoulder",
+            "tests/data/twbr_wheeled.urdf --out tests/data/twbr_wheeled.py --base balancing \
+             --rolling-disc wheel_left,wheel_right --actuated wheel_left_joint,wheel_right_joint",
         ] {
-            let robot = urdf::parse(&std::fs::read_to_string(repo(urdf)).unwrap()).unwrap();
-            let name = Path::new(out)
-                .file_stem()
-                .unwrap()
-                .to_string_lossy()
-                .to_string();
-            let act: Vec<String> = actuated.iter().map(|s| s.to_string()).collect();
-            let text = write_model(&robot, &name, urdf, &act, &[]);
-            let committed = std::fs::read_to_string(repo(out)).unwrap();
+            let a = args(command);
+            let text = import(&a, &std::fs::read_to_string(repo(&a.urdf)).unwrap()).unwrap();
+            let committed = std::fs::read_to_string(repo(&a.out)).unwrap();
             assert!(
                 text == committed,
-                "{out} is not up to date, run `twbr import-urdf {urdf} --out {out} --actuated {}`",
-                actuated.join(",")
+                "{} is not up to date, run `twbr import-urdf {command}`",
+                a.out.display()
             );
         }
+    }
+
+    /// `twbr import-urdf`'s arguments from one command line.
+    fn args(command: &str) -> ImportUrdfArgs {
+        use clap::Parser;
+        #[derive(Parser)]
+        struct Cli {
+            #[command(flatten)]
+            a: ImportUrdfArgs,
+        }
+        let words = std::iter::once("import-urdf").chain(command.split_whitespace());
+        Cli::try_parse_from(words).unwrap().a
+    }
+
+    /// Each bad combination of --base and --rolling-disc is one line naming the element
+    /// (the CLI exits 2 and writes nothing: `a_bad_combination_writes_nothing`).
+    #[test]
+    fn bad_wheel_options_name_the_element() {
+        let wheeled = std::fs::read_to_string(repo("tests/data/twbr_wheeled.urdf")).unwrap();
+        let message = |options: &str, urdf: &str| -> String {
+            let a = args(&format!(
+                "tests/data/twbr_wheeled.urdf --out x.py {options}"
+            ));
+            let e = import(&a, urdf).unwrap_err();
+            assert_eq!(e.code, 2, "{options}");
+            let m = e.message.strip_prefix("tests/data/twbr_wheeled.urdf: ");
+            m.unwrap_or_else(|| panic!("{}", e.message)).to_string()
+        };
+        let both = "--rolling-disc wheel_left,wheel_right";
+        let cases: [(&str, String, &str); 12] = [
+            ("", wheeled.clone(), "--base balancing needs --rolling-disc"),
+            (both, wheeled.clone(), "--rolling-disc needs a moving base: with --base fixed the root link 'base_link' is the world"),
+            ("--base floating --rolling-disc wheel_left", wheeled.clone(), "--rolling-disc with --base floating: the discs' contact would hold"),
+            ("--base planar --rolling-disc wheel_middle", wheeled.clone(), "--rolling-disc: no link named 'wheel_middle' in the robot"),
+            ("--base planar --rolling-disc base_link", wheeled.clone(), "--rolling-disc: link 'base_link': is the root link"),
+            ("--base balancing --rolling-disc trunk", wheeled.clone(), "--rolling-disc: link 'trunk' has no cylinder collision or visual geometry to take the radius from; give its radius as trunk:RADIUS"),
+            ("--base balancing --rolling-disc trunk:0.1", wheeled.clone(), "--rolling-disc: link 'trunk': its centroid is 1.250e-1 m off the axle of joint 'waist'"),
+            ("--base balancing --rolling-disc wheel_left:0.15,wheel_right:0.16", wheeled.clone(), "--rolling-disc: link 'wheel_right': radius 0.16 differs from link 'wheel_left''s 0.15"),
+            ("--base balancing --lock wheel_left_joint --rolling-disc wheel_left", wheeled.clone(), "--rolling-disc: link 'wheel_left': is locked or has no mass"),
+            (
+                "--base balancing --rolling-disc wheel_left",
+                wheeled.replacen(r#"name="wheel_left_joint" type="continuous""#, r#"name="wheel_left_joint" type="fixed""#, 1),
+                "--rolling-disc: link 'wheel_left': is the child of joint 'wheel_left_joint' (fixed), not of a continuous or revolute joint",
+            ),
+            (
+                "--base balancing --rolling-disc wheel_left",
+                wheeled.replacen(r#"<parent link="base_link"/>
+    <child link="wheel_left"/>"#, r#"<parent link="trunk"/>
+    <child link="wheel_left"/>"#, 1),
+                "--rolling-disc: link 'wheel_left': its joint 'wheel_left_joint' hangs from link 'trunk', which moves relative to the root link 'base_link'",
+            ),
+            (
+                &format!("--base planar {both}"),
+                wheeled.replacen(r#"xyz="0 -0.2 0""#, r#"xyz="0.05 -0.2 0""#, 1),
+                "--rolling-disc: link 'wheel_right': its axle is not on the axle line of link 'wheel_left'; the rolling discs must share one axle",
+            ),
+        ];
+        for (options, urdf, want) in &cases {
+            let options = if options.is_empty() {
+                "--base balancing"
+            } else {
+                options
+            };
+            let got = message(options, urdf);
+            assert!(got.starts_with(want), "{options}: {got}");
+            assert!(!got.contains('\n'), "{options}: one line: {got}");
+        }
+        use clap::Parser;
+        #[derive(Parser, Debug)]
+        struct Cli {
+            #[command(flatten)]
+            a: ImportUrdfArgs,
+        }
+        let bad = Cli::try_parse_from([
+            "import-urdf",
+            "r.urdf",
+            "--out",
+            "x.py",
+            "--rolling-disc",
+            "wheel_left:-1",
+        ]);
+        assert!(bad
+            .unwrap_err()
+            .to_string()
+            .contains("link 'wheel_left': radius '-1' is not a positive number"));
+    }
+
+    /// A bad combination of options writes nothing and exits 2.
+    #[test]
+    fn a_bad_combination_writes_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("wheels.py");
+        let mut a = args("tests/data/twbr_wheeled.urdf --out x.py --rolling-disc wheel_left");
+        a.urdf = repo(&a.urdf);
+        a.out = out.clone();
+        let e = run(a).unwrap_err();
+        assert_eq!(e.code, 2);
+        assert!(
+            e.message.contains("--rolling-disc needs a moving base"),
+            "{}",
+            e.message
+        );
+        assert!(!out.exists());
     }
 
     const GOOD_LINK: &str = r#"<link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#;
@@ -966,6 +1400,8 @@ mod tests {
             name: None,
             actuated: vec![],
             lock: vec![],
+            base: BaseKind::Fixed,
+            rolling_disc: vec![],
         })
         .unwrap_err();
         assert_eq!(e.code, 2);

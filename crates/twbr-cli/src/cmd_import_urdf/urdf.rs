@@ -44,7 +44,7 @@ pub struct Inertial {
     pub inertia: Matrix3<f64>,
 }
 
-/// A link's first `<visual>` geometry.
+/// A link's first `<visual>` (or `<collision>`) geometry.
 #[derive(Debug, Clone)]
 pub enum Geometry {
     Box([f64; 3]),
@@ -58,6 +58,8 @@ pub struct Link {
     pub name: String,
     pub inertial: Option<Inertial>,
     pub visual: Option<(Pose, Geometry)>,
+    /// Its first `<collision>` geometry (a rolling disc's radius is taken from it first).
+    pub collision: Option<(Pose, Geometry)>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -228,8 +230,9 @@ fn inertial(node: Node, owner: &str) -> Result<Option<Inertial>, String> {
     }))
 }
 
-fn visual(node: Node, owner: &str) -> Result<Option<(Pose, Geometry)>, String> {
-    let Some(v) = child(node, "visual") else {
+/// The geometry of a link's first `<visual>` or `<collision>` (`tag`), in the link frame.
+fn geometry(node: Node, tag: &str, owner: &str) -> Result<Option<(Pose, Geometry)>, String> {
+    let Some(v) = child(node, tag) else {
         return Ok(None);
     };
     let Some(g) = child(v, "geometry").and_then(|g| g.children().find(|c| c.is_element())) else {
@@ -247,7 +250,9 @@ fn visual(node: Node, owner: &str) -> Result<Option<(Pose, Geometry)>, String> {
         },
         "sphere" => Geometry::Sphere(number(g, "radius", owner)?),
         "mesh" => Geometry::Mesh(g.attribute("filename").unwrap_or("").to_string()),
-        other => return Err(format!("{owner}: unknown visual geometry <{other}>")),
+        // A collision geometry is read only for a rolling disc's radius: others are ignored.
+        _ if tag == "collision" => return Ok(None),
+        other => return Err(format!("{owner}: unknown {tag} geometry <{other}>")),
     };
     Ok(Some((pose(v, owner)?, geometry)))
 }
@@ -350,7 +355,8 @@ pub fn parse(text: &str) -> Result<Robot, String> {
                 links.push(Link {
                     name: name.to_string(),
                     inertial: inertial(node, &owner)?,
-                    visual: visual(node, &owner)?,
+                    visual: geometry(node, "visual", &owner)?,
+                    collision: geometry(node, "collision", &owner)?,
                 });
             }
             "joint" => {
