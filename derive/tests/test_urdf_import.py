@@ -13,7 +13,16 @@ states its state derivative equals Pinocchio's ``aba`` and its mass matrix ``crb
   merged): always, about 2.5 s;
 * the spatial arm (Unitree Z1 of example-robot-data: six joints about z, y, y, y, z, x,
   non-principal inertias, the gripper locked): only with ``TWBR_URDF_ARM=1`` (its
-  derivation takes tens of seconds; docs/testing.md).
+  derivation takes tens of seconds; docs/testing.md);
+* the moving bases (``--base planar``, ``--base floating``) of tests/data/free_pair.urdf (a
+  root with mass, an offset centroid and a turned non-principal inertia, one arm), against
+  Pinocchio with the base as a composite root joint: about 3 s together.
+
+A two-wheeled robot's URDF written by hand, tests/data/twbr_wheeled.urdf (Hominid 1 of
+Table 1, the URDF way), imported with ``--base balancing --rolling-disc
+wheel_left,wheel_right``: its state derivative equals the committed ``flexible_twbr_rolling``
+(k = F = 0, which URDF cannot say) after the change of coordinates
+(``twbr_compare.urdf_wheeled``), about 2 s.
 """
 
 from __future__ import annotations
@@ -24,6 +33,7 @@ from pathlib import Path
 
 import pytest
 
+from twbr_compare import urdf_wheeled
 from twbr_compare.urdf_pinocchio import compare
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -62,3 +72,28 @@ def test_spatial_arm_matches_pinocchio() -> None:
     assert r["n"] == 6
     assert r["aba_rel"] <= 1e-10, r
     assert r["crba_rel"] <= 1e-10, r
+
+
+@pytest.mark.parametrize("base", ["planar", "floating"])
+def test_moving_bases_match_pinocchio(base: str) -> None:
+    r = compare(
+        ROOT / "tests/data/free_pair.urdf",
+        ROOT / f"tests/data/free_pair_{base}.py",
+        samples=10,
+        base=base,
+    )
+    print(r)
+    assert r["n"] == {"planar": 4, "floating": 7}[base]
+    assert r["aba_rel"] <= 1e-10, r
+    assert r["crba_rel"] <= 1e-10, r
+
+
+def test_wheeled_urdf_is_the_papers_robot() -> None:
+    r = urdf_wheeled.compare(samples=20)
+    print(r)
+    assert r["quasi_velocities"] == ["base_s_dot", "base_yaw_dot", "base_pitch_dot", "waist_dot"]
+    assert r["state_derivative_rel"] <= 1e-10, r
+    # The wheels' rows are derived from the contact, the track 0.4 m from the joint origins.
+    (rows,) = r["constraints"]
+    assert "rolling(wheel_left)" in rows and "base_yaw_dot/5" in rows, rows
+

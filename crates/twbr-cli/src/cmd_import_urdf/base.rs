@@ -5,10 +5,16 @@
 //! z and Z-Y-X Euler angles yaw, pitch, roll), or standing on the common axle of its rolling
 //! discs (`balancing`: x, y of the axle point, yaw, and the pitch about the axle; a
 //! two-wheeled balancing robot). Rolling discs are links on continuous or revolute joints of
-//! the root link, all on one horizontal axle line: then the rolling rows of A are derived by
-//! `mdl.rolling_disc`, the base's x, y are those of the axle point P0 (the midpoint of the
-//! discs' centres) at the discs' radius above the ground, and the base moves with its forward
-//! speed along the heading and its yaw rate (and pitch rate) instead of ẋ, ẏ.
+//! the root link, at least two, all on one horizontal axle line: the rolling rows of A are
+//! derived by `mdl.rolling_disc`, the base's x, y are those of the axle point P0 (the midpoint
+//! of the discs' centres) at the discs' radius above the ground, and the base moves with its
+//! forward speed along the heading, its yaw rate and its pitch rate instead of ẋ, ẏ.
+//!
+//! Rolling discs need the balancing base: the derivation takes the discs as the robot's only
+//! contact with the ground (its contact forces balance the whole robot's Newton–Euler
+//! equations), so a base held level on one axle (`planar`, a cart on a caster) or one free to
+//! lift and tilt (`floating`: the contact's height and lean are holonomic constraints it does
+//! not eliminate) is refused.
 
 use super::urdf::{self, Geometry, Joint, JointKind, Robot};
 use super::MassProps;
@@ -149,17 +155,21 @@ pub fn plan(
     match (kind, specs.is_empty()) {
         (BaseKind::Fixed, false) => {
             return Err(format!(
-                "--rolling-disc needs a moving base: with --base fixed the root link '{root}' \
-                 is the world and its discs cannot roll (give --base balancing or planar)"
+                "--rolling-disc needs --base balancing: with --base fixed the root link '{root}' \
+                 is the world and its discs cannot roll"
             ))
         }
-        (BaseKind::Floating, false) => {
-            return Err(
-                "--rolling-disc with --base floating: the discs' contact would hold the base's \
-                 height and tilt, constraints the derivation does not eliminate (give --base \
-                 balancing or planar)"
-                    .to_string(),
-            )
+        (BaseKind::Planar | BaseKind::Floating, false) => {
+            return Err(format!(
+                "--rolling-disc needs --base balancing, not {}: the discs are the robot's only \
+                 contact with the ground, so the base must be free to pitch about their axle \
+                 (a caster or skid that holds it level cannot be modelled)",
+                if kind == BaseKind::Planar {
+                    "planar"
+                } else {
+                    "floating"
+                }
+            ))
         }
         (BaseKind::Balancing, true) => {
             return Err(
@@ -253,6 +263,12 @@ pub fn plan(
                 ));
             }
         }
+        if lines.iter().all(|(c, _)| (c - c1).norm() <= 1e-9) {
+            return Err(format!(
+                "--rolling-disc: link '{first}': --base balancing needs at least two rolling \
+                 discs apart on the axle (one cannot hold the base's lean)"
+            ));
+        }
         // Heading frame: the axle along its y (sign: the one nearer +y), so yaw 0 heads along
         // the root link's x when its axle is its y.
         let a = if a1.y < -1e-12 || (a1.y.abs() <= 1e-12 && a1.x < 0.0) {
@@ -263,10 +279,9 @@ pub fn plan(
         pending = urdf::rot('z', f64::atan2(a.x, a.y));
         p0 = lines.iter().map(|(c, _)| c).sum::<Vector3<f64>>() / lines.len() as f64;
     }
-    let wheeled = !discs.is_empty();
     let (coords, rotations) = match kind {
         BaseKind::Fixed => (vec![], vec![]),
-        BaseKind::Planar if !wheeled => (
+        BaseKind::Planar => (
             vec![
                 coord("base_x", "m", "x of the root link's origin", "x"),
                 coord("base_y", "m", "y of the root link's origin", "y"),
@@ -274,8 +289,8 @@ pub fn plan(
             ],
             vec![('z', 2)],
         ),
-        BaseKind::Planar | BaseKind::Balancing => {
-            let mut c = vec![
+        BaseKind::Balancing => (
+            vec![
                 coord(
                     "base_x",
                     "m",
@@ -294,19 +309,15 @@ pub fn plan(
                     "heading about z (0: the axle along y)",
                     r"\psi",
                 ),
-            ];
-            let mut r = vec![('z', 2)];
-            if kind == BaseKind::Balancing {
-                c.push(coord(
+                coord(
                     "base_pitch",
                     "rad",
                     "pitch of the root link about the axle (0: as in the URDF)",
                     r"\theta",
-                ));
-                r.push(('y', 3));
-            }
-            (c, r)
-        }
+                ),
+            ],
+            vec![('z', 2), ('y', 3)],
+        ),
         BaseKind::Floating => (
             vec![
                 coord("base_x", "m", "x of the root link's origin", "x"),

@@ -525,14 +525,9 @@ fn base_words(plan: &BasePlan, root: &str) -> (String, Vec<String>) {
         BaseKind::Planar => (
             "planar base (below)".to_string(),
             wrap(&format!(
-                "Base (--base planar): the root link '{root}' and the links fixed to it move in the \
-                 world's x-y plane at a constant height and turn about z: base_x, base_y (of {}) \
-                 and base_yaw.{rolling}",
-                if discs.is_empty() {
-                    "its origin".to_string()
-                } else {
-                    "P0, at the discs' radius above the ground".to_string()
-                }
+                "Base (--base planar): the root link '{root}' and the links fixed to it move in \
+                 the world's x-y plane at a constant height and turn about z: base_x, base_y of \
+                 its origin and base_yaw."
             )),
         ),
         BaseKind::Floating => (
@@ -1252,18 +1247,20 @@ mod tests {
             m.unwrap_or_else(|| panic!("{}", e.message)).to_string()
         };
         let both = "--rolling-disc wheel_left,wheel_right";
-        let cases: [(&str, String, &str); 12] = [
+        let cases: [(&str, String, &str); 14] = [
             ("", wheeled.clone(), "--base balancing needs --rolling-disc"),
-            (both, wheeled.clone(), "--rolling-disc needs a moving base: with --base fixed the root link 'base_link' is the world"),
-            ("--base floating --rolling-disc wheel_left", wheeled.clone(), "--rolling-disc with --base floating: the discs' contact would hold"),
-            ("--base planar --rolling-disc wheel_middle", wheeled.clone(), "--rolling-disc: no link named 'wheel_middle' in the robot"),
-            ("--base planar --rolling-disc base_link", wheeled.clone(), "--rolling-disc: link 'base_link': is the root link"),
+            (both, wheeled.clone(), "--rolling-disc needs --base balancing: with --base fixed the root link 'base_link' is the world"),
+            ("--base floating --rolling-disc wheel_left", wheeled.clone(), "--rolling-disc needs --base balancing, not floating: the discs are the robot's only contact"),
+            (&format!("--base planar {both}"), wheeled.clone(), "--rolling-disc needs --base balancing, not planar"),
+            ("--base balancing --rolling-disc wheel_middle", wheeled.clone(), "--rolling-disc: no link named 'wheel_middle' in the robot"),
+            ("--base balancing --rolling-disc base_link", wheeled.clone(), "--rolling-disc: link 'base_link': is the root link"),
+            ("--base balancing --rolling-disc wheel_left", wheeled.clone(), "--rolling-disc: link 'wheel_left': --base balancing needs at least two rolling discs apart on the axle"),
             ("--base balancing --rolling-disc trunk", wheeled.clone(), "--rolling-disc: link 'trunk' has no cylinder collision or visual geometry to take the radius from; give its radius as trunk:RADIUS"),
             ("--base balancing --rolling-disc trunk:0.1", wheeled.clone(), "--rolling-disc: link 'trunk': its centroid is 1.250e-1 m off the axle of joint 'waist'"),
             ("--base balancing --rolling-disc wheel_left:0.15,wheel_right:0.16", wheeled.clone(), "--rolling-disc: link 'wheel_right': radius 0.16 differs from link 'wheel_left''s 0.15"),
-            ("--base balancing --lock wheel_left_joint --rolling-disc wheel_left", wheeled.clone(), "--rolling-disc: link 'wheel_left': is locked or has no mass"),
+            (&format!("--base balancing --lock wheel_left_joint {both}"), wheeled.clone(), "--rolling-disc: link 'wheel_left': is locked or has no mass"),
             (
-                "--base balancing --rolling-disc wheel_left",
+                &format!("--base balancing {both}"),
                 wheeled.replacen(r#"name="wheel_left_joint" type="continuous""#, r#"name="wheel_left_joint" type="fixed""#, 1),
                 "--rolling-disc: link 'wheel_left': is the child of joint 'wheel_left_joint' (fixed), not of a continuous or revolute joint",
             ),
@@ -1275,7 +1272,7 @@ mod tests {
                 "--rolling-disc: link 'wheel_left': its joint 'wheel_left_joint' hangs from link 'trunk', which moves relative to the root link 'base_link'",
             ),
             (
-                &format!("--base planar {both}"),
+                &format!("--base balancing {both}"),
                 wheeled.replacen(r#"xyz="0 -0.2 0""#, r#"xyz="0.05 -0.2 0""#, 1),
                 "--rolling-disc: link 'wheel_right': its axle is not on the axle line of link 'wheel_left'; the rolling discs must share one axle",
             ),
