@@ -5,7 +5,7 @@ link, named after it, its fixed children merged into it; the comment above each 
 names its URDF link and joint. Edit freely: this file, not the URDF, is what derives.
 
 Base (--base planar): the root link 'base_link' and the links fixed to it move in the
-world's x-y plane at a constant height and turn about z: base_x, base_y (of its origin) and
+world's x-y plane at a constant height and turn about z: base_x, base_y of its origin and
 base_yaw.
 """
 
@@ -40,7 +40,7 @@ def build() -> Model:
     j_base_linkzz = mdl.parameter("j_base_linkzz", "kg*m^2", 0.060839997048424736, "principal inertia of link base_link about its centroid, body z axis", r"J_{0,zz}")
     #   principal axes of the inertia: [("z", -0.12114933494789497), ("y", -0.03511480201034823), ("x", -0.05999954245199864)] after the link's rotations
     mdl.body("base_link", m_base_link, r_base_link + frame(rot_base_link, [0.05000000000000001, -0.02, 0.03]), rot_base_link + [("z", -0.12114933494789497), ("y", -0.03511480201034823), ("x", -0.05999954245199864)], (j_base_linkxx, j_base_linkyy, j_base_linkzz))
-    mdl.shape("base_link", "box", [0.3, 0.2, 0.1])  # URDF visual box (origin not applied)
+    # visual: box at origin xyz="0 0 0" rpy="0 0 0": its centre is 6.164e-2 m from the centroid (mdl.shape centres a shape on it), so drawn as the box of its inertia
 
     # link 'arm': joint 'shoulder' (revolute) from link 'base_link', origin xyz="0.1 0.05 -0.05" rpy="0.3 0 0", axis "1 0 0"
     #   limits (not enforced): -2 to 2 rad, effort 5 N*m, velocity 10 rad/s

@@ -47,7 +47,7 @@ def build() -> Model:
     j_base_linkyy = mdl.parameter("j_base_linkyy", "kg*m^2", 0.1416666666666667, "principal inertia of link base_link about its centroid, body y axis", r"J_{0,yy}")
     j_base_linkzz = mdl.parameter("j_base_linkzz", "kg*m^2", 0.1416666666666667, "principal inertia of link base_link about its centroid, body z axis", r"J_{0,zz}")
     mdl.body("base_link", m_base_link, r_base_link + frame(rot_base_link, [0.0, 0.0, 0.2]), rot_base_link, (j_base_linkxx, j_base_linkyy, j_base_linkzz))
-    mdl.shape("base_link", "box", [0.1, 0.4, 0.4])  # URDF visual box (origin not applied)
+    mdl.shape("base_link", "box", [0.1, 0.4, 0.4])  # URDF visual box, origin xyz="0 0 0.2" rpy="0 0 0"
 
     # link 'trunk': joint 'waist' (revolute) from link 'base_link', origin xyz="0 0 0.4" rpy="0 0 0", axis "0 1 0"
     #   limits (not enforced): -1 to 1 rad, effort 0 N*m, velocity 10 rad/s
@@ -60,7 +60,7 @@ def build() -> Model:
     j_trunkyy = mdl.parameter("j_trunkyy", "kg*m^2", 0.060416666666666674, "principal inertia of link trunk about its centroid, body y axis", r"J_{1,yy}")
     j_trunkzz = mdl.parameter("j_trunkzz", "kg*m^2", 0.1416666666666667, "principal inertia of link trunk about its centroid, body z axis", r"J_{1,zz}")
     mdl.body("trunk", m_trunk, r_trunk + frame(rot_trunk, [0.0, 0.0, 0.125]), rot_trunk, (j_trunkxx, j_trunkyy, j_trunkzz), parent="base_link")
-    mdl.shape("trunk", "box", [0.1, 0.4, 0.25])  # URDF visual box (origin not applied)
+    mdl.shape("trunk", "box", [0.1, 0.4, 0.25])  # URDF visual box, origin xyz="0 0 0.125" rpy="0 0 0"
 
     # link 'wheel_left': joint 'wheel_left_joint' (continuous) from link 'base_link', origin xyz="0 0.2 0" rpy="0 0 0", axis "0 1 0"
     #   limits (not enforced): effort 20 N*m, velocity 40 rad/s

@@ -139,6 +139,9 @@ fn radius_of(robot: &Robot, spec: &DiscSpec, joint: &Joint) -> Result<(f64, &'st
     ))
 }
 
+/// A link's rotation and origin in the root link's frame.
+pub type RootPose = (Matrix3<f64>, Vector3<f64>);
+
 /// The rolling discs and the base they ride on, checked: each disc the child of a continuous
 /// or revolute joint of the root link (or of a link fixed to it), with mass, its centroid on
 /// its axle, all axles on one horizontal line, radii equal. `pose_in_root` gives a link's
@@ -148,7 +151,7 @@ pub fn plan(
     kind: BaseKind,
     robot: &Robot,
     specs: &[DiscSpec],
-    pose_in_root: &dyn Fn(&str) -> Option<(Matrix3<f64>, Vector3<f64>)>,
+    pose_in_root: &dyn Fn(&str) -> Option<RootPose>,
     props: &dyn Fn(&str) -> Option<MassProps>,
 ) -> Result<BasePlan, String> {
     let root = robot.root();
