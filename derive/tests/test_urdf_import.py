@@ -1,7 +1,7 @@
 """The URDF importer (``twbr import-urdf``, issue 27) against Pinocchio on the same URDF.
 
 The model files are the importer's output, committed next to their URDF (docs/examples/;
-``tests/tests/urdf_import.rs`` checks that the importer still writes them byte for byte).
+``cargo test -p twbr-cli`` checks that the importer still writes them byte for byte).
 Each is derived by the pipeline and run through twbr_export's CasADi functions; at random
 states its state derivative equals Pinocchio's ``aba`` and its mass matrix ``crba`` to
 1e-10 relative (``twbr_compare.urdf_pinocchio``).
@@ -19,7 +19,8 @@ states its state derivative equals Pinocchio's ``aba`` and its mass matrix ``crb
   locked: the second mimics the first, which the importer refuses unless both are locked);
 * the moving bases (``--base planar``, ``--base floating``) of tests/data/free_pair.urdf (a
   root with mass, an offset centroid and a turned non-principal inertia, one arm), against
-  Pinocchio with the base as a composite root joint: about 3 s together.
+  Pinocchio with the base as a composite root joint and as Pinocchio's own planar and
+  free-flyer joints: about 3 s together.
 
 A two-wheeled robot's URDF written by hand, tests/data/twbr_wheeled.urdf (Hominid 1 of
 Table 1, the URDF way), imported with ``--base balancing --rolling-disc
@@ -110,6 +111,13 @@ def test_moving_bases_match_pinocchio(base: str) -> None:
     assert r["n"] == {"planar": 4, "floating": 7}[base]
     assert r["aba_rel"] <= 1e-10, r
     assert r["crba_rel"] <= 1e-10, r
+    # And against Pinocchio's own JointModelPlanar / JointModelFreeFlyer (cos/sin and
+    # quaternion q, the twist in the root frame as v), through v = G(q) q̇.
+    assert (
+        r["native_root"] == {"planar": "JointModelPlanar", "floating": "JointModelFreeFlyer"}[base]
+    )
+    assert r["native_aba_rel"] <= 1e-10, r
+    assert r["native_crba_rel"] <= 1e-10, r
 
 
 def test_wheeled_urdf_is_the_papers_robot() -> None:

@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import casadi as ca
 import numpy as np
 import pinocchio as pin  # type: ignore[import-untyped]
 
@@ -43,9 +44,18 @@ BASE_JOINTS = {
 }
 
 
-def pinocchio_model(urdf: Path, lock: tuple[str, ...] = (), base: str = "fixed") -> Any:
+# The same bases as Pinocchio's own root joints: q = (x, y, cos yaw, sin yaw) and
+# (position, quaternion x y z w); v the root frame's twist in the root frame.
+NATIVE_JOINTS = {"planar": "JointModelPlanar", "floating": "JointModelFreeFlyer"}
+
+
+def pinocchio_model(
+    urdf: Path, lock: tuple[str, ...] = (), base: str = "fixed", native: bool = False
+) -> Any:
     if base == "fixed":
         model = pin.buildModelFromUrdf(str(urdf))
+    elif native:
+        model = pin.buildModelFromUrdf(str(urdf), getattr(pin, NATIVE_JOINTS[base])())
     else:
         root = pin.JointModelComposite()
         for j in BASE_JOINTS[base]:
@@ -55,6 +65,35 @@ def pinocchio_model(urdf: Path, lock: tuple[str, ...] = (), base: str = "fixed")
         ids = [model.getJointId(j) for j in lock]
         model = pin.buildReducedModel(model, ids, pin.neutral(model))
     return model
+
+
+def _rot(axis: str, a: ca.SX) -> ca.SX:
+    c, s = ca.cos(a), ca.sin(a)
+    if axis == "x":
+        return ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, c, -s), ca.horzcat(0, s, c))
+    if axis == "y":
+        return ca.vertcat(ca.horzcat(c, 0, s), ca.horzcat(0, 1, 0), ca.horzcat(-s, 0, c))
+    return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
+
+
+def native_base_map(base: str) -> ca.Function:
+    """``(q_b, q̇_b) ↦ (R, G, Ġ q̇_b)`` of the importer's base coordinates: R the root link's
+    rotation and G the map of their rates onto the velocity of Pinocchio's native root
+    joint (v = G q̇: the linear velocity in the root frame, Rᵀ ṗ, and for the floating base
+    the angular velocity in it, Rᵀ ω), so v̇ = G q̈ + Ġ q̇."""
+    nb = len(BASE_JOINTS[base])
+    qb, qd = ca.SX.sym("q", nb), ca.SX.sym("qd", nb)
+    if base == "planar":
+        r = _rot("z", qb[2])
+        g = ca.diagcat(r[:2, :2].T, ca.SX(1))
+    else:
+        rz, ry, rx = _rot("z", qb[3]), _rot("y", qb[4]), _rot("x", qb[5])
+        r = rz @ ry @ rx
+        # ω = ψ̇ e_z + θ̇ Rz e_y + φ̇ Rz Ry e_x, in the root frame Rᵀ ω.
+        e = ca.horzcat(ca.SX([0, 0, 1]), rz[:, 1], (rz @ ry)[:, 0])
+        g = ca.diagcat(r.T, r.T @ e)
+    gdot = ca.jtimes(g @ qd, qb, qd)
+    return ca.Function("base_map", [qb, qd], [r, g, gdot])
 
 
 def compare(
@@ -92,6 +131,15 @@ def compare(
     # The inputs act on the joints they name (tau_<joint>, f_<joint>).
     input_joint = [coords.index(re.sub(r"^(tau|f)_", "", u)) for u in inputs]
 
+    if nb:
+        pn = pinocchio_model(urdf, lock, base, native=True)
+        data_n = pn.createData()
+        native = {ident(pn.names[j]): pn.joints[j] for j in range(2, pn.njoints)}
+        if sorted(native) != sorted(coords[nb:]) or pn.nv != n:
+            raise AssertionError(f"joints differ: twbr {coords}, Pinocchio {sorted(native)}")
+        base_map = native_base_map(base)
+    worst_native_aba, worst_native_crba = 0.0, 0.0
+
     rng = np.random.default_rng(seed)
     worst_aba, worst_crba = 0.0, 0.0
     for _ in range(samples):
@@ -123,12 +171,58 @@ def compare(
         m_ref = m_pin[np.ix_(vidx, vidx)]
         worst_aba = max(worst_aba, float(np.max(np.abs(a_twbr - a_ref)) / np.max(np.abs(a_ref))))
         worst_crba = max(worst_crba, float(np.max(np.abs(m_twbr - m_ref)) / np.max(np.abs(m_ref))))
+        if nb:
+            # The native root joint: v = G q̇ (G the base block of base_map, 1 elsewhere),
+            # so its aba is G q̈ + Ġ q̇ and twbr's m is Gᵀ crba G.
+            r, gb, gdot = (np.array(z) for z in base_map(q[:nb], v[:nb]))
+            qn = pin.neutral(pn)
+            if base == "planar":
+                qn[:4] = [q[0], q[1], np.cos(q[2]), np.sin(q[2])]
+            else:
+                qn[:7] = pin.SE3ToXYZQUAT(pin.SE3(r, q[:3]))
+            g_full = np.eye(n)
+            g_full[:nb, :nb] = gb
+            vn_twbr = g_full @ v  # in twbr's order
+            # Pinocchio's order: the base first (as in twbr), then each joint's v index.
+            order = list(range(nb)) + [native[c].idx_v for c in coords[nb:]]
+            vn = np.zeros(n)
+            vn[order] = vn_twbr
+            for i, c in enumerate(coords[nb:], nb):
+                jm = native[c]
+                if jm.nq == 2:
+                    qn[jm.idx_q : jm.idx_q + 2] = [np.cos(q[i]), np.sin(q[i])]
+                else:
+                    qn[jm.idx_q] = q[i]
+            tau_n = -pn.damping * vn
+            for k, i in enumerate(input_joint):
+                tau_n[order[i]] += u[k]
+            an_ref = pin.aba(pn, data_n, qn, vn, tau_n)[order]
+            an_twbr = g_full @ a_twbr
+            an_twbr[:nb] += gdot.ravel()
+            mn = pin.crba(pn, data_n, qn)
+            mn = np.triu(mn) + np.triu(mn, 1).T
+            mn_ref = g_full.T @ mn[np.ix_(order, order)] @ g_full
+            worst_native_aba = max(
+                worst_native_aba, float(np.max(np.abs(an_twbr - an_ref)) / np.max(np.abs(an_ref)))
+            )
+            worst_native_crba = max(
+                worst_native_crba, float(np.max(np.abs(m_twbr - mn_ref)) / np.max(np.abs(mn_ref)))
+            )
     return {
         "model": ir["model"]["name"],
         "n": n,
         "samples": samples,
         "aba_rel": worst_aba,
         "crba_rel": worst_crba,
+        **(
+            {
+                "native_root": NATIVE_JOINTS[base],
+                "native_aba_rel": worst_native_aba,
+                "native_crba_rel": worst_native_crba,
+            }
+            if nb
+            else {}
+        ),
         "derive_seconds": round(seconds, 2),
         "operations": derived.operations,
         "state_derivative_operations": exp.ir_operations["state_derivative"],

@@ -40,7 +40,7 @@ MODEL = ROOT / "tests/data/twbr_wheeled.py"
 REFERENCE = ROOT / "crates/twbr-model/ir/flexible_twbr_rolling.json"
 
 # Reference coordinate ← imported coordinates (each a sum with coefficient 1).
-Q_MAP = {
+Q_MAP: dict[str, tuple[str, ...]] = {
     "x": ("base_x",),
     "y": ("base_y",),
     "alpha": ("base_yaw",),
@@ -49,13 +49,16 @@ Q_MAP = {
     "phi_l": ("base_pitch", "wheel_left_joint"),
     "phi_r": ("base_pitch", "wheel_right_joint"),
 }
-QR_MAP = {
+QR_MAP: dict[str, tuple[str, ...]] = {
     "r0_dot": ("base_s_dot",),
     "alpha_dot": ("base_yaw_dot",),
     "theta_b1_dot": ("base_pitch_dot",),
     "theta_b2_dot": ("base_pitch_dot", "waist_dot"),
 }
-U_MAP = {"tau_l": ("tau_wheel_left_joint",), "tau_r": ("tau_wheel_right_joint",)}
+U_MAP: dict[str, tuple[str, ...]] = {
+    "tau_l": ("tau_wheel_left_joint",),
+    "tau_r": ("tau_wheel_right_joint",),
+}
 # Reference parameters that URDF cannot express; g is the paper's.
 REFERENCE_PARAMETERS = {"k": 0.0, "f_roll": 0.0}
 IMPORTED_PARAMETERS = {"g": 9.8}
