@@ -1291,20 +1291,23 @@ mod tests {
             .join(path)
     }
 
+    /// The commands that wrote the committed model files (reviewed output).
+    const COMMITTED: [&str; 5] = [
+        "docs/examples/planar_chain.urdf --out docs/examples/planar_chain.py --actuated joint_1",
+        "tests/data/spatial_mix.urdf --out tests/data/spatial_mix.py --actuated yaw,slide,spin",
+        "tests/data/free_pair.urdf --out tests/data/free_pair_planar.py --base planar \
+             --actuated shoulder",
+        "tests/data/free_pair.urdf --out tests/data/free_pair_floating.py --base floating \
+             --actuated shoulder",
+        "tests/data/twbr_wheeled.urdf --out tests/data/twbr_wheeled.py --base balancing \
+             --rolling-disc wheel_left,wheel_right --actuated wheel_left_joint,wheel_right_joint",
+    ];
+
     /// The committed model files are what the importer writes (reviewed output: rerun the
     /// command in their header when this fails).
     #[test]
     fn committed_examples_are_up_to_date() {
-        for command in [
-            "docs/examples/planar_chain.urdf --out docs/examples/planar_chain.py --actuated joint_1",
-            "tests/data/spatial_mix.urdf --out tests/data/spatial_mix.py --actuated yaw,slide,spin",
-            "tests/data/free_pair.urdf --out tests/data/free_pair_planar.py --base planar \
-             --actuated shoulder",
-            "tests/data/free_pair.urdf --out tests/data/free_pair_floating.py --base floating \
-             --actuated shoulder",
-            "tests/data/twbr_wheeled.urdf --out tests/data/twbr_wheeled.py --base balancing \
-             --rolling-disc wheel_left,wheel_right --actuated wheel_left_joint,wheel_right_joint",
-        ] {
+        for command in COMMITTED {
             let a = args(command);
             let text = import(&a, &std::fs::read_to_string(repo(&a.urdf)).unwrap()).unwrap();
             let committed = std::fs::read_to_string(repo(&a.out)).unwrap();
@@ -1323,6 +1326,29 @@ mod tests {
         base: BaseKind::Fixed,
         discs: &[],
     };
+
+    /// Every `twbr import-urdf` command that docs/models.md shows for a committed file is
+    /// one of those checked above, so the guide's worked commands write what is committed.
+    #[test]
+    fn the_guides_commands_are_the_checked_ones() {
+        let guide = std::fs::read_to_string(repo("docs/models.md")).unwrap();
+        let shown: Vec<&str> = guide
+            .lines()
+            .filter_map(|l| l.strip_prefix("twbr import-urdf "))
+            .filter(|c| !c.starts_with("bad.urdf"))
+            .collect();
+        assert!(shown.len() >= 2, "{shown:?}");
+        let checked: Vec<String> = COMMITTED
+            .iter()
+            .map(|c| c.split_whitespace().collect::<Vec<_>>().join(" "))
+            .collect();
+        for c in shown {
+            assert!(
+                checked.iter().any(|k| k == c),
+                "docs/models.md shows `twbr import-urdf {c}`, which committed_examples_are_up_to_date does not run"
+            );
+        }
+    }
 
     /// `twbr import-urdf`'s arguments from one command line.
     fn args(command: &str) -> ImportUrdfArgs {
