@@ -26,7 +26,9 @@ A two-wheeled robot's URDF written by hand, tests/data/twbr_wheeled.urdf (Homini
 Table 1, the URDF way), imported with ``--base balancing --rolling-disc
 wheel_left,wheel_right``: its state derivative equals the committed ``flexible_twbr_rolling``
 (k = F = 0, which URDF cannot say) after the change of coordinates
-(``twbr_compare.urdf_wheeled``), about 2 s.
+(``twbr_compare.urdf_wheeled``), about 2 s; and so does tests/data/twbr_wheeled_turned.urdf,
+the same robot turned by −90° about z in every frame (its axle along the root link's x),
+which the importer must turn back onto the heading frame.
 """
 
 from __future__ import annotations
@@ -120,8 +122,10 @@ def test_moving_bases_match_pinocchio(base: str) -> None:
     assert r["native_crba_rel"] <= 1e-10, r
 
 
-def test_wheeled_urdf_is_the_papers_robot() -> None:
-    r = urdf_wheeled.compare(samples=20)
+@pytest.mark.parametrize("model", ["twbr_wheeled", "twbr_wheeled_turned"])
+def test_wheeled_urdf_is_the_papers_robot(model: str) -> None:
+    r = urdf_wheeled.compare(samples=20, model=ROOT / f"tests/data/{model}.py")
+    assert r["model"] == model
     print(r)
     assert r["quasi_velocities"] == ["base_s_dot", "base_yaw_dot", "base_pitch_dot", "waist_dot"]
     assert r["state_derivative_rel"] <= 1e-10, r

@@ -87,9 +87,10 @@ def _parameters(ir: dict[str, Any], values: dict[str, float]) -> np.ndarray:
     return p
 
 
-def compare(samples: int = 20, seed: int = 27) -> dict[str, Any]:
-    """Derives the imported model and compares it with flexible_twbr_rolling at random states."""
-    src = load_file(MODEL, ROOT)[0]
+def compare(samples: int = 20, seed: int = 27, model: Path = MODEL) -> dict[str, Any]:
+    """Derives the imported ``model`` (by default tests/data/twbr_wheeled.py) and compares
+    it with flexible_twbr_rolling at random states."""
+    src = load_file(model, ROOT)[0]
     t0 = time.perf_counter()
     derived = derive(src.model, src.path, src.source)
     seconds = time.perf_counter() - t0

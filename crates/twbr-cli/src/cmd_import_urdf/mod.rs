@@ -1292,7 +1292,7 @@ mod tests {
     }
 
     /// The commands that wrote the committed model files (reviewed output).
-    const COMMITTED: [&str; 5] = [
+    const COMMITTED: [&str; 6] = [
         "docs/examples/planar_chain.urdf --out docs/examples/planar_chain.py --actuated joint_1",
         "tests/data/spatial_mix.urdf --out tests/data/spatial_mix.py --actuated yaw,slide,spin",
         "tests/data/free_pair.urdf --out tests/data/free_pair_planar.py --base planar \
@@ -1301,6 +1301,9 @@ mod tests {
              --actuated shoulder",
         "tests/data/twbr_wheeled.urdf --out tests/data/twbr_wheeled.py --base balancing \
              --rolling-disc wheel_left,wheel_right --actuated wheel_left_joint,wheel_right_joint",
+        "tests/data/twbr_wheeled_turned.urdf --out tests/data/twbr_wheeled_turned.py --base \
+         balancing --rolling-disc wheel_left,wheel_right --actuated \
+         wheel_left_joint,wheel_right_joint",
     ];
 
     /// The committed model files are what the importer writes (reviewed output: rerun the
