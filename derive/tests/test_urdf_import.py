@@ -1,7 +1,7 @@
 """The URDF importer (``twbr import-urdf``, issue 27) against Pinocchio on the same URDF.
 
 The model files are the importer's output, committed next to their URDF (docs/examples/;
-``tests/tests/urdf_import.rs`` checks that the importer still writes them byte for byte).
+``cargo test -p twbr-cli`` checks that the importer still writes them byte for byte).
 Each is derived by the pipeline and run through twbr_export's CasADi functions; at random
 states its state derivative equals Pinocchio's ``aba`` and its mass matrix ``crba`` to
 1e-10 relative (``twbr_compare.urdf_pinocchio``).
@@ -16,7 +16,19 @@ states its state derivative equals Pinocchio's ``aba`` and its mass matrix ``crb
   joints about z, y, y, y, z, x, non-principal inertias, the gripper locked) and the
   Franka Emika Panda (seven joints, each about z of a frame turned by ±90° about x from
   the one before, non-principal inertias, joint damping, zero-mass links, the two fingers
-  locked: the second mimics the first, which the importer refuses unless both are locked).
+  locked: the second mimics the first, which the importer refuses unless both are locked);
+* the moving bases (``--base planar``, ``--base floating``) of tests/data/free_pair.urdf (a
+  root with mass, an offset centroid and a turned non-principal inertia, one arm), against
+  Pinocchio with the base as a composite root joint and as Pinocchio's own planar and
+  free-flyer joints: about 3 s together.
+
+A two-wheeled robot's URDF written by hand, tests/data/twbr_wheeled.urdf (Hominid 1 of
+Table 1, the URDF way), imported with ``--base balancing --rolling-disc
+wheel_left,wheel_right``: its state derivative equals the committed ``flexible_twbr_rolling``
+(k = F = 0, which URDF cannot say) after the change of coordinates
+(``twbr_compare.urdf_wheeled``), about 2 s; and so does tests/data/twbr_wheeled_turned.urdf,
+the same robot turned by −90° about z in every frame (its axle along the root link's x),
+which the importer must turn back onto the heading frame.
 """
 
 from __future__ import annotations
@@ -27,6 +39,7 @@ from pathlib import Path
 
 import pytest
 
+from twbr_compare import urdf_wheeled
 from twbr_compare.urdf_pinocchio import compare
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -86,3 +99,36 @@ def test_seven_joint_arm_matches_pinocchio() -> None:
     assert r["n"] == 7
     assert r["aba_rel"] <= 1e-10, r
     assert r["crba_rel"] <= 1e-10, r
+
+
+@pytest.mark.parametrize("base", ["planar", "floating"])
+def test_moving_bases_match_pinocchio(base: str) -> None:
+    r = compare(
+        ROOT / "tests/data/free_pair.urdf",
+        ROOT / f"tests/data/free_pair_{base}.py",
+        samples=10,
+        base=base,
+    )
+    print(r)
+    assert r["n"] == {"planar": 4, "floating": 7}[base]
+    assert r["aba_rel"] <= 1e-10, r
+    assert r["crba_rel"] <= 1e-10, r
+    # And against Pinocchio's own JointModelPlanar / JointModelFreeFlyer (cos/sin and
+    # quaternion q, the twist in the root frame as v), through v = G(q) q̇.
+    assert (
+        r["native_root"] == {"planar": "JointModelPlanar", "floating": "JointModelFreeFlyer"}[base]
+    )
+    assert r["native_aba_rel"] <= 1e-10, r
+    assert r["native_crba_rel"] <= 1e-10, r
+
+
+@pytest.mark.parametrize("model", ["twbr_wheeled", "twbr_wheeled_turned"])
+def test_wheeled_urdf_is_the_papers_robot(model: str) -> None:
+    r = urdf_wheeled.compare(samples=20, model=ROOT / f"tests/data/{model}.py")
+    assert r["model"] == model
+    print(r)
+    assert r["quasi_velocities"] == ["base_s_dot", "base_yaw_dot", "base_pitch_dot", "waist_dot"]
+    assert r["state_derivative_rel"] <= 1e-10, r
+    # The wheels' rows are derived from the contact, the track 0.4 m from the joint origins.
+    (rows,) = r["constraints"]
+    assert "rolling(wheel_left)" in rows and "base_yaw_dot/5" in rows, rows
