@@ -336,6 +336,12 @@ pub fn run(root: &Path, opts: &Options) -> Result<()> {
             .ok()
             .and_then(|p| crate::peers::extract(&p))
     });
+    // The Pinocchio section: the last `cargo xtask bench-peers`, else the page's own.
+    let pinocchio = crate::peers::pinocchio::last_section(&target).or_else(|| {
+        std::fs::read_to_string(&opts.out)
+            .ok()
+            .and_then(|p| crate::peers::pinocchio::extract(&p))
+    });
     // The FMU section: the last `cargo xtask bench-fmu`, else the page's own.
     let fmu = crate::fmu_bench::last_section(&target).or_else(|| {
         std::fs::read_to_string(&opts.out)
@@ -354,6 +360,7 @@ pub fn run(root: &Path, opts: &Options) -> Result<()> {
         steps.as_deref(),
         quick,
         peers.as_deref(),
+        pinocchio.as_deref(),
         fmu.as_deref(),
         python.as_deref(),
     );
@@ -566,8 +573,9 @@ fn table(t: &Table, medians: &BTreeMap<String, f64>) -> String {
     s
 }
 
-/// The whole page; `peers` is the section of `cargo xtask bench-peers`
-/// ([`crate::peers::section`]), `fmu` that of `cargo xtask bench-fmu`
+/// The whole page; `peers` and `pinocchio` are the sections of `cargo xtask bench-peers`
+/// ([`crate::peers::section`], [`crate::peers::pinocchio::section`]), `fmu` that of
+/// `cargo xtask bench-fmu`
 /// ([`crate::fmu_bench::section`]) and `python` that of `cargo xtask bench-python`
 /// ([`crate::python_bench::section`]), put in this order before the baselines' section.
 pub fn page(
@@ -576,6 +584,7 @@ pub fn page(
     steps: Option<&str>,
     quick: bool,
     peers: Option<&str>,
+    pinocchio: Option<&str>,
     fmu: Option<&str>,
     python: Option<&str>,
 ) -> String {
@@ -604,7 +613,8 @@ pub fn page(
          cargo xtask benchmarks --bench linearize   # runs one bench (repeatable); the page shows what target/criterion holds\n\
          cargo xtask benchmarks --no-run            # only rewrites the page from target/criterion\n\
          cargo xtask benchmarks --quick             # short measurements, to check the plumbing\n\
-         cargo xtask bench-peers                    # only the section against CasADi's and sympy's C (needs gcc and the venv)\n\
+         cargo xtask bench-peers                    # only the sections against CasADi's and sympy's C and against Pinocchio (needs gcc, g++ and the venv)\n\
+         cargo xtask bench-peers --only pinocchio   # only the section against Pinocchio\n\
          cargo xtask bench-python                   # only the Python package's section (needs the venv)\n\
          ```\n\n",
     );
@@ -637,6 +647,9 @@ pub fn page(
     }
     if let Some(peers) = peers {
         s.push_str(peers);
+    }
+    if let Some(pinocchio) = pinocchio {
+        s.push_str(pinocchio);
     }
     if let Some(fmu) = fmu {
         s.push_str(fmu);
@@ -747,6 +760,7 @@ mod tests {
             None,
             None,
             None,
+            None,
         );
         assert!(p.contains("Measured on a CPU, 2 cores."));
         assert!(p.contains("cargo xtask benchmarks"));
@@ -761,18 +775,21 @@ mod tests {
             Some(&section),
             None,
             None,
+            None,
         );
         assert_eq!(crate::peers::extract(&p).as_deref(), Some(section.as_str()));
         assert!(p.ends_with(HISTORY));
         assert_eq!(crate::fmu_bench::extract(&p), None);
         let fmu = format!("{}\n\nfmu\n\n", crate::fmu_bench::HEADING);
         let python = format!("{}\n\npython\n\n", crate::python_bench::HEADING);
+        let pin = format!("{}\n\npin\n\n", crate::peers::pinocchio::HEADING);
         let p = page(
             "a CPU",
             &BTreeMap::new(),
             None,
             false,
             Some(&section),
+            Some(&pin),
             Some(&fmu),
             Some(&python),
         );
@@ -782,6 +799,10 @@ mod tests {
         );
         assert_eq!(crate::peers::extract(&p).as_deref(), Some(section.as_str()));
         assert_eq!(crate::fmu_bench::extract(&p).as_deref(), Some(fmu.as_str()));
-        assert!(p.ends_with(&format!("{section}{fmu}{python}{HISTORY}")));
+        assert_eq!(
+            crate::peers::pinocchio::extract(&p).as_deref(),
+            Some(pin.as_str())
+        );
+        assert!(p.ends_with(&format!("{section}{pin}{fmu}{python}{HISTORY}")));
     }
 }

@@ -129,12 +129,32 @@ enum Cmd {
     },
     /// flexible_twbr against CasADi's and sympy's generated C and the hand-written
     /// transcription in one binary (peers/): outputs checked equal first, then ns per state,
-    /// ratios and operation counts, written into docs/benchmarks.md.
+    /// ratios and operation counts; then generated chains and URDF arms against Pinocchio's
+    /// `aba` and `computeABADerivatives` in C++ (peers/pinocchio/); both sections written
+    /// into docs/benchmarks.md.
     BenchPeers {
-        /// The page whose peer section is written.
+        /// The page whose sections are written.
         #[arg(long, default_value = "docs/benchmarks.md")]
         out: std::path::PathBuf,
+        /// Only one of the two comparisons.
+        #[arg(long, value_enum)]
+        only: Option<PeerSet>,
+        /// The chain lengths of the Pinocchio comparison.
+        #[arg(long, num_args = 1.., default_values_t = [2u32, 4, 8, 16, 32])]
+        chain: Vec<u32>,
+        /// Random states per model in the Pinocchio comparison.
+        #[arg(long, default_value_t = 1000)]
+        states: u32,
     },
+}
+
+/// The comparisons of `bench-peers`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum PeerSet {
+    /// CasADi's and sympy's C and the hand-written transcription.
+    Generators,
+    /// Pinocchio's ABA and its derivatives in C++.
+    Pinocchio,
 }
 
 fn report(changes: &regen::Changes, check: bool) -> Result<()> {
@@ -334,16 +354,35 @@ fn main() {
         Cmd::Firmware { f64, timeout } => {
             firmware::run(&repo_root(), &firmware_options(f64, timeout))
         }
-        Cmd::BenchPeers { out } => {
+        Cmd::BenchPeers {
+            out,
+            only,
+            chain,
+            states,
+        } => {
             let root = repo_root();
             venv::interpreter(&root).and_then(|py| {
-                peers::run(
-                    &root,
-                    &py,
-                    &peers::Options {
-                        out: root.join(out),
-                    },
-                )
+                if only != Some(PeerSet::Pinocchio) {
+                    peers::run(
+                        &root,
+                        &py,
+                        &peers::Options {
+                            out: root.join(&out),
+                        },
+                    )?;
+                }
+                if only != Some(PeerSet::Generators) {
+                    peers::pinocchio::run(
+                        &root,
+                        &py,
+                        &peers::pinocchio::Options {
+                            out: root.join(&out),
+                            chain,
+                            states,
+                        },
+                    )?;
+                }
+                Ok(())
             })
         }
         Cmd::BenchPython { out } => {

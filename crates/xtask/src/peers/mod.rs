@@ -13,6 +13,7 @@
 //! Nothing of this is built or run by `cargo xtask test`.
 
 pub mod ops;
+pub mod pinocchio;
 
 use crate::write_atomic;
 use anyhow::{bail, Context, Result};
