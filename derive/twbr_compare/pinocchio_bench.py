@@ -3,26 +3,30 @@ the pipeline into an IR file (codegen turns it into Rust at benchmark time, in a
 crate) and built as a Pinocchio model, described for the C++ harness
 (``peers/pinocchio/harness.cpp``), with random states both sides read.
 
-``python -m twbr_compare.pinocchio_bench --out DIR [--chain N …] [--states S] [--no-urdf]``
-(with ``PYTHONPATH=derive``) writes into DIR, per model NAME:
+``python -m twbr_compare.pinocchio_bench --out DIR [--chain N …] [--angles A …] [--states S]
+[--no-urdf]`` (with ``PYTHONPATH=derive``) writes into DIR, per model NAME:
 
 * ``ir/NAME.json``: the IR (``twbr_derive.pipeline.derive``);
 * ``NAME.pin``: the Pinocchio model as plain lines the harness rebuilds with ``addJoint``
-  and ``appendBodyToJoint`` (no URDF parser in C++: cmeel's Pinocchio ships without the
-  urdfdom headers), joint by joint: parent, type, placement, inertia, twbr's coordinate;
+  and ``appendBodyToJoint`` (no URDF parser in C++: the wheel ships urdfdom's parser
+  headers without the ``urdf_model`` headers they include), joint by joint: parent, type,
+  placement, inertia; then the map T from twbr's coordinates to Pinocchio's (a permutation,
+  times the change to relative angles for the absolute chain) and Pinocchio's joint
+  torques of the inputs, T⁻ᵀ E;
 * ``NAME.params``: the parameter vector twbr evaluates, one number a line (below);
-* ``NAME.states``: S states in twbr's order (q ∈ [−π, π], q̇ ∈ [−2, 2], u ∈ [−1, 1]), one
-  line each, round-trip decimals;
+* ``NAME.states``: S states in twbr's coordinates (q ∈ [−π, π], q̇ ∈ [−2, 2], u ∈ [−1, 1]),
+  one line each, round-trip decimals;
 
 and ``models.json``: per model its sizes, the parameter vector twbr evaluates (the defaults
 with every joint damping set to 0, since Pinocchio's ``aba`` has no joint damping), the
-joint of each input, the derivation's seconds and operation counts.
+map T, the derivation's seconds and operation counts.
 
-The models: the chain of ``chain.py`` in relative angles (N uniform rods, joints about y, a
-torque at the pivot; the Pinocchio model built joint by joint from the same lengths and
-masses) and, from URDFs through ``pin.buildModelFromUrdf``, ``docs/examples/planar_chain.py``
-and the Unitree Z1 ``docs/examples/z1_arm.py`` (gripper locked by ``buildReducedModel``),
-when example-robot-data is installed. Not on the regen path.
+The models: the chain of ``chain.py`` in relative and in absolute angles (N uniform rods,
+joints about y, a torque at the pivot; the Pinocchio model built joint by joint from the
+same lengths and masses, in relative angles) and, from URDFs through
+``pin.buildModelFromUrdf``, ``docs/examples/planar_chain.py`` and the Unitree Z1
+``docs/examples/z1_arm.py`` (gripper locked by ``buildReducedModel``), when
+example-robot-data is installed. Not on the regen path.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ import re
 import sys
 import sysconfig
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -78,16 +83,17 @@ def chain_pinocchio(n: int) -> Any:
     return model
 
 
-def describe(pm: Any, coords: list[str], joint_name: Any) -> str:
-    """The harness's model file: ``gravity gx gy gz``, then one line per joint, in
-    Pinocchio's order: ``joint NAME PARENT TYPE COORD`` R (9, row-major) t (3) mass
-    lever (3) inertia about the centroid (9, row-major)."""
+def describe(pm: Any) -> str:
+    """The harness's model: ``gravity gx gy gz``, then one line per joint, in Pinocchio's
+    order: ``joint NAME PARENT TYPE`` R (9, row-major) t (3) mass lever (3) inertia about
+    the centroid (9, row-major)."""
     lines = ["gravity " + " ".join(repr(float(x)) for x in pm.gravity.linear)]
     for j in range(1, pm.njoints):
         kind = pm.joints[j].shortname().removeprefix("JointModel")
         if kind not in JOINT_TYPES:
             raise ValueError(f"joint {pm.names[j]}: type {kind} is not one the harness builds")
-        coord = coords.index(joint_name(pm.names[j]))
+        if pm.joints[j].idx_v != j - 1:
+            raise ValueError(f"joint {pm.names[j]}: velocity index {pm.joints[j].idx_v}")
         mp, inertia = pm.jointPlacements[j], pm.inertias[j]
         nums = [
             *mp.rotation.ravel(),
@@ -96,11 +102,27 @@ def describe(pm: Any, coords: list[str], joint_name: Any) -> str:
             *inertia.lever,
             *inertia.inertia.ravel(),
         ]
-        lines.append(
-            f"joint {pm.names[j]} {pm.parents[j]} {kind} {coord} "
-            + " ".join(repr(float(x)) for x in nums)
-        )
+        lines.append(f"joint {pm.names[j]} {pm.parents[j]} {kind} " + " ".join(_nums(nums)))
     return "\n".join(lines) + "\n"
+
+
+def _nums(xs: Any) -> list[str]:
+    return [repr(float(x)) for x in np.asarray(xs, dtype=float).ravel()]
+
+
+def coordinate_map(pm: Any, coords: list[str], joint_name: Callable[[str], str]) -> np.ndarray:
+    """The permutation P with Pinocchio's coordinates = P · twbr's: joint j (velocity index
+    j − 1) is twbr's coordinate ``joint_name(its name)``."""
+    p = np.zeros((len(coords), len(coords)))
+    for j in range(1, pm.njoints):
+        p[j - 1, coords.index(joint_name(pm.names[j]))] = 1.0
+    return p
+
+
+def relative_from_absolute(n: int) -> np.ndarray:
+    """L⁻¹: the relative angles q of a chain from its absolute angles θ (θ = L q, L lower
+    triangular of ones), q_1 = θ_1, q_i = θ_i − θ_(i−1)."""
+    return np.eye(n) - np.eye(n, k=-1)
 
 
 def write_states(path: Path, n: int, nu: int, count: int, seed: int) -> None:
@@ -121,10 +143,13 @@ def emit(
     source: bytes,
     pm: Any,
     label: str,
-    joint_name: Any,
+    joint_name: Callable[[str], str],
     states: int,
+    change: np.ndarray | None = None,
 ) -> dict[str, Any]:
-    """Derives ``mdl``, writes its IR, Pinocchio description and states; its manifest entry."""
+    """Derives ``mdl``, writes its IR, Pinocchio description, parameters and states; its
+    manifest entry. Pinocchio's coordinates are ``change · P`` times twbr's (P the
+    permutation of :func:`coordinate_map`; ``change`` the identity unless given)."""
     t0 = time.perf_counter()
     d = pipeline.derive(mdl, rel, source)
     seconds = time.perf_counter() - t0
@@ -133,30 +158,39 @@ def emit(
     (out / "ir" / f"{name}.json").write_text(dumps(ir) + "\n", encoding="utf-8")
     coords = [c["name"] for c in ir["coordinates"]]
     inputs = [i["name"] for i in ir["inputs"]]
-    n = len(coords)
+    n, nu = len(coords), len(inputs)
     if pm.nv != n or pm.nq != n:
         raise ValueError(f"{name}: Pinocchio has nq = {pm.nq}, nv = {pm.nv}; twbr {n}")
-    # Input k acts on the joint it names (tau_<joint>); the chain's one torque on joint 1.
-    input_coord = [
-        coords.index(re.sub(r"^(tau|f)_", "", u)) if re.sub(r"^(tau|f)_", "", u) in coords else 0
-        for u in inputs
-    ]
+    t = coordinate_map(pm, coords, joint_name)
+    if change is not None:
+        t = change @ t
+    # twbr's input matrix: input tau_J is the torque of joint J, the chains' one torque
+    # ("tau") the one at the pivot (coordinate 1); Pinocchio's torques τ = T⁻ᵀ E u, since
+    # both do the same work (τ · T q̇ = (E u) · q̇).
+    e = np.zeros((n, nu))
+    for k, u in enumerate(inputs):
+        joint = coords[0] if u == "tau" else re.sub(r"^(tau|f)_", "", u)
+        if joint not in coords:
+            raise ValueError(f"{name}: input {u} names no coordinate")
+        e[coords.index(joint), k] = 1.0
+    e_pin = np.linalg.solve(t.T, e)
     params = ir["parameters"]
     zeroed = [p["name"] for p in params if re.fullmatch(r"c_\w+", p["name"])]
     values = [0.0 if p["name"] in zeroed else float(p["default"]) for p in params]
-    text = describe(pm, coords, joint_name)
-    text += "inputs " + " ".join(str(i) for i in input_coord) + "\n"
+    text = describe(pm)
+    text += "map " + " ".join(_nums(t)) + "\n"
+    text += f"inputs {nu} " + " ".join(_nums(e_pin)) + "\n"
     (out / f"{name}.pin").write_text(text, encoding="utf-8")
     (out / f"{name}.params").write_text("\n".join(repr(v) for v in values) + "\n", encoding="utf-8")
-    write_states(out / f"{name}.states", n, len(inputs), states, SEED + n)
+    write_states(out / f"{name}.states", n, nu, states, SEED + n)
     return {
         "name": name,
         "label": label,
         "nq": n,
-        "nu": len(inputs),
+        "nu": nu,
         "params": values,
         "zeroed": zeroed,
-        "input_coordinate": input_coord,
+        "map": t.tolist(),
         "derive_seconds": round(seconds, 2),
         "operations": d.operations,
     }
@@ -166,6 +200,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m twbr_compare.pinocchio_bench", description=__doc__)
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--chain", type=int, nargs="*", default=DEFAULT_CHAIN, metavar="N")
+    ap.add_argument(
+        "--angles", nargs="+", choices=chain.ANGLES, default=list(chain.ANGLES), metavar="A"
+    )
     ap.add_argument("--states", type=int, default=1000)
     ap.add_argument("--no-urdf", action="store_true", help="only the chains")
     a = ap.parse_args(argv)
@@ -174,20 +211,28 @@ def main(argv: list[str] | None = None) -> int:
         old.unlink()
     models = []
     src = Path(chain.__file__)
-    for n in a.chain:
-        print(f"pinocchio_bench: deriving the chain of {n} rods", file=sys.stderr, flush=True)
-        models.append(
-            emit(
-                a.out,
-                chain.build_chain(n, "relative"),
-                src.relative_to(ROOT).as_posix(),
-                src.read_bytes(),
-                chain_pinocchio(n),
-                f"chain of {n} rods",
-                lambda s: s,
-                a.states,
+    for angles in a.angles:
+        for n in a.chain:
+            print(
+                f"pinocchio_bench: deriving the chain of {n} rods, {angles} angles",
+                file=sys.stderr,
+                flush=True,
             )
-        )
+            absolute = angles == "absolute"
+            models.append(
+                emit(
+                    a.out,
+                    chain.build_chain(n, angles),
+                    src.relative_to(ROOT).as_posix(),
+                    src.read_bytes(),
+                    chain_pinocchio(n),
+                    f"chain of {n} rods, {angles} angles",
+                    # Pinocchio's joint q_i is rod i's relative angle; θ_i in absolute angles.
+                    (lambda s: s.replace("q_", "theta_")) if absolute else (lambda s: s),
+                    a.states,
+                    relative_from_absolute(n) if absolute else None,
+                )
+            )
     urdfs: list[tuple[str, Path, tuple[str, ...], str]] = [
         ("planar_chain.py", EXAMPLES / "planar_chain.urdf", (), "`planar_chain.urdf` (4 rods)")
     ]

@@ -4,13 +4,16 @@
 //
 //   harness MODEL.pin STATES OUT.bin RUNS
 //
-// MODEL.pin: `gravity gx gy gz`, one `joint NAME PARENT TYPE COORD R(9) t(3) mass lever(3)
-// I(9)` line per joint in Pinocchio's order, `inputs C…` (the twbr coordinate of each
-// input's joint). STATES: `count n nu`, then q (twbr's order), q̇, u per line. Writes to
-// OUT.bin, per state and in twbr's coordinate order, as little-endian doubles: q̈ (n),
-// ∂q̈/∂q (n×n, row-major), ∂q̈/∂q̇ (n×n), ∂q̈/∂u = M⁻¹ E (n×nu); prints one JSON line: the
+// MODEL.pin: `gravity gx gy gz`, one `joint NAME PARENT TYPE R(9) t(3) mass lever(3) I(9)`
+// line per joint in Pinocchio's order (joint k has velocity index k − 1), `map T(n×n)`:
+// Pinocchio's coordinates and rates from twbr's, q = T q_twbr and v = T q̇_twbr (a
+// permutation, or the change from absolute to relative angles), and `inputs E(n×nu)`:
+// Pinocchio's joint torques of the inputs, τ = E u (both row-major). STATES: `count n nu`,
+// then q, q̇ (twbr's coordinates), u per line. Writes to OUT.bin, per state and in twbr's
+// coordinates (T⁻¹ q̈, T⁻¹ ∂q̈/∂q T, T⁻¹ ∂q̈/∂v T, T⁻¹ M⁻¹ E), as little-endian doubles:
+// q̈ (n), ∂q̈/∂q (n×n, row-major), ∂q̈/∂q̇ (n×n), ∂q̈/∂u (n×nu); prints one JSON line: the
 // best over RUNS runs of one pass over all states, in ns per state, of each function.
-// τ = E u is formed before the timed loops.
+// q, v and τ are formed in Pinocchio's coordinates before the timed loops.
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
@@ -30,16 +33,22 @@ namespace {
 
 struct Problem {
   pinocchio::Model model;
-  std::vector<int> vidx;   // twbr coordinate -> Pinocchio velocity index
-  std::vector<int> input;  // input -> twbr coordinate
+  Eigen::MatrixXd map;     // Pinocchio's coordinates from twbr's
+  Eigen::MatrixXd inputs;  // Pinocchio's torques from the inputs
 };
+
+Eigen::MatrixXd read_matrix(std::istringstream &s, int rows, int cols) {
+  Eigen::MatrixXd m(rows, cols);
+  for (int i = 0; i < rows * cols; ++i) s >> m(i / cols, i % cols);
+  return m;
+}
 
 Problem read_model(const std::string &path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path);
   Problem p;
-  std::vector<std::pair<int, int>> coord_of;  // (joint id, twbr coordinate)
   std::string line;
+  bool have_map = false, have_inputs = false;
   while (std::getline(in, line)) {
     std::istringstream s(line);
     std::string what;
@@ -50,8 +59,8 @@ Problem read_model(const std::string &path) {
       p.model.gravity.linear(g);
     } else if (what == "joint") {
       std::string name, type;
-      int parent, coord;
-      s >> name >> parent >> type >> coord;
+      int parent;
+      s >> name >> parent >> type;
       Eigen::Matrix3d r, inertia;
       Eigen::Vector3d t, lever;
       double mass;
@@ -69,24 +78,25 @@ Problem read_model(const std::string &path) {
       else if (type == "PY") id = p.model.addJoint(par, pinocchio::JointModelPY(), placement, name);
       else if (type == "PZ") id = p.model.addJoint(par, pinocchio::JointModelPZ(), placement, name);
       else throw std::runtime_error(path + ": joint type " + type);
+      if (p.model.joints[id].idx_v() != static_cast<int>(id) - 1)
+        throw std::runtime_error(path + ": joint " + name + " is not at velocity index id − 1");
       p.model.appendBodyToJoint(id, pinocchio::Inertia(mass, lever, inertia),
                                 pinocchio::SE3::Identity());
-      coord_of.emplace_back(static_cast<int>(id), coord);
+    } else if (what == "map") {
+      p.map = read_matrix(s, p.model.nv, p.model.nv);
+      have_map = static_cast<bool>(s);
     } else if (what == "inputs") {
-      int c;
-      while (s >> c) p.input.push_back(c);
+      int nu;
+      s >> nu;
+      p.inputs = read_matrix(s, p.model.nv, nu);
+      have_inputs = static_cast<bool>(s);
     } else if (!what.empty()) {
       throw std::runtime_error(path + ": unknown line: " + line);
     }
   }
-  p.vidx.assign(p.model.nv, -1);
-  for (auto [id, coord] : coord_of) {
-    if (coord < 0 || coord >= p.model.nv) throw std::runtime_error(path + ": bad coordinate");
-    p.vidx[coord] = p.model.joints[id].idx_v();
-  }
-  for (int v : p.vidx)
-    if (v < 0) throw std::runtime_error(path + ": a coordinate has no joint");
+  if (!have_map || !have_inputs) throw std::runtime_error(path + ": no map or no inputs line");
   if (p.model.nq != p.model.nv) throw std::runtime_error(path + ": nq != nv");
+  if (p.map.fullPivLu().rank() != p.model.nv) throw std::runtime_error(path + ": singular map");
   return p;
 }
 
@@ -115,38 +125,42 @@ int main(int argc, char **argv) {
     const pinocchio::Model &model = p.model;
     const int n = model.nv;
     const int runs = std::stoi(argv[4]);
+    const int nu = static_cast<int>(p.inputs.cols());
     std::ifstream in(argv[2]);
     std::size_t count;
     int sn, snu;
-    if (!(in >> count >> sn >> snu) || sn != n || snu != static_cast<int>(p.input.size()))
+    if (!(in >> count >> sn >> snu) || sn != n || snu != nu)
       throw std::runtime_error(std::string(argv[2]) + ": sizes differ from the model's");
-    std::vector<Eigen::VectorXd> qs(count, Eigen::VectorXd(n)), vs(count, Eigen::VectorXd(n)),
-        taus(count, Eigen::VectorXd::Zero(n));
+    std::vector<Eigen::VectorXd> qs(count), vs(count), taus(count);
+    Eigen::VectorXd q(n), v(n), u(nu);
     for (std::size_t i = 0; i < count; ++i) {
-      for (int c = 0; c < n; ++c) in >> qs[i][p.vidx[c]];
-      for (int c = 0; c < n; ++c) in >> vs[i][p.vidx[c]];
-      for (int k = 0; k < snu; ++k) {
-        double u;
-        in >> u;
-        taus[i][p.vidx[p.input[k]]] += u;
-      }
+      for (int c = 0; c < n; ++c) in >> q[c];
+      for (int c = 0; c < n; ++c) in >> v[c];
+      for (int k = 0; k < nu; ++k) in >> u[k];
+      qs[i] = p.map * q;
+      vs[i] = p.map * v;
+      taus[i] = p.inputs * u;
     }
     if (!in) throw std::runtime_error(std::string(argv[2]) + ": malformed states");
 
     pinocchio::Data data(model);
-    // The outputs, in twbr's order, for the check before anything is timed.
+    const Eigen::MatrixXd back = p.map.inverse();  // twbr's coordinates from Pinocchio's
+    // The outputs, in twbr's coordinates, for the check before anything is timed.
     std::vector<double> out;
-    out.reserve(count * static_cast<std::size_t>(n * (1 + 2 * n + snu)));
+    out.reserve(count * static_cast<std::size_t>(n * (1 + 2 * n + nu)));
+    auto put = [&out](const Eigen::MatrixXd &m) {
+      for (int r = 0; r < m.rows(); ++r)
+        for (int c = 0; c < m.cols(); ++c) out.push_back(m(r, c));
+    };
     for (std::size_t i = 0; i < count; ++i) {
       pinocchio::aba(model, data, qs[i], vs[i], taus[i]);
-      for (int r = 0; r < n; ++r) out.push_back(data.ddq[p.vidx[r]]);
+      put(back * data.ddq);
       pinocchio::computeABADerivatives(model, data, qs[i], vs[i], taus[i]);
-      for (int r = 0; r < n; ++r)
-        for (int c = 0; c < n; ++c) out.push_back(data.ddq_dq(p.vidx[r], p.vidx[c]));
-      for (int r = 0; r < n; ++r)
-        for (int c = 0; c < n; ++c) out.push_back(data.ddq_dv(p.vidx[r], p.vidx[c]));
-      for (int r = 0; r < n; ++r)
-        for (int k = 0; k < snu; ++k) out.push_back(data.Minv(p.vidx[r], p.vidx[p.input[k]]));
+      put(back * data.ddq_dq * p.map);
+      put(back * data.ddq_dv * p.map);
+      // M⁻¹ is the upper triangle only in some versions; its symmetric whole.
+      const Eigen::MatrixXd minv = data.Minv.selfadjointView<Eigen::Upper>();
+      put(back * minv * p.inputs);
     }
     std::ofstream bin(argv[3], std::ios::binary);
     bin.write(reinterpret_cast<const char *>(out.data()),
