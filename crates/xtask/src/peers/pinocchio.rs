@@ -146,8 +146,6 @@ pub fn parse_twbr(text: &str) -> Result<Twbr> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measured {
     pub label: String,
-    pub nu: u64,
-    pub zeroed: usize,
     pub twbr: Twbr,
     pub pin: Harness,
 }
@@ -228,9 +226,32 @@ pub fn section(machine: &str, rows: &[Measured], cxx: &str) -> String {
             ns[3] / d,
         ));
     }
+    s.push_str("\nA ratio below 1 is twbr faster.");
+    // The largest ratio of each twbr path over all models.
+    let worst = |what: &str, path: usize, pin: fn(&Harness) -> f64| {
+        rows.iter()
+            .map(|m| (m.twbr.ns[path] / pin(&m.pin), m.label.as_str()))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(r, label)| format!("{what} {r:.2} ({label})"))
+    };
+    let worst: Vec<String> = [
+        worst("`state_derivative`", 0, |p| p.aba_ns),
+        worst("its `Evaluator`", 1, |p| p.aba_ns),
+        worst("`linearize`", 2, |p| p.derivatives_ns),
+        worst("its `Evaluator`", 3, |p| p.derivatives_ns),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if !worst.is_empty() {
+        s.push_str(&format!(
+            " The largest ratios over the models: {}.",
+            worst.join(", ")
+        ));
+    }
     s.push_str(
-        "\nA ratio below 1 is twbr faster. The largest differences from Pinocchio over all \
-         states (q̈; ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂u):\n\n",
+        " The largest differences from Pinocchio over all states (q̈; ∂q̈/∂q, ∂q̈/∂q̇, \
+         ∂q̈/∂u):\n\n",
     );
     for m in rows {
         let [a, dq, dv, du] = m.twbr.max;
@@ -507,9 +528,10 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
             bail!("{name}: twbr and the harness ran different sizes or states");
         }
         rows.push(Measured {
-            label: m["label"].as_str().unwrap_or(name).to_string(),
-            nu: m["nu"].as_u64().unwrap_or(0),
-            zeroed: m["zeroed"].as_array().map_or(0, Vec::len),
+            label: m["label"]
+                .as_str()
+                .with_context(|| format!("models.json: {name} has no label"))?
+                .to_string(),
             twbr: tw,
             pin: p,
         });
@@ -551,13 +573,20 @@ mod tests {
         assert_eq!(tw.model, "chain_relative_n4");
         assert_eq!(tw.ns, [100.0, 50.0, 500.0, 250.0]);
         assert_eq!(tw.max[3], 5e-16);
-        let rows = [Measured {
-            label: "chain of 4 rods".into(),
-            nu: 1,
-            zeroed: 4,
-            twbr: tw,
-            pin,
-        }];
+        let mut slow = tw.clone();
+        slow.ns = [150.0, 40.0, 1100.0, 260.0];
+        let rows = [
+            Measured {
+                label: "chain of 4 rods".into(),
+                twbr: tw,
+                pin: pin.clone(),
+            },
+            Measured {
+                label: "arm".into(),
+                twbr: slow,
+                pin,
+            },
+        ];
         let s = section("a CPU", &rows, "g++ -O3");
         assert!(s.starts_with(HEADING), "{s}");
         assert!(s.contains("Measured on a CPU."), "{s}");
@@ -569,6 +598,15 @@ mod tests {
             "{s}"
         );
         assert!(s.contains("- chain of 4 rods: 2.0e-15; 3.0e-15, 4.0e-15, 5.0e-16"));
+        // The largest ratio of each path, and the model it is on.
+        assert!(
+            s.contains(
+                "The largest ratios over the models: `state_derivative` 0.75 (arm), its \
+                 `Evaluator` 0.25 (chain of 4 rods), `linearize` 1.10 (arm), its `Evaluator` \
+                 0.26 (arm)."
+            ),
+            "{s}"
+        );
         assert!(s.contains("Pinocchio 4.1.0"));
         assert_eq!(t(12_345.0), "12.3 µs");
     }
