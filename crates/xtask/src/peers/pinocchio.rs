@@ -30,6 +30,9 @@ pub const HEADING: &str = "## Against Pinocchio (C++): ABA and its derivatives";
 /// Runs of one pass over all states; the figure is the best.
 pub const RUNS: usize = 15;
 
+/// Rounds of both sides in turn; the figure is the best over them.
+pub const ROUNDS: usize = 3;
+
 /// The scratch folder, under the cargo target folder.
 pub fn folder(target: &Path) -> PathBuf {
     target.join("pinocchio")
@@ -150,6 +153,23 @@ pub struct Measured {
     pub pin: Harness,
 }
 
+impl Measured {
+    /// The best time of each function over `self` and `other` (another round), and the
+    /// largest differences of either.
+    pub fn keep_best(&mut self, other: &Measured) {
+        let (p, o) = (&mut self.pin, &other.pin);
+        p.aba_ns = p.aba_ns.min(o.aba_ns);
+        p.derivatives_ns = p.derivatives_ns.min(o.derivatives_ns);
+        let (t, o) = (&mut self.twbr, &other.twbr);
+        for (a, b) in t.ns.iter_mut().zip(o.ns) {
+            *a = a.min(b);
+        }
+        for (a, b) in t.max.iter_mut().zip(o.max) {
+            *a = a.max(b);
+        }
+    }
+}
+
 /// A time, in ns below 10 µs and in µs above.
 fn t(ns: f64) -> String {
     if ns < 10_000.0 {
@@ -176,8 +196,8 @@ pub fn section(machine: &str, rows: &[Measured], cxx: &str) -> String {
          not part of `cargo xtask benchmarks`): twbr's generated code against Pinocchio in \
          C++ on the same machine in the same run, {states} random states per model (joint \
          angles in [−π, π], rates in [−2, 2] rad/s, torques in [−1, 1] N·m, the same states \
-         for both), the best of {runs} runs over all of them, in time per state. Measured on \
-         {machine}.\n\n\
+         for both), the best of {runs} runs over all of them and of {ROUNDS} rounds of both \
+         sides in turn, in time per state. Measured on {machine}.\n\n\
          - **Pinocchio**: {versions} ({cxx}); `aba(model, data, q, v, tau)` and \
          `computeABADerivatives(model, data, q, v, tau)` (q̈, ∂q̈/∂q, ∂q̈/∂v and M⁻¹), their \
          templates instantiated in the harness (`peers/pinocchio/harness.cpp`), τ = E u \
@@ -494,47 +514,58 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
     )?;
     let includes = include_dirs(python)?;
     let harness = build_harness(root, &dir, &includes)?;
-    let mut pin = Vec::new();
-    for n in &names {
-        let out = output(
-            Command::new(&harness)
-                .arg(dir.join(format!("{n}.pin")))
-                .arg(dir.join(format!("{n}.states")))
-                .arg(dir.join(format!("{n}.out.bin")))
-                .arg(RUNS.to_string()),
-            &format!("Pinocchio harness: {n}"),
-        )?;
-        pin.push(parse_harness(&out).with_context(|| format!("harness, {n}"))?);
-    }
-    let text = output(
-        Command::new(bench_target.join("release").join("twbr-pinocchio-bench"))
-            .arg(&dir)
-            .arg(RUNS.to_string()),
-        "twbr's generated code: check against Pinocchio, then time",
-    )?;
-    let twbr: Vec<Twbr> = text
-        .lines()
-        .filter(|l| l.starts_with('{'))
-        .map(parse_twbr)
-        .collect::<Result<_>>()?;
-    let mut rows = Vec::new();
-    for ((m, p), name) in models.iter().zip(pin).zip(&names) {
-        let tw = twbr
-            .iter()
-            .find(|t| &t.model == name)
-            .with_context(|| format!("the bench printed nothing for {name}"))?
-            .clone();
-        if tw.nq != p.nq || tw.states != p.states {
-            bail!("{name}: twbr and the harness ran different sizes or states");
+    // Both sides in turn, ROUNDS times, each figure the best over the rounds: the two
+    // sides see the same spells of load from whatever else runs on the machine.
+    let mut rows: Vec<Measured> = Vec::new();
+    for round in 1..=ROUNDS {
+        let mut pin = Vec::new();
+        for n in &names {
+            let out = output(
+                Command::new(&harness)
+                    .arg(dir.join(format!("{n}.pin")))
+                    .arg(dir.join(format!("{n}.states")))
+                    .arg(dir.join(format!("{n}.out.bin")))
+                    .arg(RUNS.to_string()),
+                &format!("Pinocchio harness: {n} (round {round} of {ROUNDS})"),
+            )?;
+            pin.push(parse_harness(&out).with_context(|| format!("harness, {n}"))?);
         }
-        rows.push(Measured {
-            label: m["label"]
-                .as_str()
-                .with_context(|| format!("models.json: {name} has no label"))?
-                .to_string(),
-            twbr: tw,
-            pin: p,
-        });
+        let text = output(
+            Command::new(bench_target.join("release").join("twbr-pinocchio-bench"))
+                .arg(&dir)
+                .arg(RUNS.to_string()),
+            &format!(
+                "twbr's generated code: check against Pinocchio, then time (round {round} of \
+                 {ROUNDS})"
+            ),
+        )?;
+        let twbr: Vec<Twbr> = text
+            .lines()
+            .filter(|l| l.starts_with('{'))
+            .map(parse_twbr)
+            .collect::<Result<_>>()?;
+        for (i, ((m, p), name)) in models.iter().zip(pin).zip(&names).enumerate() {
+            let tw = twbr
+                .iter()
+                .find(|t| &t.model == name)
+                .with_context(|| format!("the bench printed nothing for {name}"))?
+                .clone();
+            if tw.nq != p.nq || tw.states != p.states {
+                bail!("{name}: twbr and the harness ran different sizes or states");
+            }
+            let now = Measured {
+                label: m["label"]
+                    .as_str()
+                    .with_context(|| format!("models.json: {name} has no label"))?
+                    .to_string(),
+                twbr: tw,
+                pin: p,
+            };
+            match rows.get_mut(i) {
+                Some(best) => best.keep_best(&now),
+                None => rows.push(now),
+            }
+        }
     }
     let cxx = format!("g++ {}", CXX_FLAGS[1..4].join(" "));
     let s = section(&crate::benchmarks::machine(), &rows, &cxx);
@@ -609,6 +640,26 @@ mod tests {
         );
         assert!(s.contains("Pinocchio 4.1.0"));
         assert_eq!(t(12_345.0), "12.3 µs");
+    }
+
+    #[test]
+    fn rounds_keep_each_best_time_and_the_largest_difference() {
+        let pin = parse_harness(HARNESS).unwrap();
+        let tw = parse_twbr(TWBR).unwrap();
+        let mut best = Measured {
+            label: "m".into(),
+            twbr: tw.clone(),
+            pin: pin.clone(),
+        };
+        let mut other = best.clone();
+        other.pin.aba_ns = 150.0;
+        other.pin.derivatives_ns = 2000.0;
+        other.twbr.ns = [90.0, 60.0, 600.0, 200.0];
+        other.twbr.max = [1e-15, 9e-15, 1e-15, 1e-15];
+        best.keep_best(&other);
+        assert_eq!((best.pin.aba_ns, best.pin.derivatives_ns), (150.0, 1000.25));
+        assert_eq!(best.twbr.ns, [90.0, 50.0, 500.0, 200.0]);
+        assert_eq!(best.twbr.max, [2e-15, 9e-15, 4e-15, 1e-15]);
     }
 
     #[test]
