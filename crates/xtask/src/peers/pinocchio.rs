@@ -186,7 +186,7 @@ pub fn section(machine: &str, rows: &[Measured], cxx: &str) -> String {
     let (tol_a, tol_j) = first.map_or((0.0, 0.0), |m| m.twbr.tolerance);
     let versions = first.map_or(String::new(), |m| {
         format!(
-            "Pinocchio {} (cmeel's `pin` wheel), Eigen {}, {}",
+            "Pinocchio {} (cmeel's `pin` wheel), Eigen {}, g++ {}",
             m.pin.pinocchio, m.pin.eigen, m.pin.compiler
         )
     });
@@ -252,7 +252,7 @@ pub fn section(machine: &str, rows: &[Measured], cxx: &str) -> String {
         rows.iter()
             .map(|m| (m.twbr.ns[path] / pin(&m.pin), m.label.as_str()))
             .max_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(r, label)| format!("{what} {r:.2} ({label})"))
+            .map(|(r, label)| format!("{what} {r:.2} on the {label}"))
     };
     let worst: Vec<String> = [
         worst("`state_derivative`", 0, |p| p.aba_ns),
@@ -514,6 +514,10 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
     )?;
     let includes = include_dirs(python)?;
     let harness = build_harness(root, &dir, &includes)?;
+    // The 1-minute load average before the timing, for the page: the machine is shared.
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|l| l.split_whitespace().next()?.parse::<f64>().ok());
     // Both sides in turn, ROUNDS times, each figure the best over the rounds: the two
     // sides see the same spells of load from whatever else runs on the machine.
     let mut rows: Vec<Measured> = Vec::new();
@@ -567,8 +571,15 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
             }
         }
     }
-    let cxx = format!("g++ {}", CXX_FLAGS[1..4].join(" "));
-    let s = section(&crate::benchmarks::machine(), &rows, &cxx);
+    let cxx = CXX_FLAGS[1..4].join(" ");
+    let machine = match load {
+        Some(l) => format!(
+            "{}; load average {l:.1} when the timing began (other work on the machine)",
+            crate::benchmarks::machine()
+        ),
+        None => crate::benchmarks::machine(),
+    };
+    let s = section(&machine, &rows, &cxx);
     write_atomic(&dir.join("section.md"), s.as_bytes())?;
     let page = std::fs::read_to_string(&opts.out)
         .with_context(|| format!("reading {}", opts.out.display()))?;
@@ -618,7 +629,7 @@ mod tests {
                 pin,
             },
         ];
-        let s = section("a CPU", &rows, "g++ -O3");
+        let s = section("a CPU", &rows, "-O3");
         assert!(s.starts_with(HEADING), "{s}");
         assert!(s.contains("Measured on a CPU."), "{s}");
         assert!(
@@ -632,13 +643,13 @@ mod tests {
         // The largest ratio of each path, and the model it is on.
         assert!(
             s.contains(
-                "The largest ratios over the models: `state_derivative` 0.75 (arm), its \
-                 `Evaluator` 0.25 (chain of 4 rods), `linearize` 1.10 (arm), its `Evaluator` \
-                 0.26 (arm)."
+                "The largest ratios over the models: `state_derivative` 0.75 on the arm, its \
+                 `Evaluator` 0.25 on the chain of 4 rods, `linearize` 1.10 on the arm, its \
+                 `Evaluator` 0.26 on the arm."
             ),
             "{s}"
         );
-        assert!(s.contains("Pinocchio 4.1.0"));
+        assert!(s.contains("Pinocchio 4.1.0 (cmeel's `pin` wheel), Eigen 3.4.0, g++ 12.2.0 (-O3)"));
         assert_eq!(t(12_345.0), "12.3 µs");
     }
 
