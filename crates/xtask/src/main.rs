@@ -372,6 +372,12 @@ fn main() {
                     )?;
                 }
                 if only != Some(PeerSet::Generators) {
+                    // Pinocchio (`pin`) is a pin of the test set: the venv with every pin,
+                    // unless TWBR_PYTHON names one.
+                    let py = match std::env::var_os("TWBR_PYTHON") {
+                        Some(_) => py,
+                        None => venv::ensure(&root)?,
+                    };
                     peers::pinocchio::run(
                         &root,
                         &py,
