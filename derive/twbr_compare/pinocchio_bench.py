@@ -126,6 +126,7 @@ def relative_from_absolute(n: int) -> np.ndarray:
 
 
 def write_states(path: Path, n: int, nu: int, count: int, seed: int) -> None:
+    """`count` random states of `n` coordinates and `nu` inputs (the header `count n nu`)."""
     rng = np.random.default_rng(seed)
     rows = [f"{count} {n} {nu}"]
     for _ in range(count):
