@@ -74,6 +74,8 @@ def test_skewed_axes_prismatic_continuous_match_pinocchio() -> None:
     assert r["n"] == 3
     assert r["aba_rel"] <= 1e-10, r
     assert r["crba_rel"] <= 1e-10, r
+    # Decimal constants (rpy, skewed axes) leave no constant beyond f32's range (3.4e38).
+    assert r["largest_constant"] < 1e12, r
 
 
 @ARM
@@ -84,6 +86,7 @@ def test_spatial_arm_matches_pinocchio() -> None:
     assert r["n"] == 6
     assert r["aba_rel"] <= 1e-10, r
     assert r["crba_rel"] <= 1e-10, r
+    assert r["largest_constant"] < 1e12, r  # the f32 code compiles (below 3.4e38)
 
 
 @ARM
@@ -99,6 +102,7 @@ def test_seven_joint_arm_matches_pinocchio() -> None:
     assert r["n"] == 7
     assert r["aba_rel"] <= 1e-10, r
     assert r["crba_rel"] <= 1e-10, r
+    assert r["largest_constant"] < 1e12, r  # the f32 code compiles (below 3.4e38)
 
 
 @pytest.mark.parametrize("base", ["planar", "floating"])

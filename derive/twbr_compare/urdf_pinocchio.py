@@ -96,6 +96,27 @@ def native_base_map(base: str) -> ca.Function:
     return ca.Function("base_map", [qb, qd], [r, g, gdot])
 
 
+def largest_constant(ir: dict[str, Any]) -> float:
+    """The largest |constant| of the IR's tapes: the single-precision code compiles only
+    where every constant is finite in f32 (below 3.4e38)."""
+    largest = 0.0
+
+    def walk(x: Any) -> None:
+        nonlocal largest
+        if isinstance(x, list):
+            if len(x) == 2 and x[0] == "const" and isinstance(x[1], (int, float)):
+                largest = max(largest, abs(float(x[1])))
+            else:
+                for y in x:
+                    walk(y)
+        elif isinstance(x, dict):
+            for y in x.values():
+                walk(y)
+
+    walk(ir)
+    return largest
+
+
 def compare(
     urdf: Path,
     model_file: Path,
@@ -223,6 +244,7 @@ def compare(
             if nb
             else {}
         ),
+        "largest_constant": largest_constant(ir),
         "derive_seconds": round(seconds, 2),
         "operations": derived.operations,
         "state_derivative_operations": exp.ir_operations["state_derivative"],

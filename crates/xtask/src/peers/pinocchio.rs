@@ -344,7 +344,7 @@ fn include_dirs(python: &Path) -> Result<Vec<PathBuf>> {
 }
 
 /// The flags of the twbr side's build.
-pub const RUSTFLAGS: &str = "-C target-cpu=native -A overflowing_literals";
+pub const RUSTFLAGS: &str = "-C target-cpu=native";
 
 /// The compiler flags of the harness (those of Pinocchio's CMake target, and -O3).
 pub const CXX_FLAGS: &[&str] = &[
