@@ -235,8 +235,32 @@ fn rel_err(c: &[f64], r: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The members of the segmented family whose C is compiled only by the ignored test below:
+/// gcc -O2 of N = 16 (2.4 MB of C) takes 35 s of CPU, three quarters of this test's, and
+/// its code comes from the same emitters as N = 1 … 8, which the test command compiles.
+fn large(name: &str) -> bool {
+    name.starts_with("segmented_twbr_n")
+        && name["segmented_twbr_n".len()..]
+            .parse::<u32>()
+            .is_ok_and(|n| n > 8)
+}
+
 #[test]
 fn every_model_agrees_with_the_rust_crate() {
+    agree(|name| !large(name));
+}
+
+/// The segmented members above N = 8 (N = 16; N = 32 with `--features segments-32`):
+/// `cargo test -p twbr-tests --test c_library -- --ignored` (docs/testing.md).
+#[test]
+#[ignore = "slow: gcc -O2 of the N = 16 (and N = 32) trunk's C; run with --ignored"]
+fn the_large_segmented_members_agree_with_the_rust_crate() {
+    agree(large);
+}
+
+/// Every model that `select` names: its C compiled with the harness, run at random
+/// states, compared with the Rust crate.
+fn agree(select: impl Fn(&str) -> bool) {
     if !have_gcc() {
         return;
     }
@@ -244,7 +268,7 @@ fn every_model_agrees_with_the_rust_crate() {
     let mut rng = common::Rng::new(16);
     let mut failures = Vec::new();
     println!("largest error relative to each output's scale, {CASES} random states:");
-    for model in twbr_model::MODELS {
+    for model in twbr_model::MODELS.iter().filter(|m| select(m.info().name)) {
         let name = model.info().name;
         let exe = compile(dir.path(), name, &harness(name));
         let cases = cases(*model, &mut rng);

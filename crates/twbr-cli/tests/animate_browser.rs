@@ -3,7 +3,7 @@
 //! TWBR_REQUIRE_CHROMIUM; WebGL on its software renderer, SwiftShader) loads the page of
 //! each run at `?t=0` and `?t=T/2` with the network shut off, and the test checks that the
 //! scene is drawn (not blank), that the two frames differ in the scene, and that the page
-//! logged no error. The paper's three scenarios, the coin and the double pendulum. A
+//! logged no error. The paper's fall, the coin and the double pendulum. A
 //! second test draws a scene where the order of the bodies matters (a cube standing on a
 //! slab, farther than the slab's centre: the painter's algorithm of the earlier viewer
 //! painted the slab over it) and reads the colours at the cube's pixels. Screenshots are
@@ -119,10 +119,12 @@ fn pages_draw_the_moving_bodies_in_headless_chromium() {
     let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("animate-browser");
     let _ = std::fs::remove_dir_all(&dir);
     let out = dir.to_str().unwrap();
-    let runs: [(&str, &str, &[&str]); 5] = [
-        ("flexibility", "flexibility", &["flexibility"]),
+    // One run per kind of drawing: Hominid 1 (wheels as discs, the trunk's boxes), the
+    // coin (a leaning disc), the double pendulum (no wheel). The paper's other scenarios
+    // (flexibility, yaw) draw the same bodies; three Chromium runs each cost about 5 s of
+    // CPU, so they are left out.
+    let runs: [(&str, &str, &[&str]); 3] = [
         ("fall", "fall", &["fall"]),
-        ("yaw", "yaw", &["yaw"]),
         (
             "rolling_disc",
             "rolling_disc",

@@ -55,6 +55,10 @@ fn tests_step(name: &str, budget: f64, cargo: &str, args: &[&str], env: &[(&str,
 
 /// The lanes of the test command: the Rust build and tests in the first, the Python checks
 /// and the firmware (its own workspace and target folder) in the second.
+/// The check of the opt-in member N = 32.
+const SEGMENTS_32: &str =
+    "segmented_twbr_n32 compiles (cargo check -p twbr-model --features segments-32)";
+
 pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
     let derive = root.join("derive").to_string_lossy().to_string();
     let penv: &[(&str, &str)] = &[
@@ -109,33 +113,27 @@ pub fn plan(root: &Path, py: &str, test_env: &[(&str, &str)]) -> Vec<Lane> {
             "rust doc tests (cargo test --doc --workspace)",
             20.0,
             &cargo,
-            &["test", "--doc", "--workspace", "--features", "xtask/scale-report"],
+            &[
+                "test",
+                "--doc",
+                "--workspace",
+                "--features",
+                "xtask/scale-report",
+            ],
         )
         .env(test_env)
         .env(&[PYO3_ENV]),
-        // The opt-in member segmented_twbr_n32 (twbr-model's feature segments-32): compiled
-        // and tested here, since no default build compiles it.
-        tests_step(
-            "segmented_twbr_n32 (--features segments-32: segments, generated_matches_ir, care_scipy, articulated, casadi_export)",
-            360.0,
+        // The opt-in member segmented_twbr_n32 (twbr-model's feature segments-32), which no
+        // default build compiles: checked here (its 15 MB of Rust type-checked, 77 s of
+        // CPU). Its numerical tests (the five test binaries, 5 min of CPU: twbr-model at
+        // opt-level 2 with N = 32 and every crate above it compiled again) are a slow check
+        // outside the command (docs/testing.md); the same emitters' output is tested at
+        // N = 1 … 16 here, and `regen --force --check` derives N = 32 again.
+        Step::new(
+            SEGMENTS_32,
+            120.0,
             &cargo,
-            &[
-                "-p",
-                "twbr-tests",
-                "--features",
-                "segments-32",
-                "--test",
-                "segments",
-                "--test",
-                "generated_matches_ir",
-                "--test",
-                "care_scipy",
-                "--test",
-                "articulated",
-                "--test",
-                "casadi_export",
-            ],
-            test_env,
+            &["check", "-p", "twbr-model", "--features", "segments-32"],
         ),
         Step::new(
             "freshness (cargo xtask regen --check)",
