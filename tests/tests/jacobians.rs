@@ -335,6 +335,7 @@ impl Model<RQ, RK, 0, RP> for Unactuated {
             p,
         )
     }
+    twbr_model::unprepared!(RQ, RK, 0, RP);
 }
 
 static UNACTUATED: twbr_model::ModelInfo = twbr_model::ModelInfo {

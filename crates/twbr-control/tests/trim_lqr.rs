@@ -356,6 +356,7 @@ impl Model<1, 1, 0, 2> for Pendulum {
         // r = −9.8·l·sin θ + c − l²·q̈r: ∂r/∂l = −9.8·sin θ − 2·l·q̈r, ∂r/∂c = 1.
         SMatrix::from_row_slice(&[-9.8 * q[0].sin() - 2.0 * p[0] * a[0], 1.0])
     }
+    twbr_model::unprepared!(1, 1, 0, 2);
 }
 static PENDULUM_DYN: Erased<Pendulum, 1, 1, 0, 2> = Erased::NEW;
 

@@ -78,6 +78,9 @@ pub use model::{
     apply_gain, linearization_blocks, state_derivative, state_vector, Energy, LinearizationBlocks,
     Model, ModelError, StateDerivative,
 };
+/// nalgebra, for the paths in [`unprepared!`]'s expansion.
+#[doc(hidden)]
+pub use nalgebra;
 
 /// Looks up a generated model by its name (see [`MODELS`]).
 #[cfg(feature = "std")]

@@ -137,6 +137,40 @@ pub trait Model<const NQ: usize, const NK: usize, const NU: usize, const NP: usi
     ) -> Result<LinearizationBlocks<NQ, NK, NU>, ModelError>;
 }
 
+/// The four [`Model`] items of a hand-written model with nothing to precompute per
+/// parameter set: its prepared parameters are the parameters, and the prepared functions
+/// are [`Model::state_derivative`] and [`Model::linearization`]. Inside `impl Model<NQ, NK,
+/// NU, NP> for …`: `twbr_model::unprepared!(NQ, NK, NU, NP);`.
+#[macro_export]
+macro_rules! unprepared {
+    ($nq:expr, $nk:expr, $nu:expr, $np:expr) => {
+        type Prepared = $crate::nalgebra::SVector<f64, { $np }>;
+        fn prepare(p: &$crate::nalgebra::SVector<f64, { $np }>) -> Self::Prepared {
+            *p
+        }
+        fn state_derivative_prepared(
+            q: &$crate::nalgebra::SVector<f64, { $nq }>,
+            qr_dot: &$crate::nalgebra::SVector<f64, { $nk }>,
+            u: &$crate::nalgebra::SVector<f64, { $nu }>,
+            prepared: &Self::Prepared,
+        ) -> Result<$crate::StateDerivative<{ $nq }, { $nk }>, $crate::ModelError> {
+            <Self as $crate::Model<{ $nq }, { $nk }, { $nu }, { $np }>>::state_derivative(
+                q, qr_dot, u, prepared,
+            )
+        }
+        fn linearization_prepared(
+            q: &$crate::nalgebra::SVector<f64, { $nq }>,
+            qr_dot: &$crate::nalgebra::SVector<f64, { $nk }>,
+            u: &$crate::nalgebra::SVector<f64, { $nu }>,
+            prepared: &Self::Prepared,
+        ) -> Result<$crate::LinearizationBlocks<{ $nq }, { $nk }, { $nu }>, $crate::ModelError> {
+            <Self as $crate::Model<{ $nq }, { $nk }, { $nu }, { $np }>>::linearization(
+                q, qr_dot, u, prepared,
+            )
+        }
+    };
+}
+
 /// The time derivative of the state [q, q̇r], in double precision (`T = f32` for the
 /// generated `single` modules).
 #[derive(Debug, Clone, PartialEq)]

@@ -116,7 +116,7 @@ def peer_rollouts(m: twbr.Model, lam: "Lambdified") -> dict[str, float]:
         for i in range(STEPS):
             u = us - k @ (x - xs)
             sol = solve_ivp(
-                lambda _t, y: lam.state_derivative_one(y, u),
+                lambda _t, y, u=u: lam.state_derivative_one(y, u),  # this interval's u
                 (i * DT, (i + 1) * DT),
                 x,
                 rtol=1e-9,
