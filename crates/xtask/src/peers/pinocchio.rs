@@ -505,19 +505,20 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
             .args(["build", "--release", "--manifest-path"])
             .arg(bench.join("Cargo.toml"))
             .env("CARGO_TARGET_DIR", &bench_target)
-            // The single-precision twins of the URDF models round some of their constants
-            // (the denominators of the URDF's decimals) to infinity, which rustc refuses;
-            // they are not benchmarked, and the f64 code keeps every constant.
             .env("RUSTFLAGS", RUSTFLAGS)
             .current_dir(root),
         "cargo build --release: twbr's generated code (the scratch crate)",
     )?;
     let includes = include_dirs(python)?;
     let harness = build_harness(root, &dir, &includes)?;
-    // The 1-minute load average before the timing, for the page: the machine is shared.
-    let load = std::fs::read_to_string("/proc/loadavg")
+    // The 1-minute load average before the timing, on the console (not on the page: the
+    // docs name no load average, tests/tests/docs.rs): the machine may be shared.
+    if let Some(l) = std::fs::read_to_string("/proc/loadavg")
         .ok()
-        .and_then(|l| l.split_whitespace().next()?.parse::<f64>().ok());
+        .and_then(|l| l.split_whitespace().next()?.parse::<f64>().ok())
+    {
+        println!("xtask: load average {l:.1} before the timing");
+    }
     // Both sides in turn, ROUNDS times, each figure the best over the rounds: the two
     // sides see the same spells of load from whatever else runs on the machine.
     let mut rows: Vec<Measured> = Vec::new();
@@ -572,14 +573,7 @@ pub fn run(root: &Path, python: &Path, opts: &Options) -> Result<()> {
         }
     }
     let cxx = CXX_FLAGS[1..4].join(" ");
-    let machine = match load {
-        Some(l) => format!(
-            "{}; load average {l:.1} when the timing began (other work on the machine)",
-            crate::benchmarks::machine()
-        ),
-        None => crate::benchmarks::machine(),
-    };
-    let s = section(&machine, &rows, &cxx);
+    let s = section(&crate::benchmarks::machine(), &rows, &cxx);
     write_atomic(&dir.join("section.md"), s.as_bytes())?;
     let page = std::fs::read_to_string(&opts.out)
         .with_context(|| format!("reading {}", opts.out.display()))?;
