@@ -32,10 +32,13 @@ fn render(tokens: proc_macro2::TokenStream) -> Result<String, IrError> {
 }
 
 /// Whether a rendered line starts an output assignment (`tw_out0[(r, c)] = …` in a
-/// separate function, `tw_d.m[(r, c)] = …` in `dynamics`): the statements
-/// [`emit::Module::labels`] names, in order.
+/// separate function, `tw_rows[r][c] = …` in `residual_jacobian_rows`, `tw_d.m[(r, c)] = …`
+/// in `dynamics`): the statements [`emit::Module::labels`] names, in order.
 fn starts_output_assignment(line: &str) -> bool {
     let line = line.trim_start();
+    if let Some(rest) = line.strip_prefix("tw_rows[") {
+        return rest.starts_with(|c: char| c.is_ascii_digit());
+    }
     let rest = if let Some(rest) = line.strip_prefix("tw_out") {
         rest.trim_start_matches(|c: char| c.is_ascii_digit())
     } else if let Some(rest) = line.strip_prefix("tw_d.") {

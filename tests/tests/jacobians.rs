@@ -1,14 +1,16 @@
 //! The exact linearization (generated Jacobians) against central finite differences of the
 //! generated state derivative, on every model, at random states, inputs and parameters;
-//! the statically sized `linearize` against the type-erased one; a model without inputs;
+//! the statically sized `linearize` against the type-erased one and against the separate
+//! functions solved with nalgebra's Cholesky (the unrolled and the looped `solve_rows`);
+//! a model without inputs;
 //! the exact parameter Jacobian ∂r/∂p against central differences of the residual.
 
 mod common;
 
 use nalgebra::{DMatrix, SMatrix, SVector};
 use twbr_model::{
-    flexible_twbr, linearize_fd, parameter_jacobian_fd, rigid_twbr, DynModel, Energy, Erased,
-    Model, ModelError, StateDerivative, MODELS,
+    double_pendulum, flexible_twbr, linearize_fd, parameter_jacobian_fd, rigid_twbr,
+    segmented_twbr_n16, DynModel, Energy, Erased, Model, ModelError, StateDerivative, MODELS,
 };
 
 /// Largest error of `exact` against `fd`, each column judged relative to its conditioning:
@@ -230,6 +232,35 @@ macro_rules! static_equals_dynamic {
                 let db = DMatrix::from_column_slice($m::NX, $m::NU, b.as_slice());
                 assert!((&da - &l.a).amax() <= tol(&l.a), "{}: A", info.name);
                 assert!((&db - &l.b).amax() <= tol(&l.b), "{}: B", info.name);
+                // The same from the separate functions, with nalgebra's Cholesky of m in
+                // place of the generated `MassFactor` and its row-wise solve.
+                let chol = $m::mass_matrix(&q, &p).cholesky().unwrap();
+                let se = $m::input_matrix(&q, &p);
+                let qr_ddot = chol.solve(&($m::forces(&q, &qr, &p) + se * u));
+                let (dr_dq, dr_dqr) = $m::residual_jacobian(&q, &qr, &qr_ddot, &u, &p);
+                let lower = a.fixed_view::<{ $m::NK }, { $m::NX }>($m::NQ, 0);
+                let want_q = chol.solve(&dr_dq);
+                let want_qr = chol.solve(&dr_dqr);
+                let want_u = chol.solve(&se);
+                let scale = |m: f64| 1e-10 * m.max(1.0);
+                let got_q = lower.fixed_view::<{ $m::NK }, { $m::NQ }>(0, 0);
+                let got_qr = lower.fixed_view::<{ $m::NK }, { $m::NK }>(0, $m::NQ);
+                let got_u = b.fixed_view::<{ $m::NK }, { $m::NU }>($m::NQ, 0);
+                assert!(
+                    (got_q - &want_q).amax() <= scale(want_q.amax()),
+                    "{}: ∂q̈r/∂q",
+                    info.name
+                );
+                assert!(
+                    (got_qr - &want_qr).amax() <= scale(want_qr.amax()),
+                    "{}: ∂q̈r/∂q̇r",
+                    info.name
+                );
+                assert!(
+                    (got_u - &want_u).amax() <= scale(want_u.amax()),
+                    "{}: ∂q̈r/∂u",
+                    info.name
+                );
                 // The fused, unrolled state derivative agrees with the generic one.
                 let d = $m::state_derivative(&q, &qr, &u, &p).unwrap();
                 let g = twbr_model::state_derivative::<
@@ -255,6 +286,16 @@ macro_rules! static_equals_dynamic {
 
 static_equals_dynamic!(static_linearize_equals_dynamic_flexible, flexible_twbr);
 static_equals_dynamic!(static_linearize_equals_dynamic_rigid, rigid_twbr);
+// No inputs (NU = 0).
+static_equals_dynamic!(
+    static_linearize_equals_dynamic_double_pendulum,
+    double_pendulum
+);
+// NK = 19: `MassFactor::solve_rows` as loops rather than unrolled.
+static_equals_dynamic!(
+    static_linearize_equals_dynamic_segmented_n16,
+    segmented_twbr_n16
+);
 
 /// A model with no inputs (NU = 0): the rigid robot with its motors removed. The generic
 /// exact linearization and the differences agree, and B has no columns.

@@ -108,6 +108,10 @@ fn matrix_fn(
     let f = ir.function(fname).expect("checked by Ir::parse");
     let tys: Vec<TokenStream> = tys.iter().map(|t| t.parse().expect("a type")).collect();
     let (lets, outs) = body(f, args);
+    if fname == "residual_jacobian" {
+        let doc = doc_lines(&doc(ir, fname, base));
+        return residual_rows_fn(ir, f, lets, &outs, labels, doc);
+    }
     let (decls, results) = outputs(ir, fname, &tys, &outs, labels);
     let (arg_list, fid, doc) = (arg_list(f), ident(fname), doc(ir, fname, base));
     let (ty, result) = match (tys.as_slice(), results.as_slice()) {
@@ -122,6 +126,59 @@ fn matrix_fn(
             #lets
             #decls
             #result
+        }
+    }
+}
+
+/// `residual_jacobian_rows`, which writes ∂r/∂q and ∂r/∂q̇r side by side into the rows
+/// the linearization solves with m (`MassFactor::solve_rows`), without a matrix between;
+/// and `residual_jacobian` (doc `doc`) on top of it. One copy of the tape's code.
+fn residual_rows_fn(
+    ir: &Ir,
+    f: &Function,
+    lets: TokenStream,
+    outs: &[super::code::Entries],
+    labels: &mut Labels,
+    doc: TokenStream,
+) -> TokenStream {
+    let mut sets = Vec::new();
+    for (o, entries) in outs.iter().enumerate() {
+        for (r, c, v) in entries {
+            labels.push(labels::entry(ir, "residual_jacobian", o, *r, *c));
+            // ∂r/∂q̇r's columns after ∂r/∂q's NQ.
+            let column = if o == 0 { *c } else { ir.sizes.q + *c };
+            let (r, column) = (usize_lit(*r), usize_lit(column));
+            sets.push(quote!(tw_rows[#r][#column] = #v;));
+        }
+    }
+    let arg_list = arg_list(f);
+    let call_args = f.arguments.iter().map(|a| ident(a));
+    quote! {
+        /// ∂r/∂q and ∂r/∂q̇r of [`residual_jacobian`] written into rows: row i of
+        /// [∂r/∂q, ∂r/∂q̇r] into the first NQ + NK entries of `tw_rows[i]`, whose entries
+        /// must be zero on entry (structural zeros are not written; C ≥ NQ + NK); the entries after
+        /// them are left as they are.
+        #[inline]
+        pub fn residual_jacobian_rows<const C: usize>(#arg_list, tw_rows: &mut [[f64; C]; NK]) {
+            #lets
+            #(#sets)*
+        }
+
+        #doc
+        #[inline]
+        pub fn residual_jacobian(
+            q: &SVector<f64, NQ>,
+            qr_dot: &SVector<f64, NK>,
+            qr_ddot: &SVector<f64, NK>,
+            u: &SVector<f64, NU>,
+            p: &Params,
+        ) -> (SMatrix<f64, NK, NQ>, SMatrix<f64, NK, NK>) {
+            let mut tw_rows = [[0.0; NX]; NK];
+            residual_jacobian_rows(#(#call_args),*, &mut tw_rows);
+            (
+                SMatrix::from_fn(|i, k| tw_rows[i][k]),
+                SMatrix::from_fn(|i, k| tw_rows[i][NQ + k]),
+            )
         }
     }
 }

@@ -155,6 +155,26 @@ macro_rules! model_glue {
     (single, $path:ident) => {
         $crate::glue::model_glue!(@scalar f32, $path);
 
+        /// A = [[∂(Sᵀq̇r)/∂q, Sᵀ], [∂q̈r/∂q, ∂q̈r/∂q̇r]] and B = [[0], [∂q̈r/∂u]] from the
+        /// blocks.
+        #[allow(clippy::type_complexity)]
+        #[inline]
+        fn assemble(
+            l: &$crate::LinearizationBlocks<NQ, NK, NU, f32>,
+        ) -> (
+            nalgebra::SMatrix<f32, NX, NX>,
+            nalgebra::SMatrix<f32, NX, NU>,
+        ) {
+            let mut a = nalgebra::SMatrix::<f32, NX, NX>::zeros();
+            let mut b = nalgebra::SMatrix::<f32, NX, NU>::zeros();
+            a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&l.dqdot_dq);
+            a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&l.s_t);
+            a.fixed_view_mut::<NK, NQ>(NQ, 0).copy_from(&l.dqrddot_dq);
+            a.fixed_view_mut::<NK, NK>(NQ, NQ).copy_from(&l.dqrddot_dqr);
+            b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&l.dqrddot_du);
+            (a, b)
+        }
+
         /// This model in single precision behind the one model interface: f64 slices in,
         /// converted to f32, evaluated by this module's functions, widened back.
         #[derive(Debug, Clone, Copy, Default)]
@@ -475,7 +495,8 @@ macro_rules! model_glue {
             linearize_with(q, qr_dot, u, p, &Coefficients::new(p))
         }
 
-        /// [`linearize`] with the coefficients of `p` precomputed.
+        /// [`linearize`] with the coefficients of `p` precomputed: A and B written straight
+        /// from the solved rows (`solved_rows`), without the blocks in between.
         #[allow(clippy::type_complexity)]
         #[inline]
         fn linearize_with(
@@ -491,32 +512,74 @@ macro_rules! model_glue {
             ),
             $crate::ModelError,
         > {
-            Ok(assemble(&linearization_with(q, qr_dot, u, p, coefficients)?))
-        }
-
-        /// A = [[∂(Sᵀq̇r)/∂q, Sᵀ], [∂q̈r/∂q, ∂q̈r/∂q̇r]] and B = [[0], [∂q̈r/∂u]] from the
-        /// blocks.
-        #[allow(clippy::type_complexity)]
-        #[inline]
-        fn assemble(
-            l: &$crate::LinearizationBlocks<NQ, NK, NU, $t>,
-        ) -> (
-            nalgebra::SMatrix<$t, NX, NX>,
-            nalgebra::SMatrix<$t, NX, NU>,
-        ) {
+            let mut rows = [[0.0; NJ]; NK];
+            let (s_t, _) = solved_rows(q, qr_dot, u, p, coefficients, &mut rows)?;
+            let dqdot_dq = velocity_jacobian(q, qr_dot, p);
+            if !dqdot_dq.iter().all(|v| v.is_finite()) {
+                return Err($crate::ModelError::SingularMassMatrix);
+            }
             let mut a = nalgebra::SMatrix::<$t, NX, NX>::zeros();
             let mut b = nalgebra::SMatrix::<$t, NX, NU>::zeros();
-            a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&l.dqdot_dq);
-            a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&l.s_t);
-            a.fixed_view_mut::<NK, NQ>(NQ, 0).copy_from(&l.dqrddot_dq);
-            a.fixed_view_mut::<NK, NK>(NQ, NQ).copy_from(&l.dqrddot_dqr);
-            b.fixed_view_mut::<NK, NU>(NQ, 0).copy_from(&l.dqrddot_du);
-            (a, b)
+            a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&dqdot_dq);
+            a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&s_t);
+            for (i, row) in rows.iter().enumerate() {
+                let (x, u) = row.split_at(NX);
+                for (k, v) in x.iter().enumerate() {
+                    a[(NQ + i, k)] = *v;
+                }
+                for (k, v) in u.iter().enumerate() {
+                    b[(NQ + i, k)] = *v;
+                }
+            }
+            Ok((a, b))
+        }
+
+        /// The number of right-hand sides m⁻¹ is applied to: the columns of ∂r/∂q,
+        /// ∂r/∂q̇r and SE.
+        const NJ: usize = NQ + NK + NU;
+
+        /// The rows of [∂q̈r/∂q, ∂q̈r/∂q̇r, ∂q̈r/∂u] = m⁻¹[∂r/∂q, ∂r/∂q̇r, SE] into `rows`
+        /// (row i of the three blocks side by side; zero on entry), from `dynamics`, one
+        /// `MassFactor` and `residual_jacobian_rows` at q̈r = m⁻¹(f + SE u) (24), with m⁻¹
+        /// applied to all the right-hand sides at once (`MassFactor::solve_rows`);
+        /// returns Sᵀ and q̈r. An error when m(q) is not positive definite or a value is
+        /// not finite.
+        #[allow(clippy::type_complexity)]
+        #[inline]
+        fn solved_rows(
+            q: &nalgebra::SVector<$t, NQ>,
+            qr_dot: &nalgebra::SVector<$t, NK>,
+            u: &nalgebra::SVector<$t, NU>,
+            p: &Params,
+            coefficients: &Coefficients,
+            rows: &mut [[$t; NJ]; NK],
+        ) -> Result<
+            (nalgebra::SMatrix<$t, NQ, NK>, nalgebra::SVector<$t, NK>),
+            $crate::ModelError,
+        > {
+            let d = dynamics(q, qr_dot, coefficients);
+            let m = MassFactor::new(&d.m)?;
+            let qr_ddot = m.solve(&(d.f + d.se * u));
+            residual_jacobian_rows(q, qr_dot, &qr_ddot, u, p, rows);
+            for (i, row) in rows.iter_mut().enumerate() {
+                for (v, se) in row[NX..].iter_mut().zip(d.se.row(i).iter()) {
+                    *v = *se;
+                }
+            }
+            m.solve_rows(rows);
+            let finite = |s: &[$t]| s.iter().all(|v| v.is_finite());
+            if !(rows.iter().all(|r| finite(r))
+                && finite(d.s_t.as_slice())
+                && finite(qr_ddot.as_slice()))
+            {
+                return Err($crate::ModelError::SingularMassMatrix);
+            }
+            Ok((d.s_t, qr_ddot))
         }
 
         /// The blocks of the exact linearization (`crate::LinearizationBlocks`) from
-        /// `dynamics`, one `MassFactor`, `residual_jacobian` and `velocity_jacobian`;
-        /// an error when m(q) is not positive definite or a block is not finite.
+        /// `solved_rows` and `velocity_jacobian`; an error when m(q) is not positive
+        /// definite or a block is not finite.
         #[inline]
         fn linearization_with(
             q: &nalgebra::SVector<$t, NQ>,
@@ -525,32 +588,23 @@ macro_rules! model_glue {
             p: &Params,
             coefficients: &Coefficients,
         ) -> Result<$crate::LinearizationBlocks<NQ, NK, NU, $t>, $crate::ModelError> {
-            let d = dynamics(q, qr_dot, coefficients);
-            let m = MassFactor::new(&d.m)?;
-            let qr_ddot = m.solve(&(d.f + d.se * u));
-            let (dr_dq, dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
-            let l = $crate::LinearizationBlocks {
-                dqdot_dq: velocity_jacobian(q, qr_dot, p),
-                dqrddot_dq: m.solve(&dr_dq),
-                dqrddot_dqr: m.solve(&dr_dqr),
-                dqrddot_du: m.solve(&d.se),
-                x_dot: $crate::StateDerivative {
-                    q_dot: d.s_t * qr_dot,
-                    qr_ddot,
-                },
-                s_t: d.s_t,
-            };
-            let finite = |s: &[$t]| s.iter().all(|v| v.is_finite());
-            if !(finite(l.dqdot_dq.as_slice())
-                && finite(l.s_t.as_slice())
-                && finite(l.dqrddot_dq.as_slice())
-                && finite(l.dqrddot_dqr.as_slice())
-                && finite(l.dqrddot_du.as_slice())
-                && finite(l.x_dot.qr_ddot.as_slice()))
-            {
+            let mut rows = [[0.0; NJ]; NK];
+            let (s_t, qr_ddot) = solved_rows(q, qr_dot, u, p, coefficients, &mut rows)?;
+            let dqdot_dq = velocity_jacobian(q, qr_dot, p);
+            if !dqdot_dq.iter().all(|v| v.is_finite()) {
                 return Err($crate::ModelError::SingularMassMatrix);
             }
-            Ok(l)
+            Ok($crate::LinearizationBlocks {
+                dqdot_dq,
+                dqrddot_dq: nalgebra::SMatrix::from_fn(|i, k| rows[i][k]),
+                dqrddot_dqr: nalgebra::SMatrix::from_fn(|i, k| rows[i][NQ + k]),
+                dqrddot_du: nalgebra::SMatrix::from_fn(|i, k| rows[i][NX + k]),
+                x_dot: $crate::StateDerivative {
+                    q_dot: s_t * qr_dot,
+                    qr_ddot,
+                },
+                s_t,
+            })
         }
 
     };
