@@ -394,3 +394,59 @@ def test_decimal_coefficients_leave_no_huge_constants() -> None:
     for _ in range(20):
         e0, e1 = (np.array(y) for y in cmp(rng.uniform(-3, 3, 3)))
         assert np.allclose(e0, e1, rtol=1e-14, atol=1e-15)
+
+
+def _ad_jacobians(source: ModelSource, monkeypatch: pytest.MonkeyPatch) -> Any:
+    """The derivation with ∂r/∂q and ∂r/∂q̇r as AD gives them (jacobians.shortened off)."""
+    from twbr_derive import pipeline
+
+    with monkeypatch.context() as m:
+        m.setattr(pipeline, "shortened", lambda model, basis, given, rng: given)
+        return derive(source.model, source.path, source.source)
+
+
+def test_residual_jacobian_is_shortened_and_equals_ad(
+    flexible: ModelSource, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The expanded, rebuilt ∂r/∂q and ∂r/∂q̇r (jacobians.shortened) have a shorter tape
+    than AD's and its values, to round-off: the paper's model and a 6-rod chain in
+    relative angles (derived in its angles' coordinates and mapped back)."""
+    from twbr_compare.chain import build_chain
+
+    chain = ModelSource(build_chain(6, "relative"), "chain.py", b"chain")
+    for source in (flexible, chain):
+        short = derive(source.model, source.path, source.source)
+        ad = _ad_jacobians(source, monkeypatch)
+        ops = (short.operations["residual_jacobian"], ad.operations["residual_jacobian"])
+        assert ops[0] < 0.8 * ops[1], ops
+        rng = np.random.default_rng(3)
+        got, want = IrModel(short.ir), IrModel(ad.ir)
+        n, k = len(got.coordinates), len(got.quasi_velocities)
+        n_u = len(short.ir["inputs"])
+        for _ in range(10):
+            args = {
+                "q": rng.uniform(-2, 2, n),
+                "qr_dot": rng.uniform(-2, 2, k),
+                "qr_ddot": rng.uniform(-5, 5, k),
+                "u": rng.uniform(-5, 5, n_u),
+                "p": got.defaults,
+            }
+            a = got.evaluate("residual_jacobian", args)
+            b = want.evaluate("residual_jacobian", args)
+            for name in ("dr_dq", "dr_dqr"):
+                scale = 1.0 + np.abs(b[name]).max(axis=1, keepdims=True)
+                assert (np.abs(a[name] - b[name]) / scale).max() <= 1e-10, name
+
+
+def test_residual_jacobian_keeps_ad_when_the_expansion_is_too_large(
+    rigid: ModelSource, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Past jacobians.MAX_TERMS the expansion is given up and AD's form is kept as it is."""
+    from twbr_derive import jacobians
+
+    ad = _ad_jacobians(rigid, monkeypatch)
+    monkeypatch.setattr(jacobians, "MAX_TERMS", 3)
+    small = derive(rigid.model, rigid.path, rigid.source)
+    tape = [f for f in small.ir["functions"] if f["name"] == "residual_jacobian"]
+    want = [f for f in ad.ir["functions"] if f["name"] == "residual_jacobian"]
+    assert tape == want

@@ -15,6 +15,11 @@ factorisation of m.
 The tape `parameter_jacobian` gives ∂r/∂p, for parameter identification and the
 sensitivity of a design: along a solution, ∂q̈r/∂p = m⁻¹ ∂r/∂p by the same argument,
 and an equation-error or output-error fit needs exactly this matrix.
+
+AD's entries of ∂r/∂q and ∂r/∂q̇r repeat, for every entry, the sums that the chain rule
+runs through; :func:`shortened` expands them as polynomials and rebuilds them as m and f
+are (shorten.py), which halves the residual Jacobian of a 32-rod chain, and keeps that
+form only where its tape is the shorter and it equals AD's at random points.
 """
 
 from __future__ import annotations
@@ -22,10 +27,15 @@ from __future__ import annotations
 from typing import Any
 
 import casadi as ca
+import numpy as np
 
+from .angles import AngleBasis
+from .checks import random_parameters, random_state
 from .model import Model
 from .routh import Reduced
-from .tape import build_tape
+from .shorten import shorten_matrix
+from .tape import build_tape, operation_count
+from .trigpoly import ExpansionTooLarge, Ring, from_casadi
 
 Jacobians = tuple[ca.SX, dict[str, ca.SX]]
 """The symbol q̈r the residual is taken at, and dr_dq, dr_dqr, dqdot_dq, dr_dp."""
@@ -49,6 +59,83 @@ def jacobians(model: Model, final: Reduced) -> Jacobians:
     }
 
 
+# An expansion of ∂r/∂q or ∂r/∂q̇r is given up (AD's form kept) when an intermediate
+# polynomial passes this many terms: the 32-rod chain's largest stay far below it, a
+# spatial arm's products of rotations may not.
+MAX_TERMS = 20_000
+
+
+def _residual_tape(model: Model, qr_ddot: ca.SX, dr_dq: ca.SX, dr_dqr: ca.SX) -> dict[str, Any]:
+    q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
+    return build_tape(
+        "residual_jacobian",
+        [("q", q), ("qr_dot", qr), ("qr_ddot", qr_ddot), ("u", u), ("p", p)],
+        [("dr_dq", dr_dq), ("dr_dqr", dr_dqr)],
+    )
+
+
+def _agree(
+    model: Model, qr_ddot: ca.SX, ad: list[ca.SX], short: list[ca.SX], rng: np.random.Generator
+) -> bool:
+    """Whether the shortened Jacobians equal AD's at random points: each entry to 1e-9 of
+    the largest of its row and 1 (an entry is a sum whose terms have its row's size)."""
+    q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
+    fn = ca.Function("jac_cmp", [q, qr, qr_ddot, u, p], [*ad, *short])
+    for _ in range(20):
+        qv, qrv = random_state(model, rng)
+        args = (
+            qv,
+            qrv,
+            rng.uniform(-5, 5, qr_ddot.shape[0]),
+            rng.uniform(-5, 5, u.shape[0]),
+            random_parameters(model, rng),
+        )
+        out = [np.array(x) for x in fn(*args)]
+        for a, b in zip(out[: len(ad)], out[len(ad) :], strict=True):
+            if a.size == 0:
+                continue
+            scale = 1.0 + np.abs(a).max(axis=1, keepdims=True)
+            if not (np.abs(a - b) / scale).max() <= 1e-9:
+                return False
+    return True
+
+
+def shortened(
+    model: Model, basis: AngleBasis, given: Jacobians, rng: np.random.Generator
+) -> Jacobians:
+    """``given`` with ∂r/∂q and ∂r/∂q̇r expanded in sin/cos of the angles of ``basis`` and
+    rebuilt short (:func:`.shorten.shorten_matrix`, q̈r a state variable like q̇r), where
+    the expansion stays under :data:`MAX_TERMS`, the result's tape is shorter than AD's
+    and it equals AD's at random points; else ``given`` as it is."""
+    qr_ddot, jac = given
+    q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
+    n, k, n_u, _ = model.sizes()
+    syms = [
+        *(q[i] for i in range(n)),
+        *(qr[i] for i in range(k)),
+        *(u[i] for i in range(n_u)),
+        *(qr_ddot[i] for i in range(k)),
+        *(p[i] for i in range(p.shape[0])),
+    ]
+    ring = Ring(len(syms), n, n + k + n_u + k, basis)
+    args = ca.vertcat(*syms)
+    ad = [jac["dr_dq"], jac["dr_dqr"]]
+    short = []
+    for e in ad:
+        fn = ca.Function("residual_jac", [args], [ca.densify(ca.SX(e))])
+        try:
+            polys = from_casadi(ring, fn, MAX_TERMS)[0]
+        except ExpansionTooLarge:
+            return given
+        # State variables first only: the other order was the longer on every model here
+        # (a 19-segment trunk's ∂r/∂q: 8 895 against 9 260) and costs as much again.
+        short.append(shorten_matrix(ring, syms, polys, e.shape, orders=(True,)))
+    ops = [operation_count(_residual_tape(model, qr_ddot, *x)) for x in (ad, short)]
+    if ops[1] >= ops[0] or not _agree(model, qr_ddot, ad, short, rng):
+        return given
+    return qr_ddot, {**jac, "dr_dq": short[0], "dr_dqr": short[1]}
+
+
 def jacobian_tapes(
     model: Model, final: Reduced, given: Jacobians | None = None
 ) -> list[dict[str, Any]]:
@@ -57,11 +144,7 @@ def jacobian_tapes(
     q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
     qr_ddot, jac = given if given is not None else jacobians(model, final)
     return [
-        build_tape(
-            "residual_jacobian",
-            [("q", q), ("qr_dot", qr), ("qr_ddot", qr_ddot), ("u", u), ("p", p)],
-            [("dr_dq", jac["dr_dq"]), ("dr_dqr", jac["dr_dqr"])],
-        ),
+        _residual_tape(model, qr_ddot, jac["dr_dq"], jac["dr_dqr"]),
         build_tape(
             "velocity_jacobian",
             [("q", q), ("qr_dot", qr), ("p", p)],
@@ -75,4 +158,4 @@ def jacobian_tapes(
     ]
 
 
-__all__ = ["Jacobians", "jacobian_tapes", "jacobians"]
+__all__ = ["MAX_TERMS", "Jacobians", "jacobian_tapes", "jacobians", "shortened"]

@@ -23,7 +23,7 @@ from .cache import IR_VERSION, package_sha256
 from .checks import CheckReport, random_parameters, random_state, self_check
 from .contact import with_rolling_constraints
 from .contact_forces import contact_ir
-from .jacobians import jacobian_tapes, jacobians
+from .jacobians import Jacobians, jacobian_tapes, jacobians, shortened
 from .lagrange import lagrange
 from .model import DERIVED_FUNCTIONS, Model, ModelError, Quantity
 from .routh import Reduced, check_constraints_numerically, reduce
@@ -258,9 +258,17 @@ def derive(
         simple["potential"],
         simple["dissipation"],
     )
-    given_jacobians = None
-    if change is not None:
-        given_jacobians = change.jacobians_to_original(jacobians(change.model, final))
+
+    # ∂r/∂q and ∂r/∂q̇r by AD, shortened like m and f where that is shorter (jacobians.py);
+    # in the angles' coordinates for a model derived there, then mapped back.
+    def short_jacobians(m: Model, of: Ring) -> Jacobians:
+        given = jacobians(m, final)
+        return shortened(m, of.basis, given, rng) if shorten else given
+
+    if change is None:
+        given_jacobians = short_jacobians(model, ring)
+    else:
+        given_jacobians = change.jacobians_to_original(short_jacobians(change.model, target_ring))
         # U and the dissipated power have few terms in the model's own coordinates, and
         # there a spring on a relative angle is k/2 q², not k/2 (φ₂ − φ₁)², whose expanded
         # gradient loses digits of the angles' size: those two are shortened as written.

@@ -209,12 +209,17 @@ class Emitter:
 
 
 def shorten_matrix(
-    ring: Ring, symbols: list[ca.SX], polys: list[Poly], shape: tuple[int, int]
+    ring: Ring,
+    symbols: list[ca.SX],
+    polys: list[Poly],
+    shape: tuple[int, int],
+    orders: tuple[bool, ...] = (True, False),
 ) -> ca.SX:
-    """The shortest of the emitted forms of a matrix (entries column-major), by tape length."""
+    """The shortest of the emitted forms of a matrix (entries column-major), by tape length,
+    over the factoring ``orders`` (state variables first, or every variable alike)."""
     best: tuple[int, ca.SX] | None = None
     args = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
-    for state_first in (True, False):
+    for state_first in orders:
         em = Emitter(ring, symbols, state_first)
         out = ca.SX(*shape)
         for j in range(shape[1]):

@@ -323,10 +323,16 @@ class Ring:
         return s_acc, c_acc
 
 
-def from_casadi(ring: Ring, fn: ca.Function) -> list[list[Poly]]:
+class ExpansionTooLarge(ValueError):
+    """An intermediate of :func:`from_casadi` expanded past its ``max_terms``."""
+
+
+def from_casadi(ring: Ring, fn: ca.Function, max_terms: int | None = None) -> list[list[Poly]]:
     """Every output of a CasADi function (single vector argument) as polynomials.
 
-    Output ``j`` is a list of its entries in column-major order (dense).
+    Output ``j`` is a list of its entries in column-major order (dense). With
+    ``max_terms``, an intermediate of more terms than that raises :class:`ExpansionTooLarge`
+    (for an optional expansion that the caller may skip).
     """
     work: dict[int, Poly] = {}
     outs = [[ring.const(0)] * fn.numel_out(j) for j in range(fn.n_out())]
@@ -375,4 +381,6 @@ def from_casadi(ring: Ring, fn: ca.Function) -> list[list[Poly]]:
             work[o[0]] = ring.atom("atan2", [work[i[0]], work[i[1]]])
         else:
             raise ValueError(f"CasADi operation {op} has no polynomial counterpart")
+        if max_terms is not None and op != ca.OP_OUTPUT and len(work[o[0]]) > max_terms:
+            raise ExpansionTooLarge(f"an intermediate of more than {max_terms} terms")
     return outs
