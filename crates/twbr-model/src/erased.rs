@@ -462,8 +462,7 @@ where
         let q = fixed::<NQ>("q", q)?;
         let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
         let u = fixed::<NU>("u", u)?;
-        let l = M::linearization_prepared(&q, &qr_dot, &u, &self.prepared)?;
-        blocks_row_major(&l, a, b)
+        M::linearization_prepared_into(&q, &qr_dot, &u, &self.prepared, a, b)
     }
 }
 
@@ -488,49 +487,6 @@ fn row_major(m: &DMatrix<f64>, out: &mut [f64]) {
     {
         *v = m[(i, j)];
     }
-}
-
-/// A = [[∂(Sᵀq̇r)/∂q, Sᵀ], [∂q̈r/∂q, ∂q̈r/∂q̇r]] and B = [[0], [∂q̈r/∂u]] of the blocks,
-/// row-major into `a` and `b`; an error naming a slice of the wrong length.
-fn blocks_row_major<const NQ: usize, const NK: usize, const NU: usize>(
-    l: &crate::LinearizationBlocks<NQ, NK, NU>,
-    a: &mut [f64],
-    b: &mut [f64],
-) -> Result<(), ModelError> {
-    let n = NQ + NK;
-    check_out("a", a, n * n)?;
-    check_out("b", b, n * NU)?;
-    for (i, row) in a.chunks_exact_mut(n).enumerate() {
-        let (left, right) = row.split_at_mut(NQ);
-        if i < NQ {
-            left.iter_mut()
-                .enumerate()
-                .for_each(|(j, v)| *v = l.dqdot_dq[(i, j)]);
-            right
-                .iter_mut()
-                .enumerate()
-                .for_each(|(j, v)| *v = l.s_t[(i, j)]);
-        } else {
-            let k = i - NQ;
-            left.iter_mut()
-                .enumerate()
-                .for_each(|(j, v)| *v = l.dqrddot_dq[(k, j)]);
-            right
-                .iter_mut()
-                .enumerate()
-                .for_each(|(j, v)| *v = l.dqrddot_dqr[(k, j)]);
-        }
-    }
-    for (i, row) in b.chunks_exact_mut(NU.max(1)).take(n).enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = if i < NQ {
-                0.0
-            } else {
-                l.dqrddot_du[(i - NQ, j)]
-            };
-        }
-    }
-    Ok(())
 }
 
 /// The output slice of `state_derivative_into` has the `n` = NQ + NK entries of ẋ.
@@ -766,8 +722,7 @@ where
         let qr_dot = fixed::<NK>("qr_dot", qr_dot)?;
         let u = fixed::<NU>("u", u)?;
         let p = fixed::<NP>("params", p)?;
-        let l = linearization_blocks::<M, NQ, NK, NU, NP>(&q, &qr_dot, &u, &p)?;
-        blocks_row_major(&l, a, b)
+        M::linearization_prepared_into(&q, &qr_dot, &u, &M::prepare(&p), a, b)
     }
     fn prepare(&self, p: &[f64]) -> Result<Box<dyn PreparedModel + '_>, ModelError> {
         let p = fixed::<NP>("params", p)?;

@@ -149,6 +149,54 @@ macro_rules! model_glue {
             ) -> Result<$crate::LinearizationBlocks<NQ, NK, NU>, $crate::ModelError> {
                 linearization_with(q, qr_dot, u, prepared.params(), prepared.coefficients())
             }
+            fn linearization_prepared_into(
+                q: &nalgebra::SVector<f64, NQ>,
+                qr_dot: &nalgebra::SVector<f64, NK>,
+                u: &nalgebra::SVector<f64, NU>,
+                prepared: &Evaluator,
+                a: &mut [f64],
+                b: &mut [f64],
+            ) -> Result<(), $crate::ModelError> {
+                linearization_rows_with(
+                    q,
+                    qr_dot,
+                    u,
+                    (prepared.params(), prepared.coefficients()),
+                    a,
+                    b,
+                )
+            }
+        }
+
+        /// `linearization_with` written row-major into `a` (A, NX·NX) and `b` (B, NX·NU)
+        /// as its blocks are computed (no blocks in between): the same numbers and errors,
+        /// and an error naming a slice of the wrong length.
+        #[inline]
+        fn linearization_rows_with(
+            q: &nalgebra::SVector<f64, NQ>,
+            qr_dot: &nalgebra::SVector<f64, NK>,
+            u: &nalgebra::SVector<f64, NU>,
+            (p, coefficients): (&Params, &Coefficients),
+            a: &mut [f64],
+            b: &mut [f64],
+        ) -> Result<(), $crate::ModelError> {
+            $crate::model::check_rows::<NQ, NK, NU>(a, b)?;
+            let d = dynamics(q, qr_dot, coefficients);
+            let m = MassFactor::new(&d.m)?;
+            let qr_ddot = m.solve(&(d.f + d.se * u));
+            let (dr_dq, dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
+            $crate::model::write_rows(
+                (&velocity_jacobian(q, qr_dot, p), &d.s_t),
+                (&m.solve(&dr_dq), &m.solve(&dr_dqr)),
+                &m.solve(&d.se),
+                a,
+                b,
+            );
+            let finite = |s: &[f64]| s.iter().fold(true, |ok, v| ok & v.is_finite());
+            if !(finite(a) && finite(b) && finite(qr_ddot.as_slice())) {
+                return Err($crate::ModelError::SingularMassMatrix);
+            }
+            Ok(())
         }
     };
     // Its `single` submodule: the same items in f32, and `Model` as a `DynModel`.

@@ -1,8 +1,9 @@
 //! The Rust side of `cargo xtask bench-python`: ns per state of flexible_twbr's
 //! `Evaluator::state_derivative` and `Evaluator::linearize` (parameters built once, the
-//! fastest Rust path), and of the `DynModel` calls the binding makes
-//! (`state_derivative_into`, `linearize`), over 10 000 random states, best of 15 runs. One
-//! JSON line on stdout. Built only with the feature `bench` (not by the test build).
+//! fastest Rust path), and of the `DynModel` calls the binding makes (the model prepared
+//! at its defaults once, `DynModel::prepare`, then `PreparedModel::state_derivative_into`
+//! and `PreparedModel::linearize_into`, row-major into slices), over 10 000 random states,
+//! best of 15 runs. One JSON line on stdout. Built only with the feature `bench` (not by the test build).
 
 use nalgebra::{SVector, Vector2};
 use std::hint::black_box;
@@ -45,7 +46,9 @@ fn main() {
         .collect();
     let ev = Evaluator::new(&Params::default());
     let model = twbr_model::model("flexible_twbr").expect("flexible_twbr is generated");
-    let p = model.info().default_params();
+    let prepared = model
+        .prepare(&model.info().default_params())
+        .expect("the defaults are valid");
     let evaluator_sd = best(|| {
         for (x, u) in xs.iter().zip(&us) {
             let q = SVector::<f64, 7>::from_column_slice(&x[..7]);
@@ -63,12 +66,13 @@ fn main() {
     let mut out = [0.0; 11];
     let dyn_sd = best(|| {
         for (x, u) in xs.iter().zip(&us) {
-            let _ = black_box(model.state_derivative_into(&x[..7], &x[7..], u, &p, &mut out));
+            let _ = black_box(prepared.state_derivative_into(&x[..7], &x[7..], u, &mut out));
         }
     });
+    let (mut a, mut b) = ([0.0; 121], [0.0; 22]);
     let dyn_lin = best(|| {
         for (x, u) in xs.iter().zip(&us) {
-            let _ = black_box(model.linearize(&x[..7], &x[7..], u, &p));
+            let _ = black_box(prepared.linearize_into(&x[..7], &x[7..], u, &mut a, &mut b));
         }
     });
     println!(

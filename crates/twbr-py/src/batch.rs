@@ -6,8 +6,11 @@
 //! the same batch shape, or none (one row, used for every row of the others). A result
 //! has the batch shape followed by its own axes: q (B, NQ) gives m (B, NK, NK).
 
-use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{AllowTypeChange, IntoPyArray, PyArrayDyn, PyArrayLikeDyn, PyUntypedArrayMethods};
+use numpy::ndarray::{ArrayD, ArrayView2, IxDyn};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods,
+    PyUntypedArrayMethods, ToPyArray,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -203,8 +206,20 @@ impl From<twbr_model::ModelError> for Fail {
     }
 }
 
+/// Whether every entry is finite, without an early exit (a branch per entry), which the
+/// compiler vectorizes: the checks of every row's inputs and results, the message's entry
+/// found only on failure.
+#[inline]
+pub fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(true, |ok, x| ok & x.is_finite())
+}
+
 /// Checks that every entry of an input row is finite: `q[3] = nan is not a finite number`.
+#[inline]
 pub fn finite_input(name: &str, v: &[f64]) -> Result<(), Fail> {
+    if all_finite(v) {
+        return Ok(());
+    }
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(i) => Err(Fail::Input(format!(
@@ -216,7 +231,11 @@ pub fn finite_input(name: &str, v: &[f64]) -> Result<(), Fail> {
 
 /// Checks that every entry of a result is finite, naming the first that is not as the CLI
 /// does (`m[0][1] = inf is not finite`); `cols` = 0 for a vector.
+#[inline]
 pub fn finite_output(name: &str, v: &[f64], cols: usize) -> Result<(), Fail> {
+    if all_finite(v) {
+        return Ok(());
+    }
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(i) if cols == 0 => Err(Fail::Model(format!("{name}[{i}] = {} is not finite", v[i]))),
@@ -229,28 +248,48 @@ pub fn finite_output(name: &str, v: &[f64], cols: usize) -> Result<(), Fail> {
     }
 }
 
-/// Runs `f(row, out)` for every row, `out` the row's `width` numbers of the result; in
-/// parallel (rayon) when there are more than `grain` rows, in the calling thread otherwise.
-/// The first failing row (the lowest index) is the error.
+/// Whether `n` rows run in the calling thread: a few rows (the pool's hand-off costs more
+/// than it saves), or a pool of one thread.
+fn serial(n: usize, grain: usize) -> bool {
+    n <= grain.max(1) || rayon::current_num_threads() == 1
+}
+
+/// Runs `f(row, out)` for every row, `out` the row's `width` numbers of the result (zeros
+/// when `f` is called); in parallel (rayon) when there are more than `grain` rows and more
+/// than one thread, in the calling thread otherwise. The first failing row (the lowest
+/// index) is the error.
 pub fn run<F>(n: usize, width: usize, grain: usize, f: F) -> Result<Vec<f64>, (usize, Fail)>
 where
     F: Fn(usize, &mut [f64]) -> Result<(), Fail> + Sync,
 {
-    let mut out = vec![0.0; n * width];
     if width == 0 {
         // Nothing to write, but every row is still evaluated (and checked).
         let mut scratch: [f64; 0] = [];
         for row in 0..n {
             f(row, &mut scratch).map_err(|e| (row, e))?;
         }
-        return Ok(out);
+        return Ok(Vec::new());
     }
-    if n <= grain.max(1) {
-        for (row, chunk) in out.chunks_mut(width).enumerate() {
-            f(row, chunk).map_err(|e| (row, e))?;
+    if serial(n, grain) {
+        // Each row into a zeroed scratch row, then appended: the result is written once
+        // (zeroing it all first would write it twice).
+        let mut out = Vec::with_capacity(n * width);
+        let mut stack = [0.0; ROW];
+        let mut heap = Vec::new();
+        let scratch: &mut [f64] = if width <= ROW {
+            &mut stack[..width]
+        } else {
+            heap.resize(width, 0.0);
+            &mut heap
+        };
+        for row in 0..n {
+            scratch.fill(0.0);
+            f(row, scratch).map_err(|e| (row, e))?;
+            out.extend_from_slice(scratch);
         }
         return Ok(out);
     }
+    let mut out = vec![0.0; n * width];
     let failure = out
         .par_chunks_mut(width)
         .enumerate()
@@ -263,7 +302,7 @@ where
     }
 }
 
-/// [`run`] with two results per row (A and B of a linearization), written in place.
+/// [`run`] with two results per row (A and B of a linearization).
 pub fn run2<F>(
     n: usize,
     (wa, wb): (usize, usize),
@@ -273,6 +312,19 @@ pub fn run2<F>(
 where
     F: Fn(usize, &mut [f64], &mut [f64]) -> Result<(), Fail> + Sync,
 {
+    if serial(n, grain) {
+        // As in `run`: each row into zeroed scratch rows, then appended.
+        let (mut a, mut b) = (Vec::with_capacity(n * wa), Vec::with_capacity(n * wb));
+        let mut scratch = vec![0.0; wa + wb];
+        for row in 0..n {
+            scratch.fill(0.0);
+            let (sa, sb) = scratch.split_at_mut(wa);
+            f(row, sa, sb).map_err(|e| (row, e))?;
+            a.extend_from_slice(sa);
+            b.extend_from_slice(sb);
+        }
+        return Ok((a, b));
+    }
     let mut a = vec![0.0; n * wa];
     let mut b = vec![0.0; n * wb];
     // A zero-width part (no inputs) still has one (empty) chunk per row.
@@ -282,23 +334,15 @@ where
     } else {
         b.chunks_mut(wb).collect()
     };
-    let rows = a.chunks_mut(wa.max(1)).zip(chunks_b).enumerate();
-    let failure = if n <= grain.max(1) {
-        let mut first = None;
-        for (row, (ca, cb)) in rows {
-            if let Err(e) = f(row, ca, cb) {
-                first = Some((row, e));
-                break;
-            }
-        }
-        first
-    } else {
-        rows.collect::<Vec<_>>()
-            .into_par_iter()
-            .with_min_len(grain.max(1))
-            .filter_map(|(row, (ca, cb))| f(row, ca, cb).err().map(|e| (row, e)))
-            .min_by_key(|(row, _)| *row)
-    };
+    let failure = a
+        .chunks_mut(wa.max(1))
+        .zip(chunks_b)
+        .enumerate()
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .with_min_len(grain.max(1))
+        .filter_map(|(row, (ca, cb))| f(row, ca, cb).err().map(|e| (row, e)))
+        .min_by_key(|(row, _)| *row);
     match failure {
         Some(e) => Err(e),
         None => Ok((a, b)),
@@ -316,6 +360,48 @@ pub fn array<'py>(
     let a = ArrayD::from_shape_vec(IxDyn(&shape), data)
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("result shape: {e}")))?;
     Ok(a.into_pyarray(py))
+}
+
+/// The most entries of one row that the fast path of an unbatched call holds on the
+/// stack (x, u, ẋ); a larger model takes the general path.
+pub const ROW: usize = 64;
+
+/// One row given as a 1-D float64 array of exactly `out.len()` entries, copied into `out`
+/// (a plain copy under the GIL: none of rust-numpy's borrow tracking, which costs more than
+/// the copy): the fast path of an unbatched call. `false` for anything else (another
+/// dtype, shape or type, a list), which the general path then reads or refuses with its
+/// message.
+pub fn read_row(obj: &Bound<'_, PyAny>, out: &mut [f64]) -> bool {
+    let Ok(a) = obj.cast::<PyArray1<f64>>() else {
+        return false;
+    };
+    if a.len() != out.len() {
+        return false;
+    }
+    for (i, o) in out.iter_mut().enumerate() {
+        match a.get_owned([i]) {
+            Some(v) => *o = v,
+            None => return false,
+        }
+    }
+    true
+}
+
+/// One result row as a new 1-D array (numpy's own allocation, the numbers copied).
+pub fn vector<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArrayDyn<f64>> {
+    PyArray1::from_slice(py, v).to_dyn().clone()
+}
+
+/// One result matrix, row-major `rows × cols` in `v`, as a new 2-D array (numpy's own
+/// allocation, the numbers copied).
+pub fn matrix<'py>(
+    py: Python<'py>,
+    v: &[f64],
+    (rows, cols): (usize, usize),
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let view = ArrayView2::from_shape((rows, cols), v)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("result shape: {e}")))?;
+    Ok(view.to_pyarray(py).to_dyn().clone())
 }
 
 /// Splits rows of `widths.iter().sum()` numbers into one vector per part.

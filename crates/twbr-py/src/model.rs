@@ -1,7 +1,7 @@
 //! `twbr.Model`: one generated model (`twbr_model::model(name)`, a `&dyn DynModel`), its
 //! self-description and its functions over batches of states.
 
-use crate::batch::{self, finite_input, finite_output, Arg, Fail, Rows};
+use crate::batch::{self, all_finite, finite_input, finite_output, read_row, Arg, Fail, Rows, ROW};
 use crate::params;
 use nalgebra::DMatrix;
 use numpy::PyArrayDyn;
@@ -64,6 +64,9 @@ pub struct Model {
     /// The model prepared at its default parameters, once: a call without `params`
     /// skips the parameters' work.
     defaults: Option<Box<dyn PreparedModel>>,
+    /// The default parameters, for the fast path of one state of the functions that take
+    /// them (m, f, SE, Sᵀ).
+    default_params: Vec<f64>,
 }
 
 /// The parameters of one call: one set for every row (prepared) or one per row.
@@ -96,6 +99,7 @@ impl Model {
         let info = model.info();
         Model {
             defaults: model.prepare(&info.default_params()).ok(),
+            default_params: info.default_params(),
             model,
             names: Names {
                 q: names(info.coordinates),
@@ -160,6 +164,88 @@ impl Model {
 
     fn state_names(&self) -> Vec<&'static str> {
         self.names.x.clone()
+    }
+
+    /// The model prepared at its defaults when a call gives no parameters: the fast path
+    /// of one state.
+    fn defaults_for(&self, params: Option<&Bound<'_, PyAny>>) -> Option<&dyn PreparedModel> {
+        if params.is_some_and(|p| !p.is_none()) {
+            return None;
+        }
+        self.defaults.as_deref()
+    }
+
+    /// One state x (and u) given as 1-D float64 arrays of the right lengths, all finite,
+    /// read into `x` and `u` (u zeros when not given); `false` for anything else.
+    fn one_state(
+        &self,
+        x_obj: &Bound<'_, PyAny>,
+        u_obj: Option<&Bound<'_, PyAny>>,
+        x: &mut [f64],
+        u: &mut [f64],
+    ) -> bool {
+        if !read_row(x_obj, x) {
+            return false;
+        }
+        if let Some(u_obj) = u_obj.filter(|u| !u.is_none()) {
+            if !read_row(u_obj, u) {
+                return false;
+            }
+        }
+        all_finite(x) && all_finite(u)
+    }
+
+    /// `state_derivative` of one state at the default parameters without the batch
+    /// machinery: the inputs copied to the stack, the prepared model, the result copied
+    /// into a new array. `None` whenever anything differs from that case or fails (another
+    /// shape or dtype, a non-finite number, a model error): the general path then computes
+    /// the result or raises its error, so both paths give the same results and messages.
+    fn state_derivative_one<'py>(
+        &self,
+        py: Python<'py>,
+        x_obj: &Bound<'py, PyAny>,
+        u_obj: Option<&Bound<'py, PyAny>>,
+        params: Option<&Bound<'py, PyAny>>,
+    ) -> Option<Bound<'py, PyArrayDyn<f64>>> {
+        let pm = self.defaults_for(params)?;
+        let (nq, nx, nu) = (self.names.q.len(), self.names.x.len(), self.names.u.len());
+        if nx > ROW || nu > ROW {
+            return None;
+        }
+        let (mut xb, mut ub, mut ob) = ([0.0; ROW], [0.0; ROW], [0.0; ROW]);
+        let (x, u, out) = (&mut xb[..nx], &mut ub[..nu], &mut ob[..nx]);
+        if !self.one_state(x_obj, u_obj, x, u) {
+            return None;
+        }
+        pm.state_derivative_into(&x[..nq], &x[nq..], u, out).ok()?;
+        all_finite(out).then(|| batch::vector(py, out))
+    }
+
+    /// `linearize` of one state at the default parameters, as [`Self::state_derivative_one`].
+    fn linearize_one<'py>(
+        &self,
+        py: Python<'py>,
+        x_obj: &Bound<'py, PyAny>,
+        u_obj: Option<&Bound<'py, PyAny>>,
+        params: Option<&Bound<'py, PyAny>>,
+    ) -> Option<PyResult<Pair<'py>>> {
+        let pm = self.defaults_for(params)?;
+        let (nq, nx, nu) = (self.names.q.len(), self.names.x.len(), self.names.u.len());
+        if nx > ROW || nu > ROW {
+            return None;
+        }
+        let (mut xb, mut ub) = ([0.0; ROW], [0.0; ROW]);
+        let (x, u) = (&mut xb[..nx], &mut ub[..nu]);
+        if !self.one_state(x_obj, u_obj, x, u) {
+            return None;
+        }
+        let mut ab = vec![0.0; nx * (nx + nu)];
+        let (a, b) = ab.split_at_mut(nx * nx);
+        pm.linearize_into(&x[..nq], &x[nq..], u, a, b).ok()?;
+        if !(all_finite(a) && all_finite(b)) {
+            return None;
+        }
+        Some(batch::matrix(py, a, (nx, nx)).and_then(|a| Ok((a, batch::matrix(py, b, (nx, nu))?))))
     }
 
     /// Runs `f` on every row of `args` with the GIL released; the result is `batch + dims`.
@@ -230,6 +316,21 @@ impl Model {
     where
         F: Fn(&[f64], &[f64]) -> Result<DMatrix<f64>, ModelError> + Sync + Send,
     {
+        // One q at the defaults: the matrix copied straight into a new array (another case,
+        // a non-finite number or a failure takes the general path, which gives its error).
+        if params.is_none_or(|p| p.is_none()) && self.names.q.len() <= ROW {
+            let mut qb = [0.0; ROW];
+            let q1 = &mut qb[..self.names.q.len()];
+            if read_row(q, q1) && all_finite(q1) {
+                if let Ok(m) = f(q1, &self.default_params) {
+                    if all_finite(m.as_slice()) && m.shape() == (rows, cols) {
+                        let mut out = vec![0.0; rows * cols];
+                        put(&m, &mut out);
+                        return batch::matrix(py, &out, (rows, cols));
+                    }
+                }
+            }
+        }
         let (q, p) = (
             Arg::new("q", q, &self.names.q)?,
             params::resolve(self.info(), params)?,
@@ -514,6 +615,9 @@ impl Model {
         u: Option<&Bound<'py, PyAny>>,
         params: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        if let Some(one) = self.state_derivative_one(py, x, u, params) {
+            return Ok(one);
+        }
         let info = self.info();
         let x = Arg::new("x", x, &self.names.x)?;
         let u = self.input_arg(u)?;
@@ -553,6 +657,9 @@ impl Model {
         u: Option<&Bound<'py, PyAny>>,
         params: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Pair<'py>> {
+        if let Some(one) = self.linearize_one(py, x, u, params) {
+            return one;
+        }
         let info = self.info();
         let x = Arg::new("x", x, &self.names.x)?;
         let u = self.input_arg(u)?;

@@ -191,6 +191,57 @@ def test_any_batch_shape_and_one_row_for_all(rng: np.random.Generator) -> None:
         np.testing.assert_array_equal(xd[i], m.state_derivative(list(big[i]), [0.1, 0.2]))
 
 
+@pytest.mark.parametrize("name", ["flexible_twbr", "double_pendulum"])
+def test_one_state_equals_its_row_of_a_batch(name: str, rng: np.random.Generator) -> None:
+    """One state as a 1-D float64 array (the fast path of an unbatched call) gives the
+    numbers of its row in a batch, and so do the forms the fast path leaves to the
+    general one (a list, another dtype); a strided view is read as it is."""
+    m = twbr.Model(name)
+    x = np.concatenate([rng.uniform(-0.5, 0.5, (3, m.nq)), rng.uniform(-1, 1, (3, m.nk))], 1)
+    u = rng.uniform(-1, 1, (3, m.nu))
+    xd = m.state_derivative(x, u)
+    a, b = m.linearize(x, u)
+    mm = m.mass_matrix(x[:, : m.nq])
+    se = m.input_matrix(x[:, : m.nq])
+    st = m.velocity_map(x[:, : m.nq])
+    wide = np.zeros((m.nx, 2))
+    wide[:, 0] = x[1]
+    for form in (x[1], list(x[1]), wide[:, 0]):
+        one = m.state_derivative(form, u[1])
+        assert one.shape == (m.nx,) and one.dtype == np.float64
+        np.testing.assert_array_equal(one, xd[1])
+        a1, b1 = m.linearize(form, u[1])
+        assert a1.shape == (m.nx, m.nx) and b1.shape == (m.nx, m.nu)
+        np.testing.assert_array_equal(a1, a[1])
+        np.testing.assert_array_equal(b1, b[1])
+    x32 = x[1].astype(np.float32)
+    np.testing.assert_array_equal(
+        m.state_derivative(x32, u[1]), m.state_derivative(x32.astype(np.float64), u[1])
+    )
+    q1 = x[1, : m.nq]
+    np.testing.assert_array_equal(m.mass_matrix(q1), mm[1])
+    np.testing.assert_array_equal(m.input_matrix(q1), se[1])
+    np.testing.assert_array_equal(m.velocity_map(q1), st[1])
+    np.testing.assert_array_equal(m.mass_matrix(list(q1)), mm[1])
+    # Without u: zero inputs.
+    np.testing.assert_array_equal(
+        m.state_derivative(x[1]), m.state_derivative(x[1], np.zeros(m.nu))
+    )
+    # The errors of one state are the general path's.
+    bad = x[1].copy()
+    bad[1] = np.inf
+    with pytest.raises(
+        ValueError, match=r"^state_derivative: x\[1\] = inf is not a finite number$"
+    ):
+        m.state_derivative(bad, u[1])
+    with pytest.raises(ValueError, match=r"^linearize: x\[1\] = inf is not a finite number$"):
+        m.linearize(bad, u[1])
+    with pytest.raises(ValueError, match=r"^mass_matrix: q\[1\] = inf is not a finite number$"):
+        m.mass_matrix(bad[: m.nq])
+    with pytest.raises(ValueError, match=r"x needs"):
+        m.state_derivative(x[1, :-1], u[1])
+
+
 def test_parameters_by_name_and_per_row(rng: np.random.Generator) -> None:
     m = twbr.Model("rigid_twbr")
     q = rng.uniform(-0.5, 0.5, (4, m.nq))

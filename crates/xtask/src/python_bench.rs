@@ -3,8 +3,9 @@
 //!
 //! 1. the package built in release and staged (`python::build`);
 //! 2. the Rust reference: `cargo run --release -p twbr-py --features bench --example
-//!    rust_reference` (flexible_twbr's `Evaluator` and the `DynModel` calls the binding
-//!    makes, ns per state over 10 000 states, best of 15);
+//!    rust_reference` (flexible_twbr's `Evaluator` and the calls the binding makes, the
+//!    model prepared once and `PreparedModel::state_derivative_into`/`linearize_into`, ns
+//!    per state over 10 000 states, best of 15);
 //! 3. `crates/twbr-py/bench/bench_python.py` with the venv: the package's
 //!    `state_derivative` and `linearize` at B = 1 (one call per state) and B = 10 000 (one
 //!    call, on one thread and on all), `sympy.lambdify` (numpy, `cse=True`) of the
@@ -43,7 +44,7 @@ pub fn extract(page: &str) -> Option<String> {
 /// What was measured, in ns per state (the rollout in s).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figures {
-    /// Rust: `Evaluator` and `DynModel`, state derivative then linearization.
+    /// Rust: `Evaluator` and `PreparedModel`, state derivative then linearization.
     pub rust: [f64; 4],
     /// The package: B = 1 per call, B = 10⁴ on one thread, on all threads.
     pub state_derivative: [f64; 3],
@@ -141,7 +142,8 @@ fn rows(
     let (ev, dy) = rust;
     format!(
         "| Rust `Evaluator::{name}` (release, one thread) | {} | **1** |\n\
-         | Rust `DynModel` (what the binding calls) | {} | {:.2} |\n\
+         | Rust `PreparedModel::{name}_into` (what the binding calls: the model \
+         prepared once, `DynModel::prepare`) | {} | {:.2} |\n\
          | `m.{name}(x, u)`, B = 1: one call per state | {} | {:.1}, {} above the Rust call |\n\
          | `m.{name}(x, u)`, B = 10⁴, one thread | {} | {:.2} |\n\
          | `m.{name}(x, u)`, B = 10⁴, {threads} threads | {} | {:.2} |\n\
