@@ -239,7 +239,14 @@ impl Model {
         if !self.one_state(x_obj, u_obj, x, u) {
             return None;
         }
-        let mut ab = vec![0.0; nx * (nx + nu)];
+        // A and B on the stack for a small model (flexible_twbr's 143 numbers).
+        let (mut stack, mut heap) = ([0.0; 4 * ROW], Vec::new());
+        let ab: &mut [f64] = if nx * (nx + nu) <= stack.len() {
+            &mut stack[..nx * (nx + nu)]
+        } else {
+            heap.resize(nx * (nx + nu), 0.0);
+            &mut heap
+        };
         let (a, b) = ab.split_at_mut(nx * nx);
         pm.linearize_into(&x[..nq], &x[nq..], u, a, b).ok()?;
         if !(all_finite(a) && all_finite(b)) {
