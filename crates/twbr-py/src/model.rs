@@ -500,11 +500,23 @@ impl Model {
         params: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let info = self.info();
+        let nk = info.quasi_velocities.len();
+        let m = self.model;
+        // One state at the defaults, as in `q_matrix`.
+        if params.is_none_or(|p| p.is_none()) && self.names.q.len() <= ROW && nk <= ROW {
+            let (mut qb, mut qrb) = ([0.0; ROW], [0.0; ROW]);
+            let (q1, qr1) = (&mut qb[..self.names.q.len()], &mut qrb[..nk]);
+            if read_row(q, q1) && read_row(qr_dot, qr1) && all_finite(q1) && all_finite(qr1) {
+                if let Ok(f) = m.forces(q1, qr1, &self.default_params) {
+                    if f.len() == nk && all_finite(f.as_slice()) {
+                        return Ok(batch::vector(py, f.as_slice()));
+                    }
+                }
+            }
+        }
         let q = Arg::new("q", q, &self.names.q)?;
         let qr = Arg::new("qr_dot", qr_dot, &self.names.qr)?;
         let p = params::resolve(info, params)?;
-        let nk = info.quasi_velocities.len();
-        let m = self.model;
         let (v, b) = self.eval(
             py,
             "forces",

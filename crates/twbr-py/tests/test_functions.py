@@ -223,6 +223,9 @@ def test_one_state_equals_its_row_of_a_batch(name: str, rng: np.random.Generator
     np.testing.assert_array_equal(m.input_matrix(q1), se[1])
     np.testing.assert_array_equal(m.velocity_map(q1), st[1])
     np.testing.assert_array_equal(m.mass_matrix(list(q1)), mm[1])
+    f = m.forces(x[:, : m.nq], x[:, m.nq :])
+    np.testing.assert_array_equal(m.forces(q1, x[1, m.nq :]), f[1])
+    np.testing.assert_array_equal(m.forces(list(q1), x[1, m.nq :]), f[1])
     # Without u: zero inputs.
     np.testing.assert_array_equal(
         m.state_derivative(x[1]), m.state_derivative(x[1], np.zeros(m.nu))
@@ -238,6 +241,8 @@ def test_one_state_equals_its_row_of_a_batch(name: str, rng: np.random.Generator
         m.linearize(bad, u[1])
     with pytest.raises(ValueError, match=r"^mass_matrix: q\[1\] = inf is not a finite number$"):
         m.mass_matrix(bad[: m.nq])
+    with pytest.raises(ValueError, match=r"^forces: q\[1\] = inf is not a finite number$"):
+        m.forces(bad[: m.nq], x[1, m.nq :])
     with pytest.raises(ValueError, match=r"x needs"):
         m.state_derivative(x[1, :-1], u[1])
 
