@@ -168,9 +168,10 @@ macro_rules! model_glue {
             }
         }
 
-        /// `linearization_with` written row-major into `a` (A, NX·NX) and `b` (B, NX·NU)
-        /// as its blocks are computed (no blocks in between): the same numbers and errors,
-        /// and an error naming a slice of the wrong length.
+        /// `linearization_with` written row-major into `a` (A, NX·NX) and `b` (B, NX·NU):
+        /// the rows `solved_rows` computes are those of A's and B's lower blocks already,
+        /// so they are copied as they are (no blocks in between); the same numbers and
+        /// errors, and an error naming a slice of the wrong length.
         #[inline]
         fn linearization_rows_with(
             q: &nalgebra::SVector<f64, NQ>,
@@ -181,20 +182,28 @@ macro_rules! model_glue {
             b: &mut [f64],
         ) -> Result<(), $crate::ModelError> {
             $crate::model::check_rows::<NQ, NK, NU>(a, b)?;
-            let d = dynamics(q, qr_dot, coefficients);
-            let m = MassFactor::new(&d.m)?;
-            let qr_ddot = m.solve(&(d.f + d.se * u));
-            let (dr_dq, dr_dqr) = residual_jacobian(q, qr_dot, &qr_ddot, u, p);
-            $crate::model::write_rows(
-                (&velocity_jacobian(q, qr_dot, p), &d.s_t),
-                (&m.solve(&dr_dq), &m.solve(&dr_dqr)),
-                &m.solve(&d.se),
-                a,
-                b,
-            );
-            let finite = |s: &[f64]| s.iter().fold(true, |ok, v| ok & v.is_finite());
-            if !(finite(a) && finite(b) && finite(qr_ddot.as_slice())) {
+            let mut rows = [[0.0; NJ]; NK];
+            let (s_t, _) = solved_rows(q, qr_dot, u, p, coefficients, &mut rows)?;
+            let dqdot_dq = velocity_jacobian(q, qr_dot, p);
+            if !dqdot_dq.iter().all(|v| v.is_finite()) {
                 return Err($crate::ModelError::SingularMassMatrix);
+            }
+            let (a_q, a_qr) = a.split_at_mut(NQ * NX);
+            for (i, row) in a_q.chunks_exact_mut(NX).enumerate() {
+                let (left, right) = row.split_at_mut(NQ);
+                for (o, v) in left.iter_mut().zip(dqdot_dq.row(i).iter()) {
+                    *o = *v;
+                }
+                for (o, v) in right.iter_mut().zip(s_t.row(i).iter()) {
+                    *o = *v;
+                }
+            }
+            let (b_q, b_qr) = b.split_at_mut(NQ * NU);
+            b_q.fill(0.0);
+            for (i, (row, solved)) in a_qr.chunks_exact_mut(NX).zip(rows.iter()).enumerate() {
+                let (x, du) = solved.split_at(NX);
+                row.copy_from_slice(x);
+                b_qr[i * NU..(i + 1) * NU].copy_from_slice(du);
             }
             Ok(())
         }
