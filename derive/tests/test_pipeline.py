@@ -401,7 +401,7 @@ def _ad_jacobians(source: ModelSource, monkeypatch: pytest.MonkeyPatch) -> Any:
     from twbr_derive import pipeline
 
     with monkeypatch.context() as m:
-        m.setattr(pipeline, "shortened", lambda model, basis, given, rng: given)
+        m.setattr(pipeline, "shortened", lambda model, final, basis, given, rng: given)
         return derive(source.model, source.path, source.source)
 
 

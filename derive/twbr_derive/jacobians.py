@@ -17,9 +17,10 @@ sensitivity of a design: along a solution, ∂q̈r/∂p = m⁻¹ ∂r/∂p by th
 and an equation-error or output-error fit needs exactly this matrix.
 
 AD's entries of ∂r/∂q and ∂r/∂q̇r repeat, for every entry, the sums that the chain rule
-runs through; :func:`shortened` expands them as polynomials and rebuilds them as m and f
-are (shorten.py), which halves the residual Jacobian of a 32-rod chain, and keeps that
-form only where its tape is the shorter and it equals AD's at random points.
+runs through; :func:`shortened` differentiates r's expanded polynomials term by term and
+rebuilds the entries as m and f are (shorten.py), which halves the residual Jacobian of a
+32-rod chain, and keeps that form only where its tape is the shorter and it equals AD's
+at random points.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from .model import Model
 from .routh import Reduced
 from .shorten import shorten_matrix
 from .tape import build_tape, operation_count
-from .trigpoly import ExpansionTooLarge, Ring, from_casadi
+from .trigpoly import ExpansionTooLarge, NotPolynomial, Ring, from_casadi
 
 Jacobians = tuple[ca.SX, dict[str, ca.SX]]
 """The symbol q̈r the residual is taken at, and dr_dq, dr_dqr, dqdot_dq, dr_dp."""
@@ -101,12 +102,18 @@ def _agree(
 
 
 def shortened(
-    model: Model, basis: AngleBasis, given: Jacobians, rng: np.random.Generator
+    model: Model,
+    final: Reduced,
+    basis: AngleBasis,
+    given: Jacobians,
+    rng: np.random.Generator,
 ) -> Jacobians:
-    """``given`` with ∂r/∂q and ∂r/∂q̇r expanded in sin/cos of the angles of ``basis`` and
-    rebuilt short (:func:`.shorten.shorten_matrix`, q̈r a state variable like q̇r), where
-    the expansion stays under :data:`MAX_TERMS`, the result's tape is shorter than AD's
-    and it equals AD's at random points; else ``given`` as it is."""
+    """``given`` with ∂r/∂q and ∂r/∂q̇r rebuilt short: r = f + SE·u − m·q̈r of ``final``
+    expanded in sin/cos of the angles of ``basis`` (q̈r a state variable like q̇r),
+    differentiated term by term (:meth:`.trigpoly.Ring.diff`) and rebuilt as m and f are
+    (:func:`.shorten.shorten_matrix`); kept where the expansion stays under
+    :data:`MAX_TERMS`, the result's tape is shorter than AD's and it equals AD's at random
+    points, else ``given`` as it is."""
     qr_ddot, jac = given
     q, qr, u, p = model.q(), model.qr_dot(), model.u(), model.p()
     n, k, n_u, _ = model.sizes()
@@ -118,18 +125,24 @@ def shortened(
         *(p[i] for i in range(p.shape[0])),
     ]
     ring = Ring(len(syms), n, n + k + n_u + k, basis)
-    args = ca.vertcat(*syms)
+    residual = ca.SX(final.forces) - ca.mtimes(final.mass_matrix, qr_ddot)
+    if n_u > 0:
+        residual = residual + ca.mtimes(final.input_matrix, u)
+    fn = ca.Function("residual", [ca.vertcat(*syms)], [ca.densify(residual)])
+    try:
+        r = from_casadi(ring, fn, MAX_TERMS)[0]
+        # Column-major, as shorten_matrix takes them: ∂r/∂q_j (symbol j), ∂r/∂q̇r_j (n + j).
+        dr_dq = [ring.diff(r[i], j) for j in range(n) for i in range(k)]
+        dr_dqr = [ring.diff(r[i], n + j) for j in range(k) for i in range(k)]
+    except (ExpansionTooLarge, NotPolynomial):
+        return given
+    # State variables first only: the other order was the longer on every model here
+    # (a 19-segment trunk's ∂r/∂q: 8 895 against 9 260) and costs as much again.
+    short = [
+        shorten_matrix(ring, syms, dr_dq, (k, n), orders=(True,)),
+        shorten_matrix(ring, syms, dr_dqr, (k, k), orders=(True,)),
+    ]
     ad = [jac["dr_dq"], jac["dr_dqr"]]
-    short = []
-    for e in ad:
-        fn = ca.Function("residual_jac", [args], [ca.densify(ca.SX(e))])
-        try:
-            polys = from_casadi(ring, fn, MAX_TERMS)[0]
-        except ExpansionTooLarge:
-            return given
-        # State variables first only: the other order was the longer on every model here
-        # (a 19-segment trunk's ∂r/∂q: 8 895 against 9 260) and costs as much again.
-        short.append(shorten_matrix(ring, syms, polys, e.shape, orders=(True,)))
     ops = [operation_count(_residual_tape(model, qr_ddot, *x)) for x in (ad, short)]
     if ops[1] >= ops[0] or not _agree(model, qr_ddot, ad, short, rng):
         return given

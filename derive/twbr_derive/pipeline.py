@@ -263,7 +263,7 @@ def derive(
     # in the angles' coordinates for a model derived there, then mapped back.
     def short_jacobians(m: Model, of: Ring) -> Jacobians:
         given = jacobians(m, final)
-        return shortened(m, of.basis, given, rng) if shorten else given
+        return shortened(m, final, of.basis, given, rng) if shorten else given
 
     if change is None:
         given_jacobians = short_jacobians(model, ring)

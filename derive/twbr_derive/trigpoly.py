@@ -282,6 +282,39 @@ class Ring:
                 return {tuple((v, -e) for v, e in m): exact(Fraction(1) / c)}
         return self.atom("inv", [a])
 
+    def diff(self, a: Poly, x: int) -> Poly:
+        """∂a/∂s for the symbol s of index ``x`` (not a parameter), reduced: the power rule
+        on the symbol itself, and through the sines and cosines of the ring's angles
+        (∂ sin φ/∂s = (∂φ/∂s) cos φ, ∂ cos φ/∂s = −(∂φ/∂s) sin φ, ∂φ/∂s the angle's integer
+        coefficient of s when s is a coordinate). Raises :class:`NotPolynomial` for an atom
+        of the state (a division by a sum, √, …), whose derivative is not in the ring."""
+        sin_of_cos = self.cos_to_sin
+        cos_of_sin = {sv: cv for cv, sv in sin_of_cos.items()}
+        out: Poly = {}
+        for m, c in a.items():
+            for i, (v, e) in enumerate(m):
+                var = self.vars[v]
+                rest = m[:i] + (((v, e - 1),) if e != 1 else ()) + m[i + 1 :]
+                if var.kind == "symbol":
+                    if var.index == x:
+                        self._accumulate(out, rest, exact(c * e), False)
+                elif var.kind in ("sin", "cos"):
+                    if x >= self.n_coordinates:
+                        continue
+                    slope = var.angle[x] if var.angle else (1 if var.index == x else 0)
+                    if not slope:
+                        continue
+                    if var.kind == "sin":
+                        factor, sign = cos_of_sin[v], 1
+                    else:
+                        factor, sign = sin_of_cos[v], -1
+                    self._accumulate(
+                        out, _mono_mul(rest, ((factor, 1),)), exact(sign * c * e * slope), True
+                    )
+                elif var.state:
+                    raise NotPolynomial(f"the derivative of the state atom {var.op}")
+        return out
+
     def _angle(self, a: Poly) -> list[tuple[int, int]] | None:
         """a as an integer combination Σ nᵢ qᵢ of coordinates, or None."""
         out = []
@@ -325,6 +358,10 @@ class Ring:
 
 class ExpansionTooLarge(ValueError):
     """An intermediate of :func:`from_casadi` expanded past its ``max_terms``."""
+
+
+class NotPolynomial(ValueError):
+    """A derivative that leaves the ring (:meth:`Ring.diff` of a state atom)."""
 
 
 def from_casadi(ring: Ring, fn: ca.Function, max_terms: int | None = None) -> list[list[Poly]]:
