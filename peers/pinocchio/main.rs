@@ -11,9 +11,10 @@
 //! `DIR/NAME.out.bin`, and prints one JSON line per model: the largest differences, then the
 //! best of RUNS runs (in rounds that time every path in turn) of one pass over all states,
 //! in ns per state, the parameters passed through `black_box` at every call (the `Params`
-//! paths) or an `Evaluator` built once and passed through `black_box`.
+//! paths) or an `Evaluator` built once and passed through `black_box` (its linearization
+//! through `linearize_into`, A and B written in place, as Pinocchio writes its `Data`).
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -119,7 +120,9 @@ macro_rules! bench_model {
                 acc = acc.max(relative(d.qr_ddot.iter().copied().zip(a_pin.iter().copied())));
             }
             let lin = m::linearize(q, v, u, &p).expect("linearize");
-            let line = ev.linearize(q, v, u).expect("Evaluator::linearize");
+            let mut line = (SMatrix::zeros(), SMatrix::zeros());
+            ev.linearize_into(q, v, u, &mut line.0, &mut line.1)
+                .expect("Evaluator::linearize_into");
             for (a, b) in [lin, line] {
                 let block = |off: usize| {
                     (0..NQ).flat_map(move |r| (0..NQ).map(move |c| a[(NQ + r, off + c)]))
@@ -167,8 +170,10 @@ macro_rules! bench_model {
                     }
                 },
                 &mut || {
+                    let (mut a, mut b) = (SMatrix::zeros(), SMatrix::zeros());
                     for (q, v, u) in black_box(&xs) {
-                        black_box(black_box(&ev).linearize(q, v, u).ok());
+                        black_box(black_box(&ev).linearize_into(q, v, u, &mut a, &mut b).ok());
+                        black_box((&a, &b));
                     }
                 },
             ],

@@ -224,6 +224,15 @@ macro_rules! static_equals_dynamic {
                 let pv = rng.params(info);
                 let p = $m::Params::from_vector(&SVector::from_column_slice(&pv));
                 let (a, b) = $m::linearize(&q, &qr, &u, &p).unwrap();
+                // In place, whatever the matrices held: the same bits.
+                let mut into = (
+                    SMatrix::<f64, { $m::NX }, { $m::NX }>::from_element(f64::NAN),
+                    SMatrix::<f64, { $m::NX }, { $m::NU }>::from_element(f64::NAN),
+                );
+                $m::Evaluator::new(&p)
+                    .linearize_into(&q, &qr, &u, &mut into.0, &mut into.1)
+                    .unwrap();
+                assert_eq!((into.0, into.1), (a, b), "{}: linearize_into", info.name);
                 let l = dynm
                     .linearize(q.as_slice(), qr.as_slice(), u.as_slice(), &pv)
                     .unwrap();

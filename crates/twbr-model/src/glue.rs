@@ -488,6 +488,21 @@ macro_rules! model_glue {
             > {
                 linearize_with(q, qr_dot, u, &self.params, &self.coefficients)
             }
+
+            /// The exact linearization into `a` and `b` (every entry written; no copy of
+            /// A out of a return value, which for a large model costs as much as a
+            /// fifth of the call); on an error they hold partial values.
+            #[inline]
+            pub fn linearize_into(
+                &self,
+                q: &nalgebra::SVector<$t, NQ>,
+                qr_dot: &nalgebra::SVector<$t, NK>,
+                u: &nalgebra::SVector<$t, NU>,
+                a: &mut nalgebra::SMatrix<$t, NX, NX>,
+                b: &mut nalgebra::SMatrix<$t, NX, NU>,
+            ) -> Result<(), $crate::ModelError> {
+                linearize_into_with(q, qr_dot, u, (&self.params, &self.coefficients), a, b)
+            }
         }
 
         /// The Cholesky factorisation m = L·Lᵀ of the mass matrix, unrolled over m's zero
@@ -569,16 +584,32 @@ macro_rules! model_glue {
             ),
             $crate::ModelError,
         > {
+            let mut a = nalgebra::SMatrix::<$t, NX, NX>::zeros();
+            let mut b = nalgebra::SMatrix::<$t, NX, NU>::zeros();
+            linearize_into_with(q, qr_dot, u, (p, coefficients), &mut a, &mut b)?;
+            Ok((a, b))
+        }
+
+        /// [`linearize`] into `a` and `b`, every entry written (whatever they held before);
+        /// on an error they hold partial values.
+        #[inline]
+        fn linearize_into_with(
+            q: &nalgebra::SVector<$t, NQ>,
+            qr_dot: &nalgebra::SVector<$t, NK>,
+            u: &nalgebra::SVector<$t, NU>,
+            (p, coefficients): (&Params, &Coefficients),
+            a: &mut nalgebra::SMatrix<$t, NX, NX>,
+            b: &mut nalgebra::SMatrix<$t, NX, NU>,
+        ) -> Result<(), $crate::ModelError> {
             let mut rows = [[0.0; NJ]; NK];
             let (s_t, _) = solved_rows(q, qr_dot, u, p, coefficients, &mut rows)?;
             let dqdot_dq = velocity_jacobian(q, qr_dot, p);
             if !dqdot_dq.iter().all(|v| v.is_finite()) {
                 return Err($crate::ModelError::SingularMassMatrix);
             }
-            let mut a = nalgebra::SMatrix::<$t, NX, NX>::zeros();
-            let mut b = nalgebra::SMatrix::<$t, NX, NU>::zeros();
             a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&dqdot_dq);
             a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&s_t);
+            b.fixed_view_mut::<NQ, NU>(0, 0).fill(0.0);
             for (i, row) in rows.iter().enumerate() {
                 let (x, u) = row.split_at(NX);
                 for (k, v) in x.iter().enumerate() {
@@ -588,7 +619,7 @@ macro_rules! model_glue {
                     b[(NQ + i, k)] = *v;
                 }
             }
-            Ok((a, b))
+            Ok(())
         }
 
         /// The number of right-hand sides m⁻¹ is applied to: the columns of ∂r/∂q,
