@@ -110,7 +110,7 @@ def shortened(
 ) -> Jacobians:
     """``given`` with ∂r/∂q and ∂r/∂q̇r rebuilt short: r = f + SE·u − m·q̈r of ``final``
     expanded in sin/cos of the angles of ``basis`` (q̈r a state variable like q̇r),
-    differentiated term by term (:meth:`.trigpoly.Ring.diff`) and rebuilt as m and f are
+    differentiated term by term (:meth:`.trigpoly.Ring.gradient`) and rebuilt as m and f are
     (:func:`.shorten.shorten_matrix`); kept where the expansion stays under
     :data:`MAX_TERMS`, the result's tape is shorter than AD's and it equals AD's at random
     points, else ``given`` as it is."""
@@ -131,9 +131,11 @@ def shortened(
     fn = ca.Function("residual", [ca.vertcat(*syms)], [ca.densify(residual)])
     try:
         r = from_casadi(ring, fn, MAX_TERMS)[0]
-        # Column-major, as shorten_matrix takes them: ∂r/∂q_j (symbol j), ∂r/∂q̇r_j (n + j).
-        dr_dq = [ring.diff(r[i], j) for j in range(n) for i in range(k)]
-        dr_dqr = [ring.diff(r[i], n + j) for j in range(k) for i in range(k)]
+        # ∂r_i/∂q_j (symbol j) and ∂r_i/∂q̇r_j (symbol n + j), column-major as
+        # shorten_matrix takes them.
+        grads = [ring.gradient(r_i, range(n + k)) for r_i in r]
+        dr_dq = [grads[i][j] for j in range(n) for i in range(k)]
+        dr_dqr = [grads[i][n + j] for j in range(k) for i in range(k)]
     except (ExpansionTooLarge, NotPolynomial):
         return given
     # State variables first only: the other order was the longer on every model here

@@ -20,7 +20,7 @@ for that operation on its (already expanded) arguments. Coefficients are exact r
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -282,37 +282,47 @@ class Ring:
                 return {tuple((v, -e) for v, e in m): exact(Fraction(1) / c)}
         return self.atom("inv", [a])
 
-    def diff(self, a: Poly, x: int) -> Poly:
-        """∂a/∂s for the symbol s of index ``x`` (not a parameter), reduced: the power rule
-        on the symbol itself, and through the sines and cosines of the ring's angles
-        (∂ sin φ/∂s = (∂φ/∂s) cos φ, ∂ cos φ/∂s = −(∂φ/∂s) sin φ, ∂φ/∂s the angle's integer
-        coefficient of s when s is a coordinate). Raises :class:`NotPolynomial` for an atom
-        of the state (a division by a sum, √, …), whose derivative is not in the ring."""
+    def gradient(self, a: Poly, xs: Sequence[int]) -> list[Poly]:
+        """[∂a/∂s for the symbols s of the indices ``xs``] (not parameters), reduced, in one
+        pass over a's terms: the power rule on a symbol itself, and through the sines and
+        cosines of the ring's angles (∂ sin φ/∂s = (∂φ/∂s) cos φ, ∂ cos φ/∂s =
+        −(∂φ/∂s) sin φ, ∂φ/∂s the angle's integer coefficient of s when s is a
+        coordinate). Raises :class:`NotPolynomial` for an atom of the state (a division by
+        a sum, √, …), whose derivative is not in the ring."""
+        slot = {x: i for i, x in enumerate(xs)}
+        out: list[Poly] = [{} for _ in xs]
         sin_of_cos = self.cos_to_sin
         cos_of_sin = {sv: cv for cv, sv in sin_of_cos.items()}
-        out: Poly = {}
+        # Per variable: the (output, slope, factor) its derivative adds to (memoised).
+        moves: dict[int, list[tuple[int, int, int | None]]] = {}
+
+        def how(v: int) -> list[tuple[int, int, int | None]]:
+            var = self.vars[v]
+            if var.kind == "symbol":
+                return [(slot[var.index], 1, None)] if var.index in slot else []
+            if var.kind in ("sin", "cos"):
+                factor, sign = (cos_of_sin[v], 1) if var.kind == "sin" else (sin_of_cos[v], -1)
+                row = var.angle or tuple(int(j == var.index) for j in range(self.n_coordinates))
+                return [(slot[j], sign * c, factor) for j, c in enumerate(row) if c and j in slot]
+            if var.state:
+                raise NotPolynomial(f"the derivative of the state atom {var.op}")
+            return []
+
         for m, c in a.items():
             for i, (v, e) in enumerate(m):
-                var = self.vars[v]
+                ways = moves.get(v)
+                if ways is None:
+                    ways = moves[v] = how(v)
+                if not ways:
+                    continue
                 rest = m[:i] + (((v, e - 1),) if e != 1 else ()) + m[i + 1 :]
-                if var.kind == "symbol":
-                    if var.index == x:
-                        self._accumulate(out, rest, exact(c * e), False)
-                elif var.kind in ("sin", "cos"):
-                    if x >= self.n_coordinates:
-                        continue
-                    slope = var.angle[x] if var.angle else (1 if var.index == x else 0)
-                    if not slope:
-                        continue
-                    if var.kind == "sin":
-                        factor, sign = cos_of_sin[v], 1
+                for k, slope, factor in ways:
+                    if factor is None:
+                        self._accumulate(out[k], rest, exact(c * e * slope), False)
                     else:
-                        factor, sign = sin_of_cos[v], -1
-                    self._accumulate(
-                        out, _mono_mul(rest, ((factor, 1),)), exact(sign * c * e * slope), True
-                    )
-                elif var.state:
-                    raise NotPolynomial(f"the derivative of the state atom {var.op}")
+                        self._accumulate(
+                            out[k], _mono_mul(rest, ((factor, 1),)), exact(c * e * slope), True
+                        )
         return out
 
     def _angle(self, a: Poly) -> list[tuple[int, int]] | None:
@@ -361,7 +371,7 @@ class ExpansionTooLarge(ValueError):
 
 
 class NotPolynomial(ValueError):
-    """A derivative that leaves the ring (:meth:`Ring.diff` of a state atom)."""
+    """A derivative that leaves the ring (:meth:`Ring.gradient` of a state atom)."""
 
 
 def from_casadi(ring: Ring, fn: ca.Function, max_terms: int | None = None) -> list[list[Poly]]:
