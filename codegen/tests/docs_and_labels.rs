@@ -127,8 +127,8 @@ fn output_assignments_are_labelled_with_their_entry() {
         ("tw_out0[(0, 0)] = p.m;", "m11"),
         ("tw_out0[(0, 0)] = t3;", "f1"),
         ("tw_out0[(0, 0)] = 1.0;", "st11"),
-        ("tw_out0[(0, 0)] = t3;", "dr1/dtheta"),
-        ("tw_out1[(0, 0)] = p.m;", "dr1/dtheta_dot"),
+        ("tw_rows[0][0] = t3;", "dr1/dtheta"),
+        ("tw_rows[0][1] = p.m;", "dr1/dtheta_dot"),
         ("tw_d.m[(0, 0)] = coefficients.k[0];", "m11"),
         ("tw_d.s_t[(0, 0)] = 1.0;", "st11"),
     ] {
@@ -139,8 +139,8 @@ fn output_assignments_are_labelled_with_their_entry() {
         .lines()
         .filter(|l| {
             let l = l.trim_start();
-            (l.starts_with("tw_out") || l.starts_with("tw_d."))
-                && l.contains(")] = ")
+            ((l.starts_with("tw_out") || l.starts_with("tw_d.")) && l.contains(")] = ")
+                || l.starts_with("tw_rows[") && l.contains("] = "))
                 && !l.contains(" // ")
         })
         .count();

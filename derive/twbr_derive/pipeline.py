@@ -263,7 +263,10 @@ def derive(
     # in the angles' coordinates for a model derived there, then mapped back.
     def short_jacobians(m: Model, of: Ring) -> Jacobians:
         given = jacobians(m, final)
-        return shortened(m, final, of.basis, given, rng) if shorten else given
+        # Its own random points, so that the self-checks' samples (and the states their
+        # messages name) do not depend on whether the Jacobian was shortened.
+        own = np.random.default_rng(SEED + 1)
+        return shortened(m, final, of.basis, given, own) if shorten else given
 
     if change is None:
         given_jacobians = short_jacobians(model, ring)
