@@ -183,11 +183,7 @@ macro_rules! model_glue {
         ) -> Result<(), $crate::ModelError> {
             $crate::model::check_rows::<NQ, NK, NU>(a, b)?;
             let mut rows = [[0.0; NJ]; NK];
-            let (s_t, _) = solved_rows(q, qr_dot, u, p, coefficients, &mut rows)?;
-            let dqdot_dq = velocity_jacobian(q, qr_dot, p);
-            if !dqdot_dq.iter().all(|v| v.is_finite()) {
-                return Err($crate::ModelError::SingularMassMatrix);
-            }
+            let (dqdot_dq, s_t, _) = solved_rows(q, qr_dot, u, p, coefficients, &mut rows)?;
             let (a_q, a_qr) = a.split_at_mut(NQ * NX);
             for (i, row) in a_q.chunks_exact_mut(NX).enumerate() {
                 let (left, right) = row.split_at_mut(NQ);
@@ -602,11 +598,7 @@ macro_rules! model_glue {
             b: &mut nalgebra::SMatrix<$t, NX, NU>,
         ) -> Result<(), $crate::ModelError> {
             let mut rows = [[0.0; NJ]; NK];
-            let (s_t, _) = solved_rows(q, qr_dot, u, p, coefficients, &mut rows)?;
-            let dqdot_dq = velocity_jacobian(q, qr_dot, p);
-            if !dqdot_dq.iter().all(|v| v.is_finite()) {
-                return Err($crate::ModelError::SingularMassMatrix);
-            }
+            let (dqdot_dq, s_t, _) = solved_rows(q, qr_dot, u, p, coefficients, &mut rows)?;
             a.fixed_view_mut::<NQ, NQ>(0, 0).copy_from(&dqdot_dq);
             a.fixed_view_mut::<NQ, NK>(0, NQ).copy_from(&s_t);
             b.fixed_view_mut::<NQ, NU>(0, 0).fill(0.0);
@@ -630,8 +622,8 @@ macro_rules! model_glue {
         /// (row i of the three blocks side by side; zero on entry), from `dynamics`, one
         /// `MassFactor` and `residual_jacobian_rows` at q̈r = m⁻¹(f + SE u) (24), with m⁻¹
         /// applied to all the right-hand sides at once (`MassFactor::solve_rows`);
-        /// returns Sᵀ and q̈r. An error when m(q) is not positive definite or a value is
-        /// not finite.
+        /// returns ∂(Sᵀq̇r)/∂q (`velocity_jacobian`), Sᵀ and q̈r, the rest of A and ẋ. An
+        /// error when m(q) is not positive definite or a value is not finite.
         #[allow(clippy::type_complexity)]
         #[inline]
         fn solved_rows(
@@ -642,7 +634,11 @@ macro_rules! model_glue {
             coefficients: &Coefficients,
             rows: &mut [[$t; NJ]; NK],
         ) -> Result<
-            (nalgebra::SMatrix<$t, NQ, NK>, nalgebra::SVector<$t, NK>),
+            (
+                nalgebra::SMatrix<$t, NQ, NQ>,
+                nalgebra::SMatrix<$t, NQ, NK>,
+                nalgebra::SVector<$t, NK>,
+            ),
             $crate::ModelError,
         > {
             let d = dynamics(q, qr_dot, coefficients);
@@ -662,11 +658,15 @@ macro_rules! model_glue {
             {
                 return Err($crate::ModelError::SingularMassMatrix);
             }
-            Ok((d.s_t, qr_ddot))
+            let dqdot_dq = velocity_jacobian(q, qr_dot, p);
+            if !dqdot_dq.iter().all(|v| v.is_finite()) {
+                return Err($crate::ModelError::SingularMassMatrix);
+            }
+            Ok((dqdot_dq, d.s_t, qr_ddot))
         }
 
         /// The blocks of the exact linearization (`crate::LinearizationBlocks`) from
-        /// `solved_rows` and `velocity_jacobian`; an error when m(q) is not positive
+        /// `solved_rows`; an error when m(q) is not positive
         /// definite or a block is not finite.
         #[inline]
         fn linearization_with(
@@ -677,11 +677,7 @@ macro_rules! model_glue {
             coefficients: &Coefficients,
         ) -> Result<$crate::LinearizationBlocks<NQ, NK, NU, $t>, $crate::ModelError> {
             let mut rows = [[0.0; NJ]; NK];
-            let (s_t, qr_ddot) = solved_rows(q, qr_dot, u, p, coefficients, &mut rows)?;
-            let dqdot_dq = velocity_jacobian(q, qr_dot, p);
-            if !dqdot_dq.iter().all(|v| v.is_finite()) {
-                return Err($crate::ModelError::SingularMassMatrix);
-            }
+            let (dqdot_dq, s_t, qr_ddot) = solved_rows(q, qr_dot, u, p, coefficients, &mut rows)?;
             Ok($crate::LinearizationBlocks {
                 dqdot_dq,
                 dqrddot_dq: nalgebra::SMatrix::from_fn(|i, k| rows[i][k]),

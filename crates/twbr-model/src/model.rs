@@ -301,63 +301,44 @@ pub(crate) fn check_rows<const NQ: usize, const NK: usize, const NU: usize>(
     check_len("b", b, n * NU)
 }
 
-/// A = [[`dqdot_dq`, `s_t`], [`dqrddot_dq`, `dqrddot_dqr`]] and B = [[0], [`dqrddot_du`]]
-/// row-major into `a` and `b`, whose lengths [`check_rows`] has checked: each row of A and
-/// B from the rows of its blocks (statically sized, unrolled).
-#[inline]
-pub(crate) fn write_rows<const NQ: usize, const NK: usize, const NU: usize>(
-    (dqdot_dq, s_t): (&SMatrix<f64, NQ, NQ>, &SMatrix<f64, NQ, NK>),
-    (dqrddot_dq, dqrddot_dqr): (&SMatrix<f64, NK, NQ>, &SMatrix<f64, NK, NK>),
-    dqrddot_du: &SMatrix<f64, NK, NU>,
-    a: &mut [f64],
-    b: &mut [f64],
-) {
-    let n = (NQ + NK).max(1);
-    let (a_q, a_qr) = a.split_at_mut((NQ * n).min(a.len()));
-    for (i, row) in a_q.chunks_exact_mut(n).enumerate() {
-        let (left, right) = row.split_at_mut(NQ);
-        left.iter_mut()
-            .zip(dqdot_dq.row(i).iter())
-            .for_each(|(o, v)| *o = *v);
-        right
-            .iter_mut()
-            .zip(s_t.row(i).iter())
-            .for_each(|(o, v)| *o = *v);
-    }
-    for (k, row) in a_qr.chunks_exact_mut(n).enumerate() {
-        let (left, right) = row.split_at_mut(NQ);
-        left.iter_mut()
-            .zip(dqrddot_dq.row(k).iter())
-            .for_each(|(o, v)| *o = *v);
-        right
-            .iter_mut()
-            .zip(dqrddot_dqr.row(k).iter())
-            .for_each(|(o, v)| *o = *v);
-    }
-    let (b_q, b_qr) = b.split_at_mut((NQ * NU).min(b.len()));
-    b_q.fill(0.0);
-    for (k, row) in b_qr.chunks_exact_mut(NU.max(1)).enumerate() {
-        row.iter_mut()
-            .zip(dqrddot_du.row(k).iter())
-            .for_each(|(o, v)| *o = *v);
-    }
-}
-
-/// The blocks of a linearization row-major into `a` ((NQ + NK)², A) and `b` ((NQ + NK)·NU,
-/// B); an error naming a slice of the wrong length.
+/// The blocks of a linearization row-major into `a` ((NQ + NK)², A = [[`dqdot_dq`, `s_t`],
+/// [`dqrddot_dq`, `dqrddot_dqr`]]) and `b` ((NQ + NK)·NU, B = [[0], [`dqrddot_du`]]); an
+/// error naming a slice of the wrong length.
 pub(crate) fn linearization_rows<const NQ: usize, const NK: usize, const NU: usize>(
     l: &LinearizationBlocks<NQ, NK, NU>,
     a: &mut [f64],
     b: &mut [f64],
 ) -> Result<(), ModelError> {
     check_rows::<NQ, NK, NU>(a, b)?;
-    write_rows(
-        (&l.dqdot_dq, &l.s_t),
-        (&l.dqrddot_dq, &l.dqrddot_dqr),
-        &l.dqrddot_du,
-        a,
-        b,
-    );
+    let n = (NQ + NK).max(1);
+    let (a_q, a_qr) = a.split_at_mut((NQ * n).min(a.len()));
+    for (i, row) in a_q.chunks_exact_mut(n).enumerate() {
+        let (left, right) = row.split_at_mut(NQ);
+        left.iter_mut()
+            .zip(l.dqdot_dq.row(i).iter())
+            .for_each(|(o, v)| *o = *v);
+        right
+            .iter_mut()
+            .zip(l.s_t.row(i).iter())
+            .for_each(|(o, v)| *o = *v);
+    }
+    for (k, row) in a_qr.chunks_exact_mut(n).enumerate() {
+        let (left, right) = row.split_at_mut(NQ);
+        left.iter_mut()
+            .zip(l.dqrddot_dq.row(k).iter())
+            .for_each(|(o, v)| *o = *v);
+        right
+            .iter_mut()
+            .zip(l.dqrddot_dqr.row(k).iter())
+            .for_each(|(o, v)| *o = *v);
+    }
+    let (b_q, b_qr) = b.split_at_mut((NQ * NU).min(b.len()));
+    b_q.fill(0.0);
+    for (k, row) in b_qr.chunks_exact_mut(NU.max(1)).enumerate() {
+        row.iter_mut()
+            .zip(l.dqrddot_du.row(k).iter())
+            .for_each(|(o, v)| *o = *v);
+    }
     Ok(())
 }
 
